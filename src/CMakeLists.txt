@@ -11,6 +11,11 @@ target_link_libraries(edgescene_backend PUBLIC edgescene_core PRIVATE Ceres::cer
 file(GLOB map_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/backend/map/*.cpp)
 set_source_files_properties(${map_srcs} PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-fopenmp-simd")
 
+# sensor: the on-sensor pipeline (inference engines, detectors, top-down pose, 2.5D keypoints,
+# segmentation, semantic point cloud, feedback fusion, SensorNode). OpenCV stays out of its headers.
+edgescene_layer(edgescene_sensor sensor)
+target_link_libraries(edgescene_sensor PUBLIC edgescene_core)
+
 # sim: synthetic scenes and the virtual sensor network with ground truth.
 edgescene_layer(edgescene_sim sim)
 target_link_libraries(edgescene_sim PUBLIC edgescene_core)

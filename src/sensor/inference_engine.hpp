@@ -1,0 +1,37 @@
+#pragma once
+// One interface for running a converted network (ONNX file) on the CPU, with an ONNX Runtime backend
+// and an OpenCV DNN backend behind it. No ONNX Runtime or OpenCV header leaks out of here.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace edgescene::sensor {
+
+struct Tensor {
+  std::vector<std::int64_t> shape;  ///< e.g. {N, H, W, C}
+  std::vector<float> data;          ///< row-major
+  std::size_t size() const { return data.size(); }
+};
+
+enum class EngineBackend { kAuto, kOnnxRuntime, kOpenCv };
+
+struct EngineOptions {
+  EngineBackend backend = EngineBackend::kAuto;  ///< kAuto: ONNX Runtime when built in, else OpenCV
+  int threads = 2;                               ///< intra-op threads (this machine: 2 cores)
+};
+
+class InferenceEngine {
+ public:
+  virtual ~InferenceEngine() = default;
+  /// Runs the network on one input (batch in the first dimension); outputs in the model's order.
+  virtual std::vector<Tensor> run(const Tensor& input) = 0;
+  virtual std::string backend_name() const = 0;  ///< "onnxruntime" | "opencv"
+  virtual std::vector<std::string> output_names() const = 0;
+};
+
+/// Opens a model. Throws std::runtime_error naming the file when it is missing, unreadable or not a
+/// valid model, or when the requested backend is not built in.
+std::unique_ptr<InferenceEngine> make_inference_engine(const std::string& model_path, const EngineOptions& options = {});
+
+}  // namespace edgescene::sensor
