@@ -26,6 +26,8 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(absl REQUIRED)
 find_package(Threads REQUIRED)
+# OpenCV 4.6 (Debian libopencv-dev): the sensor's DNN backend and image warps; apps' and tests' image I/O.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc dnn imgcodecs videoio)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 

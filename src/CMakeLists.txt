@@ -14,7 +14,26 @@ set_source_files_properties(${map_srcs} PROPERTIES COMPILE_OPTIONS "-fno-trappin
 # sensor: the on-sensor pipeline (inference engines, detectors, top-down pose, 2.5D keypoints,
 # segmentation, semantic point cloud, feedback fusion, SensorNode). OpenCV stays out of its headers.
 edgescene_layer(edgescene_sensor sensor)
-target_link_libraries(edgescene_sensor PUBLIC edgescene_core)
+target_link_libraries(edgescene_sensor PUBLIC edgescene_core PRIVATE opencv_core opencv_imgproc opencv_dnn)
+# ONNX Runtime from third_party/ (scripts/fetch_models) as an IMPORTED target; the OpenCV DNN backend
+# is always there. ON by default and used when the files are present (reconfigure after fetch_models).
+set(EDGESCENE_ORT_DIR ${CMAKE_SOURCE_DIR}/third_party/onnxruntime)
+option(EDGESCENE_WITH_ONNXRUNTIME "Build the ONNX Runtime inference backend (third_party/onnxruntime)" ON)
+if(EDGESCENE_WITH_ONNXRUNTIME AND EXISTS ${EDGESCENE_ORT_DIR}/lib/libonnxruntime.so.1
+   AND EXISTS ${EDGESCENE_ORT_DIR}/include/onnxruntime_cxx_api.h)
+  add_library(onnxruntime::onnxruntime SHARED IMPORTED GLOBAL)
+  set_target_properties(onnxruntime::onnxruntime PROPERTIES
+    IMPORTED_LOCATION ${EDGESCENE_ORT_DIR}/lib/libonnxruntime.so.1
+    IMPORTED_SONAME libonnxruntime.so.1
+    INTERFACE_INCLUDE_DIRECTORIES ${EDGESCENE_ORT_DIR}/include)
+  # Linked executables get the library's directory in their build RPATH (CMake's default for imported
+  # shared libraries), so the binary finds libonnxruntime.so.1 without LD_LIBRARY_PATH.
+  target_link_libraries(edgescene_sensor PRIVATE onnxruntime::onnxruntime)
+  target_compile_definitions(edgescene_sensor PRIVATE EDGESCENE_HAVE_ONNXRUNTIME=1)
+  message(STATUS "edgescene: ONNX Runtime backend from ${EDGESCENE_ORT_DIR}")
+else()
+  message(STATUS "edgescene: building without ONNX Runtime (run scripts/fetch_models, then reconfigure)")
+endif()
 
 # sim: synthetic scenes and the virtual sensor network with ground truth.
 edgescene_layer(edgescene_sim sim)
@@ -31,8 +50,10 @@ target_link_libraries(edgescene_eval PRIVATE PNG::PNG)
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/apps/*.cpp)
 add_executable(edgescene ${app_srcs})
 target_include_directories(edgescene PRIVATE ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(edgescene PRIVATE edgescene_backend edgescene_sim edgescene_eval edgescene_core CLI11::CLI11
+target_link_libraries(edgescene PRIVATE edgescene_backend edgescene_sensor edgescene_sim edgescene_eval edgescene_core CLI11::CLI11
                       nlohmann_json::nlohmann_json Threads::Threads)
+# OpenCV image/video I/O and drawing: `edgescene sensor` (apps/cmd_sensor.cpp).
+target_link_libraries(edgescene PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
 # OctoMap: only the `bench map` baseline uses it (apps/cmd_bench_map.cpp).
 find_package(octomap REQUIRED)
 target_include_directories(edgescene SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})

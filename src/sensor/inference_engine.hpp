@@ -34,4 +34,15 @@ class InferenceEngine {
 /// valid model, or when the requested backend is not built in.
 std::unique_ptr<InferenceEngine> make_inference_engine(const std::string& model_path, const EngineOptions& options = {});
 
+/// True when this build has the ONNX Runtime backend (third_party/onnxruntime was present at configure).
+bool onnxruntime_available();
+/// "onnxruntime" | "opencv" | "auto".
+const char* backend_name(EngineBackend backend);
+
+namespace detail {
+// The two backends (onnxruntime_engine.cpp, opencv_engine.cpp); the file is known to exist and be readable.
+std::unique_ptr<InferenceEngine> make_onnxruntime_engine(const std::string& model_path, const EngineOptions& options);
+std::unique_ptr<InferenceEngine> make_opencv_engine(const std::string& model_path, const EngineOptions& options);
+}  // namespace detail
+
 }  // namespace edgescene::sensor
