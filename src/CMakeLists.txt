@@ -15,6 +15,12 @@ set_source_files_properties(${map_srcs} PROPERTIES COMPILE_OPTIONS "-fno-trappin
 # segmentation, semantic point cloud, feedback fusion, SensorNode). OpenCV stays out of its headers.
 edgescene_layer(edgescene_sensor sensor)
 target_link_libraries(edgescene_sensor PUBLIC edgescene_core)
+# nanoflann (header-only, Debian libnanoflann-dev): KD-trees of the semantic cloud chain.
+find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
+target_include_directories(edgescene_sensor SYSTEM PRIVATE ${NANOFLANN_INCLUDE_DIR})
+# The cloud chain's per-class loops use core's fast_exp/fast_log; let them vectorise (no FP traps used).
+file(GLOB sensor_cloud_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/sensor/cloud/*.cpp)
+set_source_files_properties(${sensor_cloud_srcs} PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
 
 # sim: synthetic scenes and the virtual sensor network with ground truth.
 edgescene_layer(edgescene_sim sim)

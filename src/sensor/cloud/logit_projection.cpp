@@ -1,0 +1,87 @@
+#include "sensor/cloud/logit_projection.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "core/log_prob.hpp"
+#include "core/semantic_classes.hpp"
+
+namespace edgescene::sensor::cloud {
+
+std::vector<Eigen::Vector2f> project_to_image(std::span<const Eigen::Vector3f> points, const Eigen::Matrix3d& K) {
+  const float fx = static_cast<float>(K(0, 0)), fy = static_cast<float>(K(1, 1));
+  const float cx = static_cast<float>(K(0, 2)), cy = static_cast<float>(K(1, 2));
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<Eigen::Vector2f> px(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3f& p = points[i];
+    px[i] = p.z() > 0 ? Eigen::Vector2f(fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy) : Eigen::Vector2f(nan, nan);
+  }
+  return px;
+}
+
+std::vector<int> logit_class_map(int num_logit_classes, int num_classes) {
+  std::vector<int> m(std::max(0, num_logit_classes));
+  if (num_logit_classes == num_classes) {
+    for (int c = 0; c < num_classes; ++c) m[c] = c;
+  } else if (num_logit_classes == 32 && num_classes == semantic::kNumClasses) {
+    for (int c = 0; c < 32; ++c) m[c] = semantic::from_segmentation32(c);
+  } else {
+    throw std::invalid_argument("segmentation has " + std::to_string(num_logit_classes) +
+                                " classes; expected " + std::to_string(num_classes) + " or the 32-class ADE20K remap");
+  }
+  return m;
+}
+
+void project_logits(std::span<const Eigen::Vector2f> pixels, const ClassLogits& L, int C, std::vector<float>& probs,
+                    std::vector<int>& argmax, const LogitProjectionOptions& o) {
+  const std::size_t n = pixels.size();
+  probs.assign(n * C, 1.f / C);
+  argmax.assign(n, -1);
+  if (L.empty()) return;
+  if (!L.consistent() || L.width <= 0 || L.height <= 0 || L.image_width <= 0 || L.image_height <= 0)
+    throw std::invalid_argument("project_logits: malformed ClassLogits");
+  const std::vector<int> cmap = logit_class_map(L.num_classes, C);
+  const int LC = L.num_classes, W = L.width, H = L.height;
+  const float sx = static_cast<float>(W) / L.image_width, sy = static_cast<float>(H) / L.image_height;
+  const float T = static_cast<float>(o.temperature);
+  std::vector<float> l(LC), p(C);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float u = pixels[i].x(), v = pixels[i].y();
+    if (!(u >= 0 && v >= 0 && u < L.image_width && v < L.image_height)) continue;  // NaN too
+    const float gx = std::clamp((u + 0.5f) * sx - 0.5f, 0.f, static_cast<float>(W - 1));
+    const float gy = std::clamp((v + 0.5f) * sy - 0.5f, 0.f, static_cast<float>(H - 1));
+    const int x0 = std::min(static_cast<int>(gx), W - 2 < 0 ? 0 : W - 2), y0 = std::min(static_cast<int>(gy), H - 2 < 0 ? 0 : H - 2);
+    const int x1 = std::min(x0 + 1, W - 1), y1 = std::min(y0 + 1, H - 1);
+    const float ax = gx - x0, ay = gy - y0;
+    const float w00 = (1 - ax) * (1 - ay), w10 = ax * (1 - ay), w01 = (1 - ax) * ay, w11 = ax * ay;
+    const std::size_t i00 = std::size_t(y0) * W + x0, i10 = std::size_t(y0) * W + x1;
+    const std::size_t i01 = std::size_t(y1) * W + x0, i11 = std::size_t(y1) * W + x1;
+    float lmax = -std::numeric_limits<float>::infinity();
+    for (int c = 0; c < LC; ++c) {
+      const float* P = L.plane(c);
+      l[c] = w00 * P[i00] + w10 * P[i10] + w01 * P[i01] + w11 * P[i11];
+      lmax = std::max(lmax, l[c]);
+    }
+    if (!std::isfinite(lmax)) continue;  // non-finite logits: keep uniform
+    std::fill(p.begin(), p.end(), 0.f);
+    float sum = 0;
+    for (int c = 0; c < LC; ++c) {
+      const float e = fast_exp(T * (l[c] - lmax));
+      p[cmap[c]] += e;
+      sum += e;
+    }
+    float* row = probs.data() + i * C;
+    int best = 0;
+    for (int c = 0; c < C; ++c) {
+      row[c] = p[c] / sum;
+      if (row[c] > row[best]) best = c;
+    }
+    argmax[i] = best;
+  }
+}
+
+}  // namespace edgescene::sensor::cloud

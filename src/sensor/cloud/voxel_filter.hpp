@@ -1,0 +1,21 @@
+#pragma once
+// Stage 2: voxel filter, one centroid per occupied cell (original.md §3.9: 5 cm voxels in a ±10 m cube).
+#include <Eigen/Core>
+#include <span>
+#include <vector>
+
+namespace edgescene::sensor::cloud {
+
+struct VoxelFilterOptions {
+  double voxel = 0.05;     ///< m; paper §3.2 / original.md §3.9
+  double half_extent = 10; ///< m; points outside the ±10 m cube are dropped (original.md §3.9)
+};
+
+/// Centroids of the occupied voxels, in order of first occurrence (deterministic).
+///
+/// Written by hand rather than with PCL's VoxelGrid: an open-addressing table on packed 21-bit keys,
+/// looked up only when the voxel changes from one point to the next (points from a depth image come
+/// row by row, so ~5–10 consecutive points share a voxel). `bench cloud` measures it against PCL.
+std::vector<Eigen::Vector3f> voxel_filter(std::span<const Eigen::Vector3f> points, const VoxelFilterOptions& options = {});
+
+}  // namespace edgescene::sensor::cloud
