@@ -15,6 +15,10 @@ set_source_files_properties(${map_srcs} PROPERTIES COMPILE_OPTIONS "-fno-trappin
 # segmentation, semantic point cloud, feedback fusion, SensorNode). OpenCV stays out of its headers.
 edgescene_layer(edgescene_sensor sensor)
 target_link_libraries(edgescene_sensor PUBLIC edgescene_core)
+# OpenCV (core, imgproc) stays inside sensor .cpp files: the thermal blob detector's connected components.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+target_include_directories(edgescene_sensor SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(edgescene_sensor PRIVATE ${OpenCV_LIBS})
 # nanoflann (header-only, Debian libnanoflann-dev): KD-trees of the semantic cloud chain.
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 target_include_directories(edgescene_sensor SYSTEM PRIVATE ${NANOFLANN_INCLUDE_DIR})

@@ -14,7 +14,7 @@ endfunction()
 
 edgescene_test(test_core core edgescene_core)
 edgescene_test(test_backend backend edgescene_backend edgescene_core)
-edgescene_test(test_sensor sensor edgescene_sensor edgescene_core)
+edgescene_test(test_sensor sensor edgescene_sensor edgescene_sim edgescene_eval edgescene_core)
 edgescene_test(test_sim sim edgescene_sim edgescene_core)
 edgescene_test(test_eval eval edgescene_eval edgescene_core)
 edgescene_test(test_apps apps edgescene_eval edgescene_core nlohmann_json::nlohmann_json)

@@ -1,0 +1,105 @@
+#include "sensor/feedback_fusion.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+
+#include "core/hungarian.hpp"
+#include "sensor/detection.hpp"
+
+namespace edgescene::sensor {
+
+std::vector<int> associate_feedback(const std::vector<Eigen::Vector4d>& boxes, const Feedback& fb,
+                                    const FeedbackFusionOptions& o) {
+  std::vector<int> out(boxes.size(), -1);
+  if (boxes.empty() || fb.persons.empty()) return out;
+  Eigen::MatrixXd cost(boxes.size(), fb.persons.size());
+  for (std::size_t i = 0; i < boxes.size(); ++i)
+    for (std::size_t j = 0; j < fb.persons.size(); ++j) cost(i, j) = 1.0 - iou(boxes[i], fb.persons[j].box);
+  const std::vector<int> a = solve_assignment(cost, 1.0 - o.min_iou);
+  for (std::size_t i = 0; i < boxes.size(); ++i) out[i] = a[i];
+  return out;
+}
+
+std::vector<float> render_feedback_heatmaps(const FeedbackPerson& p, const JointHeatmaps& g, const FeedbackFusionOptions& o) {
+  const int W = g.width, H = g.height;
+  std::vector<float> F(std::size_t(kCocoJoints) * W * H, 0.f);
+  const Eigen::Matrix2d A = g.grid_to_image.leftCols<2>();
+  if (std::abs(A.determinant()) < 1e-12) return F;
+  const Eigen::Matrix2d Ai = A.inverse();
+  const Eigen::Vector2d t = g.grid_to_image.col(2);
+  for (int k = 0; k < kCocoJoints; ++k) {
+    const FeedbackJoint& j = p.joints[k];
+    if (!j.valid() || !j.px.allFinite() || !j.cov.allFinite()) continue;
+    const Eigen::Vector2d mu = Ai * (j.px - t);
+    const Eigen::Matrix2d S = Ai * j.cov * Ai.transpose() + o.sigma0 * o.sigma0 * Eigen::Matrix2d::Identity();
+    const double lmax = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(S).eigenvalues().maxCoeff();
+    const double smax = std::sqrt(lmax);
+    const double peak = o.sigma0 / std::min(o.sigma_max, smax);
+    const int r = static_cast<int>(std::ceil(3 * smax));
+    const Eigen::Matrix2d Si = S.inverse();
+    const int cx = static_cast<int>(std::lround(mu.x())), cy = static_cast<int>(std::lround(mu.y()));
+    float* plane = F.data() + std::size_t(k) * W * H;
+    for (int y = std::max(0, cy - r); y <= std::min(H - 1, cy + r); ++y)
+      for (int x = std::max(0, cx - r); x <= std::min(W - 1, cx + r); ++x) {
+        const Eigen::Vector2d d(x - mu.x(), y - mu.y());
+        plane[std::size_t(y) * W + x] = static_cast<float>(peak * std::exp(-0.5 * d.dot(Si * d)));
+      }
+  }
+  return F;
+}
+
+void fuse_feedback(JointHeatmaps& hm, const FeedbackPerson& p, const FeedbackFusionOptions& o) {
+  const std::vector<float> F = render_feedback_heatmaps(p, hm, o);
+  const float a = static_cast<float>(o.a()), b = static_cast<float>(o.b());
+  for (std::size_t i = 0; i < hm.heat.size() && i < F.size(); ++i) hm.heat[i] += a * F[i] + b * hm.heat[i] * F[i];
+  hm.track_id = p.track_id;
+}
+
+int apply_occlusion(Person2D& person, const FeedbackPerson& fb) {
+  int n = 0;
+  for (int k = 0; k < kCocoJoints; ++k) {
+    const FeedbackJoint& j = fb.joints[k];
+    if (!j.valid() || !j.occluded) continue;
+    Keypoint2D& kp = person.keypoints[k];
+    kp.px = j.px;
+    kp.cov = j.cov;
+    kp.conf = j.score;
+    kp.occluded = true;
+    kp.depth = 0;
+    kp.depth_sigma = 0;
+    ++n;
+  }
+  if (n) person.track_id = fb.track_id;
+  return n;
+}
+
+bool mostly_occluded(const FeedbackPerson& p, const FeedbackFusionOptions& o) {
+  const int v = p.num_valid();
+  return v > 0 && static_cast<double>(p.num_occluded()) / v > o.occluded_person_fraction;
+}
+
+Person2D occluded_person(const FeedbackPerson& fb) {
+  Person2D p;
+  for (int k = 0; k < kCocoJoints; ++k) {
+    const FeedbackJoint& j = fb.joints[k];
+    if (!j.valid()) continue;
+    p.keypoints[k].px = j.px;
+    p.keypoints[k].cov = j.cov;
+    p.keypoints[k].conf = j.score;
+    p.keypoints[k].occluded = true;
+  }
+  p.update_score_and_box();
+  p.score = 0;
+  p.track_id = fb.track_id;
+  return p;
+}
+
+double visible_score(const Person2D& p) {
+  double s = 0;
+  int n = 0;
+  for (int k = 0; k < kCocoJoints; ++k)
+    if (p.keypoints[k].valid() && !p.keypoints[k].occluded) s += p.keypoints[k].conf, ++n;
+  return n ? s / n : 0;
+}
+
+}  // namespace edgescene::sensor

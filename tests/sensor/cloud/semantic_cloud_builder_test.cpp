@@ -1,0 +1,102 @@
+#include "sensor/cloud/semantic_cloud_builder.hpp"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "core/log_prob.hpp"
+#include "sim/room_depth.hpp"
+
+namespace edgescene::sensor {
+namespace {
+
+struct RoomFrame {
+  sim::DepthFrame frame;
+  DepthImage depth;
+  Eigen::Matrix3d K;
+};
+
+RoomFrame room_frame() {
+  RoomFrame r;
+  r.frame = sim::render_depth(sim::furnished_room(), sim::d455_bench_pose());
+  r.depth = DepthImage(r.frame.width, r.frame.height, 1);
+  r.depth.data = r.frame.depth;
+  const auto& c = r.frame.camera;
+  r.K << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1;
+  return r;
+}
+
+TEST(SemanticCloudBuilder, RoomFloorIsLabelledFloorFromExtrinsics) {
+  const RoomFrame r = room_frame();
+  SemanticCloudInput in;
+  in.depth = &r.depth;
+  in.K = r.K;
+  in.T_world_camera = r.frame.T_world_camera;
+  in.floor_z = sim::furnished_room().room_min.z();
+  SemanticCloudStats st;
+  const SemanticCloud c = build_semantic_cloud(in, {}, &st);
+  ASSERT_TRUE(c.consistent());
+  EXPECT_EQ(st.pixels, std::size_t(848) * 480);
+  EXPECT_GT(st.voxels, 1000u);
+  EXPECT_LE(st.inliers, st.voxels);
+  EXPECT_GT(st.floor, 100u);
+  // Every point whose world height is < 5 cm is floor; none above 30 cm is.
+  int low = 0, low_floor = 0, high_floor = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const double z = (r.frame.T_world_camera * c.points[i].cast<double>()).z() - in.floor_z;
+    const bool floor = argmax(c.class_probs(i)) == semantic::kFloor;
+    if (z < 0.05) ++low, low_floor += floor;
+    if (z > 0.30) high_floor += floor;
+  }
+  EXPECT_GT(low, 100);
+  EXPECT_EQ(low_floor, low);
+  EXPECT_EQ(high_floor, 0);
+}
+
+TEST(SemanticCloudBuilder, RansacAgreesWithExtrinsicsOnTheRoom) {
+  const RoomFrame r = room_frame();
+  SemanticCloudInput in;
+  in.depth = &r.depth;
+  in.K = r.K;
+  SemanticCloudStats st;
+  const SemanticCloud c = build_semantic_cloud(in, {}, &st);
+  EXPECT_TRUE(st.ransac);
+  ASSERT_TRUE(st.ground_found);
+  in.T_world_camera = r.frame.T_world_camera;
+  SemanticCloudStats st2;
+  build_semantic_cloud(in, {}, &st2);
+  EXPECT_NEAR(static_cast<double>(st.floor), static_cast<double>(st2.floor), 0.1 * st2.floor);
+}
+
+TEST(SemanticCloudBuilder, AllNanDepthGivesAnEmptyCloudAndCountsEveryPixel) {
+  DepthImage d(64, 48, 1, std::numeric_limits<float>::quiet_NaN());
+  SemanticCloudInput in;
+  in.depth = &d;
+  in.K << 50, 0, 32, 0, 50, 24, 0, 0, 1;
+  SemanticCloudStats st;
+  const SemanticCloud c = build_semantic_cloud(in, {}, &st);
+  EXPECT_TRUE(c.empty());
+  EXPECT_EQ(st.invalid_depth, 64u * 48);
+  DepthImage empty;
+  in.depth = &empty;
+  EXPECT_THROW(build_semantic_cloud(in), std::invalid_argument);
+}
+
+TEST(SemanticCloudBuilder, MalformedLogitsAreAnError) {
+  DepthImage d(64, 48, 1, 2.f);
+  ClassLogits L;
+  L.width = 8;
+  L.height = 6;
+  L.num_classes = 16;
+  L.image_width = 64;
+  L.image_height = 48;
+  L.data.assign(10, 0.f);
+  SemanticCloudInput in;
+  in.depth = &d;
+  in.K << 50, 0, 32, 0, 50, 24, 0, 0, 1;
+  in.logits = &L;
+  EXPECT_THROW(build_semantic_cloud(in), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace edgescene::sensor
