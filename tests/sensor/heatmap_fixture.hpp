@@ -36,8 +36,8 @@ inline JointHeatmaps person_heatmaps(const Eigen::Vector4d& box, double peak = 0
   JointHeatmaps h = empty_heatmaps(box);
   const double w = box[2] - box[0], hh = box[3] - box[1];
   for (int k = 0; k < kCocoJoints; ++k) {
-    const double side = (k == 0) ? 0.5 : (k % 2 ? 0.4 : 0.6);
-    const double row = k == 0 ? 0.08 : k <= 4 ? 0.1 : 0.2 + 0.05 * (k - 5);
+    const double side = (k == 0) ? 0.5 : (k % 2 ? 0.2 : 0.8);
+    const double row = k == 0 ? 0.06 : k <= 4 ? 0.1 : 0.2 + 0.065 * (k - 5);
     add_blob(h, k, Eigen::Vector2d(box[0] + side * w, box[1] + row * hh), peak);
   }
   return h;
