@@ -60,6 +60,7 @@ target_link_libraries(edgescene PRIVATE edgescene_backend edgescene_sensor edges
                       nlohmann_json::nlohmann_json Threads::Threads)
 # OpenCV image/video I/O and drawing: `edgescene sensor` (apps/cmd_sensor.cpp).
 target_link_libraries(edgescene PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
+target_compile_definitions(edgescene PRIVATE EDGESCENE_DEFAULT_MODELS="${CMAKE_SOURCE_DIR}/third_party/models")
 # OctoMap: only the `bench map` baseline uses it (apps/cmd_bench_map.cpp).
 find_package(octomap REQUIRED)
 target_include_directories(edgescene SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})

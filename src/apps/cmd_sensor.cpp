@@ -1,0 +1,243 @@
+// `edgescene sensor --input …`: one smart edge sensor (SensorNode: CenterNet at ~1 Hz + keypoint-
+// tracked crops, batched MoveNet, decoding, 2.5D keypoints when there is depth) on image files, a
+// video, or an RGB-D folder (color/ + depth/, the TUM / ICL-NUIM slambook layout of shared/data/rgbd).
+// Writes the 2.5D poses as JSON and overlay PNGs (boxes, skeletons coloured by joint, occluded joints
+// orange). The networked mode (--backend tcp://…, publishing Pose25DList to a backend) belongs to the
+// net layer; its place is marked below.
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "apps/command.hpp"
+#include "apps/models_dir.hpp"
+#include "apps/output.hpp"
+#include "core/skeleton.hpp"
+#include "eval/datasets/rgbd_sequence.hpp"
+#include "sensor/centernet_detector.hpp"
+#include "sensor/movenet_pose.hpp"
+#include "sensor/sensor_node.hpp"
+#include "sensor/sensor_node_options.hpp"
+
+namespace edgescene::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SensorArgs {
+  std::vector<std::string> inputs;
+  std::string out_dir, models, backend_url, engine = "auto";
+  int max_frames = 0;  // 0 = all (video: 100)
+  bool json_out = false;
+};
+
+/// One input frame: colour (BGR, as OpenCV reads it), optional depth (m), its stamp and a label.
+struct InputFrame {
+  cv::Mat bgr;
+  DepthImage depth;
+  Stamp stamp = 0;
+  std::string label;
+};
+
+bool is_image(const fs::path& p) {
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), ::tolower);
+  return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".bmp" || e == ".ppm" || e == ".pgm";
+}
+
+std::vector<fs::path> sorted_images(const fs::path& dir) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_regular_file() && is_image(e.path())) files.push_back(e.path());
+  std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) {
+    const auto na = a.stem().string(), nb = b.stem().string();
+    return na.size() != nb.size() ? na.size() < nb.size() : na < nb;  // numeric stems in order
+  });
+  return files;
+}
+
+/// Reads every frame the inputs name (up to max_frames); RGB-D folders also give depth and intrinsics.
+std::vector<InputFrame> read_inputs(const SensorArgs& a, Eigen::Matrix3d* K) {
+  std::vector<InputFrame> frames;
+  const int limit = a.max_frames > 0 ? a.max_frames : 1 << 30;
+  constexpr Stamp kSecond = 1'000'000'000;
+  for (const std::string& in : a.inputs) {
+    const fs::path p(in);
+    if (fs::is_directory(p / "color")) {  // RGB-D folder
+      const auto seq = eval::open_rgbd_sequence(p);
+      *K << seq.intrinsics.fx, 0, seq.intrinsics.cx, 0, std::abs(seq.intrinsics.fy), seq.intrinsics.cy, 0, 0, 1;
+      const auto colours = sorted_images(p / "color");
+      for (std::size_t i = 0; i < colours.size() && int(frames.size()) < limit; ++i) {
+        InputFrame f{cv::imread(colours[i].string()), {}, Stamp(i) * kSecond / 30, colours[i].string()};
+        if (i < seq.depth_files.size()) {
+          const auto raw = eval::read_depth_image(seq.depth_files[i]);
+          f.depth = DepthImage(raw.width, raw.height, 1);
+          for (std::size_t k = 0; k < raw.raw.size(); ++k) f.depth.data[k] = float(raw.raw[k] * seq.intrinsics.depth_scale);
+        }
+        frames.push_back(std::move(f));
+      }
+    } else if (fs::is_directory(p)) {
+      for (const auto& file : sorted_images(p))
+        if (int(frames.size()) < limit) frames.push_back({cv::imread(file.string()), {}, Stamp(frames.size()) * 10 * kSecond, file.string()});
+    } else if (is_image(p)) {  // unrelated stills: 10 s apart, so the detector runs on each
+      frames.push_back({cv::imread(p.string()), {}, Stamp(frames.size()) * 10 * kSecond, p.string()});
+    } else {
+      cv::VideoCapture cap(p.string());
+      if (!cap.isOpened()) throw std::runtime_error("cannot open input (not an image, video or RGB-D folder): " + in);
+      const double fps = cap.get(cv::CAP_PROP_FPS) > 0 ? cap.get(cv::CAP_PROP_FPS) : 30;
+      const int video_limit = a.max_frames > 0 ? limit : int(frames.size()) + 100;
+      cv::Mat m;
+      for (int i = 0; int(frames.size()) < video_limit && cap.read(m); ++i)
+        frames.push_back({m.clone(), {}, Stamp(i / fps * kSecond), p.string() + "#" + std::to_string(i)});
+    }
+  }
+  for (const auto& f : frames)
+    if (f.bgr.empty()) throw std::runtime_error("cannot read image: " + f.label);
+  return frames;
+}
+
+ImageU8 to_rgb(const cv::Mat& bgr) {
+  ImageU8 img(bgr.cols, bgr.rows, 3);
+  cv::Mat view(bgr.rows, bgr.cols, CV_8UC3, img.data.data());
+  cv::cvtColor(bgr, view, cv::COLOR_BGR2RGB);
+  return img;
+}
+
+/// COCO-17 limbs for the overlay.
+constexpr std::pair<int, int> kLimbs[] = {{kNose, kLEye}, {kNose, kREye}, {kLEye, kLEar}, {kREye, kREar},
+                                          {kLShoulder, kRShoulder}, {kLShoulder, kLElbow}, {kLElbow, kLWrist},
+                                          {kRShoulder, kRElbow}, {kRElbow, kRWrist}, {kLShoulder, kLHip},
+                                          {kRShoulder, kRHip}, {kLHip, kRHip}, {kLHip, kLKnee}, {kLKnee, kLAnkle},
+                                          {kRHip, kRKnee}, {kRKnee, kRAnkle}};
+
+cv::Scalar joint_colour(int j) {  // hue around the colour wheel by joint index (BGR)
+  cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(j * 170 / kNumCocoJoints, 255, 255)), bgr;
+  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+  const auto c = bgr.at<cv::Vec3b>(0, 0);
+  return {double(c[0]), double(c[1]), double(c[2])};
+}
+
+void draw_overlay(cv::Mat& img, const PoseView& view) {
+  const cv::Scalar orange(0, 140, 255);
+  for (const Person2D& p : view.persons) {
+    cv::rectangle(img, cv::Point2d(p.box[0], p.box[1]), cv::Point2d(p.box[2], p.box[3]), cv::Scalar(255, 255, 255), 1);
+    for (auto [a, b] : kLimbs) {
+      const auto &ka = p.keypoints[a], &kb = p.keypoints[b];
+      if ((ka.valid() || ka.occluded) && (kb.valid() || kb.occluded))
+        cv::line(img, cv::Point2d(ka.px.x(), ka.px.y()), cv::Point2d(kb.px.x(), kb.px.y()), joint_colour(b), 2, cv::LINE_AA);
+    }
+    for (int j = 0; j < kNumCocoJoints; ++j) {
+      const auto& k = p.keypoints[j];
+      if (!k.valid() && !k.occluded) continue;
+      cv::circle(img, cv::Point2d(k.px.x(), k.px.y()), 4, k.occluded ? orange : joint_colour(j), cv::FILLED, cv::LINE_AA);
+    }
+  }
+}
+
+nlohmann::json to_json(const PoseView& view) {
+  nlohmann::json persons = nlohmann::json::array();
+  for (const Person2D& p : view.persons) {
+    nlohmann::json kps = nlohmann::json::array();
+    for (int j = 0; j < kNumCocoJoints; ++j) {
+      const auto& k = p.keypoints[j];
+      kps.push_back({{"name", joint_name(j)}, {"x", k.px.x()}, {"y", k.px.y()}, {"conf", k.conf},
+                     {"cov", {k.cov(0, 0), k.cov(0, 1), k.cov(1, 1)}}, {"depth", k.depth},
+                     {"depth_sigma", k.depth_sigma}, {"occluded", k.occluded}});
+    }
+    persons.push_back({{"score", p.score}, {"box", {p.box[0], p.box[1], p.box[2], p.box[3]}}, {"track_id", p.track_id},
+                       {"keypoints", kps}});
+  }
+  return persons;
+}
+
+void run(const SensorArgs& a) {
+  if (!a.backend_url.empty())
+    // Networked mode: publish each PoseView (and clouds) to the backend over the net layer's ZeroMQ
+    // transport and apply() the feedback it sends back. Not built yet (net layer, another issue).
+    throw std::runtime_error("--backend " + a.backend_url + ": the networked sensor mode is not built yet (net layer)");
+  Eigen::Matrix3d K = Eigen::Matrix3d::Zero();
+  const std::vector<InputFrame> frames = read_inputs(a, &K);
+  if (frames.empty()) throw std::runtime_error("no frames in the input");
+  const int w = frames[0].bgr.cols, h = frames[0].bgr.rows;
+  if (K(0, 0) == 0) K << w, 0, 0.5 * w, 0, w, 0.5 * h, 0, 0, 1;  // uncalibrated stills: ~53° field of view
+  const Camera camera("sensor", frames[0].depth.empty() ? CameraKind::kRgb : CameraKind::kRgbd, {w, h}, K, {},
+                      Eigen::Isometry3d::Identity());
+
+  const std::string dir = models_dir(a.models);
+  sensor::EngineOptions engine;
+  engine.backend = a.engine == "opencv" ? sensor::EngineBackend::kOpenCv
+                   : a.engine == "onnxruntime" ? sensor::EngineBackend::kOnnxRuntime : sensor::EngineBackend::kAuto;
+  sensor::SensorModels models;
+  sensor::CenterNetOptions det;
+  det.model = dir + "/centernet.onnx";
+  det.engine = engine;
+  models.detector = std::make_unique<sensor::CenterNetDetector>(det);
+  sensor::MoveNetOptions pose;
+  pose.model = dir + "/movenet-lightning.onnx";
+  pose.engine = engine;
+  models.pose = std::make_unique<sensor::MoveNetPose>(pose);
+  sensor::SensorNodeOptions options;
+  sensor::SensorNode node(camera, options, std::move(models));
+
+  if (!a.out_dir.empty()) fs::create_directories(a.out_dir);
+  nlohmann::json out_frames = nlohmann::json::array();
+  double total_ms = 0;
+  std::size_t total_persons = 0;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    progress("sensor", long(i + 1), long(frames.size()));
+    sensor::SensorFrame f;
+    f.camera_id = camera.id;
+    f.stamp = frames[i].stamp;
+    f.rgb = to_rgb(frames[i].bgr);
+    if (frames[i].depth.width == w && frames[i].depth.height == h) f.depth = frames[i].depth;
+    const sensor::SensorOutput o = node.process(f);
+    const double ms = o.timings.detect_ms + o.timings.pose_ms + o.timings.fusion_ms + o.timings.depth_ms;
+    total_ms += ms;
+    total_persons += o.poses.persons.size();
+    out_frames.push_back({{"index", i}, {"source", frames[i].label}, {"stamp", f.stamp}, {"ms", ms},
+                          {"detect_ms", o.timings.detect_ms}, {"pose_ms", o.timings.pose_ms},
+                          {"persons", to_json(o.poses)}});
+    if (!a.out_dir.empty()) {
+      cv::Mat overlay = frames[i].bgr.clone();
+      draw_overlay(overlay, o.poses);
+      char name[32];
+      std::snprintf(name, sizeof name, "overlay_%05zu.png", i);
+      cv::imwrite((fs::path(a.out_dir) / name).string(), overlay);
+    }
+  }
+  nlohmann::json result{{"frames", frames.size()}, {"persons", total_persons},
+                        {"ms_per_frame", total_ms / double(frames.size())}, {"poses", out_frames}};
+  if (!a.out_dir.empty()) std::ofstream(fs::path(a.out_dir) / "poses.json") << result.dump(1) << "\n";
+  if (a.json_out) {
+    print_json(result);
+    return;
+  }
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& f : out_frames)
+    rows.push_back({std::to_string(f["index"].get<int>()), f["source"], std::to_string(f["persons"].size()), fmt(f["ms"].get<double>())});
+  if (rows.size() > 20) rows.resize(20);
+  print_table({"frame", "source", "persons", "ms"}, rows);
+  std::printf("%zu frames, %zu persons, %.1f ms per frame%s\n", frames.size(), total_persons, total_ms / double(frames.size()),
+              a.out_dir.empty() ? "" : (", overlays and poses.json in " + a.out_dir).c_str());
+}
+
+const CommandRegistrar reg([](CLI::App& root) {
+  auto a = std::make_shared<SensorArgs>();
+  CLI::App* c = root.add_subcommand("sensor", "Run one smart edge sensor on image files, a video or an RGB-D folder");
+  c->add_option("--input", a->inputs, "Image file(s), an image folder, a video, or an RGB-D folder (color/, depth/)")->required();
+  c->add_option("--out", a->out_dir, "Write overlay PNGs and poses.json here");
+  c->add_option("--frames", a->max_frames, "At most this many frames (default: all; a video: 100)");
+  c->add_option("--models", a->models, "Directory of the converted networks (default: third_party/models)");
+  c->add_option("--engine", a->engine, "Inference backend: auto, onnxruntime or opencv")
+      ->check(CLI::IsMember({"auto", "onnxruntime", "opencv"}));
+  c->add_option("--backend", a->backend_url, "Backend address (tcp://host:port) for the networked mode (net layer; not built yet)");
+  c->add_flag("--json", a->json_out, "Print one JSON object with the results on stdout");
+  c->callback([a] { run(*a); });
+});
+
+}  // namespace
+}  // namespace edgescene::apps
