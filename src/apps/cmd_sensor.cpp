@@ -1,6 +1,7 @@
 // `edgescene sensor --input …`: one smart edge sensor (SensorNode: CenterNet at ~1 Hz + keypoint-
 // tracked crops, batched MoveNet, decoding, 2.5D keypoints when there is depth) on image files, a
-// video, or an RGB-D folder (color/ + depth/, the TUM / ICL-NUIM slambook layout of shared/data/rgbd).
+// video, an RGB-D folder (color/ + depth/, the TUM / ICL-NUIM slambook layout of shared/data/rgbd) or an
+// organised RGB-D cloud (.pcd: colour + z per pixel, intrinsics fitted to its points).
 // Writes the 2.5D poses as JSON and overlay PNGs (boxes, skeletons coloured by joint, occluded joints
 // orange). The networked mode (--backend tcp://…, publishing Pose25DList to a backend) belongs to the
 // net layer; its place is marked below.
@@ -17,6 +18,8 @@
 #include "apps/models_dir.hpp"
 #include "apps/output.hpp"
 #include "core/skeleton.hpp"
+#include "eval/datasets/organised_cloud.hpp"
+#include "eval/datasets/pointcloud_io.hpp"
 #include "eval/datasets/rgbd_sequence.hpp"
 #include "sensor/centernet_detector.hpp"
 #include "sensor/movenet_pose.hpp"
@@ -32,6 +35,7 @@ struct SensorArgs {
   std::vector<std::string> inputs;
   std::string out_dir, models, backend_url, engine = "auto";
   int max_frames = 0;  // 0 = all (video: 100)
+  int skip = 0;        // video frames dropped before the first one processed
   bool json_out = false;
 };
 
@@ -80,6 +84,14 @@ std::vector<InputFrame> read_inputs(const SensorArgs& a, Eigen::Matrix3d* K) {
         }
         frames.push_back(std::move(f));
       }
+    } else if (p.extension() == ".pcd" || p.extension() == ".PCD") {  // organised RGB-D cloud: colour + z, K fitted
+      const eval::OrganisedRgbd c = eval::rgbd_from_organised_cloud(eval::read_pcd(p));
+      *K = c.K;
+      std::fprintf(stderr, "%s: K fitted to %zu points (fx %.2f fy %.2f cx %.2f cy %.2f, rms %.3f px)\n", in.c_str(), c.fit_points,
+                   c.K(0, 0), c.K(1, 1), c.K(0, 2), c.K(1, 2), c.fit_rms_px);
+      cv::Mat bgr;
+      cv::cvtColor(cv::Mat(c.rgb.height, c.rgb.width, CV_8UC3, const_cast<std::uint8_t*>(c.rgb.data.data())), bgr, cv::COLOR_RGB2BGR);
+      if (int(frames.size()) < limit) frames.push_back({bgr, c.depth, Stamp(frames.size()) * 10 * kSecond, p.string()});
     } else if (fs::is_directory(p)) {
       for (const auto& file : sorted_images(p))
         if (int(frames.size()) < limit) frames.push_back({cv::imread(file.string()), {}, Stamp(frames.size()) * 10 * kSecond, file.string()});
@@ -92,7 +104,7 @@ std::vector<InputFrame> read_inputs(const SensorArgs& a, Eigen::Matrix3d* K) {
       const int video_limit = a.max_frames > 0 ? limit : int(frames.size()) + 100;
       cv::Mat m;
       for (int i = 0; int(frames.size()) < video_limit && cap.read(m); ++i)
-        frames.push_back({m.clone(), {}, Stamp(i / fps * kSecond), p.string() + "#" + std::to_string(i)});
+        if (i >= a.skip) frames.push_back({m.clone(), {}, Stamp(i / fps * kSecond), p.string() + "#" + std::to_string(i)});
     }
   }
   for (const auto& f : frames)
@@ -228,9 +240,10 @@ void run(const SensorArgs& a) {
 const CommandRegistrar reg([](CLI::App& root) {
   auto a = std::make_shared<SensorArgs>();
   CLI::App* c = root.add_subcommand("sensor", "Run one smart edge sensor on image files, a video or an RGB-D folder");
-  c->add_option("--input", a->inputs, "Image file(s), an image folder, a video, or an RGB-D folder (color/, depth/)")->required();
+  c->add_option("--input", a->inputs, "Image file(s), an image folder, a video, an RGB-D folder (color/, depth/) or an organised RGB-D cloud (.pcd)")->required();
   c->add_option("--out", a->out_dir, "Write overlay PNGs and poses.json here");
   c->add_option("--frames", a->max_frames, "At most this many frames (default: all; a video: 100)");
+  c->add_option("--skip", a->skip, "Video: start at this frame (the ones before are read and dropped)")->check(CLI::NonNegativeNumber);
   c->add_option("--models", a->models, "Directory of the converted networks (default: third_party/models)");
   c->add_option("--engine", a->engine, "Inference backend: auto, onnxruntime or opencv")
       ->check(CLI::IsMember({"auto", "onnxruntime", "opencv"}));

@@ -23,7 +23,9 @@ struct KeypointDepthOptions {
   double torso_tb_gap = 0.7;        ///< m; shoulders/hips differ → take the larger (original.md §3.7)
   double max_torso_deviation = 0.75;///< m; joints further from the torso depth take it (original.md §3.7)
   double deviation_sigma = 0.75;    ///< m; σ of such a replaced joint (original.md §3.7)
-  double min_person_conf = 0.5;     ///< persons at or below det_thresh get no depth (original.md §3.7)
+  /// Persons at or below this get no depth (original.md §3.7: det_thresh 0.5, on its network's peaks);
+  /// the same MoveNet-measured value as HumanTrackingOptions::min_person_score (see there).
+  double min_person_conf = 0.35;
   double overlap_min_iou = 0.03;    ///< smaller of two persons with IoU in (0.03, 0.40] gets no depth (original.md §3.7)
   double overlap_max_iou = 0.40;
 };

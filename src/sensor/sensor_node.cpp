@@ -101,7 +101,8 @@ struct SensorNode::Impl {
     for (int i : human_nms(persons, options.tracking)) {
       Person2D& p = persons[i];
       const bool any_occ = std::any_of(p.keypoints.begin(), p.keypoints.end(), [](const Keypoint2D& k) { return k.occluded; });
-      if (p.num_valid() > 0 && (p.score > options.tracking.min_person_score || any_occ)) kept.push_back(std::move(p));
+      const bool confident = p.num_valid() >= options.tracking.min_valid_joints && p.score > options.tracking.min_person_score;
+      if (p.num_valid() > 0 && (confident || any_occ)) kept.push_back(std::move(p));
     }
     tracked = crops_from_keypoints(kept, options.tracking);
     // Re-add fully occluded feedback persons that no crop took.

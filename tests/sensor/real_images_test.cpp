@@ -1,4 +1,5 @@
-// Acceptance on real images (Debian opencv-doc samples): CenterNet + batched MoveNet + decoding.
+// Acceptance on real images (Debian opencv-doc samples): CenterNet + batched MoveNet + decoding, alone
+// and through SensorNode (detector frame + keypoint-tracked frames, its person gate).
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 
@@ -11,6 +12,8 @@
 #include "sensor/centernet_detector.hpp"
 #include "sensor/heatmap_decoder.hpp"
 #include "sensor/movenet_pose.hpp"
+#include "sensor/sensor_node.hpp"
+#include "sensor/sensor_node_options.hpp"
 
 namespace edgescene::sensor {
 namespace {
@@ -98,20 +101,67 @@ TEST(RealImages, MessiYieldsThePlayerWithAPlausibleSkeleton) {
   }
 }
 
-TEST(RealImages, VtestFrameYieldsAtLeastEightPedestrians) {
+/// Frames first..last of vtest.avi (768 × 576, 10 fps).
+std::vector<cv::Mat> vtest_frames(const std::filesystem::path& path, int first, int last) {
+  cv::VideoCapture cap(path.string());
+  std::vector<cv::Mat> frames;
+  cv::Mat m;
+  for (int i = 0; i <= last && cap.read(m); ++i)
+    if (i >= first) frames.push_back(m.clone());
+  return frames;
+}
+
+// Frame 700 shows 8 walking pedestrians (checked by eye on the overlay), a bin, two cones and a rock.
+TEST(RealImages, VtestDetectorFindsThePedestrians) {
   ES_REQUIRE_FILE(video_path, kSamples / "vtest.avi");
   ES_REQUIRE_FILE(det_model, test::model_path("centernet"));
-  cv::VideoCapture cap(video_path.string());
-  ASSERT_TRUE(cap.isOpened());
-  cv::Mat frame;
-  for (int i = 0; i <= 100; ++i) ASSERT_TRUE(cap.read(frame)) << "frame " << i;
+  const auto frames = vtest_frames(video_path, 700, 700);
+  ASSERT_EQ(frames.size(), 1u);
   CenterNetDetector detector(detector_options());
-  const Detections people = persons(detector.detect(to_rgb(frame)));
-  std::cerr << "vtest frame 100: " << people.size() << " persons\n";
+  const Detections people = persons(detector.detect(to_rgb(frames[0])));
+  std::cerr << "vtest frame 700: " << people.size() << " person boxes\n";
+  // 8 pedestrians + 2 false positives (bin, cone) at score ≥ 0.3; SensorNode's pose gate drops those.
   EXPECT_GE(people.size(), 8u);
   for (const auto& d : people) {
     EXPECT_GE(d.score, detector.options().score_threshold);
     EXPECT_GT(d.box[3] - d.box[1], d.box[2] - d.box[0]) << "pedestrians are upright";
+  }
+}
+
+// Through the node, as `edgescene sensor --input vtest.avi --skip 700` runs it: the detector frame and
+// three keypoint-tracked frames after it.
+TEST(RealImages, VtestThroughSensorNodeYieldsAtLeastEightPedestrians) {
+  ES_REQUIRE_FILE(video_path, kSamples / "vtest.avi");
+  ES_REQUIRE_FILE(det_model, test::model_path("centernet"));
+  ES_REQUIRE_FILE(pose_model, test::model_path("movenet-lightning"));
+  const auto frames = vtest_frames(video_path, 700, 703);
+  ASSERT_EQ(frames.size(), 4u);
+  Eigen::Matrix3d K;
+  K << 768, 0, 384, 0, 768, 288, 0, 0, 1;
+  SensorModels models;
+  models.detector = std::make_unique<CenterNetDetector>(detector_options());
+  models.pose = std::make_unique<MoveNetPose>(pose_options());
+  const SensorNodeOptions options;
+  SensorNode node(Camera("vtest", CameraKind::kRgb, {768, 576}, K, {}, Eigen::Isometry3d::Identity()), options,
+                  std::move(models));
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    SensorFrame f;
+    f.camera_id = "vtest";
+    f.stamp = Stamp(700 + i) * 100'000'000;  // 10 fps
+    f.rgb = to_rgb(frames[i]);
+    const SensorOutput out = node.process(f);
+    const auto& ps = out.poses.persons;
+    std::cerr << "vtest frame " << 700 + i << " through SensorNode: " << ps.size() << " persons\n";
+    for (const Person2D& p : ps) {
+      EXPECT_GE(p.num_valid(), options.tracking.min_valid_joints);
+      EXPECT_GT(p.score, options.tracking.min_person_score);
+    }
+    if (i == 0) {  // the detector frame
+      EXPECT_GE(ps.size(), 8u);
+      for (const Person2D& p : ps) EXPECT_GT(p.box[3] - p.box[1], p.box[2] - p.box[0]) << "upright skeletons";
+    } else {       // crops from the previous frame's keypoints; one walker passes behind a sign
+      EXPECT_GE(ps.size(), 7u) << "frame " << 700 + i;
+    }
   }
 }
 
