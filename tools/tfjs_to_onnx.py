@@ -87,7 +87,8 @@ def same_pads(size, k, s, d):
 
 
 class Converter:
-    def __init__(self, model, weights, input_hw, batch):
+    def __init__(self, model, weights, input_hw, batch, relu6="relu"):
+        self.relu6 = relu6
         self.nodes = {n["name"]: n for n in model["modelTopology"]["node"]}
         self.weights = weights
         self.input_hw = input_hw
@@ -186,6 +187,10 @@ class Converter:
         s = self.shape[x]
         if op == "Relu":
             y = self.emit("Relu", [x], base)
+        elif op == "Relu6" and self.relu6 == "clip":  # one Clip: ORT fuses it into the Conv
+            lo = self.const(np.array(0, np.float32), base + "_zero")
+            hi = self.const(np.array(6, np.float32), base + "_six")
+            y = self.emit("Clip", [x, lo, hi], base)
         elif op == "Relu6":  # Relu(x) - Relu(x - 6): portable to OpenCV 4.6 and ORT
             r = self.emit("Relu", [x], base + "_r6a")
             shifted = self.emit("Sub", [x, self.const(np.array(6, np.float32), base + "_six")], base + "_r6s")
@@ -294,6 +299,9 @@ def main():
     ap.add_argument("--input-size", type=int, nargs=2, metavar=("H", "W"),
                     help="input height and width (default: the Placeholder's static shape)")
     ap.add_argument("--batch", default="dynamic", help="'dynamic' (symbolic N) or a fixed batch size")
+    ap.add_argument("--relu6", choices=("relu", "clip"), default="relu",
+                    help="Relu6 as Relu(x) - Relu(x - 6) (default; OpenCV 4.6 reads it) or as one opset-11 Clip "
+                         "(ONNX Runtime fuses it into the Conv; OpenCV 4.6 rejects it)")
     args = ap.parse_args()
 
     model = json.load(open(args.model_json))
@@ -306,7 +314,7 @@ def main():
         hw = (dims[1], dims[2])
         if min(hw) <= 0:
             sys.exit(f"{args.model_json}: input size not static, pass --input-size H W")
-    conv = Converter(model, weights, hw, args.batch)
+    conv = Converter(model, weights, hw, args.batch, args.relu6)
     outputs = []
     for spec in args.outputs.split(","):
         tf_name, _, onnx_name = spec.partition(":")

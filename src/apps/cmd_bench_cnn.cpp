@@ -1,6 +1,7 @@
 // `edgescene bench cnn`: the paper's Tables 2 and 3 on this CPU. Per network and backend the median
-// time of one inference (input packed, outputs copied out); and the top-down pose step (warp crops +
-// MoveNet + copy the heads) for 1..6 person crops, batched in one run vs one run per crop.
+// time of one inference (input packed, outputs copied out; ONNX Runtime on both its own and the portable
+// file); and the top-down pose step (warp crops + MoveNet + copy the heads) for 1..6 person crops,
+// batched in one run vs one run per crop, alternating, with the machine's load average recorded.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -23,9 +24,17 @@ struct BenchCnnArgs {
   std::string models;
   int runs = 15;
   int threads = 2;
+  bool spin = false;
   std::string backend = "auto";
   bool json_out = false;
 };
+
+double elapsed_ms(clock_type::time_point t0) { return std::chrono::duration<double, std::milli>(clock_type::now() - t0).count(); }
+
+double quantile(std::vector<double> t, double q) {
+  std::sort(t.begin(), t.end());
+  return t[std::size_t(q * double(t.size() - 1) + 0.5)];
+}
 
 template <class F>
 double median_ms(int runs, F&& f) {
@@ -34,10 +43,9 @@ double median_ms(int runs, F&& f) {
   for (int i = 0; i < runs; ++i) {
     const auto t0 = clock_type::now();
     f();
-    t.push_back(std::chrono::duration<double, std::milli>(clock_type::now() - t0).count());
+    t.push_back(elapsed_ms(t0));
   }
-  std::nth_element(t.begin(), t.begin() + long(t.size() / 2), t.end());
-  return t[t.size() / 2];
+  return quantile(t, 0.5);
 }
 
 std::string cpu_model() {
@@ -46,6 +54,14 @@ std::string cpu_model() {
   while (std::getline(f, line))
     if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
   return "unknown";
+}
+
+/// 1-minute load average (the machine is shared: the figures depend on it), −1 when unknown.
+double load_average() {
+  std::ifstream f("/proc/loadavg");
+  double l = -1;
+  f >> l;
+  return l;
 }
 
 /// A textured test image (the timing does not depend on content; no file needed).
@@ -59,6 +75,7 @@ ImageU8 test_image(int w, int h) {
 
 void run(const BenchCnnArgs& a) {
   using namespace sensor;
+  namespace fs = std::filesystem;
   const std::string dir = models_dir(a.models);
   std::vector<EngineBackend> backends;
   if (a.backend == "auto" || a.backend == "onnxruntime") {
@@ -70,57 +87,89 @@ void run(const BenchCnnArgs& a) {
   nlohmann::json out;
   out["cpu"] = cpu_model();
   out["threads"] = a.threads;
+  out["spin"] = a.spin;
   out["runs"] = a.runs;
+  out["load_avg_start"] = load_average();
   out["models"] = nlohmann::json::array();
-  struct Net { std::string name, file; int size; };
-  const std::vector<Net> nets{{"centernet", "centernet.onnx", 512}, {"movenet-lightning", "movenet-lightning.onnx", 192}};
+  struct Net { std::string name; int size; };
+  const std::vector<Net> nets{{"centernet", 512}, {"movenet-lightning", 192}};
   for (EngineBackend b : backends)
     for (const Net& n : nets) {
-      auto engine = make_inference_engine(dir + "/" + n.file, {b, a.threads});
-      Tensor input{{1, n.size, n.size, 3}, std::vector<float>(std::size_t(n.size) * n.size * 3)};
-      for (std::size_t i = 0; i < input.size(); ++i) input.data[i] = float((i * 2654435761u >> 9) & 0xff);
-      progress("bench cnn " + n.name + " " + engine->backend_name(), 0, 1);
-      const double ms = median_ms(a.runs, [&] { engine->run(input); });
-      out["models"].push_back({{"name", n.name}, {"backend", engine->backend_name()},
-                               {"input", std::to_string(n.size) + "x" + std::to_string(n.size)}, {"ms", ms}});
+      // ONNX Runtime: its own file (ReLU6 as Clip) and the portable one, side by side.
+      std::vector<std::string> files{model_file(dir, n.name, b)};
+      if (files[0] != dir + "/" + n.name + ".onnx") files.push_back(dir + "/" + n.name + ".onnx");
+      for (const std::string& file : files) {
+        auto engine = make_inference_engine(file, {b, a.threads, a.spin});
+        Tensor input{{1, n.size, n.size, 3}, std::vector<float>(std::size_t(n.size) * n.size * 3)};
+        for (std::size_t i = 0; i < input.size(); ++i) input.data[i] = float((i * 2654435761u >> 9) & 0xff);
+        progress("bench cnn " + n.name + " " + engine->backend_name(), 0, 1);
+        const double ms = median_ms(a.runs, [&] { engine->run(input); });
+        out["models"].push_back({{"name", n.name}, {"backend", engine->backend_name()}, {"file", fs::path(file).filename().string()},
+                                 {"input", std::to_string(n.size) + "x" + std::to_string(n.size)}, {"ms", ms}});
+      }
     }
 
-  // Pose step for 1..6 crops on the first backend (ONNX Runtime when built in).
+  // Pose step for 1..6 crops on the first backend (ONNX Runtime when built in). Batched and one by
+  // one alternate within each run, so that a change of the machine's load hits both alike.
   MoveNetOptions po;
-  po.model = dir + "/movenet-lightning.onnx";
-  po.engine = {backends.front(), a.threads};
+  po.model = model_file(dir, "movenet-lightning", backends.front());
+  po.engine = {backends.front(), a.threads, a.spin};
   MoveNetPose pose(po);
   const ImageU8 img = test_image(848, 480);
   std::vector<Eigen::Vector4d> boxes;
   for (int i = 0; i < 6; ++i) boxes.emplace_back(40 + 130 * i, 60 + 10 * i, 140 + 130 * i, 380 + 10 * i);
-  nlohmann::json batch, single;
-  for (int n = 1; n <= 6; ++n) {
-    progress("bench cnn pose crops", n, 6);
+  std::vector<std::vector<double>> tb(7), ts(7);
+  for (int n = 1; n <= 6; ++n) {  // warm-up of every batch size
     const std::vector<Eigen::Vector4d> b(boxes.begin(), boxes.begin() + n);
-    batch[std::to_string(n)] = median_ms(a.runs, [&] { pose.estimate(img, b); });
-    single[std::to_string(n)] = median_ms(a.runs, [&] { pose.estimate_one_by_one(img, b); });
+    pose.estimate(img, b);
+  }
+  for (int r = 0; r < a.runs; ++r) {
+    progress("bench cnn pose crops", r + 1, a.runs);
+    for (int n = 1; n <= 6; ++n) {
+      const std::vector<Eigen::Vector4d> b(boxes.begin(), boxes.begin() + n);
+      auto t0 = clock_type::now();
+      pose.estimate(img, b);
+      tb[n].push_back(elapsed_ms(t0));
+      t0 = clock_type::now();
+      pose.estimate_one_by_one(img, b);
+      ts[n].push_back(elapsed_ms(t0));
+    }
+  }
+  nlohmann::json batch, single, batch_min;
+  for (int n = 1; n <= 6; ++n) {
+    batch[std::to_string(n)] = quantile(tb[n], 0.5);
+    single[std::to_string(n)] = quantile(ts[n], 0.5);
+    batch_min[std::to_string(n)] = quantile(tb[n], 0.0);
   }
   out["pose_backend"] = backend_name(backends.front());
+  out["pose_file"] = fs::path(po.model).filename().string();
   out["pose_batch_ms"] = batch;
   out["pose_single_ms"] = single;
+  out["pose_batch_min_ms"] = batch_min;  // the least contended run of each
   const double ratio = batch["6"].get<double>() / batch["1"].get<double>();
   out["pose_batch_ratio_6_1"] = ratio;
+  out["pose_batch_ratio_6_1_min"] = batch_min["6"].get<double>() / batch_min["1"].get<double>();
   out["pose_single_ratio_6_1"] = single["6"].get<double>() / single["1"].get<double>();
+  out["load_avg_end"] = load_average();
   out["acceptance"] = {{"target_ratio", 3.0}, {"met", ratio <= 3.0}};
   if (a.json_out) {
     print_json(out);
     return;
   }
-  std::printf("CPU: %s, %d intra-op threads, median of %d runs\n", out["cpu"].get<std::string>().c_str(), a.threads, a.runs);
+  std::printf("CPU: %s, %d intra-op threads%s, median of %d runs, load average %.1f -> %.1f\n", out["cpu"].get<std::string>().c_str(),
+              a.threads, a.spin ? " (spinning)" : "", a.runs, out["load_avg_start"].get<double>(), out["load_avg_end"].get<double>());
   std::vector<std::vector<std::string>> rows;
   for (const auto& m : out["models"])
-    rows.push_back({m["name"], m["backend"], m["input"], fmt(m["ms"].get<double>())});
-  print_table({"model", "backend", "input", "ms"}, rows);
+    rows.push_back({m["name"], m["backend"], m["file"], m["input"], fmt(m["ms"].get<double>())});
+  print_table({"model", "backend", "file", "input", "ms"}, rows);
   rows.clear();
-  for (int n = 1; n <= 6; ++n)
-    rows.push_back({std::to_string(n), fmt(batch[std::to_string(n)].get<double>()), fmt(single[std::to_string(n)].get<double>())});
-  print_table({"crops", "batched ms", "one by one ms"}, rows);
-  std::printf("6 crops batched / 1 crop: %.2f (target <= 3.0, paper's Jetson 3.2): %s\n", ratio, ratio <= 3.0 ? "met" : "NOT met");
+  for (int n = 1; n <= 6; ++n) {
+    const std::string k = std::to_string(n);
+    rows.push_back({k, fmt(batch[k].get<double>()), fmt(batch_min[k].get<double>()), fmt(single[k].get<double>())});
+  }
+  print_table({"crops", "batched ms", "batched min ms", "one by one ms"}, rows);
+  std::printf("6 crops batched / 1 crop: %.2f (min: %.2f; target <= 3.0, paper's Jetson 3.2): %s\n", ratio,
+              out["pose_batch_ratio_6_1_min"].get<double>(), ratio <= 3.0 ? "met" : "NOT met");
 }
 
 const CommandRegistrar reg([](CLI::App& root) {
@@ -128,8 +177,9 @@ const CommandRegistrar reg([](CLI::App& root) {
   auto a = std::make_shared<BenchCnnArgs>();
   CLI::App* c = bench.add_subcommand("cnn", "Time the sensor's networks per backend and the batched pose step for 1..6 crops");
   c->add_option("--models", a->models, "Directory of the converted networks (default: third_party/models)");
-  c->add_option("--runs", a->runs, "Timed runs per figure (median; default 15, after one warm-up)");
-  c->add_option("--threads", a->threads, "Intra-op threads (default 2: this machine's cores)");
+  c->add_option("--runs", a->runs, "Timed runs per figure (median; default 15, after one warm-up)")->check(CLI::PositiveNumber);
+  c->add_option("--threads", a->threads, "Intra-op threads (default 2: this machine's cores)")->check(CLI::PositiveNumber);
+  c->add_flag("--spin", a->spin, "Let ONNX Runtime's pool threads spin while waiting (default off)");
   c->add_option("--backend", a->backend, "auto (all built in), onnxruntime or opencv")
       ->check(CLI::IsMember({"auto", "onnxruntime", "opencv"}));
   c->add_flag("--json", a->json_out, "Print one JSON object with the results on stdout");

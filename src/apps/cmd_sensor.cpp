@@ -185,11 +185,11 @@ void run(const SensorArgs& a) {
                    : a.engine == "onnxruntime" ? sensor::EngineBackend::kOnnxRuntime : sensor::EngineBackend::kAuto;
   sensor::SensorModels models;
   sensor::CenterNetOptions det;
-  det.model = dir + "/centernet.onnx";
+  det.model = sensor::model_file(dir, "centernet", engine.backend);
   det.engine = engine;
   models.detector = std::make_unique<sensor::CenterNetDetector>(det);
   sensor::MoveNetOptions pose;
-  pose.model = dir + "/movenet-lightning.onnx";
+  pose.model = sensor::model_file(dir, "movenet-lightning", engine.backend);
   pose.engine = engine;
   models.pose = std::make_unique<sensor::MoveNetPose>(pose);
   sensor::SensorNodeOptions options;

@@ -23,6 +23,14 @@ const char* backend_name(EngineBackend backend) {
   }
 }
 
+std::string model_file(const std::string& dir, const std::string& name, EngineBackend backend) {
+  if (backend == EngineBackend::kAuto && onnxruntime_available()) backend = EngineBackend::kOnnxRuntime;
+  const std::string ort = dir + "/" + name + ".ort.onnx";
+  std::error_code ec;
+  if (backend == EngineBackend::kOnnxRuntime && std::filesystem::is_regular_file(ort, ec)) return ort;
+  return dir + "/" + name + ".onnx";
+}
+
 std::unique_ptr<InferenceEngine> make_inference_engine(const std::string& model_path, const EngineOptions& options) {
   namespace fs = std::filesystem;
   std::error_code ec;

@@ -19,6 +19,10 @@ enum class EngineBackend { kAuto, kOnnxRuntime, kOpenCv };
 struct EngineOptions {
   EngineBackend backend = EngineBackend::kAuto;  ///< kAuto: ONNX Runtime when built in, else OpenCV
   int threads = 2;                               ///< intra-op threads (this machine: 2 cores)
+  /// ONNX Runtime's pool threads spin while waiting for work. Off: measured on this shared 2-core VM
+  /// (load 8), MoveNet 6 crops median 57 ms without spinning vs 103 ms with, 1 crop 12 vs 21 ms: a
+  /// spinning thread takes the core from the one doing the work. An idle, dedicated sensor may prefer on.
+  bool spin = false;
 };
 
 class InferenceEngine {
@@ -33,6 +37,12 @@ class InferenceEngine {
 /// Opens a model. Throws std::runtime_error naming the file when it is missing, unreadable or not a
 /// valid model, or when the requested backend is not built in.
 std::unique_ptr<InferenceEngine> make_inference_engine(const std::string& model_path, const EngineOptions& options = {});
+
+/// The file of network `name` in `dir` for a backend: ONNX Runtime (also kAuto when built in) takes
+/// `<name>.ort.onnx` when it exists (ReLU6 as one Clip, which ORT fuses into the convolution: measured
+/// 2× faster, docs/sensor-inference.md), everything else the portable `<name>.onnx` (ReLU6 as
+/// Relu(x) − Relu(x − 6), which OpenCV 4.6 reads).
+std::string model_file(const std::string& dir, const std::string& name, EngineBackend backend);
 
 /// True when this build has the ONNX Runtime backend (third_party/onnxruntime was present at configure).
 bool onnxruntime_available();

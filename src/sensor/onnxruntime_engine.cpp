@@ -21,7 +21,8 @@ class OnnxRuntimeEngine final : public InferenceEngine {
     Ort::SessionOptions so;
     so.SetIntraOpNumThreads(std::max(1, options.threads));
     so.SetInterOpNumThreads(1);
-    so.SetGraphOptimizationLevel(GraphOptimizationLevel::ORT_ENABLE_ALL);
+    so.SetGraphOptimizationLevel(GraphOptimizationLevel::ORT_ENABLE_ALL);  // measured best of basic/extended/all
+    so.AddConfigEntry("session.intra_op.allow_spinning", options.spin ? "1" : "0");
     try {
       session_ = std::make_unique<Ort::Session>(environment(), path.c_str(), so);
     } catch (const Ort::Exception& e) {

@@ -55,14 +55,18 @@ std::vector<EngineBackend> backends() {
   return b;
 }
 
-void check_golden(const std::string& model) {
-  ES_REQUIRE_FILE(onnx, model_path(model));
+/// `variant` "" = the portable file (both backends), "ort" = the ONNX-Runtime-only file (ReLU6 as Clip).
+void check_golden(const std::string& model, const std::string& variant = "") {
+  ES_REQUIRE_FILE(onnx, variant.empty() ? model_path(model) : third_party_dir() / "models" / (model + "." + variant + ".onnx"));
   ES_REQUIRE_FILE(dir, third_party_dir() / "golden" / model);
   const auto meta = nlohmann::json::parse(std::ifstream(dir / "golden.json"));
   Tensor input;
   for (int d : meta["input"]["shape"]) input.shape.push_back(d);
   input.data = read_f32(dir / meta["input"]["file"].get<std::string>());
-  for (EngineBackend backend : backends()) {
+  std::vector<EngineBackend> bs = backends();
+  if (variant == "ort") bs = {EngineBackend::kOnnxRuntime};
+  if (variant == "ort" && !onnxruntime_available()) GTEST_SKIP() << "ONNX Runtime not built in";
+  for (EngineBackend backend : bs) {
     auto engine = make_inference_engine(onnx.string(), {backend, 2});
     const std::vector<Tensor> outs = engine->run(input);
     const auto names = engine->output_names();
@@ -82,6 +86,8 @@ void check_golden(const std::string& model) {
 }
 
 TEST(InferenceEngine, MoveNetMatchesTfjsGolden) { check_golden("movenet-lightning"); }
+TEST(InferenceEngine, MoveNetOrtVariantMatchesTfjsGolden) { check_golden("movenet-lightning", "ort"); }
+TEST(InferenceEngine, CenterNetOrtVariantMatchesTfjsGolden) { check_golden("centernet", "ort"); }
 TEST(InferenceEngine, CenterNetMatchesTfjsGolden) { check_golden("centernet"); }
 
 TEST(InferenceEngine, BackendsAgreeAndBatchIsDynamic) {
@@ -154,6 +160,21 @@ TEST(InferenceEngine, InputShapeMismatchThrows) {
     auto engine = make_inference_engine(onnx.string(), {backend, 1});
     EXPECT_THROW(engine->run(Tensor{{1, 192, 192, 3}, std::vector<float>(10)}), std::invalid_argument);
   }
+}
+
+TEST(InferenceEngine, ModelFilePicksTheOrtVariantOnlyForOnnxRuntime) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(EDGESCENE_BINARY_DIR) / "model_file_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "net.onnx") << "x";
+  const std::string d = dir.string();
+  EXPECT_EQ(model_file(d, "net", EngineBackend::kOnnxRuntime), d + "/net.onnx");  // no variant: portable
+  std::ofstream(dir / "net.ort.onnx") << "x";
+  EXPECT_EQ(model_file(d, "net", EngineBackend::kOnnxRuntime), d + "/net.ort.onnx");
+  EXPECT_EQ(model_file(d, "net", EngineBackend::kOpenCv), d + "/net.onnx");
+  EXPECT_EQ(model_file(d, "net", EngineBackend::kAuto), onnxruntime_available() ? d + "/net.ort.onnx" : d + "/net.onnx");
+  fs::remove_all(dir);
 }
 
 }  // namespace
