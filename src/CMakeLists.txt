@@ -41,9 +41,19 @@ target_link_libraries(edgescene_eval PRIVATE PNG::PNG)
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/apps/*.cpp)
 add_executable(edgescene ${app_srcs})
 target_include_directories(edgescene PRIVATE ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(edgescene PRIVATE edgescene_backend edgescene_sim edgescene_eval edgescene_core CLI11::CLI11
+target_link_libraries(edgescene PRIVATE edgescene_backend edgescene_sensor edgescene_sim edgescene_eval edgescene_core CLI11::CLI11
                       nlohmann_json::nlohmann_json Threads::Threads)
 # OctoMap: only the `bench map` baseline uses it (apps/cmd_bench_map.cpp).
 find_package(octomap REQUIRED)
 target_include_directories(edgescene SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(edgescene PRIVATE ${OCTOMAP_LIBRARIES})
+# PCL: optional, only the `bench cloud` baseline (apps/cmd_bench_cloud.cpp). EDGESCENE_WITH_PCL=1 scripts/setup installs it.
+find_package(PCL 1.10 QUIET COMPONENTS common filters kdtree search)
+if(PCL_FOUND)
+  set_property(SOURCE ${CMAKE_SOURCE_DIR}/src/apps/cmd_bench_cloud.cpp APPEND PROPERTY COMPILE_DEFINITIONS EDGESCENE_HAVE_PCL)
+  target_include_directories(edgescene SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(edgescene PRIVATE ${PCL_LIBRARIES})
+  message(STATUS "PCL ${PCL_VERSION}: bench cloud compares against VoxelGrid + StatisticalOutlierRemoval")
+else()
+  message(STATUS "PCL not found: bench cloud runs without the PCL baseline")
+endif()
