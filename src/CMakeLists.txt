@@ -14,11 +14,26 @@ set_source_files_properties(${map_srcs} PROPERTIES COMPILE_OPTIONS "-fno-trappin
 # sensor: the on-sensor pipeline (inference engines, detectors, top-down pose, 2.5D keypoints,
 # segmentation, semantic point cloud, feedback fusion, SensorNode). OpenCV stays out of its headers.
 edgescene_layer(edgescene_sensor sensor)
-target_link_libraries(edgescene_sensor PUBLIC edgescene_core)
-# OpenCV (core, imgproc) stays inside sensor .cpp files: the thermal blob detector's connected components.
-find_package(OpenCV REQUIRED COMPONENTS core imgproc)
-target_include_directories(edgescene_sensor SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(edgescene_sensor PRIVATE ${OpenCV_LIBS})
+target_link_libraries(edgescene_sensor PUBLIC edgescene_core PRIVATE opencv_core opencv_imgproc opencv_dnn)
+# ONNX Runtime from third_party/ (scripts/fetch_models) as an IMPORTED target; the OpenCV DNN backend
+# is always there. ON by default and used when the files are present (reconfigure after fetch_models).
+set(EDGESCENE_ORT_DIR ${CMAKE_SOURCE_DIR}/third_party/onnxruntime)
+option(EDGESCENE_WITH_ONNXRUNTIME "Build the ONNX Runtime inference backend (third_party/onnxruntime)" ON)
+if(EDGESCENE_WITH_ONNXRUNTIME AND EXISTS ${EDGESCENE_ORT_DIR}/lib/libonnxruntime.so.1
+   AND EXISTS ${EDGESCENE_ORT_DIR}/include/onnxruntime_cxx_api.h)
+  add_library(onnxruntime::onnxruntime SHARED IMPORTED GLOBAL)
+  set_target_properties(onnxruntime::onnxruntime PROPERTIES
+    IMPORTED_LOCATION ${EDGESCENE_ORT_DIR}/lib/libonnxruntime.so.1
+    IMPORTED_SONAME libonnxruntime.so.1
+    INTERFACE_INCLUDE_DIRECTORIES ${EDGESCENE_ORT_DIR}/include)
+  # Linked executables get the library's directory in their build RPATH (CMake's default for imported
+  # shared libraries), so the binary finds libonnxruntime.so.1 without LD_LIBRARY_PATH.
+  target_link_libraries(edgescene_sensor PRIVATE onnxruntime::onnxruntime)
+  target_compile_definitions(edgescene_sensor PRIVATE EDGESCENE_HAVE_ONNXRUNTIME=1)
+  message(STATUS "edgescene: ONNX Runtime backend from ${EDGESCENE_ORT_DIR}")
+else()
+  message(STATUS "edgescene: building without ONNX Runtime (run scripts/fetch_models, then reconfigure)")
+endif()
 # nanoflann (header-only, Debian libnanoflann-dev): KD-trees of the semantic cloud chain.
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 target_include_directories(edgescene_sensor SYSTEM PRIVATE ${NANOFLANN_INCLUDE_DIR})
@@ -43,6 +58,9 @@ add_executable(edgescene ${app_srcs})
 target_include_directories(edgescene PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(edgescene PRIVATE edgescene_backend edgescene_sensor edgescene_sim edgescene_eval edgescene_core CLI11::CLI11
                       nlohmann_json::nlohmann_json Threads::Threads)
+# OpenCV image/video I/O and drawing: `edgescene sensor` (apps/cmd_sensor.cpp).
+target_link_libraries(edgescene PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
+target_compile_definitions(edgescene PRIVATE EDGESCENE_DEFAULT_MODELS="${CMAKE_SOURCE_DIR}/third_party/models")
 # OctoMap: only the `bench map` baseline uses it (apps/cmd_bench_map.cpp).
 find_package(octomap REQUIRED)
 target_include_directories(edgescene SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
