@@ -29,7 +29,9 @@ SemanticCloud build_semantic_cloud(const SemanticCloudInput& in, const SemanticC
   st.voxels = pts.size();
   const auto t2 = clock_type::now();
   if (o.remove_outliers) {
-    const std::vector<std::uint32_t> keep = cloud::statistical_outlier_inliers(pts, o.outliers);
+    cloud::GridKnnStats ks;
+    const std::vector<std::uint32_t> keep = cloud::statistical_outlier_inliers(pts, o.outliers, &ks);
+    st.knn_fallback = ks.fallback;
     for (std::size_t k = 0; k < keep.size(); ++k) pts[k] = pts[keep[k]];
     pts.resize(keep.size());
   }

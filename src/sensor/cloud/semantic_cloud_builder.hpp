@@ -46,6 +46,7 @@ struct SemanticCloudInput {
 
 struct SemanticCloudStats {
   std::size_t pixels = 0, invalid_depth = 0, points = 0, voxels = 0, inliers = 0, floor = 0, fused = 0, cleared = 0;
+  std::size_t knn_fallback = 0;  ///< outlier-filter queries that needed the KD-tree fallback (isolated points)
   bool ransac = false, ground_found = false;
   // Stage times (ms).
   double points_ms = 0, voxel_ms = 0, outlier_ms = 0, project_ms = 0, ground_ms = 0, fusion_ms = 0, total_ms = 0;

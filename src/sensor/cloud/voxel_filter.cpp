@@ -18,7 +18,7 @@ class KeyTable {
   explicit KeyTable(std::size_t expected) { resize(std::bit_ceil(std::max<std::size_t>(1024, expected * 2))); }
   std::uint32_t find_or_insert(std::uint64_t key, std::uint32_t next_index) {
     if ((size_ + 1) * 2 > keys_.size()) grow();
-    std::size_t h = hash(key) & mask_;
+    std::size_t h = hash(key);
     while (true) {
       if (keys_[h] == key) return vals_[h];
       if (keys_[h] == 0) {
@@ -32,11 +32,13 @@ class KeyTable {
   }
 
  private:
-  static std::size_t hash(std::uint64_t k) { return static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> 20); }
+  // Fibonacci hashing: the product's top bits depend on every key bit (the low bits would ignore x).
+  std::size_t hash(std::uint64_t k) const { return static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> shift_); }
   void resize(std::size_t cap) {
     keys_.assign(cap, 0);
     vals_.assign(cap, 0);
     mask_ = cap - 1;
+    shift_ = 64 - std::countr_zero(cap);
     size_ = 0;
   }
   void grow() {
@@ -45,7 +47,7 @@ class KeyTable {
     resize(k.size() * 2);
     for (std::size_t i = 0; i < k.size(); ++i)
       if (k[i]) {
-        std::size_t h = hash(k[i]) & mask_;
+        std::size_t h = hash(k[i]);
         while (keys_[h]) h = (h + 1) & mask_;
         keys_[h] = k[i];
         vals_[h] = v[i];
@@ -55,7 +57,15 @@ class KeyTable {
   std::vector<std::uint64_t> keys_;
   std::vector<std::uint32_t> vals_;
   std::size_t mask_ = 0, size_ = 0;
+  int shift_ = 64;
 };
+
+// floor(x) for |x| < 2^31 without a libm call (std::floor is one on baseline x86-64): truncate, then
+// step down for negative non-integers. Bit-identical to std::floor on that range.
+inline std::int64_t floor_int(float x) {
+  const auto t = static_cast<std::int32_t>(x);
+  return t - static_cast<std::int32_t>(x < static_cast<float>(t));
+}
 
 }  // namespace
 
@@ -70,9 +80,9 @@ std::vector<Eigen::Vector3f> voxel_filter(std::span<const Eigen::Vector3f> point
   std::uint32_t last = 0;
   for (const Eigen::Vector3f& p : points) {
     if (!(std::abs(p.x()) < ext && std::abs(p.y()) < ext && std::abs(p.z()) < ext)) continue;  // NaN too
-    const std::uint64_t kx = static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(p.x() * inv)) + off);
-    const std::uint64_t ky = static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(p.y() * inv)) + off);
-    const std::uint64_t kz = static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(p.z() * inv)) + off);
+    const std::uint64_t kx = static_cast<std::uint64_t>(floor_int(p.x() * inv) + off);
+    const std::uint64_t ky = static_cast<std::uint64_t>(floor_int(p.y() * inv) + off);
+    const std::uint64_t kz = static_cast<std::uint64_t>(floor_int(p.z() * inv) + off);
     const std::uint64_t key = (kx << 42) | (ky << 21) | kz;
     if (key != last_key) {
       last = table.find_or_insert(key, static_cast<std::uint32_t>(acc.size()));

@@ -1,0 +1,233 @@
+#include "sensor/cloud/grid_knn.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <optional>
+
+#include "sensor/cloud/point_kdtree.hpp"
+
+namespace edgescene::sensor::cloud {
+namespace {
+
+constexpr int kMaxNeighbours = 63;
+constexpr float kInf = std::numeric_limits<float>::infinity();
+// Lower bounds are shrunk by this factor so that float rounding of a distance (≈1e−7 relative) can
+// never make a skipped point closer than the bound said: skipping stays exact.
+constexpr double kSlack = 1.0 - 1e-5;
+
+// The k smallest squared distances seen so far, ascending.
+struct TopK {
+  int k = 0, n = 0;
+  std::array<float, kMaxNeighbours> d2{};
+  float worst() const { return n < k ? kInf : d2[k - 1]; }
+  void push(float v) {  // caller checked v < worst()
+    int i = n < k ? n++ : k - 1;
+    while (i > 0 && d2[i - 1] > v) {
+      d2[i] = d2[i - 1];
+      --i;
+    }
+    d2[i] = v;
+  }
+  float mean_distance() const {  // ascending sum, as the KD-tree version (bit-identical)
+    float s = 0;
+    for (int i = 0; i < n; ++i) s += std::sqrt(d2[i]);
+    return n ? s / n : 0.f;
+  }
+};
+
+struct Offset {
+  std::int64_t delta;  // linear cell offset
+  int dx, dy, dz;      // in [−R, R]
+  int g;               // Σ max(|d| − 1, 0)²: lower bound of the distance in cells², for any query in its cell
+};
+
+inline float dist2(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  // Same operation order as nanoflann's L2_Simple_Adaptor.
+  float r = 0;
+  const float d0 = a.x() - b.x(), d1 = a.y() - b.y(), d2 = a.z() - b.z();
+  r += d0 * d0;
+  r += d1 * d1;
+  r += d2 * d2;
+  return r;
+}
+
+}  // namespace
+
+std::vector<float> knn_mean_distances(std::span<const Eigen::Vector3f> points, int neighbours, const GridKnnOptions& o,
+                                      GridKnnStats* out_stats) {
+  GridKnnStats st;
+  const std::size_t n = points.size();
+  std::vector<float> mean(n, kInf);
+  // Bounding box of the finite points.
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  std::size_t finite = 0;
+  for (const Eigen::Vector3f& p : points) {
+    if (!p.allFinite()) {
+      ++st.non_finite;
+      continue;
+    }
+    ++finite;
+    lo = lo.cwiseMin(p.cast<double>());
+    hi = hi.cwiseMax(p.cast<double>());
+  }
+  const int K = static_cast<int>(std::min<std::size_t>(std::clamp(neighbours, 0, kMaxNeighbours), finite ? finite - 1 : 0));
+  if (K == 0) {
+    for (std::size_t i = 0; i < n; ++i)
+      if (points[i].allFinite()) mean[i] = 0;
+    if (out_stats) *out_stats = st;
+    return mean;
+  }
+  // Grid: the requested cell, doubled until the padded box fits max_cells.
+  const int R = std::clamp(o.max_ring, 1, 16);
+  double h = o.cell > 0 ? o.cell : 0.05;
+  std::array<std::int64_t, 3> raw{}, dim{};
+  while (true) {
+    double total = 1;
+    for (int a = 0; a < 3; ++a) {
+      const double cells = std::floor((hi[a] - lo[a]) / h) + 1;
+      total *= cells + 2 * R;
+      raw[a] = cells < 1e9 ? static_cast<std::int64_t>(cells) : std::int64_t(1e9);
+    }
+    if (total <= static_cast<double>(std::max<std::size_t>(o.max_cells, 1024))) break;
+    h *= 2;
+  }
+  for (int a = 0; a < 3; ++a) dim[a] = raw[a] + 2 * R;
+  const std::size_t ncells = static_cast<std::size_t>(dim[0] * dim[1] * dim[2]);
+  st.cell = h;
+  st.cells = ncells;
+  const double inv_h = 1.0 / h;
+  auto cell_of = [&](const Eigen::Vector3f& p, std::array<double, 3>* frac) {
+    std::int64_t id = 0;
+    for (int a = 2; a >= 0; --a) {
+      const double f = (static_cast<double>(p[a]) - lo[a]) * inv_h;
+      const std::int64_t c = std::min<std::int64_t>(static_cast<std::int64_t>(f), raw[a] - 1);
+      if (frac) (*frac)[a] = std::clamp(f - static_cast<double>(c), 0.0, 1.0);
+      id = id * dim[a] + (c + R);
+    }
+    return static_cast<std::size_t>(id);
+  };
+  // Counting sort of the finite points by cell: begin[c] .. begin[c + 1] after the reverse scatter.
+  std::vector<std::uint32_t> begin(ncells + 1, 0);
+  std::vector<std::uint32_t> cell(n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (points[i].allFinite()) ++begin[cell[i] = static_cast<std::uint32_t>(cell_of(points[i], nullptr))];
+  for (std::size_t c = 1; c < ncells; ++c) begin[c] += begin[c - 1];
+  begin[ncells] = static_cast<std::uint32_t>(finite);
+  std::vector<Eigen::Vector3f> sorted(finite);
+  std::vector<std::uint32_t> original(finite);
+  for (std::size_t i = n; i-- > 0;)
+    if (points[i].allFinite()) {
+      const std::uint32_t pos = --begin[cell[i]];
+      sorted[pos] = points[i];
+      original[pos] = static_cast<std::uint32_t>(i);
+    }
+  // The cube of cells within R, by lower bound; a cell outside the cube is ≥ R cells away, so a bound
+  // is capped at R² (stopping on it stays exact for the cells outside).
+  std::vector<Offset> offsets;
+  for (int dz = -R; dz <= R; ++dz)
+    for (int dy = -R; dy <= R; ++dy)
+      for (int dx = -R; dx <= R; ++dx) {
+        auto m = [](int d) { return std::max(std::abs(d) - 1, 0); };
+        const int g = m(dx) * m(dx) + m(dy) * m(dy) + m(dz) * m(dz);
+        offsets.push_back({(std::int64_t(dz) * dim[1] + dy) * dim[0] + dx, dx, dy, dz, std::min(g, R * R)});
+      }
+  // Nearest first; within a bound, the centre cell, then faces, edges, corners: close candidates come
+  // early, the k-th distance drops fast and more cells are skipped by their tight bound.
+  auto l2 = [](const Offset& a) { return a.dx * a.dx + a.dy * a.dy + a.dz * a.dz; };
+  std::stable_sort(offsets.begin(), offsets.end(),
+                   [&](const Offset& a, const Offset& b) { return a.g != b.g ? a.g < b.g : l2(a) < l2(b); });
+  const float h2 = static_cast<float>(h * h * kSlack * kSlack);
+  // Lazily built fallback for queries whose neighbours lie beyond the ring.
+  std::optional<PointSpanAdaptor> adaptor;
+  std::unique_ptr<PointKdTree> tree;
+  std::array<std::array<float, 33>, 3> gap2{};  // per axis, per offset d + R: squared distance to that cell slab
+  TopK top;
+  top.k = K;
+  for (std::uint32_t j = 0; j < finite; ++j) {
+    const Eigen::Vector3f& q = sorted[j];
+    std::array<double, 3> frac{};
+    const std::size_t c = cell_of(q, &frac);
+    for (int a = 0; a < 3; ++a)
+      for (int d = -R; d <= R; ++d) {
+        const double g = d > 0 ? d - frac[a] : (d < 0 ? frac[a] - d - 1 : 0.0);
+        gap2[a][d + R] = static_cast<float>(g * g) * h2;
+      }
+    top.n = 0;
+    bool done = false;
+    for (const Offset& off : offsets) {
+      float worst = top.worst();
+      if (static_cast<float>(off.g) * h2 >= worst) {
+        done = true;
+        break;
+      }
+      if (gap2[0][off.dx + R] + gap2[1][off.dy + R] + gap2[2][off.dz + R] >= worst) continue;
+      const std::size_t cc = static_cast<std::size_t>(static_cast<std::int64_t>(c) + off.delta);
+      for (std::uint32_t m = begin[cc], e = begin[cc + 1]; m < e; ++m) {
+        if (m == j) continue;
+        const float d2 = dist2(q, sorted[m]);
+        if (d2 < worst) {
+          top.push(d2);
+          worst = top.worst();
+        }
+      }
+    }
+    // Beyond the cube (isolated points): whole shells of cells at Chebyshev distance r > R, clipped to
+    // the grid; after shell r every unvisited cell is ≥ r cells away. Past max_shell, the KD-tree.
+    const int max_shell = std::max(R, o.max_shell);
+    int r = R;
+    if (!done && top.worst() > static_cast<float>(r * r) * h2) ++st.shells;
+    while (!done && top.worst() > static_cast<float>(r * r) * h2 && r < max_shell) {
+      ++r;
+      const std::array<std::int64_t, 3> cc3{static_cast<std::int64_t>(c % dim[0]),
+                                            static_cast<std::int64_t>((c / dim[0]) % dim[1]),
+                                            static_cast<std::int64_t>(c / (dim[0] * dim[1]))};
+      auto lo_of = [&](int a) { return std::max<std::int64_t>(cc3[a] - r, R); };
+      auto hi_of = [&](int a) { return std::min<std::int64_t>(cc3[a] + r, dim[a] - 1 - R); };
+      for (std::int64_t z = lo_of(2); z <= hi_of(2); ++z)
+        for (std::int64_t y = lo_of(1); y <= hi_of(1); ++y) {
+          const bool face = std::abs(z - cc3[2]) == r || std::abs(y - cc3[1]) == r;
+          auto scan = [&](std::int64_t x) {
+            const std::size_t cell_id = static_cast<std::size_t>((z * dim[1] + y) * dim[0] + x);
+            for (std::uint32_t m = begin[cell_id], e = begin[cell_id + 1]; m < e; ++m) {
+              const float d2 = dist2(q, sorted[m]);
+              if (d2 < top.worst()) top.push(d2);
+            }
+          };
+          const std::int64_t x0 = lo_of(0), x1 = hi_of(0);
+          if (face) {
+            for (std::int64_t x = x0; x <= x1; ++x) scan(x);
+          } else {
+            if (cc3[0] - r >= x0) scan(cc3[0] - r);
+            if (cc3[0] + r <= x1) scan(cc3[0] + r);
+          }
+        }
+    }
+    if (!done && top.worst() > static_cast<float>(r * r) * h2) {
+      // Still not settled within max_shell cells: exact KD-tree query, k + 1 including the point itself.
+      ++st.fallback;
+      if (!tree) {
+        adaptor.emplace(PointSpanAdaptor{sorted});
+        tree = std::make_unique<PointKdTree>(3, *adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+        tree->buildIndex();
+      }
+      std::array<std::uint32_t, kMaxNeighbours + 1> idx;
+      std::array<float, kMaxNeighbours + 1> d2;
+      nanoflann::KNNResultSet<float, std::uint32_t> rs(K + 1);
+      rs.init(idx.data(), d2.data());
+      tree->findNeighbors(rs, q.data(), nanoflann::SearchParams(32, 0, false));
+      int taken = 0;
+      for (std::size_t i = 0; i < rs.size() && taken < K; ++i)
+        if (idx[i] != j) top.d2[taken++] = d2[i];
+      top.n = taken;
+    }
+    mean[original[j]] = top.mean_distance();
+  }
+  if (out_stats) *out_stats = st;
+  return mean;
+}
+
+}  // namespace edgescene::sensor::cloud
