@@ -8,7 +8,7 @@ namespace edgescene::sensor {
 class Segmenter {
  public:
   virtual ~Segmenter() = default;
-  /// C-class logits aligned with frame.rgb. `detections` are this frame's detections (a composite
+  /// C-class logits aligned with frame.rgb. `detections` are this frame's detections, persons and objects (a composite
   /// segmenter uses them for person and object regions; a pure network ignores them).
   virtual ClassLogits segment(const SensorFrame& frame, const Detections& detections) = 0;
 };

@@ -206,7 +206,9 @@ struct SensorNode::Impl {
     tm.pose_ms = ms_since(t0);
     if (models.segmenter && ds > 0 && cloud_due(f.stamp)) {
       t0 = clock_type::now();
-      hf.segmentation = models.segmenter->segment(f, hf.objects);
+      Detections seg_boxes = hf.objects;  // persons too: a composite segmenter paints their boxes
+      seg_boxes.insert(seg_boxes.end(), persons.begin(), persons.end());
+      hf.segmentation = models.segmenter->segment(f, seg_boxes);
       tm.segment_ms = ms_since(t0);
     }
     SensorOutput out = run_heatmaps(hf);
