@@ -147,7 +147,8 @@ std::vector<float> knn_mean_distances(std::span<const Eigen::Vector3f> points, i
   std::array<std::array<float, 33>, 3> gap2{};  // per axis, per offset d + R: squared distance to that cell slab
   TopK top;
   top.k = K;
-  for (std::uint32_t j = 0; j < finite; ++j) {
+  // One query, cells nearest-bound first (the exact general path): fills `top`.
+  auto search = [&](std::uint32_t j) {
     const Eigen::Vector3f& q = sorted[j];
     std::array<double, 3> frac{};
     const std::size_t c = cell_of(q, &frac);
@@ -224,7 +225,77 @@ std::vector<float> knn_mean_distances(std::span<const Eigen::Vector3f> points, i
         if (idx[i] != j) top.d2[taken++] = d2[i];
       top.n = taken;
     }
-    mean[original[j]] = top.mean_distance();
+  };
+  // Fast path, batched per cell: the points of the 3 × 3 × 3 cells around a cell are gathered once
+  // (structure of arrays) and every query of that cell scans them in one vectorisable loop. The
+  // result is exact when the k-th distance is within the query's distance to the outside of that
+  // block, (1 + min(frac, 1 − frac)) cells; otherwise the query takes the general path above.
+  std::vector<float> bx, by, bz, bd;
+  std::vector<std::int64_t> block;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) block.push_back((std::int64_t(dz) * dim[1] + dy) * dim[0] + dx);
+  // Centre, faces, edges, corners: near candidates first keep the insertions into `top` few.
+  std::stable_sort(block.begin(), block.end(), [&](std::int64_t a, std::int64_t b) {
+    auto l1 = [&](std::int64_t o) {
+      const std::int64_t z = (o + dim[0] * dim[1] + dim[0] + 1) / (dim[0] * dim[1]) - 1;
+      const std::int64_t rest = o - z * dim[0] * dim[1];
+      const std::int64_t y = (rest + dim[0] + 1) / dim[0] - 1;
+      return std::abs(z) + std::abs(y) + std::abs(rest - y * dim[0]);
+    };
+    return l1(a) < l1(b);
+  });
+  for (std::uint32_t j0 = 0; j0 < finite;) {
+    const std::size_t c = cell[original[j0]];
+    const std::uint32_t j1 = begin[c + 1];
+    std::size_t nb = 0;
+    for (const std::int64_t off : block) {
+      const std::size_t cc = static_cast<std::size_t>(static_cast<std::int64_t>(c) + off);
+      nb += begin[cc + 1] - begin[cc];
+    }
+    if (bx.size() < nb) bx.resize(nb), by.resize(nb), bz.resize(nb), bd.resize(nb);
+    float* __restrict X = bx.data();
+    float* __restrict Y = by.data();
+    float* __restrict Z = bz.data();
+    float* __restrict D = bd.data();
+    std::uint32_t self0 = 0, w = 0;
+    for (const std::int64_t off : block) {
+      const std::size_t cc = static_cast<std::size_t>(static_cast<std::int64_t>(c) + off);
+      if (off == 0) self0 = w;
+      for (std::uint32_t m = begin[cc], e = begin[cc + 1]; m < e; ++m, ++w) {
+        X[w] = sorted[m].x();
+        Y[w] = sorted[m].y();
+        Z[w] = sorted[m].z();
+      }
+    }
+    for (std::uint32_t j = j0; j < j1; ++j) {
+      const float qx = sorted[j].x(), qy = sorted[j].y(), qz = sorted[j].z();
+      for (std::size_t m = 0; m < nb; ++m) {  // same operation order as dist2(); vectorised
+        float r = 0;
+        const float d0 = qx - X[m], d1 = qy - Y[m], d2 = qz - Z[m];
+        r += d0 * d0;
+        r += d1 * d1;
+        r += d2 * d2;
+        D[m] = r;
+      }
+      D[self0 + (j - j0)] = kInf;  // not its own neighbour (by index: duplicates stay neighbours)
+      std::array<double, 3> frac{};
+      cell_of(sorted[j], &frac);
+      double margin = 1;
+      for (int a = 0; a < 3; ++a) margin = std::min(margin, std::min(frac[a], 1 - frac[a]));
+      // Candidates beyond `inside` could only matter when the block does not settle the query.
+      const float inside = static_cast<float>((1 + margin) * (1 + margin)) * h2;
+      top.n = 0;
+      float worst = inside;
+      for (std::size_t m = 0; m < nb; ++m)
+        if (D[m] < worst) top.push(D[m]), worst = std::min(inside, top.worst());
+      if (top.n < top.k) {
+        ++st.general;
+        search(j);
+      }
+      mean[original[j]] = top.mean_distance();
+    }
+    j0 = j1;
   }
   if (out_stats) *out_stats = st;
   return mean;

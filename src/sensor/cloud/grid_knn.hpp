@@ -21,6 +21,7 @@ struct GridKnnOptions {
 struct GridKnnStats {
   double cell = 0;               ///< m; the cell size used
   std::size_t cells = 0;         ///< cells of the padded dense grid
+  std::size_t general = 0;       ///< queries not settled by the batched 3 × 3 × 3 block (general path)
   std::size_t shells = 0;        ///< queries that needed the shell search beyond max_ring
   std::size_t fallback = 0;      ///< queries answered by the KD-tree fallback
   std::size_t non_finite = 0;    ///< points with a non-finite coordinate (mean distance +inf)

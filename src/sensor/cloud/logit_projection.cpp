@@ -49,6 +49,8 @@ void project_logits(std::span<const Eigen::Vector2f> pixels, const ClassLogits& 
   const float sx = static_cast<float>(W) / L.image_width, sy = static_cast<float>(H) / L.image_height;
   const float T = static_cast<float>(o.temperature);
   std::vector<float> l(LC), p(C);
+  bool identity = LC == C;
+  for (int c = 0; c < LC && identity; ++c) identity = cmap[c] == c;
   for (std::size_t i = 0; i < n; ++i) {
     const float u = pixels[i].x(), v = pixels[i].y();
     if (!(u >= 0 && v >= 0 && u < L.image_width && v < L.image_height)) continue;  // NaN too
@@ -67,12 +69,18 @@ void project_logits(std::span<const Eigen::Vector2f> pixels, const ClassLogits& 
       lmax = std::max(lmax, l[c]);
     }
     if (!std::isfinite(lmax)) continue;  // non-finite logits: keep uniform
-    std::fill(p.begin(), p.end(), 0.f);
     float sum = 0;
-    for (int c = 0; c < LC; ++c) {
-      const float e = fast_exp(T * (l[c] - lmax));
-      p[cmap[c]] += e;
-      sum += e;
+    if (identity) {
+      // Same values as the general branch (0 + e = e), but the exp loop has no scatter: it vectorises.
+      for (int c = 0; c < LC; ++c) p[c] = fast_exp(T * (l[c] - lmax));
+      for (int c = 0; c < LC; ++c) sum += p[c];  // same summation order
+    } else {
+      std::fill(p.begin(), p.end(), 0.f);
+      for (int c = 0; c < LC; ++c) {
+        const float e = fast_exp(T * (l[c] - lmax));
+        p[cmap[c]] += e;
+        sum += e;
+      }
     }
     float* row = probs.data() + i * C;
     int best = 0;
