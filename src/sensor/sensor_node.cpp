@@ -7,6 +7,7 @@
 #include "core/semantic_classes.hpp"
 #include "sensor/person_detector.hpp"
 #include "sensor/pose_estimator.hpp"
+#include "sensor/composite_segmenter.hpp"
 #include "sensor/segmenter.hpp"
 #include "sensor/sensor_node_options.hpp"
 
@@ -34,7 +35,11 @@ struct SensorNode::Impl {
   SensorCounters counters;
 
   Impl(Camera c, const SensorNodeOptions& o, SensorModels m)
-      : camera(std::move(c)), options(o), models(std::move(m)), thermal_detector(o.thermal_detector) {}
+      : camera(std::move(c)), options(o), models(std::move(m)), thermal_detector(o.thermal_detector) {
+    if (!models.segmenter && options.default_segmenter && options.ground_from_extrinsics)
+      models.segmenter = std::make_unique<CompositeSegmenter>(camera.K(), camera.T_world_camera(), options.floor_z,
+                                                              options.composite);
+  }
 
   bool cloud_due(Stamp stamp) const {
     return !last_cloud || stamp < *last_cloud || to_seconds(stamp - *last_cloud) >= options.cloud_period;

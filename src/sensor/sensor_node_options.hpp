@@ -3,6 +3,7 @@
 #include <optional>
 
 #include "sensor/cloud/semantic_cloud_builder.hpp"
+#include "sensor/composite_segmenter.hpp"
 #include "sensor/feedback_fusion.hpp"
 #include "sensor/heatmap_decoder.hpp"
 #include "sensor/human_tracking.hpp"
@@ -24,6 +25,10 @@ struct SensorNodeOptions {
   /// Ground plane from the camera's extrinsics (world z = floor_z); false: RANSAC on the cloud.
   bool ground_from_extrinsics = true;
   double floor_z = 0;            ///< m; the world floor height (original: z = 0 of `base`)
+  /// No segmenter in SensorModels: use a CompositeSegmenter built from the camera's intrinsics and
+  /// extrinsics (only with ground_from_extrinsics; the paper's DeepLab is not available, docs/sensor.md).
+  bool default_segmenter = true;
+  CompositeSegmenterOptions composite;
   /// The thermal camera, when the sensor has one; its person boxes join the RGB ones.
   std::optional<ThermalCamera> thermal;
   ThermalDetectorOptions thermal_detector;

@@ -2,9 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <limits>
 
+#include "core/log_prob.hpp"
+#include "core/semantic_classes.hpp"
 #include "heatmap_fixture.hpp"
+#include "sim/room_depth.hpp"
 #include "sensor/pose_estimator.hpp"
 #include "sensor/person_detector.hpp"
 #include "sensor/sensor_node_options.hpp"
@@ -157,6 +161,42 @@ TEST(SensorNode, DetectorAtItsRateKeypointCropsInBetween) {
   node.process(f);
   EXPECT_EQ(d->calls, 2);
   EXPECT_EQ(p->batch_sizes.size(), 32u);
+}
+
+TEST(SensorNode, DefaultCompositeSegmenterGivesAFloorLabelledCloud) {
+  // The rendered room seen by the bench camera: depth only (the RGB is blank), real extrinsics.
+  const sim::RoomScene scene = sim::furnished_room();
+  const sim::DepthFrame r = sim::render_depth(scene, sim::d455_bench_pose());
+  Eigen::Matrix3d K;
+  K << r.camera.fx, 0, r.camera.cx, 0, r.camera.fy, r.camera.cy, 0, 0, 1;
+  SensorModels m;
+  m.detector = std::make_unique<FakeDetector>();
+  m.pose = std::make_unique<FakePose>();
+  SensorNodeOptions o;
+  o.floor_z = scene.room_min.z();
+  o.cloud.floor_band = 0;  // no plane override: the labels below come from the segmenter
+  SensorNode node(Camera("cam", CameraKind::kRgbd, {r.width, r.height}, K, {}, r.T_world_camera), o, std::move(m));
+  SensorFrame f;
+  f.rgb = ImageU8(r.width, r.height, 3);
+  f.depth = DepthImage(r.width, r.height, 1);
+  f.depth.data = r.depth;
+  const SensorOutput out = node.process(f);
+  ASSERT_TRUE(out.cloud.has_value());
+  EXPECT_GT(out.timings.segment_ms, 0);
+  int low = 0, low_floor = 0, high = 0, high_floor = 0;
+  for (std::size_t i = 0; i < out.cloud->size(); ++i) {
+    const double z = (r.T_world_camera * out.cloud->points[i].cast<double>()).z() - o.floor_z;
+    const bool floor = argmax(out.cloud->class_probs(i)) == semantic::kFloor;
+    if (z < 0.03) ++low, low_floor += floor;
+    if (z > 0.20) ++high, high_floor += floor;
+  }
+  std::printf("[ measured ] rendered room, segmenter alone: %d of %d points below 3 cm labelled floor, %d of %d above 20 cm\n",
+              low_floor, low, high_floor, high);
+  ASSERT_GT(low, 100);
+  // Measured 89 %: the misses are floor cells next to furniture edges (normal window crosses the edge).
+  EXPECT_GT(double(low_floor) / low, 0.85);
+  // Measured 0.2 %: chair/table feet whose bilinear sample mixes the floor cell beside them.
+  EXPECT_LT(double(high_floor) / high, 0.01);
 }
 
 }  // namespace
