@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <unistd.h>
 
 #include "test_data.hpp"
 
@@ -16,7 +18,8 @@ namespace fs = std::filesystem;
 // A 1 × 1 convolution 3 → 16 classes (weight[c][k] = (c + 1) · (k − 1) / 100, bias c / 10) on a fixed
 // 8 × 6 NCHW input, written by Debian's python3-onnx. Returns the path, or empty when python fails.
 fs::path tiny_segmentation_model() {
-  const fs::path dir = fs::temp_directory_path() / "edgescene_onnx_segmenter_test";
+  // Per process: ctest -j runs these tests in parallel processes.
+  const fs::path dir = fs::temp_directory_path() / ("edgescene_onnx_segmenter_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path model = dir / "conv1x1_16.onnx", script = dir / "make_model.py";
   std::ofstream(script) << R"(import sys, numpy as np, onnx
