@@ -65,3 +65,13 @@ target_compile_definitions(edgescene PRIVATE EDGESCENE_DEFAULT_MODELS="${CMAKE_S
 find_package(octomap REQUIRED)
 target_include_directories(edgescene SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(edgescene PRIVATE ${OCTOMAP_LIBRARIES})
+# PCL: optional, only the `bench cloud` baseline (apps/cmd_bench_cloud.cpp). EDGESCENE_WITH_PCL=1 scripts/setup installs it.
+find_package(PCL 1.10 QUIET COMPONENTS common filters kdtree search)
+if(PCL_FOUND)
+  set_property(SOURCE ${CMAKE_SOURCE_DIR}/src/apps/cmd_bench_cloud.cpp APPEND PROPERTY COMPILE_DEFINITIONS EDGESCENE_HAVE_PCL)
+  target_include_directories(edgescene SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(edgescene PRIVATE ${PCL_LIBRARIES})
+  message(STATUS "PCL ${PCL_VERSION}: bench cloud compares against VoxelGrid + StatisticalOutlierRemoval")
+else()
+  message(STATUS "PCL not found: bench cloud runs without the PCL baseline")
+endif()
