@@ -1,0 +1,107 @@
+#include "net/backend_service.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+namespace edgescene::net {
+
+std::int64_t steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+BackendService::BackendService(BackendNode& node, Context* context, const BackendServiceOptions& options)
+    : node_(node), options_(options) {
+  if (context) {
+    sub_ = std::make_unique<Subscriber>(*context, options.listen, true, options.sockets);
+    for (const char* t : {"poses/", "cloud/"}) sub_->subscribe(t);
+    pub_ = std::make_unique<Publisher>(*context, next_port(options.listen), true, options.sockets);
+    sender_ = std::make_unique<MessageSender>(*pub_);
+  }
+  receiver_ = std::make_unique<MessageReceiver>(sub_.get());
+}
+
+BackendService::~BackendService() = default;
+
+bool BackendService::poll(int timeout_ms) {
+  if (!sub_) return false;
+  receiver_->set_tap(tap_);
+  std::optional<Incoming> in = receiver_->receive(timeout_ms);
+  receiver_stats_ = receiver_->stats();
+  if (!in) return false;
+  process(std::move(*in));
+  return true;
+}
+
+void BackendService::run(const std::atomic<bool>& stop) {
+  while (!stop) poll(50);
+}
+
+void BackendService::handle(Received raw) {
+  if (tap_) tap_(raw);
+  std::optional<Incoming> in = receiver_->accept(std::move(raw));
+  receiver_stats_ = receiver_->stats();
+  if (in) process(std::move(*in));
+}
+
+void BackendService::process(Incoming in) {
+  const std::int64_t now = steady_ns();
+  if (auto* view = std::get_if<PoseView>(&in.message.body)) {
+    SensorTraffic& s = sensors_[view->camera_id];
+    if (s.first_seen_ns == 0) s.first_seen_ns = now;
+    s.last_seen_ns = now;
+    ++s.poses;
+    s.pose_bytes += in.bytes;
+    if (view->feedback_delay >= 0) {
+      delays_ms_.push_back(view->feedback_delay * 1e3);
+      if (static_cast<int>(delays_ms_.size()) > options_.delay_window) delays_ms_.pop_front();
+    }
+    latest_stamp_ = std::max(latest_stamp_, view->stamp);
+    std::optional<pose3d::PoseFrameResult> result = node_.push(*view);
+    if (result) {
+      ++fused_frames_;
+      if (sender_) {
+        const Stamp sent = steady_ns();
+        for (const Feedback& f : result->feedback) sender_->send(feedback_topic(f.camera_id), f, sent);
+        sender_->send(kPersonsTopic, result->fused, sent);
+      }
+      if (on_result) on_result(*result);
+    }
+  } else if (auto* cloud = std::get_if<SemanticCloud>(&in.message.body)) {
+    SensorTraffic& s = sensors_[cloud->sensor_id];
+    if (s.first_seen_ns == 0) s.first_seen_ns = now;
+    s.last_seen_ns = now;
+    ++s.clouds;
+    s.cloud_bytes += in.bytes;
+    latest_stamp_ = std::max(latest_stamp_, cloud->stamp);
+    node_.push(*cloud);
+  } else {
+    return;  // sensors send only poses and clouds; anything else on these topics is ignored
+  }
+  if (std::optional<map::MapUpdate> update = node_.map_update(latest_stamp_)) {
+    if (sender_) sender_->send(kMapTopic, *update, steady_ns());
+    if (on_map) on_map(*update);
+  }
+}
+
+int BackendService::connected(std::int64_t now) const {
+  int n = 0;
+  for (const auto& [id, s] : sensors_)
+    if (to_seconds(now - s.last_seen_ns) <= options_.connected_timeout_s) ++n;
+  return n;
+}
+
+long BackendService::feedback_sent() const { return pub_ ? pub_->sent() : 0; }
+long BackendService::output_dropped() const { return pub_ ? pub_->dropped() : 0; }
+
+double BackendService::reported_delay_ms(double q) const {
+  if (delays_ms_.empty()) return -1;
+  std::vector<double> v(delays_ms_.begin(), delays_ms_.end());
+  std::sort(v.begin(), v.end());
+  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
+  return v[std::clamp<std::size_t>(rank, 1, v.size()) - 1];
+}
+
+}  // namespace edgescene::net

@@ -1,0 +1,79 @@
+#pragma once
+// The backend's network adapter: sensors' pose lists and clouds come in on a SUB socket, go through
+// the BackendNode, and the feedback (one topic per sensor), the fused persons and the map updates go
+// out on a PUB socket at the listen port + 1. Single-threaded: run() or poll() on one thread. Without a
+// Context (replay) it processes handed-in messages and publishes nothing.
+#include <atomic>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "backend/backend_node.hpp"
+#include "net/channel.hpp"
+
+namespace edgescene::net {
+
+struct BackendServiceOptions {
+  std::string listen = "tcp://*:5555";  ///< sensors connect here; outputs go out on this port + 1
+  SocketOptions sockets;
+  double connected_timeout_s = 2.0;  ///< a sensor silent this long counts as disconnected (≫ 33 ms pose period)
+  int delay_window = 600;            ///< reported feedback delays kept for the percentiles (20 s of one sensor)
+};
+
+struct SensorTraffic {
+  long poses = 0, clouds = 0;
+  std::uint64_t pose_bytes = 0, cloud_bytes = 0;
+  std::int64_t first_seen_ns = 0, last_seen_ns = 0;  ///< steady clock of this process
+};
+
+class BackendService {
+ public:
+  /// context null: no sockets (replay / tests).
+  BackendService(BackendNode& node, Context* context, const BackendServiceOptions& options = {});
+  ~BackendService();
+
+  /// Waits at most timeout_ms for one message and handles it; false on timeout.
+  bool poll(int timeout_ms);
+  /// Runs until `stop` becomes true.
+  void run(const std::atomic<bool>& stop);
+  /// Handles one raw message as if it had arrived now (replay). Bad messages are counted and dropped.
+  void handle(Received raw);
+
+  std::function<void(const pose3d::PoseFrameResult&)> on_result;  ///< every fused frame set
+  std::function<void(const map::MapUpdate&)> on_map;               ///< every map output
+  /// Every raw message as it arrives, before decoding (the recorder).
+  void set_tap(std::function<void(const Received&)> tap) { tap_ = std::move(tap); }
+
+  const ReceiverStats& receiver_stats() const { return receiver_stats_; }
+  const std::map<std::string, SensorTraffic>& sensors() const { return sensors_; }
+  int connected(std::int64_t now_steady_ns) const;
+  long fused_frames() const { return fused_frames_; }
+  long feedback_sent() const;
+  long output_dropped() const;
+  /// Percentile (0..1) of the feedback round-trip delays the sensors reported (ms); −1 when none.
+  double reported_delay_ms(double q) const;
+  BackendNode& node() { return node_; }
+
+ private:
+  void process(Incoming in);
+  BackendNode& node_;
+  BackendServiceOptions options_;
+  std::unique_ptr<Subscriber> sub_;
+  std::unique_ptr<Publisher> pub_;
+  std::unique_ptr<MessageReceiver> receiver_;
+  std::unique_ptr<MessageSender> sender_;
+  std::function<void(const Received&)> tap_;
+  ReceiverStats receiver_stats_;
+  std::map<std::string, SensorTraffic> sensors_;
+  std::deque<double> delays_ms_;
+  Stamp latest_stamp_ = 0;
+  long fused_frames_ = 0;
+};
+
+/// Steady-clock nanoseconds (this process's monotonic clock).
+std::int64_t steady_ns();
+
+}  // namespace edgescene::net

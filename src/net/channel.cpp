@@ -1,0 +1,61 @@
+#include "net/channel.hpp"
+
+#include <chrono>
+
+namespace edgescene::net {
+
+std::string poses_topic(const std::string& id) { return "poses/" + id; }
+std::string cloud_topic(const std::string& id) { return "cloud/" + id; }
+std::string feedback_topic(const std::string& id) { return "feedback/" + id + "/"; }
+
+MessageSender::MessageSender(Publisher& publisher, const CodecOptions& options)
+    : publisher_(publisher), options_(options) {}
+
+bool MessageSender::send(const std::string& topic, const Body& body, Stamp now) {
+  std::uint64_t& seq = seq_[topic];
+  const Bytes bytes = encode(body, Header{seq, now}, options_);
+  if (!publisher_.send(topic, bytes)) return false;  // not numbered: the receiver sees no gap for a refused send
+  ++seq;
+  last_bytes_ = topic.size() + bytes.size();
+  return true;
+}
+
+MessageReceiver::MessageReceiver(Subscriber* subscriber, const CodecOptions& options)
+    : subscriber_(subscriber), options_(options) {}
+
+std::optional<Incoming> MessageReceiver::receive(int timeout_ms) {
+  if (!subscriber_) return std::nullopt;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    std::optional<Received> raw = subscriber_->receive(static_cast<int>(std::max<long>(0, left.count())));
+    if (!raw) return std::nullopt;
+    if (tap_) tap_(*raw);
+    if (auto in = accept(std::move(*raw))) return in;
+    if (std::chrono::steady_clock::now() >= deadline) return std::nullopt;
+  }
+}
+
+std::optional<Incoming> MessageReceiver::accept(Received raw) {
+  std::string why;
+  std::optional<Message> m = decode(raw.payload, &why, options_);
+  if (!m) {
+    ++stats_.bad;
+    stats_.last_error = raw.topic + ": " + why;
+    return std::nullopt;
+  }
+  const std::uint64_t seq = m->header.seq;
+  if (auto it = last_seq_.find(raw.topic); it != last_seq_.end()) {
+    if (seq > it->second) stats_.lost += static_cast<long>(seq - it->second - 1);
+    else ++stats_.restarts;
+    it->second = seq;
+  } else {
+    last_seq_.emplace(raw.topic, seq);
+  }
+  ++stats_.received;
+  const std::size_t bytes = raw.topic.size() + raw.payload.size();
+  stats_.bytes += bytes;
+  return Incoming{std::move(raw.topic), std::move(*m), bytes};
+}
+
+}  // namespace edgescene::net

@@ -1,0 +1,74 @@
+#pragma once
+// Typed messages over the transport: the sender numbers each topic's messages and encodes them; the
+// receiver decodes (verifier always on), drops and counts bad messages, and counts lost messages from
+// sequence gaps (a sequence that starts again from a lower number is a restarted publisher, not loss).
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+
+#include "net/codec.hpp"
+#include "net/transport.hpp"
+
+namespace edgescene::net {
+
+/// Topic names: sensors publish poses/<id> and cloud/<id>; the backend publishes feedback/<id>/ (the
+/// trailing '/' keeps ZeroMQ's prefix match from sending cam_1's feedback to cam_10), persons and map.
+std::string poses_topic(const std::string& sensor_id);
+std::string cloud_topic(const std::string& sensor_id);
+std::string feedback_topic(const std::string& sensor_id);
+inline const char* kPersonsTopic = "persons";
+inline const char* kMapTopic = "map";
+
+class MessageSender {
+ public:
+  explicit MessageSender(Publisher& publisher, const CodecOptions& options = {});
+  /// Encodes with the topic's next sequence number and `now` (sender clock); false when dropped at the HWM.
+  bool send(const std::string& topic, const Body& body, Stamp now);
+  /// Bytes (topic + payload) of the last successful send.
+  std::size_t last_bytes() const { return last_bytes_; }
+  Publisher& publisher() { return publisher_; }
+
+ private:
+  Publisher& publisher_;
+  CodecOptions options_;
+  std::map<std::string, std::uint64_t> seq_;
+  std::size_t last_bytes_ = 0;
+};
+
+struct Incoming {
+  std::string topic;
+  Message message;
+  std::size_t bytes = 0;  ///< topic + payload
+};
+
+struct ReceiverStats {
+  long received = 0;   ///< valid messages
+  long bad = 0;        ///< rejected by the verifier or the content checks
+  long lost = 0;       ///< sequence gaps (after each publisher's first message seen)
+  long restarts = 0;   ///< publishers whose sequence started again
+  std::uint64_t bytes = 0;
+  std::string last_error;
+};
+
+class MessageReceiver {
+ public:
+  /// subscriber may be null: then only accept() is of use (replay).
+  explicit MessageReceiver(Subscriber* subscriber, const CodecOptions& options = {});
+  /// The next valid message within timeout_ms; bad ones are counted and skipped.
+  std::optional<Incoming> receive(int timeout_ms);
+  /// Checks one raw message (used by receive and by the replayer).
+  std::optional<Incoming> accept(Received raw);
+  /// Called with every raw message before it is decoded (the recorder).
+  void set_tap(std::function<void(const Received&)> tap) { tap_ = std::move(tap); }
+  const ReceiverStats& stats() const { return stats_; }
+
+ private:
+  Subscriber* subscriber_;
+  CodecOptions options_;
+  std::function<void(const Received&)> tap_;
+  std::map<std::string, std::uint64_t> last_seq_;
+  ReceiverStats stats_;
+};
+
+}  // namespace edgescene::net

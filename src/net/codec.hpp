@@ -1,0 +1,53 @@
+#pragma once
+// Message codec: core types ↔ FlatBuffers bytes (schemas/messages.fbs). Every decode runs the
+// FlatBuffers verifier and then checks the contents against the core types' invariants (joint counts,
+// probability block size, finite numbers); a message that fails either is rejected with the reason,
+// never trusted. The generated header stays inside codec.cpp.
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "backend/map/map_output.hpp"
+#include "core/feedback.hpp"
+#include "core/person.hpp"
+#include "core/semantic_cloud.hpp"
+
+namespace edgescene::net {
+
+using Bytes = std::vector<std::uint8_t>;
+
+enum class MessageKind { kPoses, kCloud, kFeedback, kPersons, kMap };
+const char* to_string(MessageKind kind);
+
+using Body = std::variant<PoseView, SemanticCloud, Feedback, Persons3D, map::MapUpdate>;
+
+struct Header {
+  std::uint64_t seq = 0;  ///< per publisher and topic from 0: gaps at the receiver are lost messages
+  Stamp sent = 0;         ///< sender's clock at send (ns)
+};
+
+struct Message {
+  Header header;
+  Body body;
+  MessageKind kind() const { return static_cast<MessageKind>(body.index()); }
+};
+
+struct CodecOptions {
+  double cloud_step = 0.001;  ///< m per int16 step of cloud points (1 mm ≪ the sensors' 5 cm voxel filter,
+                              ///< paper §3.3); grows automatically when a point lies beyond ±32.767 m
+  int max_classes = 255;      ///< decode rejects clouds with more classes (the taxonomy has 16)
+};
+
+Bytes encode(const Body& body, const Header& header = {}, const CodecOptions& options = {});
+
+/// The message, or nullopt with `why` set when the bytes are not a valid message.
+std::optional<Message> decode(std::span<const std::uint8_t> bytes, std::string* why = nullptr,
+                              const CodecOptions& options = {});
+
+/// Probability after the cloud's uint8 quantisation (what decode returns for `p`).
+float quantised_prob(float p);
+
+}  // namespace edgescene::net
