@@ -1,0 +1,225 @@
+// Schema round trips, the cloud's quantisation, and the verifier on truncated/garbled buffers.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "net/codec.hpp"
+
+namespace edgescene::net {
+namespace {
+
+PoseView sample_view() {
+  PoseView v;
+  v.camera_id = "cam_07";
+  v.stamp = 1'234'567'890'123;
+  v.feedback_delay = 0.042;
+  for (int p = 0; p < 3; ++p) {
+    Person2D q;
+    for (int j = 0; j < kNumJoints; ++j) {
+      Keypoint2D& k = q.keypoints[j];
+      if ((j + p) % 5 == 0) continue;  // some joints missing
+      k.px = {100.25 + 10 * j + p, 200.5 - 3 * j};
+      k.conf = 0.3 + 0.03 * j;
+      k.cov << 4.0 + j, 0.5, 0.5, 3.0;
+      k.depth = 2.5 + 0.01 * j;
+      k.depth_sigma = 0.08;
+      k.occluded = j == 3;
+    }
+    q.update_score_and_box();
+    q.track_id = p == 1 ? 12 : -1;
+    v.persons.push_back(q);
+  }
+  return v;
+}
+
+template <class T>
+T round_trip(const T& in, Header h = {}) {
+  const Bytes b = encode(in, h);
+  std::string why;
+  auto m = decode(b, &why);
+  EXPECT_TRUE(m) << why;
+  EXPECT_EQ(m->header.seq, h.seq);
+  EXPECT_EQ(m->header.sent, h.sent);
+  EXPECT_TRUE(std::holds_alternative<T>(m->body));
+  return std::get<T>(m->body);
+}
+
+TEST(Codec, PoseListRoundTrip) {
+  const PoseView in = sample_view();
+  const PoseView out = round_trip(in, Header{41, 99});
+  EXPECT_EQ(out.camera_id, in.camera_id);
+  EXPECT_EQ(out.stamp, in.stamp);
+  EXPECT_NEAR(out.feedback_delay, in.feedback_delay, 1e-7);
+  ASSERT_EQ(out.persons.size(), in.persons.size());
+  for (std::size_t p = 0; p < in.persons.size(); ++p) {
+    EXPECT_EQ(out.persons[p].track_id, in.persons[p].track_id);
+    EXPECT_NEAR(out.persons[p].score, in.persons[p].score, 1e-6);
+    EXPECT_TRUE(out.persons[p].box.isApprox(in.persons[p].box, 1e-6));
+    for (int j = 0; j < kNumJoints; ++j) {
+      const Keypoint2D &a = in.persons[p].keypoints[j], &b = out.persons[p].keypoints[j];
+      EXPECT_EQ(a.valid(), b.valid());
+      EXPECT_NEAR((a.px - b.px).norm(), 0, 1e-4);  // float: 0.1 µpx-scale at these magnitudes
+      EXPECT_NEAR(a.conf, b.conf, 1e-6);
+      EXPECT_NEAR((a.cov - b.cov).norm(), 0, 1e-5);
+      EXPECT_NEAR(a.depth, b.depth, 1e-6);
+      EXPECT_NEAR(a.depth_sigma, b.depth_sigma, 1e-7);
+      EXPECT_EQ(a.occluded, b.occluded);
+    }
+  }
+}
+
+TEST(Codec, CloudQuantisationBoundsAndSize) {
+  SemanticCloud c;
+  c.sensor_id = "cam_02";
+  c.stamp = 77;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-6.f, 6.f), pr(0.f, 1.f);
+  for (int i = 0; i < 1000; ++i) {
+    std::vector<float> row(c.num_classes);
+    for (auto& x : row) x = pr(rng);
+    c.push_back({u(rng), u(rng), std::abs(u(rng))}, row);
+  }
+  const Bytes b = encode(c);
+  // 3 × int16 + 16 × uint8 = 22 bytes per point, plus a few dozen bytes of header.
+  EXPECT_LE(b.size(), 22u * 1000 + 128);
+  const SemanticCloud out = round_trip(c);
+  ASSERT_TRUE(out.consistent());
+  ASSERT_EQ(out.size(), c.size());
+  EXPECT_EQ(out.sensor_id, c.sensor_id);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    EXPECT_LE((out.points[i] - c.points[i]).cwiseAbs().maxCoeff(), 0.0005f + 1e-6f);  // half a 1 mm step
+    for (int k = 0; k < c.num_classes; ++k) {
+      const float p = c.class_probs(i)[k], q = out.class_probs(i)[k];
+      EXPECT_EQ(q, quantised_prob(p));
+      EXPECT_LE(std::abs(q - p), 0.5f / 255.f + 1e-6f);
+      EXPECT_GT(q, 0.f);  // never 0: log fusion stays finite
+    }
+  }
+}
+
+TEST(Codec, CloudFarPointsGrowTheStepInsteadOfWrapping) {
+  SemanticCloud c;
+  c.push_back_label({100.f, -50.f, 3.f}, 2, 0.9f);
+  c.push_back_label({0.01f, 0.f, 0.f}, 3, 0.9f);
+  const SemanticCloud out = round_trip(c);
+  EXPECT_NEAR(out.points[0].x(), 100.f, 0.01f);
+  EXPECT_NEAR(out.points[0].y(), -50.f, 0.01f);
+}
+
+TEST(Codec, FeedbackPersonsMapRoundTrip) {
+  Feedback f;
+  f.camera_id = "cam_01";
+  f.sensor_stamp = 5'000'000'001;
+  f.predicted_delay = 0.07;
+  FeedbackPerson fp;
+  fp.track_id = 4;
+  fp.joints[2].px = {320.5, 240.25};
+  fp.joints[2].score = 0.8;
+  fp.joints[2].occluded = true;
+  fp.joints[2].cov << 9, 1, 1, 16;
+  fp.box = {1, 2, 3, 4};
+  f.persons.push_back(fp);
+  const Feedback g = round_trip(f);
+  EXPECT_EQ(g.camera_id, f.camera_id);
+  EXPECT_EQ(g.sensor_stamp, f.sensor_stamp);
+  EXPECT_NEAR(g.predicted_delay, 0.07, 1e-7);
+  ASSERT_EQ(g.persons.size(), 1u);
+  EXPECT_EQ(g.persons[0].track_id, 4);
+  EXPECT_TRUE(g.persons[0].joints[2].occluded);
+  EXPECT_FALSE(g.persons[0].joints[3].valid());
+  EXPECT_NEAR((g.persons[0].joints[2].cov - fp.joints[2].cov).norm(), 0, 1e-6);
+  EXPECT_TRUE(g.persons[0].box.isApprox(fp.box));
+
+  Persons3D ps;
+  ps.stamp = 9;
+  Person3D p;
+  p.id = 3;
+  p.views = 5;
+  p.score = 0.9;
+  p.joints[0].pos = {1.5, -2.25, 1.7};
+  p.joints[0].conf = 0.9;
+  p.joints[0].carried = true;
+  p.joints[0].cov << 1e-4, 2e-5, 3e-5, 2e-5, 2e-4, 4e-5, 3e-5, 4e-5, 3e-4;
+  ps.persons.push_back(p);
+  const Persons3D qs = round_trip(ps);
+  ASSERT_EQ(qs.persons.size(), 1u);
+  EXPECT_EQ(qs.persons[0].id, 3);
+  EXPECT_EQ(qs.persons[0].views, 5);
+  EXPECT_NEAR((qs.persons[0].joints[0].pos - p.joints[0].pos).norm(), 0, 1e-6);
+  EXPECT_NEAR((qs.persons[0].joints[0].cov - p.joints[0].cov).norm(), 0, 1e-9);
+  EXPECT_TRUE(qs.persons[0].joints[0].carried);
+  EXPECT_FALSE(qs.persons[0].joints[1].valid());
+
+  map::MapUpdate m;
+  m.stamp = 11;
+  m.voxels.push_back({123456789ull, {0.05f, 1.05f, 2.05f}, 5, 0.8f, true});
+  m.changed = m.voxels;
+  m.removed = {1, 2, 3};
+  const map::MapUpdate n = round_trip(m);
+  ASSERT_EQ(n.voxels.size(), 1u);
+  EXPECT_EQ(n.voxels[0].key, 123456789ull);
+  EXPECT_EQ(n.voxels[0].cls, 5);
+  EXPECT_TRUE(n.voxels[0].prior);
+  EXPECT_FLOAT_EQ(n.voxels[0].prob, 0.8f);
+  EXPECT_EQ(n.changed.size(), 1u);
+  EXPECT_EQ(n.removed, (std::vector<map::VoxelKey>{1, 2, 3}));
+}
+
+TEST(Codec, VerifierRejectsEveryTruncation) {
+  const Bytes b = encode(sample_view());
+  for (std::size_t n = 0; n < b.size(); ++n) {
+    std::string why;
+    EXPECT_FALSE(decode(std::span(b.data(), n), &why)) << "truncated to " << n << " of " << b.size();
+    EXPECT_FALSE(why.empty());
+  }
+}
+
+TEST(Codec, GarbledBuffersNeverCrashAndAreMostlyRejected) {
+  const Bytes good = encode(sample_view());
+  std::mt19937 rng(11);
+  int rejected = 0;
+  const int trials = 2000;
+  for (int t = 0; t < trials; ++t) {
+    Bytes b = good;
+    const int flips = 1 + static_cast<int>(rng() % 8);
+    for (int i = 0; i < flips; ++i) b[rng() % b.size()] = static_cast<std::uint8_t>(rng());
+    auto m = decode(b);  // must not crash, hang or read out of bounds (run under ASan to be sure)
+    if (!m) {
+      ++rejected;
+      continue;
+    }
+    if (const auto* v = std::get_if<PoseView>(&m->body))  // accepted: every number is finite
+      for (const auto& p : v->persons)
+        for (const auto& k : p.keypoints) ASSERT_TRUE(k.px.allFinite() && std::isfinite(k.conf) && k.cov.allFinite());
+  }
+  // A flipped byte inside a float payload is still a valid buffer; offsets and sizes are what the
+  // verifier guards. Expect a good share rejected, and nothing accepted that breaks the invariants.
+  EXPECT_GT(rejected, trials / 20);
+  Bytes random(200);
+  for (auto& x : random) x = static_cast<std::uint8_t>(rng());
+  EXPECT_FALSE(decode(random));
+}
+
+TEST(Codec, ContentChecksRejectInconsistentClouds) {
+  // A valid FlatBuffer whose probability block does not match points × classes is refused.
+  SemanticCloud c;
+  c.push_back_label({1, 2, 3}, 1, 0.9f);
+  c.probs.pop_back();
+  std::string why;
+  EXPECT_FALSE(decode(encode(c), &why));
+  EXPECT_NE(why.find("probs"), std::string::npos) << why;
+  SemanticCloud d;
+  d.num_classes = 0;
+  EXPECT_FALSE(decode(encode(d)));
+}
+
+TEST(Codec, NonFiniteValuesAreRejected) {
+  PoseView v = sample_view();
+  v.persons[0].keypoints[1].px.x() = std::nan("");
+  std::string why;
+  EXPECT_FALSE(decode(encode(v), &why));
+  EXPECT_NE(why.find("non-finite"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace edgescene::net
