@@ -23,3 +23,6 @@ edgescene_test(test_net net edgescene_net edgescene_sim edgescene_backend edgesc
 add_dependencies(test_net edgescene)
 edgescene_test(test_viewer viewer edgescene_viewer edgescene_backend edgescene_core nlohmann_json::nlohmann_json)
 add_dependencies(test_viewer edgescene)
+find_package(FlatBuffers REQUIRED)  # the codec tests build malformed-but-verifiable buffers
+target_include_directories(test_net PRIVATE ${CMAKE_BINARY_DIR}/generated/net)
+target_link_libraries(test_net PRIVATE flatbuffers::flatbuffers)

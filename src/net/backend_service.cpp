@@ -62,12 +62,14 @@ void BackendService::process(Incoming in) {
     std::optional<pose3d::PoseFrameResult> result = node_.push(*view);
     if (result) {
       ++fused_frames_;
+      last_fused_stamp_ = result->stamp;
       if (sender_) {
         const Stamp sent = steady_ns();
         for (const Feedback& f : result->feedback) sender_->send(feedback_topic(f.camera_id), f, sent);
         sender_->send(kPersonsTopic, result->fused, sent);
       }
       if (on_result) on_result(*result);
+      if (!pending_clouds_.empty()) integrate_one();
     }
   } else if (auto* cloud = std::get_if<SemanticCloud>(&in.message.body)) {
     SensorTraffic& s = sensors_[cloud->sensor_id];
@@ -76,7 +78,12 @@ void BackendService::process(Incoming in) {
     ++s.clouds;
     s.cloud_bytes += in.bytes;
     latest_stamp_ = std::max(latest_stamp_, cloud->stamp);
-    node_.push(*cloud);
+    pending_clouds_.push_back(std::move(*cloud));
+    if (static_cast<int>(pending_clouds_.size()) > options_.max_pending_clouds) {
+      pending_clouds_.pop_front();
+      ++clouds_dropped_;
+    }
+    if (!options_.defer_clouds || to_seconds(latest_stamp_ - last_fused_stamp_) > options_.idle_poses_s) flush_clouds();
   } else {
     return;  // sensors send only poses and clouds; anything else on these topics is ignored
   }
@@ -84,6 +91,16 @@ void BackendService::process(Incoming in) {
     if (sender_) sender_->send(kMapTopic, *update, steady_ns());
     if (on_map) on_map(*update);
   }
+}
+
+void BackendService::integrate_one() {
+  node_.push(pending_clouds_.front());
+  pending_clouds_.pop_front();
+  ++clouds_integrated_;
+}
+
+void BackendService::flush_clouds() {
+  while (!pending_clouds_.empty()) integrate_one();
 }
 
 int BackendService::connected(std::int64_t now) const {

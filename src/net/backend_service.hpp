@@ -21,6 +21,11 @@ struct BackendServiceOptions {
   SocketOptions sockets;
   double connected_timeout_s = 2.0;  ///< a sensor silent this long counts as disconnected (≫ 33 ms pose period)
   int delay_window = 600;            ///< reported feedback delays kept for the percentiles (20 s of one sensor)
+  /// Clouds wait for the gap after a fused frame set (its feedback already sent), one per gap, so that a
+  /// map integration (several ms, docs/map.md) never delays the 30 Hz pose loop. measured: docs/network.md
+  bool defer_clouds = true;
+  double idle_poses_s = 0.2;  ///< s of sensor clock without a fused frame: integrate clouds at once
+  int max_pending_clouds = 64;  ///< older clouds are dropped (counted) beyond this
 };
 
 struct SensorTraffic {
@@ -51,6 +56,10 @@ class BackendService {
   const std::map<std::string, SensorTraffic>& sensors() const { return sensors_; }
   int connected(std::int64_t now_steady_ns) const;
   long fused_frames() const { return fused_frames_; }
+  long clouds_integrated() const { return clouds_integrated_; }
+  long clouds_dropped() const { return clouds_dropped_; }
+  /// Integrates every pending cloud now (end of a run / replay).
+  void flush_clouds();
   long feedback_sent() const;
   long output_dropped() const;
   /// Percentile (0..1) of the feedback round-trip delays the sensors reported (ms); −1 when none.
@@ -59,6 +68,7 @@ class BackendService {
 
  private:
   void process(Incoming in);
+  void integrate_one();
   BackendNode& node_;
   BackendServiceOptions options_;
   std::unique_ptr<Subscriber> sub_;
@@ -71,6 +81,9 @@ class BackendService {
   std::deque<double> delays_ms_;
   Stamp latest_stamp_ = 0;
   long fused_frames_ = 0;
+  std::deque<SemanticCloud> pending_clouds_;
+  Stamp last_fused_stamp_ = 0;  // decisions on stamps, not arrival times: a replay integrates at the same points
+  long clouds_integrated_ = 0, clouds_dropped_ = 0;
 };
 
 /// Steady-clock nanoseconds (this process's monotonic clock).

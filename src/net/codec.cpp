@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "messages_generated.h"
 
@@ -37,21 +38,56 @@ Offset<fb::Pose25DList> put(FlatBufferBuilder& b, const PoseView& v, const Codec
   return fb::CreatePose25DList(b, b.CreateString(v.camera_id), v.stamp, f(v.feedback_delay), b.CreateVector(persons));
 }
 
+std::uint8_t q8(float p) { return static_cast<std::uint8_t>(std::lround(std::clamp(p, 0.f, 1.f) * 255.f)); }
+
 Offset<fb::SemanticCloud> put(FlatBufferBuilder& b, const SemanticCloud& c, const CodecOptions& o) {
   float max_abs = 0;
   for (const auto& p : c.points) max_abs = std::max(max_abs, p.cwiseAbs().maxCoeff());
   const float step = std::max(f(o.cloud_step), max_abs / 32767.f);
+  const int C = c.num_classes;
+  const int k = std::clamp(o.cloud_top_k, 1, std::max(1, C));
+  const bool all = k >= C;
+  if (!c.consistent()) throw std::invalid_argument("encode: SemanticCloud probs do not hold points × num_classes values");
+  const std::size_t n = c.points.size();
+  // Filled first, copied in after: a builder pointer from CreateUninitializedVector dies at the next Create.
+  thread_local std::vector<std::uint8_t> pr, cl;
+  pr.resize(n * k);
+  cl.resize(all ? 0 : n * k);
+  std::vector<int> order(static_cast<std::size_t>(std::max(C, 1)));
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::span<const float> row = c.class_probs(i);
+    if (all) {
+      for (int j = 0; j < C; ++j) pr[i * k + j] = q8(row[j]);
+      continue;
+    }
+    for (int j = 0; j < C; ++j) order[j] = j;
+    std::partial_sort(order.begin(), order.begin() + k, order.begin() + C,
+                      [&](int x, int y) { return row[x] > row[y] || (row[x] == row[y] && x < y); });
+    for (int j = 0; j < k; ++j) {
+      pr[i * k + j] = q8(row[order[j]]);
+      cl[i * k + j] = static_cast<std::uint8_t>(order[j]);
+    }
+  }
+  auto probs = b.CreateVector(pr);
+  Offset<flatbuffers::Vector<std::uint8_t>> classes;
+  if (!all) classes = b.CreateVector(cl);
   fb::Point16* pts = nullptr;
   auto points = b.CreateUninitializedVectorOfStructs(c.points.size(), &pts);
   for (std::size_t i = 0; i < c.points.size(); ++i) {
     const Eigen::Vector3f q = (c.points[i] / step).array().round().cwiseMax(-32767.f).cwiseMin(32767.f);
     pts[i] = fb::Point16(static_cast<int16_t>(q.x()), static_cast<int16_t>(q.y()), static_cast<int16_t>(q.z()));
   }
-  std::uint8_t* pr = nullptr;
-  auto probs = b.CreateUninitializedVector(c.probs.size(), &pr);
-  for (std::size_t i = 0; i < c.probs.size(); ++i)
-    pr[i] = static_cast<std::uint8_t>(std::lround(std::clamp(c.probs[i], 0.f, 1.f) * 255.f));
-  return fb::CreateSemanticCloud(b, b.CreateString(c.sensor_id), c.stamp, c.num_classes, step, points, probs);
+  auto id = b.CreateString(c.sensor_id);
+  fb::SemanticCloudBuilder sb(b);
+  sb.add_sensor_id(id);
+  sb.add_stamp(c.stamp);
+  sb.add_num_classes(C);
+  sb.add_scale(step);
+  sb.add_points(points);
+  sb.add_probs(probs);
+  sb.add_top_k(all ? C : k);
+  if (!all) sb.add_classes(classes);
+  return sb.Finish();
 }
 
 Offset<fb::Feedback> put(FlatBufferBuilder& b, const Feedback& fbk, const CodecOptions&) {
@@ -150,19 +186,44 @@ SemanticCloud get(const fb::SemanticCloud& m, const CodecOptions& o) {
   c.sensor_id = m.sensor_id() ? m.sensor_id()->str() : "";
   c.stamp = m.stamp();
   c.num_classes = m.num_classes();
-  if (c.num_classes <= 0 || c.num_classes > o.max_classes) throw Invalid{"SemanticCloud: bad num_classes"};
+  const int C = c.num_classes;
+  if (C <= 0 || C > o.max_classes) throw Invalid{"SemanticCloud: bad num_classes"};
   if (!(m.scale() > 0) || !finite(m.scale())) throw Invalid{"SemanticCloud: bad scale"};
+  const int k = m.top_k();
+  if (k <= 0 || k > C) throw Invalid{"SemanticCloud: bad top_k"};
+  const bool all = k == C;
   const std::size_t n = m.points() ? m.points()->size() : 0;
   const std::size_t np = m.probs() ? m.probs()->size() : 0;
-  if (np != n * static_cast<std::size_t>(c.num_classes)) throw Invalid{"SemanticCloud: probs size != points × classes"};
+  if (np != n * static_cast<std::size_t>(k)) throw Invalid{"SemanticCloud: probs size != points × top_k"};
+  const std::size_t nc = m.classes() ? m.classes()->size() : 0;
+  if (!all && nc != np) throw Invalid{"SemanticCloud: classes size != probs size"};
   c.points.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const fb::Point16* p = m.points()->Get(static_cast<flatbuffers::uoffset_t>(i));
     c.points[i] = Eigen::Vector3f(p->x(), p->y(), p->z()) * m.scale();
   }
-  c.probs.resize(np);
-  const std::uint8_t* q = m.probs() ? m.probs()->data() : nullptr;
-  for (std::size_t i = 0; i < np; ++i) c.probs[i] = std::max(0.5f, static_cast<float>(q[i])) / 255.f;
+  constexpr float kFloor = 0.5f / 255.f;
+  c.probs.assign(n * C, 0.f);
+  const std::uint8_t* q = np ? m.probs()->data() : nullptr;
+  const std::uint8_t* cls = nc ? m.classes()->data() : nullptr;
+  for (std::size_t i = 0; i < n; ++i) {
+    float* row = c.probs.data() + i * C;
+    if (all) {
+      for (int j = 0; j < C; ++j) row[j] = std::max(kFloor, q[i * k + j] / 255.f);
+      continue;
+    }
+    float sum = 0;
+    for (int j = 0; j < k; ++j) {
+      const int cj = cls[i * k + j];
+      if (cj >= C) throw Invalid{"SemanticCloud: class index out of range"};
+      if (row[cj] > 0) throw Invalid{"SemanticCloud: class sent twice for one point"};
+      row[cj] = std::max(kFloor, q[i * k + j] / 255.f);
+      sum += q[i * k + j] / 255.f;
+    }
+    const float rest = std::max(kFloor, (1.f - sum) / static_cast<float>(C - k));
+    for (int j = 0; j < C; ++j)
+      if (row[j] == 0) row[j] = rest;
+  }
   return c;
 }
 
@@ -253,6 +314,10 @@ const char* to_string(MessageKind kind) {
     case MessageKind::kMap: return "map";
   }
   return "?";
+}
+
+int cloud_bytes_per_point(int num_classes, int top_k) {
+  return top_k >= num_classes ? 6 + num_classes : 6 + 2 * top_k;
 }
 
 float quantised_prob(float p) {

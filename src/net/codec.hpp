@@ -38,16 +38,22 @@ struct Message {
 struct CodecOptions {
   double cloud_step = 0.001;  ///< m per int16 step of cloud points (1 mm ≪ the sensors' 5 cm voxel filter,
                               ///< paper §3.3); grows automatically when a point lies beyond ±32.767 m
+  int cloud_top_k = 3;        ///< classes sent per point (≥ num_classes: all). 3 keeps an RGB-D sensor's cloud +
+                              ///< poses under 1 % of its raw stream (measured, docs/network.md); the
+                              ///< segmentation's mass beyond the third class is spread evenly
   int max_classes = 255;      ///< decode rejects clouds with more classes (the taxonomy has 16)
 };
 
+/// Throws std::invalid_argument for a SemanticCloud that is not consistent().
 Bytes encode(const Body& body, const Header& header = {}, const CodecOptions& options = {});
 
 /// The message, or nullopt with `why` set when the bytes are not a valid message.
 std::optional<Message> decode(std::span<const std::uint8_t> bytes, std::string* why = nullptr,
                               const CodecOptions& options = {});
 
-/// Probability after the cloud's uint8 quantisation (what decode returns for `p`).
+/// Probability after the cloud's uint8 quantisation (what decode returns for `p` with all classes sent).
 float quantised_prob(float p);
+/// Bytes per cloud point on the wire (3 × int16 + top_k × (probability [+ class index])).
+int cloud_bytes_per_point(int num_classes, int top_k);
 
 }  // namespace edgescene::net

@@ -1,8 +1,10 @@
 // Schema round trips, the cloud's quantisation, and the verifier on truncated/garbled buffers.
 #include <gtest/gtest.h>
 
+#include <numeric>
 #include <random>
 
+#include "messages_generated.h"  // to build malformed-but-verifiable buffers
 #include "net/codec.hpp"
 
 namespace edgescene::net {
@@ -68,21 +70,30 @@ TEST(Codec, PoseListRoundTrip) {
   }
 }
 
-TEST(Codec, CloudQuantisationBoundsAndSize) {
+SemanticCloud random_cloud(int n, std::uint32_t seed) {
   SemanticCloud c;
   c.sensor_id = "cam_02";
   c.stamp = 77;
-  std::mt19937 rng(3);
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(-6.f, 6.f), pr(0.f, 1.f);
-  for (int i = 0; i < 1000; ++i) {
+  for (int i = 0; i < n; ++i) {
     std::vector<float> row(c.num_classes);
-    for (auto& x : row) x = pr(rng);
+    float sum = 0;
+    for (auto& x : row) sum += (x = pr(rng));
+    for (auto& x : row) x /= sum;
     c.push_back({u(rng), u(rng), std::abs(u(rng))}, row);
   }
-  const Bytes b = encode(c);
-  // 3 × int16 + 16 × uint8 = 22 bytes per point, plus a few dozen bytes of header.
-  EXPECT_LE(b.size(), 22u * 1000 + 128);
-  const SemanticCloud out = round_trip(c);
+  return c;
+}
+
+TEST(Codec, CloudAllClassesQuantisationBoundsAndSize) {
+  const SemanticCloud c = random_cloud(1000, 3);
+  CodecOptions all;
+  all.cloud_top_k = c.num_classes;
+  const Bytes b = encode(c, {}, all);
+  EXPECT_EQ(cloud_bytes_per_point(16, 16), 22);
+  EXPECT_LE(b.size(), 22u * 1000 + 128);  // 3 × int16 + 16 × uint8 per point, plus the header
+  const SemanticCloud out = std::get<SemanticCloud>(decode(b)->body);
   ASSERT_TRUE(out.consistent());
   ASSERT_EQ(out.size(), c.size());
   EXPECT_EQ(out.sensor_id, c.sensor_id);
@@ -97,11 +108,32 @@ TEST(Codec, CloudQuantisationBoundsAndSize) {
   }
 }
 
+TEST(Codec, CloudTopKKeepsTheLeadingClassesAndTheMass) {
+  const SemanticCloud c = random_cloud(500, 5);
+  const Bytes b = encode(c);  // default top 3
+  EXPECT_EQ(cloud_bytes_per_point(16, 3), 12);
+  EXPECT_LE(b.size(), 12u * 500 + 128);
+  const SemanticCloud out = std::get<SemanticCloud>(decode(b)->body);
+  ASSERT_TRUE(out.consistent());
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const auto in_row = c.class_probs(i), out_row = out.class_probs(i);
+    std::vector<int> order(c.num_classes);
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int x, int y) { return in_row[x] > in_row[y]; });
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(out_row[order[j]], in_row[order[j]], 0.5f / 255.f + 1e-6f);
+    // argmax survives, and the row still sums to ≈ 1 (the remainder spread over the other 13 classes)
+    EXPECT_GE(out_row[order[0]] + 1e-6f, *std::max_element(out_row.begin(), out_row.end()));  // (ties after rounding)
+    EXPECT_NEAR(std::accumulate(out_row.begin(), out_row.end(), 0.f), 1.f, 0.03f);
+    for (int j = 3; j < c.num_classes; ++j) EXPECT_LE(out_row[order[j]], out_row[order[2]] + 1e-6f);
+  }
+}
+
 TEST(Codec, CloudFarPointsGrowTheStepInsteadOfWrapping) {
   SemanticCloud c;
   c.push_back_label({100.f, -50.f, 3.f}, 2, 0.9f);
   c.push_back_label({0.01f, 0.f, 0.f}, 3, 0.9f);
   const SemanticCloud out = round_trip(c);
+  ASSERT_EQ(out.size(), 2u);
   EXPECT_NEAR(out.points[0].x(), 100.f, 0.01f);
   EXPECT_NEAR(out.points[0].y(), -50.f, 0.01f);
 }
@@ -200,17 +232,32 @@ TEST(Codec, GarbledBuffersNeverCrashAndAreMostlyRejected) {
   EXPECT_FALSE(decode(random));
 }
 
-TEST(Codec, ContentChecksRejectInconsistentClouds) {
-  // A valid FlatBuffer whose probability block does not match points × classes is refused.
+TEST(Codec, InconsistentCloudsAreRefusedOnBothSides) {
   SemanticCloud c;
   c.push_back_label({1, 2, 3}, 1, 0.9f);
   c.probs.pop_back();
-  std::string why;
-  EXPECT_FALSE(decode(encode(c), &why));
-  EXPECT_NE(why.find("probs"), std::string::npos) << why;
-  SemanticCloud d;
-  d.num_classes = 0;
-  EXPECT_FALSE(decode(encode(d)));
+  EXPECT_THROW(encode(c), std::invalid_argument);
+  // A well-formed FlatBuffer whose contents break the cloud's invariants is rejected by decode.
+  auto bad = [](int num_classes, int top_k, std::vector<std::uint8_t> probs, std::vector<std::uint8_t> classes) {
+    flatbuffers::FlatBufferBuilder b;
+    std::vector<fb::Point16> pts{fb::Point16(1, 2, 3)};
+    auto id = b.CreateString("cam_00");
+    auto p = b.CreateVectorOfStructs(pts);
+    auto pr = b.CreateVector(probs);
+    auto cl = b.CreateVector(classes);
+    auto cloud = fb::CreateSemanticCloud(b, id, 1, num_classes, 0.001f, p, pr, top_k, cl);
+    fb::FinishEnvelopeBuffer(b, fb::CreateEnvelope(b, 0, 0, fb::Body_SemanticCloud, cloud.Union()));
+    std::string why;
+    const bool ok = decode(std::span(b.GetBufferPointer(), b.GetSize()), &why).has_value();
+    return ok ? std::string() : why;
+  };
+  EXPECT_EQ(bad(16, 2, {100, 50}, {3, 4}), "");               // the valid reference
+  EXPECT_NE(bad(16, 2, {100}, {3, 4}).find("probs"), std::string::npos);
+  EXPECT_NE(bad(16, 2, {100, 50}, {3}).find("classes"), std::string::npos);
+  EXPECT_NE(bad(16, 2, {100, 50}, {3, 16}).find("out of range"), std::string::npos);
+  EXPECT_NE(bad(16, 2, {100, 50}, {3, 3}).find("twice"), std::string::npos);
+  EXPECT_NE(bad(0, 1, {1}, {}).find("num_classes"), std::string::npos);
+  EXPECT_NE(bad(16, 17, {1}, {}).find("top_k"), std::string::npos);
 }
 
 TEST(Codec, NonFiniteValuesAreRejected) {

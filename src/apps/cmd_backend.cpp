@@ -1,0 +1,111 @@
+// `edgescene backend --rig R [--prior-map M] [--listen tcp://*:5555] [--viewer-port 8080] [--snapshot DIR]
+// [--record FILE] [--out FILE] [--duration S] [--curve-key FILE --authorised FILE…] [--json]`:
+// the central backend process. Sensors connect to --listen; feedback, persons and map go out on the
+// listen port + 1. Runs until SIGINT/SIGTERM or --duration; then prints its summary.
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "apps/command.hpp"
+#include "apps/live_backend.hpp"
+#include "apps/output.hpp"
+#include "apps/run_results.hpp"
+#include "backend/map/snapshot.hpp"
+
+namespace edgescene::apps {
+namespace {
+
+struct BackendArgs {
+  std::string rig, prior_map, listen = "tcp://*:5555", snapshot, record, out, curve_key;
+  std::vector<std::string> authorised;
+  int viewer_port = 8080;
+  double duration = 0;
+  bool json_out = false;
+};
+
+void run(const BackendArgs& a) {
+  install_stop_signals();
+  LiveBackendOptions o;
+  o.service.listen = a.listen;
+  o.viewer_port = a.viewer_port;
+  o.record = a.record;
+  if (!a.curve_key.empty()) {
+    o.service.sockets.curve = net::CurveOptions{net::CurveOptions::Role::kServer, net::load_curve_keys(a.curve_key), ""};
+    for (const auto& f : a.authorised) o.authorised_keys.push_back(net::load_curve_keys(f).public_key);
+    if (o.authorised_keys.empty()) throw std::runtime_error("backend: --curve-key needs at least one --authorised key file");
+  }
+  std::optional<map::VoxelMap> prior;
+  if (!a.prior_map.empty()) {
+    prior.emplace();
+    map::load_snapshot(a.prior_map, &*prior);
+  }
+  LiveBackend backend(load_rig_arg(a.rig), o, prior ? &*prior : nullptr);
+  std::ofstream out;
+  if (!a.out.empty()) {
+    out.open(a.out);
+    if (!out) throw std::runtime_error("backend: cannot write " + a.out);
+    backend.on_result([&out](const pose3d::PoseFrameResult& r) { out << result_line(r).dump() << '\n'; });
+  }
+  backend.start();
+  std::cerr << "backend: sensors connect to " << a.listen << ", outputs on " << net::next_port(a.listen) << '\n';
+  if (backend.viewer_port() >= 0) std::cerr << "backend: viewer at http://localhost:" << backend.viewer_port() << "/\n";
+  const auto t0 = std::chrono::steady_clock::now();
+  auto save = [&] {
+    if (a.snapshot.empty()) return;
+    std::filesystem::create_directories(a.snapshot);
+    // The map belongs to the backend thread: the snapshot is taken once it has stopped (at exit).
+    map::save_snapshot(backend.node().map(), std::filesystem::path(a.snapshot) / "map.esmap");
+  };
+  while (!stop_requested()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (a.duration > 0 && t >= a.duration) break;
+    const viewer::Status s = backend.status();
+    int connected = 0;
+    for (const auto& x : s.sensors) connected += x.connected;
+    progress("backend: " + std::to_string(connected) + " sensors, " + fmt(s.fused_hz, 1) + " sets/s, s", static_cast<long>(t),
+             static_cast<long>(a.duration));
+  }
+  backend.stop();
+  save();
+  nlohmann::json j = backend.summary();
+  if (!a.snapshot.empty()) j["snapshot"] = (std::filesystem::path(a.snapshot) / "map.esmap").string();
+  if (a.json_out) {
+    print_json(j);
+  } else {
+    std::cout << j.dump(2) << '\n';
+  }
+}
+
+const CommandRegistrar keygen_reg([](CLI::App& root) {
+  auto file = std::make_shared<std::string>();
+  CLI::App* cmd = root.add_subcommand("keygen", "Write a new CURVE key pair (public line, secret line) to a file");
+  cmd->add_option("file", *file, "Key file to write")->required();
+  cmd->callback([file] {
+    const net::CurveKeys k = net::make_curve_keys();
+    net::save_curve_keys(k, *file);
+    std::cout << k.public_key << '\n';
+  });
+});
+
+const CommandRegistrar reg([](CLI::App& root) {
+  auto a = std::make_shared<BackendArgs>();
+  CLI::App* cmd = root.add_subcommand("backend", "Run the central backend (ZeroMQ in, feedback out, viewer)");
+  cmd->add_option("--rig", a->rig, "Rig file, or sim[:C] for the simulated ring of C cameras")->required();
+  cmd->add_option("--prior-map", a->prior_map, "Prior map snapshot (backend/map/snapshot) to start from");
+  cmd->add_option("--listen", a->listen, "Endpoint the sensors connect to (outputs on its port + 1)");
+  cmd->add_option("--viewer-port", a->viewer_port, "HTTP + WebSocket port of the viewer (-1: no viewer)");
+  cmd->add_option("--snapshot", a->snapshot, "Folder to write the map snapshot to at exit");
+  cmd->add_option("--record", a->record, "Record every incoming message to this file (edgescene replay)");
+  cmd->add_option("--out", a->out, "Write the fused 3D persons, one JSON line per frame set");
+  cmd->add_option("--duration", a->duration, "Seconds to run (0: until SIGINT/SIGTERM)");
+  cmd->add_option("--curve-key", a->curve_key, "Server CURVE key file (turns CURVE on)");
+  cmd->add_option("--authorised", a->authorised, "Public key files of the sensors allowed in");
+  cmd->add_flag("--json", a->json_out, "Print one JSON object on stdout");
+  cmd->callback([a] { run(*a); });
+});
+
+}  // namespace
+}  // namespace edgescene::apps

@@ -1,0 +1,154 @@
+#include "apps/live_backend.hpp"
+
+#include <csignal>
+#include <iostream>
+
+#include "net/recorder.hpp"
+#include "viewer/viewer_server.hpp"
+
+namespace edgescene::apps {
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+}  // namespace
+
+const std::atomic<bool>& stop_requested() { return g_stop; }
+void install_stop_signals() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+}
+
+struct LiveBackend::Viewer {
+  viewer::ViewerServer server;
+  explicit Viewer(const viewer::ViewerOptions& o) : server(o) {}
+};
+
+LiveBackend::LiveBackend(Rig rig, const LiveBackendOptions& options, const map::VoxelMap* prior)
+    : rig_(rig), options_(options), node_(std::move(rig), options.node, prior) {}
+
+LiveBackend::~LiveBackend() { stop(); }
+
+void LiveBackend::start() {
+  ctx_ = std::make_unique<net::Context>();
+  if (options_.service.sockets.curve) ctx_->authorise(options_.authorised_keys);
+  service_ = std::make_unique<net::BackendService>(node_, ctx_.get(), options_.service);
+  if (options_.viewer_port >= 0) {
+    viewer::ViewerOptions vo;
+    vo.port = options_.viewer_port;
+    viewer_ = std::make_unique<Viewer>(vo);
+    viewer_->server.start();
+    if (!viewer_->server.has_three())
+      std::cerr << "viewer: three.js not found (run scripts/fetch_web); the page will not render\n";
+    const std::string scene = viewer::scene_json(rig_);
+    viewer_->server.set_greeting([this, scene] {
+      std::lock_guard lock(mutex_);
+      std::vector<std::string> first{scene};
+      if (!last_map_json_.empty()) first.push_back(last_map_json_);
+      return first;
+    });
+  }
+  std::shared_ptr<net::Recorder> recorder;
+  if (!options_.record.empty()) recorder = std::make_shared<net::Recorder>(options_.record);
+  started_ns_ = net::steady_ns();
+  if (recorder)
+    service_->set_tap([recorder, t0 = started_ns_](const net::Received& m) { recorder->write(net::steady_ns() - t0, m); });
+  service_->on_result = [this](const pose3d::PoseFrameResult& r) {
+    if (extra_result_) extra_result_(r);
+    const std::int64_t now = net::steady_ns();
+    if (viewer_ && to_seconds(now - last_persons_ns_) >= 1.0 / options_.persons_hz) {
+      last_persons_ns_ = now;
+      viewer_->server.broadcast(viewer::persons_json(r.fused, r.feedback));
+    }
+  };
+  service_->on_map = [this](const map::MapUpdate& u) {
+    if (!viewer_) return;
+    std::string j = viewer::map_json(u, node_.map().resolution());
+    viewer_->server.broadcast(j);
+    std::lock_guard lock(mutex_);
+    last_map_json_ = std::move(j);
+  };
+  thread_ = std::thread([this, recorder] {
+    while (!stop_) {
+      service_->poll(20);
+      if (to_seconds(net::steady_ns() - last_status_ns_) >= 1.0) make_status();
+    }
+    service_->flush_clouds();
+    make_status();
+    if (recorder) recorder->flush();
+  });
+}
+
+void LiveBackend::stop() {
+  if (!thread_.joinable()) return;
+  stop_ = true;
+  thread_.join();
+  if (viewer_) viewer_->server.stop();
+}
+
+int LiveBackend::viewer_port() const { return viewer_ ? viewer_->server.port() : -1; }
+
+void LiveBackend::make_status() {  // backend thread
+  const std::int64_t now = net::steady_ns();
+  const double dt = last_status_ns_ ? to_seconds(now - last_status_ns_) : to_seconds(now - started_ns_);
+  viewer::Status s;
+  nlohmann::json sensors = nlohmann::json::object();
+  const double run_s = std::max(1e-9, to_seconds(now - started_ns_));
+  for (const auto& [id, t] : service_->sensors()) {
+    viewer::SensorStatus x;
+    x.id = id;
+    x.connected = to_seconds(now - t.last_seen_ns) <= 2.0;
+    auto& [p0, c0] = last_counts_[id];
+    auto& b0 = last_bytes_[id];
+    const std::uint64_t bytes = t.pose_bytes + t.cloud_bytes;
+    if (dt > 0) {
+      x.pose_hz = (t.poses - p0) / dt;
+      x.cloud_hz = (t.clouds - c0) / dt;
+      x.kBps = static_cast<double>(bytes - b0) / 1e3 / dt;
+    }
+    p0 = t.poses, c0 = t.clouds, b0 = bytes;
+    s.sensors.push_back(x);
+    const double life = std::max(1e-9, to_seconds(t.last_seen_ns - t.first_seen_ns));
+    sensors[id] = {{"poses", t.poses}, {"clouds", t.clouds}, {"pose_bytes", t.pose_bytes},
+                   {"cloud_bytes", t.cloud_bytes}, {"kBps", static_cast<double>(bytes) / 1e3 / life}};
+  }
+  s.fused_hz = dt > 0 ? (service_->fused_frames() - last_fused_) / dt : 0;
+  last_fused_ = service_->fused_frames();
+  s.latency_p50_ms = service_->reported_delay_ms(0.5);
+  s.latency_p99_ms = service_->reported_delay_ms(0.99);
+  const net::ReceiverStats& rs = service_->receiver_stats();
+  s.lost = rs.lost;
+  s.bad = rs.bad;
+  s.voxels = static_cast<long>(node_.map().size());
+  last_status_ns_ = now;
+  nlohmann::json sum{{"run_s", run_s},
+                     {"sensors", sensors},
+                     {"received", rs.received},
+                     {"bad", rs.bad},
+                     {"lost", rs.lost},
+                     {"restarts", rs.restarts},
+                     {"fused_frames", service_->fused_frames()},
+                     {"feedback_sent", service_->feedback_sent()},
+                     {"output_dropped", service_->output_dropped()},
+                     {"clouds_integrated", service_->clouds_integrated()},
+                     {"clouds_dropped", service_->clouds_dropped()},
+                     {"map_voxels", node_.map().size()},
+                     {"rejected_views", node_.rejected_views()},
+                     {"rejected_clouds", node_.rejected_clouds()}};
+  if (viewer_) viewer_->server.broadcast(viewer::status_json(s));
+  std::lock_guard lock(mutex_);
+  status_ = std::move(s);
+  summary_ = std::move(sum);
+}
+
+viewer::Status LiveBackend::status() const {
+  std::lock_guard lock(mutex_);
+  return status_;
+}
+
+nlohmann::json LiveBackend::summary() const {
+  std::lock_guard lock(mutex_);
+  return summary_;
+}
+
+}  // namespace edgescene::apps

@@ -1,0 +1,72 @@
+#pragma once
+// A running backend process (`backend`, `demo`, `bench latency`): BackendNode + the network service on
+// its own thread, optionally the viewer (HTTP + WebSocket) and a recorder of every incoming message.
+// Status (sensors connected, rates, latency) goes to the viewer once per second and to status().
+#include <atomic>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "backend/backend_node.hpp"
+#include "net/backend_service.hpp"
+#include "viewer/scene_json.hpp"
+
+namespace edgescene::apps {
+
+struct LiveBackendOptions {
+  net::BackendServiceOptions service;
+  BackendNodeOptions node;
+  int viewer_port = -1;        ///< −1: no viewer; 0: any free port
+  std::string record;          ///< file to record every incoming message to; empty = none
+  std::vector<std::string> authorised_keys;  ///< CURVE on when service.sockets.curve is set
+  double persons_hz = 15;      ///< skeleton updates to the viewer (display only; the browser needs no 30 Hz)
+};
+
+class LiveBackend {
+ public:
+  LiveBackend(Rig rig, const LiveBackendOptions& options, const map::VoxelMap* prior = nullptr);
+  ~LiveBackend();
+  void start();
+  void stop();
+  /// Called on the backend thread with every fused frame set, after its feedback went out.
+  void on_result(std::function<void(const pose3d::PoseFrameResult&)> f) { extra_result_ = std::move(f); }
+  int viewer_port() const;
+  viewer::Status status() const;
+  /// Results of the run: traffic per sensor, receive counters, map size.
+  nlohmann::json summary() const;
+  /// Only after stop().
+  BackendNode& node() { return node_; }
+  net::BackendService& service() { return *service_; }
+
+ private:
+  void make_status();
+  Rig rig_;
+  LiveBackendOptions options_;
+  BackendNode node_;
+  std::unique_ptr<net::Context> ctx_;
+  std::unique_ptr<net::BackendService> service_;
+  struct Viewer;
+  std::unique_ptr<Viewer> viewer_;
+  std::function<void(const pose3d::PoseFrameResult&)> extra_result_;
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+  mutable std::mutex mutex_;
+  viewer::Status status_;
+  nlohmann::json summary_;
+  std::int64_t started_ns_ = 0, last_status_ns_ = 0, last_persons_ns_ = 0;
+  long last_fused_ = 0;
+  std::map<std::string, std::pair<long, long>> last_counts_;
+  std::map<std::string, std::uint64_t> last_bytes_;
+  std::string last_map_json_;
+};
+
+/// Set by SIGINT / SIGTERM once install_stop_signals() ran.
+const std::atomic<bool>& stop_requested();
+void install_stop_signals();
+
+}  // namespace edgescene::apps
