@@ -132,6 +132,8 @@ void LiveBackend::make_status() {  // backend thread
                      {"output_dropped", service_->output_dropped()},
                      {"clouds_integrated", service_->clouds_integrated()},
                      {"clouds_dropped", service_->clouds_dropped()},
+                     {"integrate_ms_total", service_->integrate_ms_total()},
+                     {"integrate_ms_max", service_->integrate_ms_max()},
                      {"map_voxels", node_.map().size()},
                      {"rejected_views", node_.rejected_views()},
                      {"rejected_clouds", node_.rejected_clouds()}};

@@ -69,7 +69,7 @@ void BackendService::process(Incoming in) {
         sender_->send(kPersonsTopic, result->fused, sent);
       }
       if (on_result) on_result(*result);
-      if (!pending_clouds_.empty()) integrate_one();
+      if (!pending_clouds_.empty()) integrate_slice(static_cast<std::size_t>(options_.cloud_points_per_gap));
     }
   } else if (auto* cloud = std::get_if<SemanticCloud>(&in.message.body)) {
     SensorTraffic& s = sensors_[cloud->sensor_id];
@@ -81,6 +81,7 @@ void BackendService::process(Incoming in) {
     pending_clouds_.push_back(std::move(*cloud));
     if (static_cast<int>(pending_clouds_.size()) > options_.max_pending_clouds) {
       pending_clouds_.pop_front();
+      pending_offset_ = 0;
       ++clouds_dropped_;
     }
     if (!options_.defer_clouds || to_seconds(latest_stamp_ - last_fused_stamp_) > options_.idle_poses_s) flush_clouds();
@@ -93,15 +94,36 @@ void BackendService::process(Incoming in) {
   }
 }
 
-void BackendService::integrate_one() {
-  node_.push(pending_clouds_.front());
-  pending_clouds_.pop_front();
-  ++clouds_integrated_;
+void BackendService::integrate_slice(std::size_t max_points) {
+  while (max_points > 0 && !pending_clouds_.empty()) {
+    const SemanticCloud& c = pending_clouds_.front();
+    const std::size_t n = std::min(max_points, c.size() - pending_offset_);
+    CloudResult r;
+    if (pending_offset_ == 0 && n == c.size()) {
+      r = node_.push(c);
+    } else {
+      SemanticCloud slice;
+      slice.sensor_id = c.sensor_id;
+      slice.stamp = c.stamp;
+      slice.num_classes = c.num_classes;
+      slice.points.assign(c.points.begin() + pending_offset_, c.points.begin() + pending_offset_ + n);
+      slice.probs.assign(c.probs.begin() + pending_offset_ * c.num_classes,
+                         c.probs.begin() + (pending_offset_ + n) * c.num_classes);
+      r = node_.push(slice);
+    }
+    integrate_ms_ += r.ms;
+    integrate_ms_max_ = std::max(integrate_ms_max_, r.ms);
+    pending_offset_ += n;
+    max_points -= std::min(max_points, std::max<std::size_t>(n, 1));
+    if (pending_offset_ >= c.size()) {
+      pending_clouds_.pop_front();
+      pending_offset_ = 0;
+      ++clouds_integrated_;
+    }
+  }
 }
 
-void BackendService::flush_clouds() {
-  while (!pending_clouds_.empty()) integrate_one();
-}
+void BackendService::flush_clouds() { integrate_slice(SIZE_MAX); }
 
 int BackendService::connected(std::int64_t now) const {
   int n = 0;

@@ -26,6 +26,10 @@ struct BackendServiceOptions {
   bool defer_clouds = true;
   double idle_poses_s = 0.2;  ///< s of sensor clock without a fused frame: integrate clouds at once
   int max_pending_clouds = 64;  ///< older clouds are dropped (counted) beyond this
+  /// Points integrated per gap between frame sets: clouds are integrated in slices (ray casting is per
+  /// point, so slicing changes only which points share a voxel bin). 20 RGB-D-heavy sensors send
+  /// ≈ 10 × 37k points/s = 12k per 30 Hz gap (measured, docs/network.md): 16k keeps up with margin.
+  int cloud_points_per_gap = 16384;
 };
 
 struct SensorTraffic {
@@ -58,6 +62,8 @@ class BackendService {
   long fused_frames() const { return fused_frames_; }
   long clouds_integrated() const { return clouds_integrated_; }
   long clouds_dropped() const { return clouds_dropped_; }
+  double integrate_ms_total() const { return integrate_ms_; }
+  double integrate_ms_max() const { return integrate_ms_max_; }
   /// Integrates every pending cloud now (end of a run / replay).
   void flush_clouds();
   long feedback_sent() const;
@@ -68,7 +74,7 @@ class BackendService {
 
  private:
   void process(Incoming in);
-  void integrate_one();
+  void integrate_slice(std::size_t max_points);
   BackendNode& node_;
   BackendServiceOptions options_;
   std::unique_ptr<Subscriber> sub_;
@@ -83,7 +89,9 @@ class BackendService {
   long fused_frames_ = 0;
   std::deque<SemanticCloud> pending_clouds_;
   Stamp last_fused_stamp_ = 0;  // decisions on stamps, not arrival times: a replay integrates at the same points
+  std::size_t pending_offset_ = 0;  // points of the front cloud already integrated
   long clouds_integrated_ = 0, clouds_dropped_ = 0;
+  double integrate_ms_ = 0, integrate_ms_max_ = 0;
 };
 
 /// Steady-clock nanoseconds (this process's monotonic clock).

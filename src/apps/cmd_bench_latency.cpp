@@ -1,0 +1,94 @@
+// `edgescene bench latency [--sensors N] [--duration S] [--persons P] [--json]`: end-to-end loop latency
+// (sensor publish → backend → feedback received, measured by each sensor on one steady clock, matched
+// by the echoed stamp) and per-sensor bandwidth, N simulated sensors at 30 Hz over ZeroMQ TCP on
+// loopback. No CNN runs (simulated detections): the figure is transport + backend. Without --sensors
+// it runs N = 4, 20, 50.
+#include <iostream>
+#include <thread>
+
+#include "apps/command.hpp"
+#include "apps/live_backend.hpp"
+#include "apps/loop_metrics.hpp"
+#include "apps/output.hpp"
+
+namespace edgescene::apps {
+namespace {
+
+constexpr double kTargetP99Ms = 3.0;    // issue 6 acceptance at 20 sensors × 30 Hz
+constexpr double kTargetRawPct = 1.0;   // issue 6: ≤ 1 % of the raw RGB-D stream
+
+struct LatencyArgs {
+  int sensors = 0, persons = 8, port = 5655;
+  double duration = 10, warmup = 2;
+  bool json_out = false, no_clouds = false;
+};
+
+nlohmann::json run_one(const LatencyArgs& a, int n) {
+  DemoWorldOptions wo;
+  wo.cameras = n;
+  wo.persons = a.persons;
+  wo.clouds = !a.no_clouds;
+  std::cerr << "bench latency: " << n << " sensors, preparing the scene…\n";
+  const DemoWorld world = make_demo_world(wo);
+  LiveBackendOptions bo;
+  bo.service.listen = "tcp://127.0.0.1:" + std::to_string(a.port);
+  LiveBackend backend(world.rig, bo);
+  backend.start();
+  SimSensorRunOptions so;
+  so.duration_s = a.duration;
+  so.warmup_s = a.warmup;
+  so.link.backend = bo.service.listen;
+  std::cerr << "bench latency: " << n << " sensors × 30 Hz for " << a.warmup + a.duration << " s\n";
+  const SimSensorReport report = run_sim_sensors(world, so);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  backend.stop();
+  nlohmann::json j = loop_report(report);
+  const nlohmann::json b = backend.summary();
+  j["sensors"] = n;
+  j["persons"] = a.persons;
+  j["clouds"] = !a.no_clouds;
+  j["backend_lost"] = b.value("lost", 0L);
+  j["backend_bad"] = b.value("bad", 0L);
+  j["output_dropped"] = b.value("output_dropped", 0L);
+  j["dropped"] = j["dropped_at_sensor"].get<long>() + j["backend_lost"].get<long>() + j["feedback_lost"].get<long>() +
+                 j["output_dropped"].get<long>();
+  j["fused_frames"] = b.value("fused_frames", 0L);
+  j["backend"] = b;
+  j["target_p99_ms"] = kTargetP99Ms;
+  j["target_raw_pct"] = kTargetRawPct;
+  return j;
+}
+
+void run(const LatencyArgs& a) {
+  std::vector<int> ns = a.sensors > 0 ? std::vector<int>{a.sensors} : std::vector<int>{4, 20, 50};
+  nlohmann::json runs = nlohmann::json::array();
+  for (int n : ns) runs.push_back(run_one(a, n));
+  if (a.json_out) {
+    print_json(a.sensors > 0 ? runs[0] : nlohmann::json{{"runs", runs}});
+    return;
+  }
+  auto v = [](const nlohmann::json& x) { return x.is_number() ? fmt(x.get<double>(), 2) : std::string("—"); };
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& r : runs)
+    rows.push_back({std::to_string(r["sensors"].get<int>()), v(r["p50_ms"]), v(r["p99_ms"]), v(r["max_ms"]),
+                    v(r["bandwidth_kBps"]["rgbd"]), v(r["bandwidth_kBps"]["rgb"]), v(r["rgbd_fraction_of_raw_pct"]),
+                    std::to_string(r["dropped"].get<long>()), std::to_string(r["late_frames"].get<long>())});
+  print_table({"sensors", "p50 ms", "p99 ms", "max ms", "RGB-D kB/s", "RGB kB/s", "% of raw", "dropped", "late frames"}, rows);
+}
+
+const CommandRegistrar reg([](CLI::App& root) {
+  auto a = std::make_shared<LatencyArgs>();
+  CLI::App& bench = group(root, "bench", "Side-by-side benchmarks");
+  CLI::App* cmd = bench.add_subcommand("latency", "Loop latency and bandwidth of N simulated sensors over ZeroMQ");
+  cmd->add_option("--sensors", a->sensors, "Sensors (default: 4, 20 and 50)");
+  cmd->add_option("--persons", a->persons, "People in the scene");
+  cmd->add_option("--duration", a->duration, "Measured seconds per run");
+  cmd->add_option("--warmup", a->warmup, "Seconds before measuring (connections, track birth)");
+  cmd->add_option("--port", a->port, "Backend port on loopback");
+  cmd->add_flag("--no-clouds", a->no_clouds, "Poses only (no semantic clouds, no map integration)");
+  cmd->add_flag("--json", a->json_out, "Print one JSON object on stdout");
+  cmd->callback([a] { run(*a); });
+});
+
+}  // namespace
+}  // namespace edgescene::apps

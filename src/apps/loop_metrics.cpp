@@ -1,0 +1,99 @@
+#include "apps/loop_metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace edgescene::apps {
+
+double percentile(std::vector<double> v, double q) {  // nearest rank
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
+  return v[std::clamp<std::size_t>(rank, 1, v.size()) - 1];
+}
+
+nlohmann::json loop_report(const SimSensorReport& r) {
+  std::vector<double> all;
+  double rgbd_sum = 0, rgb_sum = 0;
+  int rgbd_n = 0, rgb_n = 0;
+  long sent = 0, dropped = 0, lost = 0, feedback = 0;
+  for (const auto& s : r.sensors) {
+    all.insert(all.end(), s.round_trips_ms.begin(), s.round_trips_ms.end());
+    const double kBps = static_cast<double>(s.stats.pose_bytes + s.stats.cloud_bytes) / 1e3 / std::max(1e-9, r.total_s);
+    (s.rgbd ? rgbd_sum : rgb_sum) += kBps;
+    (s.rgbd ? rgbd_n : rgb_n) += 1;
+    sent += s.stats.poses_sent + s.stats.clouds_sent;
+    dropped += s.stats.dropped;
+    lost += s.lost_feedback;
+    feedback += s.stats.feedback;
+  }
+  double mean = 0;
+  for (double x : all) mean += x;
+  auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  const double rgbd = rgbd_n ? rgbd_sum / rgbd_n : std::nan("");
+  return {{"p50_ms", num(percentile(all, 0.5))},
+          {"p99_ms", num(percentile(all, 0.99))},
+          {"max_ms", num(all.empty() ? std::nan("") : *std::max_element(all.begin(), all.end()))},
+          {"mean_ms", num(all.empty() ? std::nan("") : mean / static_cast<double>(all.size()))},
+          {"samples", all.size()},
+          {"bandwidth_kBps", {{"rgbd", num(rgbd)}, {"rgb", num(rgb_n ? rgb_sum / rgb_n : std::nan(""))}}},
+          {"raw_rgbd_kBps", kRawRgbdKBps},
+          {"rgbd_fraction_of_raw_pct", num(100 * rgbd / kRawRgbdKBps)},
+          {"sent", sent},
+          {"feedback_received", feedback},
+          {"dropped_at_sensor", dropped},
+          {"feedback_lost", lost},
+          {"late_frames", r.late_ticks}};
+}
+
+namespace {
+constexpr double kMatchDistance = 0.5;  // m; as bench pose
+double coco_distance(const Person3D& a, const Person3D& b) {
+  double sum = 0;
+  int n = 0;
+  for (int j = 0; j < kNumCocoJoints; ++j)
+    if (a.joints[j].valid() && b.joints[j].valid()) sum += (a.joints[j].pos - b.joints[j].pos).norm(), ++n;
+  return n ? sum / n : std::numeric_limits<double>::infinity();
+}
+}  // namespace
+
+TruthMetrics::TruthMetrics(const sim::PoseScene& scene, double warmup_s) : scene_(scene), warmup_s_(warmup_s) {}
+
+void TruthMetrics::add(const pose3d::PoseFrameResult& r) {
+  if (start_ == 0) start_ = r.stamp;
+  if (to_seconds(r.stamp - start_) < warmup_s_) return;  // tracks are still being born
+  ++frames_;
+  const Persons3D truth = scene_.truth_at(r.stamp);
+  const Rig& rig = scene_.rig();
+  for (const Person3D& g : truth.persons) {
+    ++truth_;
+    double best = std::numeric_limits<double>::infinity();
+    const Person3D* match = nullptr;
+    for (const Person3D& p : r.fused.persons)
+      if (double d = coco_distance(g, p); d < best) best = d, match = &p;
+    if (!match || best > kMatchDistance) continue;
+    ++matched_;
+    for (int j = 0; j < kNumCocoJoints; ++j) {
+      if (!match->joints[j].valid()) continue;
+      err_m_ += (match->joints[j].pos - g.joints[j].pos).norm();
+      ++joints_;
+      for (const Camera& c : rig.cameras) {
+        const auto a = c.project(match->joints[j].pos), b = c.project(g.joints[j].pos);
+        if (!a || !b || !c.in_image(*b)) continue;
+        reproj_px_ += (*a - *b).norm();
+        ++reproj_n_;
+      }
+    }
+  }
+}
+
+nlohmann::json TruthMetrics::json() const {
+  auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  return {{"mpjpe_mm", num(joints_ ? 1e3 * err_m_ / joints_ : std::nan(""))},
+          {"reproj_px", num(reproj_n_ ? reproj_px_ / reproj_n_ : std::nan(""))},
+          {"detected_pct", num(truth_ ? 100.0 * matched_ / truth_ : std::nan(""))},
+          {"frames", frames_}};
+}
+
+}  // namespace edgescene::apps

@@ -1,0 +1,38 @@
+#pragma once
+// What `demo` and `bench latency` report about a run: loop latency percentiles, per-sensor bandwidth
+// against the raw RGB-D video a sensor replaces, and (demo) accuracy against the simulator's truth.
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "apps/networked_sensor.hpp"
+#include "backend/pose3d/pose_pipeline.hpp"
+#include "sim/pose_scene.hpp"
+
+namespace edgescene::apps {
+
+/// kB/s of a raw 848×480 RGB-D stream at 30 Hz: 3 bytes RGB + 2 bytes depth per pixel (D455, DESIGN).
+constexpr double kRawRgbdKBps = 848.0 * 480.0 * 5.0 * 30.0 / 1e3;
+
+double percentile(std::vector<double> v, double q);
+
+/// {"p50_ms","p99_ms","max_ms","mean_ms","samples","bandwidth_kBps":{"rgbd","rgb"},"raw_rgbd_kBps",
+///  "rgbd_fraction_of_raw_pct","sent","dropped_at_sensor","feedback_lost","late_frames"}
+nlohmann::json loop_report(const SimSensorReport& report);
+
+/// Accuracy of the fused persons against the scene's truth (matched within 0.5 m): MPJPE over the
+/// COCO-17 joints and the reprojection error into every camera (px, fused vs true joint projections).
+class TruthMetrics {
+ public:
+  TruthMetrics(const sim::PoseScene& scene, double warmup_s);
+  void add(const pose3d::PoseFrameResult& result);
+  nlohmann::json json() const;
+
+ private:
+  const sim::PoseScene& scene_;
+  Stamp start_ = 0;
+  double warmup_s_;
+  double err_m_ = 0, reproj_px_ = 0;
+  long joints_ = 0, reproj_n_ = 0, matched_ = 0, truth_ = 0, frames_ = 0;
+};
+
+}  // namespace edgescene::apps
