@@ -29,7 +29,7 @@ SimSensorReport run_sim_sensors(const DemoWorld& world, const SimSensorRunOption
   const std::int64_t start = now_ns();
   const std::int64_t warm_end = start + static_cast<std::int64_t>(o.warmup_s * 1e9);
   const std::int64_t end = o.duration_s > 0 ? warm_end + static_cast<std::int64_t>(o.duration_s * 1e9) : INT64_MAX;
-  std::int64_t next_cloud = start;
+  std::vector<std::int64_t> next_cloud(links.size(), start);
   bool warmed = o.warmup_s <= 0;
   SimSensorReport report;
   int k = world.scene->frame_index(now_ns()) + 1;
@@ -40,27 +40,38 @@ SimSensorReport run_sim_sensors(const DemoWorld& world, const SimSensorRunOption
       warmed = true;
     }
     const sim::SceneFrame f = world.scene->frame(k);
-    const bool cloud_due = now_ns() >= next_cloud;
-    if (cloud_due) next_cloud += static_cast<std::int64_t>(o.cloud_period_s * 1e9);
+    std::vector<Stamp> awaiting(links.size());
+    int outstanding = 0;
     for (std::size_t i = 0; i < links.size(); ++i) {
       PoseView view = f.views[cams[i]];
       view.feedback_delay = links[i]->last_round_trip();
-      links[i]->send(view);
-      if (cloud_due && world.clouds[cams[i]]) {
-        SemanticCloud cloud = *world.clouds[cams[i]];
-        cloud.stamp = view.stamp;
-        links[i]->send(cloud);
-      }
+      if (links[i]->send(view)) awaiting[i] = view.stamp, ++outstanding;
     }
-    // Collect feedback until the next frame is due.
+    // Collect feedback until the next frame is due. Clouds (encoding takes ~10 ms) go out once this
+    // frame's feedback is in (or 10 ms passed), so that they never delay taking a feedback's arrival time;
+    // each RGB-D sensor has its own phase in the cloud period, as independent sensors would.
     const std::int64_t next_due = frame_due_ns(world, k + 1);
+    const std::int64_t cloud_after = now_ns() + 10'000'000;
+    bool clouds_done = false;
     for (;;) {
+      if (!clouds_done && (outstanding == 0 || now_ns() >= cloud_after)) {
+        clouds_done = true;
+        for (std::size_t i = 0; i < links.size(); ++i) {
+          if (!world.clouds[cams[i]]) continue;
+          const auto phase = static_cast<std::int64_t>(o.cloud_period_s * 1e9 * static_cast<double>(i) / links.size());
+          if (now_ns() < next_cloud[i] + phase) continue;
+          next_cloud[i] += static_cast<std::int64_t>(o.cloud_period_s * 1e9);
+          SemanticCloud cloud = *world.clouds[cams[i]];
+          cloud.stamp = f.views[cams[i]].stamp;
+          links[i]->send(cloud);
+        }
+      }
       const std::int64_t left = next_due - now_ns();
       if (left <= 0) break;
       const int ready = net::Subscriber::wait_any(subs, static_cast<int>(std::max<std::int64_t>(1, left / 1'000'000)));
       if (ready < 0) continue;
-      while (links[ready]->poll_feedback(0)) {
-      }
+      while (auto fb = links[ready]->poll_feedback(0))
+        if (awaiting[ready] != 0 && fb->sensor_stamp == awaiting[ready]) awaiting[ready] = 0, --outstanding;
     }
     // Skip frames the machine could not publish on time (the sensor would drop camera frames too).
     const int due = world.scene->frame_index(now_ns());

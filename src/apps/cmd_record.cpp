@@ -1,0 +1,99 @@
+// `edgescene record --listen tcp://*:5555 --out FILE [--duration S] [--json]`: stands where the backend
+// would, records every sensor message (exact bytes, arrival time) to one file, processes nothing.
+// (`edgescene backend --record FILE` records while it runs.) `edgescene replay FILE --rig R [--speed
+// recorded|max] [--out FILE] [--json]`: runs the backend over a recording, at the recorded pace or as
+// fast as it goes; with --out, the fused persons per frame set as `backend --out` writes them.
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "apps/command.hpp"
+#include "apps/live_backend.hpp"
+#include "apps/output.hpp"
+#include "apps/run_results.hpp"
+#include "net/recorder.hpp"
+
+namespace edgescene::apps {
+namespace {
+
+struct RecordArgs {
+  std::string listen = "tcp://*:5555", out;
+  double duration = 0;
+  bool json_out = false;
+};
+
+void record(const RecordArgs& a) {
+  install_stop_signals();
+  net::Context ctx;
+  net::Subscriber sub(ctx, a.listen, true);
+  for (const char* t : {"poses/", "cloud/"}) sub.subscribe(t);
+  net::Recorder rec(a.out);
+  const std::int64_t t0 = net::steady_ns();
+  std::cerr << "record: listening on " << a.listen << ", writing " << a.out << '\n';
+  while (!stop_requested() && (a.duration <= 0 || to_seconds(net::steady_ns() - t0) < a.duration))
+    if (auto m = sub.receive(50)) rec.write(net::steady_ns() - t0, *m);
+  rec.flush();
+  const nlohmann::json j{{"records", rec.records()}, {"file", a.out}, {"run_s", to_seconds(net::steady_ns() - t0)}};
+  if (a.json_out) print_json(j);
+  else std::cout << j.dump(2) << '\n';
+}
+
+struct ReplayArgs {
+  std::string file, rig, out, speed = "max";
+  bool json_out = false;
+};
+
+void replay(const ReplayArgs& a) {
+  if (a.speed != "max" && a.speed != "recorded") throw std::runtime_error("replay: --speed must be max or recorded");
+  BackendNode node(load_rig_arg(a.rig));
+  net::BackendService service(node, nullptr);
+  std::ofstream out;
+  if (!a.out.empty()) {
+    out.open(a.out);
+    if (!out) throw std::runtime_error("replay: cannot write " + a.out);
+  }
+  long results = 0;
+  service.on_result = [&](const pose3d::PoseFrameResult& r) {
+    ++results;
+    if (out) out << result_line(r).dump() << '\n';
+  };
+  net::RecordReader reader(a.file);
+  const auto t0 = std::chrono::steady_clock::now();
+  long records = 0;
+  while (auto r = reader.next()) {
+    if (a.speed == "recorded") std::this_thread::sleep_until(t0 + std::chrono::nanoseconds(r->t));
+    service.handle(std::move(r->message));
+    ++records;
+  }
+  service.flush_clouds();
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const nlohmann::json j{{"records", records},        {"fused_frames", results},
+                         {"bad", service.receiver_stats().bad}, {"lost", service.receiver_stats().lost},
+                         {"torn_tail", reader.torn()}, {"map_voxels", node.map().size()},
+                         {"replay_s", s}};
+  if (a.json_out) print_json(j);
+  else std::cout << j.dump(2) << '\n';
+}
+
+const CommandRegistrar reg([](CLI::App& root) {
+  auto a = std::make_shared<RecordArgs>();
+  CLI::App* cmd = root.add_subcommand("record", "Record every sensor message of a run to one file");
+  cmd->add_option("--listen", a->listen, "Endpoint the sensors connect to");
+  cmd->add_option("--out", a->out, "Recording file")->required();
+  cmd->add_option("--duration", a->duration, "Seconds (0: until SIGINT/SIGTERM)");
+  cmd->add_flag("--json", a->json_out, "Print one JSON object on stdout");
+  cmd->callback([a] { record(*a); });
+
+  auto b = std::make_shared<ReplayArgs>();
+  CLI::App* rep = root.add_subcommand("replay", "Run the backend over a recording");
+  rep->add_option("file", b->file, "Recording (record / backend --record)")->required();
+  rep->add_option("--rig", b->rig, "Rig file, or sim[:C]")->required();
+  rep->add_option("--speed", b->speed, "max or recorded");
+  rep->add_option("--out", b->out, "Write the fused 3D persons, one JSON line per frame set");
+  rep->add_flag("--json", b->json_out, "Print one JSON object on stdout");
+  rep->callback([b] { replay(*b); });
+});
+
+}  // namespace
+}  // namespace edgescene::apps
