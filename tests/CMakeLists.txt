@@ -21,7 +21,8 @@ edgescene_test(test_apps apps edgescene_eval edgescene_core nlohmann_json::nlohm
 add_dependencies(test_apps edgescene)
 edgescene_test(test_net net edgescene_net edgescene_sim edgescene_backend edgescene_core)
 add_dependencies(test_net edgescene)
-edgescene_test(test_viewer viewer edgescene_viewer edgescene_backend edgescene_core nlohmann_json::nlohmann_json)
+find_package(PNG REQUIRED)  # the screenshot test decodes the PNG
+edgescene_test(test_viewer viewer edgescene_viewer edgescene_backend edgescene_core nlohmann_json::nlohmann_json PNG::PNG)
 add_dependencies(test_viewer edgescene)
 find_package(FlatBuffers REQUIRED)  # the codec tests build malformed-but-verifiable buffers
 target_include_directories(test_net PRIVATE ${CMAKE_BINARY_DIR}/generated/net)

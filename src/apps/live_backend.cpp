@@ -63,6 +63,9 @@ void LiveBackend::start() {
   };
   service_->on_map = [this](const map::MapUpdate& u) {
     if (!viewer_) return;
+    const std::int64_t now = net::steady_ns();
+    if (last_map_ns_ && to_seconds(now - last_map_ns_) < options_.viewer_map_period_s) return;
+    last_map_ns_ = now;
     std::string j = viewer::map_json(u, node_.map().resolution());
     viewer_->server.broadcast(j);
     std::lock_guard lock(mutex_);

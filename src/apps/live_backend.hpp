@@ -24,6 +24,7 @@ struct LiveBackendOptions {
   int viewer_port = -1;        ///< −1: no viewer; 0: any free port
   std::string record;          ///< file to record every incoming message to; empty = none
   std::vector<std::string> authorised_keys;  ///< CURVE on when service.sockets.curve is set
+  double viewer_map_period_s = 3;  ///< full map to the viewer (≈ 2 MB of JSON for a furnished hall; display only)
   double persons_hz = 15;      ///< skeleton updates to the viewer (display only; the browser needs no 30 Hz)
 };
 
@@ -58,7 +59,7 @@ class LiveBackend {
   mutable std::mutex mutex_;
   viewer::Status status_;
   nlohmann::json summary_;
-  std::int64_t started_ns_ = 0, last_status_ns_ = 0, last_persons_ns_ = 0;
+  std::int64_t started_ns_ = 0, last_status_ns_ = 0, last_persons_ns_ = 0, last_map_ns_ = 0;
   long last_fused_ = 0;
   std::map<std::string, std::pair<long, long>> last_counts_;
   std::map<std::string, std::uint64_t> last_bytes_;

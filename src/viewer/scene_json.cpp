@@ -20,7 +20,7 @@ std::string scene_json(const Rig& rig, const FrustumOptions& options) {
     const double w = c.image_size.x(), h = c.image_size.y();
     json corners = json::array();
     for (const Eigen::Vector2d px : {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0), Eigen::Vector2d(w, h), Eigen::Vector2d(0, h)})
-      corners.push_back(vec(c.to_world(c.back_project(px, options.depth))));
+      corners.push_back(vec(c.back_project(px, options.depth)));  // back_project gives world points
     cams.push_back({{"id", c.id}, {"kind", c.kind == CameraKind::kRgbd ? "rgbd" : "rgb"}, {"center", vec(c.center())},
                     {"corners", corners}});
   }
@@ -37,11 +37,14 @@ std::string scene_json(const Rig& rig, const FrustumOptions& options) {
 std::string persons_json(const Persons3D& persons, const std::vector<Feedback>& feedback) {
   json ps = json::array();
   for (const Person3D& p : persons.persons) {
-    std::array<bool, kNumJoints> occ{};
+    std::array<int, kNumJoints> seen{}, hidden{};
     for (const Feedback& f : feedback)
       for (const FeedbackPerson& fp : f.persons)
         if (fp.track_id == p.id)
-          for (int j = 0; j < kNumJoints; ++j) occ[j] = occ[j] || (fp.joints[j].valid() && fp.joints[j].occluded);
+          for (int j = 0; j < kNumJoints; ++j)
+            if (fp.joints[j].valid()) ++seen[j], hidden[j] += fp.joints[j].occluded ? 1 : 0;
+    std::array<bool, kNumJoints> occ{};
+    for (int j = 0; j < kNumJoints; ++j) occ[j] = seen[j] > 0 && 2 * hidden[j] >= seen[j];
     json joints = json::array();
     for (int j = 0; j < kNumJoints; ++j) {
       const Joint3D& q = p.joints[j];

@@ -18,8 +18,9 @@ struct FrustumOptions {
 /// Cameras as frustums (centre + 4 image-corner points in the world), the class palette, bones.
 std::string scene_json(const Rig& rig, const FrustumOptions& options = {});
 
-/// Skeletons with track ids; a joint is marked occluded when any sensor's feedback for that track
-/// flags it (the map's ray test, DESIGN data flow), so the page can draw it in orange.
+/// Skeletons with track ids; a joint is marked occluded when the feedback of at least half of the
+/// sensors that see it flags it (the map's ray test, DESIGN data flow), so the page draws it in orange.
+/// (With 20 sensors, "any sensor" marks nearly every joint: some ray always crosses furniture.)
 std::string persons_json(const Persons3D& persons, const std::vector<Feedback>& feedback);
 
 /// The occupied voxels (full set), each [x, y, z, class, prior].
