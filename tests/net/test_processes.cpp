@@ -1,0 +1,148 @@
+// Whole processes over loopback: a sensor process killed and restarted rejoins while the backend keeps
+// running; a recorded run replays to exactly the same fused results; recordings with a torn tail.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "net/recorder.hpp"
+#include "test_data.hpp"
+
+namespace edgescene::net {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// Starts `edgescene args…` with stdout to `out` (stderr discarded); returns its pid.
+pid_t spawn(const std::vector<std::string>& args, const fs::path& out) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string bin = test::cli_binary().string();
+    std::vector<char*> argv{const_cast<char*>(bin.c_str())};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    freopen(out.c_str(), "w", stdout);
+    freopen("/dev/null", "w", stderr);
+    execv(bin.c_str(), argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+// Waits at most timeout_s for the process; kills it when it overstays. Exit code, or −1.
+int wait_for(pid_t pid, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  int status = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return -1;
+}
+
+json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return json::parse(s.str(), nullptr, false);
+}
+
+fs::path tmp(const std::string& name) { return fs::path(EDGESCENE_BINARY_DIR) / ("test_net_" + std::to_string(getpid()) + "_" + name); }
+std::string endpoint() { return "tcp://127.0.0.1:" + std::to_string(47800 + getpid() % 300 * 2); }
+
+TEST(Processes, KilledSensorRestartsAndRejoinsWhileTheBackendRuns) {
+  const fs::path be_out = tmp("backend.json"), s1 = tmp("s1.json"), s2 = tmp("s2.json"), other = tmp("other.json");
+  const pid_t backend = spawn({"backend", "--rig", "sim:4", "--listen", endpoint(), "--viewer-port", "-1", "--duration", "9", "--json"}, be_out);
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  // cam_01 runs throughout; cam_00 is killed (SIGKILL: no goodbye) and started again.
+  const pid_t steady = spawn({"sensor", "--rig", "sim:4", "--id", "cam_01", "--backend", endpoint(), "--duration", "7", "--json"}, other);
+  pid_t victim = spawn({"sensor", "--rig", "sim:4", "--id", "cam_00", "--backend", endpoint(), "--json"}, s1);
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  kill(victim, SIGKILL);
+  waitpid(victim, nullptr, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  victim = spawn({"sensor", "--rig", "sim:4", "--id", "cam_00", "--backend", endpoint(), "--duration", "3", "--json"}, s2);
+  EXPECT_EQ(wait_for(victim, 20), 0);
+  EXPECT_EQ(wait_for(steady, 20), 0);
+  ASSERT_EQ(wait_for(backend, 25), 0) << "the backend must keep running and exit cleanly";
+  const json b = read_json(be_out), r = read_json(s2);
+  ASSERT_TRUE(b.is_object());
+  ASSERT_TRUE(r.is_object());
+  EXPECT_GE(b["restarts"].get<long>(), 1) << b.dump();  // cam_00's sequence started again
+  EXPECT_EQ(b["bad"].get<long>(), 0);
+  // The restarted sensor was heard and answered: the backend counted more poses from cam_00 than the
+  // first life could have sent, and the new process got feedback.
+  EXPECT_GT(b["sensors"]["cam_00"]["poses"].get<long>(), 2 * 30 + 30);
+  EXPECT_GT(r["sensors"][0]["feedback"].get<long>(), 0) << r.dump();
+  EXPECT_GT(b["fused_frames"].get<long>(), 0);
+  for (const auto& f : {be_out, s1, s2, other}) fs::remove(f);
+}
+
+TEST(Processes, ReplayReproducesTheLiveResultsExactly) {
+  const fs::path rec = tmp("run.esrec"), live = tmp("live.jsonl"), replay = tmp("replay.jsonl"), be = tmp("be.json"), se = tmp("se.json");
+  const pid_t backend = spawn({"backend", "--rig", "sim:6", "--listen", endpoint(), "--viewer-port", "-1", "--duration", "5",
+                               "--record", rec.string(), "--out", live.string(), "--json"}, be);
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  const pid_t sensors = spawn({"sensor", "--rig", "sim:6", "--backend", endpoint(), "--duration", "3", "--json"}, se);
+  EXPECT_EQ(wait_for(sensors, 20), 0);
+  ASSERT_EQ(wait_for(backend, 20), 0);
+  const auto r = test::run_cli("replay " + rec.string() + " --rig sim:6 --out " + replay.string() + " --json");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_GT(j["records"].get<long>(), 100);
+  EXPECT_FALSE(j["torn_tail"].get<bool>());
+  auto slurp = [](const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  const std::string a = slurp(live), b = slurp(replay);
+  EXPECT_GT(std::count(a.begin(), a.end(), '\n'), 10) << "the live run fused too few frame sets";
+  EXPECT_EQ(a, b) << "replay differs from the live run";
+  for (const auto& f : {rec, live, replay, be, se}) fs::remove(f);
+}
+
+TEST(Recorder, RoundTripAndTornTail) {
+  const fs::path f = tmp("torn.esrec");
+  {
+    Recorder r(f);
+    r.write(5, Received{"poses/cam_00", {1, 2, 3}});
+    r.write(9, Received{"cloud/cam_00", std::vector<std::uint8_t>(1000, 7)});
+  }
+  {
+    RecordReader rd(f);
+    auto a = rd.next();
+    ASSERT_TRUE(a);
+    EXPECT_EQ(a->t, 5);
+    EXPECT_EQ(a->message.topic, "poses/cam_00");
+    EXPECT_EQ(a->message.payload, (std::vector<std::uint8_t>{1, 2, 3}));
+    auto b = rd.next();
+    ASSERT_TRUE(b);
+    EXPECT_EQ(b->message.payload.size(), 1000u);
+    EXPECT_FALSE(rd.next());
+    EXPECT_FALSE(rd.torn());
+  }
+  fs::resize_file(f, fs::file_size(f) - 10);  // a recorder killed mid-write
+  RecordReader rd(f);
+  EXPECT_TRUE(rd.next());
+  EXPECT_FALSE(rd.next());
+  EXPECT_TRUE(rd.torn());
+  std::ofstream(tmp("junk.esrec")) << "not a recording";
+  EXPECT_THROW(RecordReader(tmp("junk.esrec")), std::runtime_error);
+  fs::remove(f);
+  fs::remove(tmp("junk.esrec"));
+}
+
+}  // namespace
+}  // namespace edgescene::net
