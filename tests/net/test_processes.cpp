@@ -58,7 +58,7 @@ json read_json(const fs::path& p) {
 }
 
 fs::path tmp(const std::string& name) { return fs::path(EDGESCENE_BINARY_DIR) / ("test_net_" + std::to_string(getpid()) + "_" + name); }
-std::string endpoint() { return "tcp://127.0.0.1:" + std::to_string(47800 + getpid() % 300 * 2); }
+std::string endpoint() { return "tcp://127.0.0.1:" + std::to_string(49200 + getpid() % 300 * 2); }
 
 TEST(Processes, KilledSensorRestartsAndRejoinsWhileTheBackendRuns) {
   const fs::path be_out = tmp("backend.json"), s1 = tmp("s1.json"), s2 = tmp("s2.json"), other = tmp("other.json");

@@ -1,13 +1,60 @@
 // Renders the viewer page in headless Chromium and saves a PNG once the page shows skeletons and
 // voxels (or the wait times out). Driven over the DevTools protocol so that the screenshot is taken
 // when the live data is on screen, not at page load. Usage:
-//   node --experimental-websocket screenshot.mjs URL OUT.png [timeout_s]
+//   node screenshot.mjs URL OUT.png [timeout_s]   (Node ≥ 18; uses the built-in WebSocket when there is one)
 // Prints one JSON line: {"ok":bool,"persons":n,"voxels":n,"frames":n,"error":s?}. Chromium flags:
 // shared/reference/ecosystem.md §4 (SwiftShader WebGL, no background networking on a closed network).
 import { spawn } from 'node:child_process';
 import { writeFileSync, mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
+import net from 'node:net';
+import { randomBytes } from 'node:crypto';
+
+// Node < 21 without --experimental-websocket (Debian 12 ships Node 18) has no WebSocket client: a
+// minimal one for the DevTools socket (text frames, client-masked, no fragmentation — what CDP uses).
+class MiniWebSocket {
+  constructor(url) {
+    const u = new URL(url);
+    this.sock = net.connect(Number(u.port), u.hostname, () => {
+      this.sock.write(`GET ${u.pathname} HTTP/1.1\r\nHost: ${u.host}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n` +
+                      `Sec-WebSocket-Key: ${randomBytes(16).toString('base64')}\r\nSec-WebSocket-Version: 13\r\n\r\n`);
+    });
+    let buf = Buffer.alloc(0), open = false;
+    this.sock.on('error', e => this.onerror?.(e));
+    this.sock.on('data', d => {
+      buf = Buffer.concat([buf, d]);
+      if (!open) {
+        const end = buf.indexOf('\r\n\r\n');
+        if (end < 0) return;
+        buf = buf.subarray(end + 4);
+        open = true;
+        this.onopen?.();
+      }
+      for (;;) {
+        if (buf.length < 2) return;
+        let len = buf[1] & 0x7f, off = 2;
+        if (len === 126) { if (buf.length < 4) return; len = buf.readUInt16BE(2); off = 4; }
+        else if (len === 127) { if (buf.length < 10) return; len = Number(buf.readBigUInt64BE(2)); off = 10; }
+        if (buf.length < off + len) return;
+        const payload = buf.subarray(off, off + len);
+        const op = buf[0] & 0x0f;
+        buf = buf.subarray(off + len);
+        if (op === 1) this.onmessage?.({ data: payload.toString('utf8') });
+      }
+    });
+  }
+  send(text) {
+    const data = Buffer.from(text, 'utf8'), mask = randomBytes(4);
+    const head = data.length < 126 ? Buffer.from([0x81, 0x80 | data.length])
+      : data.length < 65536 ? Buffer.from([0x81, 0x80 | 126, data.length >> 8, data.length & 255])
+      : (() => { const h = Buffer.alloc(10); h[0] = 0x81; h[1] = 0x80 | 127; h.writeBigUInt64BE(BigInt(data.length), 2); return h; })();
+    const masked = Buffer.alloc(data.length);
+    for (let i = 0; i < data.length; ++i) masked[i] = data[i] ^ mask[i & 3];
+    this.sock.write(Buffer.concat([head, mask, masked]));
+  }
+}
+const WS = globalThis.WebSocket ?? MiniWebSocket;
 
 const [url, out, timeoutArg] = process.argv.slice(2);
 const timeoutS = Number(timeoutArg ?? 30);
@@ -31,7 +78,7 @@ try {
     catch { await sleep(200); }
   }
   if (!target) throw new Error('chromium did not start');
-  const ws = new WebSocket(target.webSocketDebuggerUrl);
+  const ws = new WS(target.webSocketDebuggerUrl);
   await new Promise((res, rej) => { ws.onopen = res; ws.onerror = rej; });
   let id = 0; const pending = new Map();
   ws.onmessage = e => { const m = JSON.parse(e.data); if (m.id && pending.has(m.id)) { pending.get(m.id)(m); pending.delete(m.id); } };

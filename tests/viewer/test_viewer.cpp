@@ -141,7 +141,7 @@ TEST(ViewerScreenshot, DemoPageShowsSkeletonsAndVoxelColours) {
   const fs::path shot = fs::path(EDGESCENE_BINARY_DIR) / "viewer_screenshot.png";
   fs::remove(shot);
   std::this_thread::sleep_for(std::chrono::seconds(3));  // world + backend + first map
-  const std::string cmd = "timeout 90 node --experimental-websocket --no-warnings " + (src / "tests/viewer/screenshot.mjs").string() +
+  const std::string cmd = "timeout 90 node --no-warnings " + (src / "tests/viewer/screenshot.mjs").string() +
                           " http://127.0.0.1:" + std::to_string(viewer) + "/ " + shot.string() + " 45";
   FILE* pipe = popen(cmd.c_str(), "r");
   std::string out;
