@@ -81,12 +81,15 @@ void run(const BackendArgs& a) {
 
 const CommandRegistrar keygen_reg([](CLI::App& root) {
   auto file = std::make_shared<std::string>();
+  auto json_out = std::make_shared<bool>(false);
   CLI::App* cmd = root.add_subcommand("keygen", "Write a new CURVE key pair (public line, secret line) to a file");
   cmd->add_option("file", *file, "Key file to write")->required();
-  cmd->callback([file] {
+  cmd->add_flag("--json", *json_out, "Print one JSON object on stdout");
+  cmd->callback([file, json_out] {
     const net::CurveKeys k = net::make_curve_keys();
     net::save_curve_keys(k, *file);
-    std::cout << k.public_key << '\n';
+    if (*json_out) print_json({{"file", *file}, {"public_key", k.public_key}});
+    else std::cout << k.public_key << '\n';
   });
 });
 

@@ -113,6 +113,21 @@ TEST(Processes, ReplayReproducesTheLiveResultsExactly) {
   for (const auto& f : {rec, live, replay, be, se}) fs::remove(f);
 }
 
+TEST(Processes, BenchLatencyReportsTheDesignKeys) {
+  const auto r = test::run_cli("bench latency --sensors 4 --duration 1 --warmup 1 --no-clouds --port " +
+                               std::to_string(49900 + getpid() % 40 * 2) + " --json");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const json j = json::parse(r.out);
+  for (const char* k : {"sensors", "p50_ms", "p99_ms", "bandwidth_kBps", "raw_rgbd_kBps", "dropped"}) EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["sensors"], 4);
+  EXPECT_TRUE(j["bandwidth_kBps"].contains("rgbd") && j["bandwidth_kBps"].contains("rgb"));
+  EXPECT_NEAR(j["raw_rgbd_kBps"].get<double>(), 61056, 1e-6);
+  ASSERT_TRUE(j["p50_ms"].is_number()) << "no feedback came back";
+  EXPECT_LE(j["p50_ms"].get<double>(), j["p99_ms"].get<double>());
+  EXPECT_GT(j["feedback_received"].get<long>(), 0);
+  EXPECT_EQ(j["dropped"].get<long>(), 0);
+}
+
 TEST(Recorder, RoundTripAndTornTail) {
   const fs::path f = tmp("torn.esrec");
   {
