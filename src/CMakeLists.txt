@@ -56,7 +56,7 @@ target_link_libraries(edgescene_eval PRIVATE PNG::PNG)
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/apps/*.cpp)
 add_executable(edgescene ${app_srcs})
 target_include_directories(edgescene PRIVATE ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(edgescene PRIVATE edgescene_backend edgescene_sensor edgescene_sim edgescene_eval edgescene_core CLI11::CLI11
+target_link_libraries(edgescene PRIVATE edgescene_net edgescene_viewer edgescene_backend edgescene_sensor edgescene_sim edgescene_eval edgescene_core CLI11::CLI11
                       nlohmann_json::nlohmann_json Threads::Threads)
 # OpenCV image/video I/O and drawing: `edgescene sensor` (apps/cmd_sensor.cpp).
 target_link_libraries(edgescene PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)

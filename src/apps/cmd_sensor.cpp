@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/command.hpp"
+#include "apps/sim_sensor_command.hpp"
 #include "apps/models_dir.hpp"
 #include "apps/output.hpp"
 #include "core/skeleton.hpp"
@@ -37,6 +38,7 @@ struct SensorArgs {
   int max_frames = 0;  // 0 = all (video: 100)
   int skip = 0;        // video frames dropped before the first one processed
   bool json_out = false;
+  SimSensorArgs sim;   // --input sim: simulated sensors of the shared scene over ZeroMQ
 };
 
 /// One input frame: colour (BGR, as OpenCV reads it), optional depth (m), its stamp and a label.
@@ -166,7 +168,12 @@ nlohmann::json to_json(const PoseView& view) {
   return persons;
 }
 
-void run(const SensorArgs& a) {
+void run(SensorArgs a) {
+  if (a.inputs.size() == 1 && a.inputs[0] == "sim") {
+    if (!a.backend_url.empty()) a.sim.backend = a.backend_url;
+    a.sim.json_out = a.json_out;
+    return run_sim_sensor_command(a.sim);
+  }
   if (!a.backend_url.empty())
     // Networked mode: publish each PoseView (and clouds) to the backend over the net layer's ZeroMQ
     // transport and apply() the feedback it sends back. Not built yet (net layer, another issue).
@@ -240,14 +247,21 @@ void run(const SensorArgs& a) {
 const CommandRegistrar reg([](CLI::App& root) {
   auto a = std::make_shared<SensorArgs>();
   CLI::App* c = root.add_subcommand("sensor", "Run one smart edge sensor on image files, a video or an RGB-D folder");
-  c->add_option("--input", a->inputs, "Image file(s), an image folder, a video, an RGB-D folder (color/, depth/) or an organised RGB-D cloud (.pcd)")->required();
+  c->add_option("--input", a->inputs, "sim (simulated sensors over ZeroMQ), image file(s), an image folder, a video, an RGB-D folder (color/, depth/) or an organised RGB-D cloud (.pcd)")->required();
   c->add_option("--out", a->out_dir, "Write overlay PNGs and poses.json here");
   c->add_option("--frames", a->max_frames, "At most this many frames (default: all; a video: 100)");
   c->add_option("--skip", a->skip, "Video: start at this frame (the ones before are read and dropped)")->check(CLI::NonNegativeNumber);
   c->add_option("--models", a->models, "Directory of the converted networks (default: third_party/models)");
   c->add_option("--engine", a->engine, "Inference backend: auto, onnxruntime or opencv")
       ->check(CLI::IsMember({"auto", "onnxruntime", "opencv"}));
-  c->add_option("--backend", a->backend_url, "Backend address (tcp://host:port) for the networked mode (net layer; not built yet)");
+  c->add_option("--backend", a->backend_url, "Backend address tcp://HOST:PORT (networked mode; --input sim)");
+  c->add_option("--id", a->sim.ids, "--input sim: camera id(s) to run (default: all of the rig)");
+  c->add_option("--rig", a->sim.rig, "--input sim: sim or sim:C (the simulated ring of C cameras)");
+  c->add_option("--persons", a->sim.persons, "--input sim: people in the simulated scene");
+  c->add_option("--seed", a->sim.seed, "--input sim: scene seed (the backend's and all sensors' must agree)");
+  c->add_option("--duration", a->sim.duration, "--input sim: seconds to run (0: until SIGINT/SIGTERM)");
+  c->add_option("--curve-key", a->sim.curve_key, "--input sim: this sensor's CURVE key file");
+  c->add_option("--server-key", a->sim.server_key, "--input sim: the backend's public key file");
   c->add_flag("--json", a->json_out, "Print one JSON object with the results on stdout");
   c->callback([a] { run(*a); });
 });

@@ -1,0 +1,100 @@
+#pragma once
+// The backend's network adapter: sensors' pose lists and clouds come in on a SUB socket, go through
+// the BackendNode, and the feedback (one topic per sensor), the fused persons and the map updates go
+// out on a PUB socket at the listen port + 1. Single-threaded: run() or poll() on one thread. Without a
+// Context (replay) it processes handed-in messages and publishes nothing.
+#include <atomic>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "backend/backend_node.hpp"
+#include "net/channel.hpp"
+
+namespace edgescene::net {
+
+struct BackendServiceOptions {
+  std::string listen = "tcp://*:5555";  ///< sensors connect here; outputs go out on this port + 1
+  SocketOptions sockets;
+  double connected_timeout_s = 2.0;  ///< a sensor silent this long counts as disconnected (≫ 33 ms pose period)
+  int delay_window = 600;            ///< reported feedback delays kept for the percentiles (20 s of one sensor)
+  /// Clouds wait for the gap after a fused frame set (its feedback already sent), one per gap, so that a
+  /// map integration (several ms, docs/map.md) never delays the 30 Hz pose loop. measured: docs/network.md
+  bool defer_clouds = true;
+  double idle_poses_s = 0.2;  ///< s of sensor clock without a fused frame: integrate clouds at once
+  int max_pending_clouds = 64;  ///< older clouds are dropped (counted) beyond this
+  /// Points integrated per gap between frame sets: clouds are integrated in slices (ray casting is per
+  /// point, so slicing changes only which points share a voxel bin). 20 RGB-D-heavy sensors send
+  /// ≈ 10 × 37k points/s = 12k per 30 Hz gap (measured, docs/network.md): 16k keeps up with margin.
+  int cloud_points_per_gap = 16384;
+};
+
+struct SensorTraffic {
+  long poses = 0, clouds = 0;
+  std::uint64_t pose_bytes = 0, cloud_bytes = 0;
+  std::int64_t first_seen_ns = 0, last_seen_ns = 0;  ///< steady clock of this process
+};
+
+class BackendService {
+ public:
+  /// context null: no sockets (replay / tests).
+  BackendService(BackendNode& node, Context* context, const BackendServiceOptions& options = {});
+  ~BackendService();
+
+  /// Waits at most timeout_ms for one message and handles it; false on timeout.
+  bool poll(int timeout_ms);
+  /// Runs until `stop` becomes true.
+  void run(const std::atomic<bool>& stop);
+  /// Handles one raw message as if it had arrived now (replay). Bad messages are counted and dropped.
+  void handle(Received raw);
+
+  std::function<void(const pose3d::PoseFrameResult&)> on_result;  ///< every fused frame set
+  std::function<void(const map::MapUpdate&)> on_map;               ///< every map output
+  /// Every raw message as it arrives, before decoding (the recorder).
+  void set_tap(std::function<void(const Received&)> tap) { tap_ = std::move(tap); }
+
+  const ReceiverStats& receiver_stats() const { return receiver_stats_; }
+  const std::map<std::string, SensorTraffic>& sensors() const { return sensors_; }
+  int connected(std::int64_t now_steady_ns) const;
+  long fused_frames() const { return fused_frames_; }
+  long clouds_integrated() const { return clouds_integrated_; }
+  long clouds_dropped() const { return clouds_dropped_; }
+  double integrate_ms_total() const { return integrate_ms_; }
+  double integrate_ms_max() const { return integrate_ms_max_; }
+  /// Integrates every pending cloud now (end of a run / replay).
+  void flush_clouds();
+  long feedback_sent() const;
+  long output_dropped() const;
+  /// Percentile (0..1) of the feedback round-trip delays the sensors reported (ms); −1 when none.
+  double reported_delay_ms(double q) const;
+  BackendNode& node() { return node_; }
+
+ private:
+  void process(Incoming in);
+  void integrate_slice(std::size_t max_points);
+  BackendNode& node_;
+  BackendServiceOptions options_;
+  std::unique_ptr<Subscriber> sub_;
+  std::unique_ptr<Publisher> pub_;
+  std::unique_ptr<MessageReceiver> receiver_;
+  std::unique_ptr<MessageSender> sender_;
+  std::function<void(const Received&)> tap_;
+  ReceiverStats receiver_stats_;
+  std::map<std::string, SensorTraffic> sensors_;
+  std::deque<double> delays_ms_;
+  Stamp latest_stamp_ = 0;
+  long fused_frames_ = 0;
+  std::deque<SemanticCloud> pending_clouds_;
+  Stamp last_fused_stamp_ = 0;  // decisions on stamps, not arrival times: a replay integrates at the same points
+  std::size_t pending_offset_ = 0;  // points of the front cloud already integrated
+  long clouds_integrated_ = 0, clouds_dropped_ = 0;
+  double integrate_ms_ = 0, integrate_ms_max_ = 0;
+};
+
+/// Steady-clock nanoseconds (this process's monotonic clock).
+std::int64_t steady_ns();
+
+}  // namespace edgescene::net
