@@ -75,3 +75,29 @@ if(PCL_FOUND)
 else()
   message(STATUS "PCL not found: bench cloud runs without the PCL baseline")
 endif()
+
+# net: FlatBuffers schemas + codec (always verified), ZeroMQ transport (optional CURVE), recorder, and
+# the network adapters of the backend and the sensors. Generated headers stay inside src/net/*.cpp.
+find_package(FlatBuffers REQUIRED)
+find_program(FLATC flatc REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
+set(net_schema ${CMAKE_SOURCE_DIR}/src/net/schemas/messages.fbs)
+set(net_gen_dir ${CMAKE_BINARY_DIR}/generated/net)
+add_custom_command(OUTPUT ${net_gen_dir}/messages_generated.h
+                   COMMAND ${FLATC} --cpp -o ${net_gen_dir} ${net_schema}
+                   DEPENDS ${net_schema} COMMENT "flatc messages.fbs")
+add_custom_target(edgescene_net_schemas DEPENDS ${net_gen_dir}/messages_generated.h)
+edgescene_layer(edgescene_net net)
+add_dependencies(edgescene_net edgescene_net_schemas)
+target_include_directories(edgescene_net PRIVATE ${net_gen_dir})
+target_link_libraries(edgescene_net PUBLIC edgescene_backend edgescene_core Threads::Threads
+                      PRIVATE flatbuffers::flatbuffers PkgConfig::ZMQ)
+
+# viewer: the embedded HTTP + WebSocket server (websocketpp + asio, header-only) and the three.js page (web/).
+edgescene_layer(edgescene_viewer viewer)
+target_link_libraries(edgescene_viewer PUBLIC edgescene_backend edgescene_core Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(edgescene_viewer PRIVATE ASIO_STANDALONE _WEBSOCKETPP_CPP11_STL_
+                           EDGESCENE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# websocketpp 0.8.2 (Debian 12) does not compile as C++20 (template-ids on constructors): its one TU is C++17.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/viewer/viewer_server.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
