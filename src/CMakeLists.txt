@@ -18,7 +18,12 @@ target_link_libraries(edgescene_sensor PUBLIC edgescene_core)
 
 # sim: synthetic scenes and the virtual sensor network with ground truth.
 edgescene_layer(edgescene_sim sim)
-target_link_libraries(edgescene_sim PUBLIC edgescene_core)
+target_link_libraries(edgescene_sim PUBLIC edgescene_core edgescene_sensor edgescene_backend PRIVATE yaml-cpp)
+# The default scene file config/hall.yaml is embedded in the binary (sim/hall_scene.hpp default_hall_yaml()).
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/config/hall.yaml)
+file(READ ${CMAKE_SOURCE_DIR}/config/hall.yaml ES_HALL_YAML)
+configure_file(${CMAKE_SOURCE_DIR}/src/sim/default_hall.cpp.in ${CMAKE_BINARY_DIR}/generated/default_hall.cpp @ONLY)
+target_sources(edgescene_sim PRIVATE ${CMAKE_BINARY_DIR}/generated/default_hall.cpp)
 
 # eval: metrics and dataset readers.
 edgescene_layer(edgescene_eval eval)
