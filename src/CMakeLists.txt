@@ -28,7 +28,8 @@ set_source_files_properties(${sensor_cloud_srcs} PROPERTIES COMPILE_OPTIONS "-fn
 
 # sim: synthetic scenes and the virtual sensor network with ground truth.
 edgescene_layer(edgescene_sim sim)
-target_link_libraries(edgescene_sim PUBLIC edgescene_core edgescene_sensor edgescene_backend PRIVATE yaml-cpp)
+# The closed-loop runner (sim/closed_loop) drives the real SensorNode and BackendNode and scores with eval metrics.
+target_link_libraries(edgescene_sim PUBLIC edgescene_core edgescene_sensor edgescene_backend edgescene_eval PRIVATE yaml-cpp)
 # The default scene file config/hall.yaml is embedded in the binary (sim/hall_scene.hpp default_hall_yaml()).
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/config/hall.yaml)
 file(READ ${CMAKE_SOURCE_DIR}/config/hall.yaml ES_HALL_YAML)

@@ -51,7 +51,7 @@ struct PerceptionOptions {
   // ---- object detections (for the semantic cloud's box fusion)
   double object_score_min = 0.5, object_score_max = 0.9;  ///< CenterNet scores of furniture (assumed)
   // ---- segmentation (DeepLab, ~1 Hz, original.md §3.8)
-  int logits_downsample = 2;            ///< logits grid = image / 2
+  int logits_downsample = 1;            ///< logits grid = label image (the depth resolution, colour / 2) / this
   double logit_margin = 10;             ///< true-class logit above the others (confident pixels, assumed)
   double logit_margin_sigma = 2;        ///< its spread per cell
   double logit_noise = 1;               ///< σ of every class logit

@@ -12,7 +12,19 @@ namespace edgescene::sim {
 
 namespace {
 
+/// The camera at a lower resolution (same field of view): pixel centres map as (u + 0.5)·s − 0.5.
+Camera scaled_camera(const Camera& cam, int downsample) {
+  if (downsample <= 1) return cam;
+  const double s = 1.0 / downsample;
+  Eigen::Matrix3d K = cam.K();
+  K(0, 0) *= s, K(1, 1) *= s, K(0, 1) *= s;
+  K(0, 2) = (K(0, 2) + 0.5) * s - 0.5;
+  K(1, 2) = (K(1, 2) + 0.5) * s - 0.5;
+  return Camera(cam.id, cam.kind, cam.image_size / downsample, K, cam.distortion, cam.T_world_camera());
+}
+
 struct CameraState {
+  Camera depth_camera;            ///< the colour camera at depth resolution
   RayTable rays;                  ///< RGB-D only (RGB cameras render their static depth once, then drop it)
   DepthImage static_depth;        ///< noiseless hall without people (every camera: static occlusion test)
   LabelImage static_labels;       ///< RGB-D only
@@ -54,7 +66,8 @@ struct VirtualSensorNetwork::Impl {
     cams.resize(rig.size());
     for (std::size_t c = 0; c < rig.size(); ++c) {
       const Camera& cam = rig.cameras[c];
-      if (cam.kind == CameraKind::kRgbd) cams[c].rays = make_ray_table(cam);
+      cams[c].depth_camera = scaled_camera(cam, o.depth_downsample);
+      if (cam.kind == CameraKind::kRgbd) cams[c].rays = make_ray_table(cams[c].depth_camera);
       const auto it = extras.find(cam.id);
       if (it != extras.end() && it->second.thermal) {
         const SensorBlock& b = *it->second.thermal;
@@ -101,8 +114,9 @@ struct VirtualSensorNetwork::Impl {
       v.px[j] = cam.project_camera(Xc);
       if (!cam.in_image(v.px[j])) continue;
       // Static geometry: the hall's depth at the joint's pixel is in front of the joint. People: ray cast.
-      const int u = std::clamp(static_cast<int>(std::lround(v.px[j].x())), 0, cam.image_size.x() - 1);
-      const int w = std::clamp(static_cast<int>(std::lround(v.px[j].y())), 0, cam.image_size.y() - 1);
+      const double s = static_cast<double>(static_depth->width) / cam.image_size.x();
+      const int u = std::clamp(static_cast<int>(std::lround((v.px[j].x() + 0.5) * s - 0.5)), 0, static_depth->width - 1);
+      const int w = std::clamp(static_cast<int>(std::lround((v.px[j].y() + 0.5) * s - 0.5)), 0, static_depth->height - 1);
       const float z_static = static_depth->at(u, w);
       const bool by_scene = z_static > 0 && z_static < Xc.z() - kOcclusionMargin;
       const bool by_people = !by_scene && raycaster.blocker(cam.center(), X, i) >= 0;
@@ -179,10 +193,10 @@ struct VirtualSensorNetwork::Impl {
       std::mt19937_64 rng(mix_seed(o.seed, static_cast<std::uint64_t>(k) * 4096 + c));
       SimView& v = f.views[c];
       if (cs.static_version != version) {
-        if (cam.kind == CameraKind::kRgbd) render_static(raycaster, cam, cs.rays, cs.static_depth, cs.static_labels);
+        if (cam.kind == CameraKind::kRgbd) render_static(raycaster, cs.depth_camera, cs.rays, cs.static_depth, cs.static_labels);
         else {
           LabelImage unused;
-          render_static(raycaster, cam, make_ray_table(cam), cs.static_depth, unused);
+          render_static(raycaster, cs.depth_camera, make_ray_table(cs.depth_camera), cs.static_depth, unused);
         }
         if (cs.thermal) render_static(raycaster, *cs.thermal, cs.thermal_rays, cs.thermal_static_depth, cs.thermal_static_labels);
         cs.static_version = version;
@@ -204,10 +218,12 @@ struct VirtualSensorNetwork::Impl {
         }
         DepthImage clean = cs.static_depth;
         LabelImage labels = cs.static_labels;
-        overlay_bodies(raycaster, cam, cs.rays, clean, labels);
+        overlay_bodies(raycaster, cs.depth_camera, cs.rays, clean, labels);
         apply_depth_noise(clean, cs.noise, o.depth_noise, hf.depth);
         if (cloud) {
           hf.segmentation = segmentation_logits(labels, semantic::kNumClasses, o.perception, rng);
+          hf.segmentation.image_width = cam.image_size.x();  // the grid covers the colour image
+          hf.segmentation.image_height = cam.image_size.y();
           hf.objects = detect_objects(cam, t, rng);
         }
       }

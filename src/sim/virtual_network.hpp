@@ -38,6 +38,8 @@ struct VirtualNetworkOptions {
   bool thermal = true;                    ///< render thermal images (the in-process loop does not use them)
   double stamp_jitter_ms = 2.0;           ///< σ of a view's stamp about the frame time (trigger, NTP; assumed)
   double min_joint_depth = 0.1;           ///< m; joints closer to the camera plane are not imaged
+  int depth_downsample = 2;               ///< aligned depth at colour / 2 = 424×240, a D455 depth mode; the
+                                          ///< SensorNode scales keypoints into it (4× less ray casting)
   PeopleOptions people;
   PerceptionOptions perception;
   DepthNoiseOptions depth_noise;

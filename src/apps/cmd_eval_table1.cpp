@@ -1,0 +1,148 @@
+// `edgescene eval table1 [--seed S] [--frames N] [--persons P] [--scene FILE] [--rig FILE] [--json]`:
+// paper Table 1 in simulation. The virtual sensor network (sim/virtual_network.hpp) of the hall
+// (default: the paper's 12 × 22 m hall, 20 cameras of which 4 RGB-D, 8 persons) runs through the real
+// SensorNode and BackendNode in a closed loop (sim/closed_loop.hpp) in four configurations on the same
+// frames; reports the reprojection error per joint class, MPJPE vs ground truth, ID switches, the
+// semantic map's class accuracy and the per-component time per frame.
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "apps/command.hpp"
+#include "apps/output.hpp"
+#include "core/rig_io.hpp"
+#include "sim/closed_loop.hpp"
+
+namespace edgescene::apps {
+namespace {
+
+using nlohmann::json;
+
+struct Args {
+  std::uint64_t seed = 1;
+  int frames = 1000;
+  int persons = 8;
+  double delay = 0.1;
+  std::string scene, rig, save_rig;
+  bool json_out = false;
+};
+
+json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+void run(const Args& a) {
+  if (a.frames < 1) throw std::runtime_error("eval table1: --frames must be ≥ 1");
+  if (a.persons < 0) throw std::runtime_error("eval table1: --persons must be ≥ 0");
+  const auto t_start = std::chrono::steady_clock::now();
+  sim::HallScene scene = a.scene.empty() ? sim::default_hall() : sim::load_hall_scene(a.scene);
+  RigExtras extras;
+  Rig rig = a.rig.empty() ? sim::make_hall_rig(scene, {}, &extras) : load_rig_yaml(a.rig, &extras);
+  if (!a.save_rig.empty()) save_rig_yaml(rig, a.save_rig, extras);
+  sim::VirtualNetworkOptions no;
+  no.seed = a.seed;
+  no.thermal = false;  // the loop enters at the heatmap stage; thermal images feed only the CNN path
+  no.people.persons = a.persons;
+  no.people.seed = a.seed;
+  no.people.duration_s = a.frames / no.frame_rate + 5;
+  sim::VirtualSensorNetwork net(scene, rig, extras, no);
+  sim::ClosedLoopOptions lo;
+  lo.frames = a.frames;
+  lo.feedback_delay_s = a.delay;
+  lo.progress = [](int done, int total) { progress("eval table1", done, total); };
+  std::fprintf(stderr, "eval table1: %zu cameras, %d persons, %d frames, seed %llu\n", rig.size(), a.persons, a.frames,
+               static_cast<unsigned long long>(a.seed));
+  const sim::ClosedLoopResult res = sim::run_closed_loop(net, lo);
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+
+  const JointClass classes[] = {JointClass::kHead, JointClass::kHips, JointClass::kKnees, JointClass::kAnkles,
+                                JointClass::kShoulders, JointClass::kElbows, JointClass::kWrists};
+  json rows = json::array();
+  for (const auto& r : res.rows) {
+    json reproj = json::object();
+    for (JointClass c : classes) reproj[joint_class_name(c)] = number_or_null(r.reprojection.mean_px(c));
+    reproj["avg"] = number_or_null(r.reprojection.avg_px());
+    rows.push_back({{"name", r.row.name},
+                    {"reproj_px", reproj},
+                    {"mpjpe_mm", r.mpjpe_mm},
+                    {"id_switches", r.id_switches},
+                    {"recall", r.recall},
+                    {"fused_frames", r.results},
+                    {"persons_2d", r.reprojection.persons_2d},
+                    {"persons_2d_associated", r.reprojection.associated},
+                    {"occluded_joints_reported", r.occluded_joints_reported},
+                    {"readded_persons", r.readded},
+                    {"map_class_accuracy", r.map.accuracy()},
+                    {"map_class_accuracy_observed", r.map.observed_accuracy()},
+                    {"map_voxels", r.map.voxels},
+                    {"map_phantom_voxels", r.map.phantom},
+                    {"moved_object_updates_to_clear",
+                     r.moved_object_updates_to_clear >= 0 ? json(r.moved_object_updates_to_clear) : json(nullptr)},
+                    {"ms_per_frame",
+                     {{"sim", r.ms_per_frame.sim_ms},
+                      {"sensors", r.ms_per_frame.sensor_ms},
+                      {"feedback_apply", r.ms_per_frame.feedback_ms},
+                      {"backend_pose", r.ms_per_frame.pose_ms},
+                      {"backend_map", r.ms_per_frame.map_ms}}}});
+  }
+  const auto& last = res.rows.back();
+  const json j = {{"rows", rows},
+                  {"map_class_accuracy", last.map.accuracy()},
+                  {"map_class_accuracy_observed", last.map.observed_accuracy()},
+                  {"moved_object", res.moved_object},
+                  {"moved_object_updates_to_clear",
+                   last.moved_object_updates_to_clear >= 0 ? json(last.moved_object_updates_to_clear) : json(nullptr)},
+                  {"frames", res.frames},
+                  {"cameras", rig.size()},
+                  {"persons", a.persons},
+                  {"seed", a.seed},
+                  {"sim_ms_per_frame", res.sim_ms_per_frame},
+                  {"wall_s", wall_s}};
+  if (a.json_out) {
+    print_json(j);
+    return;
+  }
+  std::printf("Table 1 in simulation: %zu cameras, %d persons, %d frames (seed %llu)\n", rig.size(), a.persons, res.frames,
+              static_cast<unsigned long long>(a.seed));
+  std::vector<std::vector<std::string>> table;
+  for (const auto& r : res.rows) {
+    std::vector<std::string> row{r.row.name};
+    for (JointClass c : classes) row.push_back(fmt(r.reprojection.mean_px(c), 2));
+    row.push_back(fmt(r.reprojection.avg_px(), 2));
+    row.push_back(fmt(r.mpjpe_mm, 1));
+    row.push_back(std::to_string(r.id_switches));
+    row.push_back(fmt(100 * r.recall, 1));
+    table.push_back(row);
+  }
+  print_table({"row", "head", "hips", "knees", "ankles", "shoulders", "elbows", "wrists", "avg px", "MPJPE mm", "ID sw",
+               "recall %"},
+              table);
+  std::printf("map class accuracy (occupied voxels): %.1f %% (observed only: %.1f %%, %ld voxels, %ld phantom)\n",
+              last.map.accuracy(), last.map.observed_accuracy(), last.map.voxels, last.map.phantom);
+  if (!res.moved_object.empty())
+    std::printf("moved object %s: gone from its old place after %s map updates\n", res.moved_object.c_str(),
+                last.moved_object_updates_to_clear >= 0 ? std::to_string(last.moved_object_updates_to_clear).c_str()
+                                                        : "(not within the run)");
+  std::vector<std::vector<std::string>> times;
+  for (const auto& r : res.rows)
+    times.push_back({r.row.name, fmt(r.ms_per_frame.sim_ms, 1), fmt(r.ms_per_frame.sensor_ms, 1),
+                     fmt(r.ms_per_frame.feedback_ms, 2), fmt(r.ms_per_frame.pose_ms, 2), fmt(r.ms_per_frame.map_ms, 2)});
+  print_table({"ms per frame", "sim (shared)", "20 sensors", "feedback apply", "backend pose", "backend map"}, times);
+  std::printf("wall time %.1f s\n", wall_s);
+}
+
+const CommandRegistrar reg([](CLI::App& root) {
+  auto& ev = group(root, "eval", "Evaluate on data sets and in simulation");
+  auto args = std::make_shared<Args>();
+  CLI::App* c = ev.add_subcommand("table1", "Paper Table 1 in simulation: the closed loop with and without feedback");
+  c->add_option("--seed", args->seed, "Seed of the people's scripts and the perception noise")->capture_default_str();
+  c->add_option("--frames", args->frames, "Frames at 30 Hz")->capture_default_str();
+  c->add_option("--persons", args->persons, "Animated persons")->capture_default_str();
+  c->add_option("--delay", args->delay, "Feedback pipeline delay (s)")->capture_default_str();
+  c->add_option("--scene", args->scene, "Scene file (YAML, docs/simulation.md); default: the embedded hall");
+  c->add_option("--rig", args->rig, "Rig file (YAML); default: 20 ceiling cameras generated for the scene");
+  c->add_option("--save-rig", args->save_rig, "Write the rig used (YAML, with depth/thermal blocks)");
+  c->add_flag("--json", args->json_out, "Print one JSON object with the results on stdout");
+  c->callback([args] { run(*args); });
+});
+
+}  // namespace
+}  // namespace edgescene::apps

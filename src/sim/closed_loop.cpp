@@ -1,0 +1,215 @@
+#include "sim/closed_loop.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <map>
+
+#include "backend/map/map_output.hpp"
+#include "backend/map/prior_map.hpp"
+#include "core/hungarian.hpp"
+#include "eval/metrics/id_switches.hpp"
+#include "sensor/sensor_node.hpp"
+
+namespace edgescene::sim {
+
+namespace {
+
+using clock_type = std::chrono::steady_clock;
+double ms_since(clock_type::time_point t0) {
+  return std::chrono::duration<double, std::milli>(clock_type::now() - t0).count();
+}
+
+bool inside(const std::vector<Box>& boxes, const Eigen::Vector3d& p, double margin) {
+  return std::any_of(boxes.begin(), boxes.end(), [&](const Box& b) {
+    return (p.array() >= b.min.array() - margin).all() && (p.array() <= b.max.array() + margin).all();
+  });
+}
+
+struct PendingFeedback {
+  int due_frame = 0;
+  int camera = 0;
+  Feedback feedback;
+};
+
+struct RowState {
+  RowResult result;
+  std::vector<sensor::SensorNode> nodes;
+  std::unique_ptr<BackendNode> backend;
+  std::deque<PendingFeedback> pending;
+  std::map<int, std::vector<PoseView>> views;  ///< sensor outputs of the recent frames
+  double err_sum = 0;
+  long gt_instances = 0, matched = 0;
+  std::vector<eval::IdFrame> id_frames;
+  ComponentTimes sum;
+  int updates_after_move = 0;
+  bool cleared = false;
+};
+
+}  // namespace
+
+std::vector<LoopRow> table1_rows() {
+  return {{"no_feedback", false, false, false},
+          {"feedback", true, false, false},
+          {"feedback_occlusion", true, true, false},
+          {"feedback_occlusion_depth", true, true, true}};
+}
+
+map::VoxelMap make_prior_map(const HallScene& scene, const map::VoxelMapOptions& options) {
+  map::VoxelMap m(options);
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<int> labels;
+  prior_points(scene, pts, labels);
+  map::add_prior(m, pts, labels);
+  return m;
+}
+
+ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOptions& o) {
+  const Rig& rig = net.rig();
+  const HallScene& scene = net.scene();
+  const auto& nopt = net.options();
+  const int delay_frames = std::max(1, static_cast<int>(std::lround(o.feedback_delay_s * nopt.frame_rate)));
+  const map::VoxelMap prior = make_prior_map(scene, o.backend.map);
+  const double period_ns = 1e9 / nopt.frame_rate;
+  const int first = net.next_index();
+
+  // The first move of an object within the run: its old and new place, for the disappearance check.
+  ClosedLoopResult out;
+  const ObjectMove* move = nullptr;
+  for (const auto& m : scene.moves)
+    if (m.at_s >= first / nopt.frame_rate && m.at_s < (first + o.frames) / nopt.frame_rate && (!move || m.at_s < move->at_s))
+      move = &m;
+  std::vector<Box> old_place, new_place;
+  int moved_class = -1;
+  if (move) {
+    out.moved_object = move->object;
+    old_place = scene.object_boxes(move->object, move->at_s - 1e-6);
+    new_place = scene.object_boxes(move->object, move->at_s + 1e-6);
+    if (!old_place.empty()) moved_class = old_place[0].cls;
+  }
+
+  std::vector<RowState> rows(o.rows.size());
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    RowState& s = rows[r];
+    s.result.row = o.rows[r];
+    sensor::SensorNodeOptions so = o.sensor;
+    so.use_feedback = o.rows[r].feedback;
+    for (const Camera& cam : rig.cameras) s.nodes.emplace_back(cam, so);
+    BackendNodeOptions bo = o.backend;
+    bo.occlusion_flags = o.rows[r].occlusion_flags;
+    bo.pose.association.use_depth = o.rows[r].use_depth;
+    s.backend = std::make_unique<BackendNode>(rig, bo, &prior);
+  }
+
+  auto handle = [&](RowState& s, const pose3d::PoseFrameResult& res, int now) {
+    ++s.result.results;
+    s.sum.pose_ms += res.timings.total_ms();
+    const int j = static_cast<int>(std::lround((res.stamp - nopt.start_stamp) / period_ns));
+    // Feedback back to the sensors after the pipeline delay.
+    if (s.result.row.feedback)
+      for (const Feedback& fb : res.feedback) {
+        const int c = rig.index_of(fb.camera_id);
+        if (c >= 0) s.pending.push_back({now + delay_frames, c, fb});
+      }
+    const auto it = s.views.find(j);
+    if (it == s.views.end()) return;
+    s.result.reprojection.add(eval::reprojection_error(rig, it->second, res.fused.persons, o.reprojection));
+    // Ground truth at the fused stamp; MPJPE over matched persons, ID switches.
+    const double t = to_seconds(res.stamp - nopt.start_stamp);
+    eval::IdFrame idf;
+    for (int i = 0; i < net.people().size(); ++i) idf.gt.push_back(eval::id_pose(net.people().pose(i, t)));
+    for (const Person3D& p : res.fused.persons) idf.pred.push_back(eval::id_pose(p));
+    if (!idf.pred.empty() && !idf.gt.empty()) {
+      Eigen::MatrixXd cost(idf.gt.size(), idf.pred.size());
+      for (std::size_t g = 0; g < idf.gt.size(); ++g)
+        for (std::size_t p = 0; p < idf.pred.size(); ++p)
+          cost(g, p) = std::min(1e6, eval::mean_joint_error(idf.gt[g], idf.pred[p]));
+      const auto a = solve_assignment(cost, o.match_gate_m);
+      for (std::size_t g = 0; g < a.size(); ++g) {
+        if (a[g] < 0) continue;
+        ++s.matched;
+        const Person3D& fused = res.fused.persons[a[g]];
+        for (int k = 0; k < kNumCocoJoints; ++k)
+          if (fused.joints[k].valid()) {
+            s.err_sum += (fused.joints[k].pos - idf.gt[g].joints.col(k)).norm();
+            ++s.result.mpjpe_joints;
+          }
+      }
+    }
+    s.gt_instances += static_cast<long>(idf.gt.size());
+    s.id_frames.push_back(std::move(idf));
+  };
+
+  double sim_ms = 0;
+  for (int n = 0; n < o.frames; ++n) {
+    auto t0 = clock_type::now();
+    const SimFrame f = net.step();
+    sim_ms += ms_since(t0);
+    const int k = f.index;
+    for (RowState& s : rows) {
+      // Feedback that has arrived by now.
+      t0 = clock_type::now();
+      while (!s.pending.empty() && s.pending.front().due_frame <= k) {
+        const PendingFeedback& p = s.pending.front();
+        s.nodes[p.camera].apply(p.feedback, f.views[p.camera].frame.stamp);
+        s.pending.pop_front();
+      }
+      s.sum.feedback_ms += ms_since(t0);
+      auto& views = s.views[k];
+      views.resize(rig.size());
+      for (std::size_t c = 0; c < rig.size(); ++c) {
+        t0 = clock_type::now();
+        sensor::SensorOutput so = s.nodes[c].process(f.views[c].frame);
+        s.sum.sensor_ms += ms_since(t0);
+        for (const auto& p : so.poses.persons)
+          for (const auto& kp : p.keypoints) s.result.occluded_joints_reported += kp.occluded;
+        views[c] = so.poses;
+        if (auto res = s.backend->push(so.poses)) handle(s, *res, k);
+        if (so.cloud) s.sum.map_ms += s.backend->push(*so.cloud).ms;
+      }
+      s.views.erase(s.views.begin(), s.views.lower_bound(k - 15));
+      // The moved object: map outputs after the move until its old place holds none of its class.
+      if (auto update = s.backend->map_update(f.stamp); update && move && f.time_s >= move->at_s && !s.cleared) {
+        ++s.updates_after_move;
+        long residual = 0;
+        for (const auto& v : update->voxels) {
+          const Eigen::Vector3d p = v.position.cast<double>();
+          residual += v.cls == moved_class && inside(old_place, p, 0.05) && !inside(new_place, p, 0.05);
+        }
+        if (residual == 0) {
+          s.cleared = true;
+          s.result.moved_object_updates_to_clear = s.updates_after_move;
+        }
+      }
+    }
+    if (o.progress) o.progress(n + 1, o.frames);
+  }
+
+  const double t_end = to_seconds(net.stamp_of(net.next_index() - 1) - nopt.start_stamp);
+  for (RowState& s : rows) {
+    RowResult& r = s.result;
+    r.mpjpe_mm = r.mpjpe_joints ? 1000.0 * s.err_sum / r.mpjpe_joints : 0.0;
+    r.recall = s.gt_instances ? static_cast<double>(s.matched) / s.gt_instances : 0.0;
+    r.id_switches = eval::count_id_switches(s.id_frames).switches;
+    for (const auto& node : s.nodes) {
+      r.readded += node.counters().readded;
+      r.feedback_used += node.counters().feedback_used;
+    }
+    std::vector<eval::LabelledVoxel> voxels;
+    for (const auto& v : map::occupied_voxels(s.backend->map())) voxels.push_back({v.position.cast<double>(), v.cls, v.prior});
+    r.map = eval::map_class_accuracy(voxels, [&](const Eigen::Vector3d& p) {
+      std::vector<int> c;
+      surface_class_near(scene, p, t_end, o.surface_tolerance, &c);
+      return c;
+    });
+    const double nf = std::max(1, o.frames);
+    r.ms_per_frame = {sim_ms / nf, s.sum.sensor_ms / nf, s.sum.pose_ms / nf, s.sum.map_ms / nf, s.sum.feedback_ms / nf};
+    out.rows.push_back(r);
+  }
+  out.frames = o.frames;
+  out.sim_ms_per_frame = sim_ms / std::max(1, o.frames);
+  return out;
+}
+
+}  // namespace edgescene::sim

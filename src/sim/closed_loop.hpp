@@ -1,0 +1,83 @@
+#pragma once
+// The closed loop in one process (paper Table 1 in simulation): the virtual sensor network's frames
+// go through the real sensor code (sensor::SensorNode::process(HeatmapFrame)) into the real backend
+// (BackendNode); the backend's feedback returns to each SensorNode after a simulated pipeline delay
+// (SensorNode::apply). Several configurations ("rows") run in lock step on the very same simulated
+// frames — the perception model never knows which row it serves — so their differences are paired.
+//
+// Deterministic and single-threaded: the same options give the same numbers bit for bit (only the
+// measured timings differ).
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "backend/backend_node.hpp"
+#include "eval/metrics/map_accuracy.hpp"
+#include "eval/metrics/reprojection.hpp"
+#include "sensor/sensor_node_options.hpp"
+#include "sim/virtual_network.hpp"
+
+namespace edgescene::sim {
+
+/// One configuration of the loop (paper Table 1 rows).
+struct LoopRow {
+  std::string name;
+  bool feedback = true;         ///< sensors fuse the backend's feedback (RSS 2021 semantic feedback)
+  bool occlusion_flags = true;  ///< feedback joints carry the map's occlusion flags (paper §3.4)
+  bool use_depth = true;        ///< association uses the RGB-D keypoint depth (paper §3.4)
+};
+
+/// no_feedback, feedback, feedback_occlusion, feedback_occlusion_depth.
+std::vector<LoopRow> table1_rows();
+
+struct ClosedLoopOptions {
+  int frames = 1000;                   ///< issue 5: ≥ 1000 frames
+  double feedback_delay_s = 0.1;       ///< backend → sensor pipeline delay (predictor default, original.md §4.2)
+  std::vector<LoopRow> rows = table1_rows();
+  sensor::SensorNodeOptions sensor;    ///< use_feedback is set per row
+  BackendNodeOptions backend;          ///< occlusion_flags and association.use_depth set per row
+  eval::ReprojectionOptions reprojection{50, 0, 3, true};  ///< occluded (feedback-replaced) joints are no detections
+  double match_gate_m = 0.5;           ///< fused ↔ true person match for MPJPE (as the ID-switch metric)
+  double surface_tolerance = 0.15;     ///< m; voxel ↔ scene surface for map accuracy (half diagonal of a 10 cm voxel + noise)
+  std::function<void(int done, int total)> progress;  ///< called after every frame (apps print it)
+};
+
+struct ComponentTimes {
+  double sim_ms = 0;        ///< rendering + perception model, all cameras (shared by the rows)
+  double sensor_ms = 0;     ///< SensorNode::process, all cameras
+  double pose_ms = 0;       ///< backend pose pipeline
+  double map_ms = 0;        ///< cloud integration into the map
+  double feedback_ms = 0;   ///< SensorNode::apply, all cameras
+};
+
+struct RowResult {
+  LoopRow row;
+  eval::ReprojectionStats reprojection;
+  double mpjpe_mm = 0;        ///< COCO-17 joints of matched fused persons vs truth
+  long mpjpe_joints = 0;
+  double recall = 0;          ///< share of true person instances matched by a fused person
+  int id_switches = 0;
+  eval::MapAccuracy map;
+  int results = 0;            ///< fused frame sets
+  long readded = 0, feedback_used = 0, occluded_joints_reported = 0;
+  ComponentTimes ms_per_frame;
+  /// Map updates (1 Hz outputs) after the move until no voxel of the moved object's class stays in its
+  /// old place (−1: never within the run, or no move in the run).
+  int moved_object_updates_to_clear = -1;
+};
+
+struct ClosedLoopResult {
+  std::vector<RowResult> rows;
+  int frames = 0;
+  double sim_ms_per_frame = 0;
+  std::string moved_object;  ///< the first move of the scene within the run, if any
+};
+
+/// The prior map of the scene's empty building (sim/hall_scene.hpp prior_points → map::add_prior).
+map::VoxelMap make_prior_map(const HallScene& scene, const map::VoxelMapOptions& options = {});
+
+/// Runs every row for options.frames frames of `network` (which is advanced).
+ClosedLoopResult run_closed_loop(VirtualSensorNetwork& network, const ClosedLoopOptions& options = {});
+
+}  // namespace edgescene::sim
