@@ -60,7 +60,13 @@ void run(const Args& a) {
     json reproj = json::object();
     for (JointClass c : classes) reproj[joint_class_name(c)] = number_or_null(r.reprojection.mean_px(c));
     reproj["avg"] = number_or_null(r.reprojection.avg_px());
+    json mpjpe_class = json::object();
+    for (JointClass c : classes) mpjpe_class[joint_class_name(c)] = r.mpjpe_class_mm[static_cast<int>(c)];
     rows.push_back({{"name", r.row.name},
+                    {"mpjpe_class_mm", mpjpe_class},
+                    {"median_joint_error_mm", r.median_joint_error_mm},
+                    {"joints_over_100mm", r.joints_over_100mm},
+                    {"moved_object_residual", r.moved_object_residual},
                     {"reproj_px", reproj},
                     {"mpjpe_mm", r.mpjpe_mm},
                     {"id_switches", r.id_switches},

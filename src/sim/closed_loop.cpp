@@ -43,6 +43,9 @@ struct RowState {
   long gt_instances = 0, matched = 0;
   std::vector<eval::IdFrame> id_frames;
   ComponentTimes sum;
+  std::array<double, 8> class_sum{};
+  std::array<long, 8> class_n{};
+  std::vector<float> joint_errors;
   int updates_after_move = 0;
   bool cleared = false;
 };
@@ -132,8 +135,13 @@ ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOpti
         const Person3D& fused = res.fused.persons[a[g]];
         for (int k = 0; k < kNumCocoJoints; ++k)
           if (fused.joints[k].valid()) {
-            s.err_sum += (fused.joints[k].pos - idf.gt[g].joints.col(k)).norm();
+            const double e = (fused.joints[k].pos - idf.gt[g].joints.col(k)).norm();
+            s.err_sum += e;
             ++s.result.mpjpe_joints;
+            const int jc = static_cast<int>(joint_class(k));
+            s.class_sum[jc] += e;
+            ++s.class_n[jc];
+            s.joint_errors.push_back(static_cast<float>(e));
           }
       }
     }
@@ -177,6 +185,7 @@ ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOpti
           const Eigen::Vector3d p = v.position.cast<double>();
           residual += v.cls == moved_class && inside(old_place, p, 0.05) && !inside(new_place, p, 0.05);
         }
+        s.result.moved_object_residual.push_back(residual);
         if (residual == 0) {
           s.cleared = true;
           s.result.moved_object_updates_to_clear = s.updates_after_move;
@@ -190,6 +199,15 @@ ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOpti
   for (RowState& s : rows) {
     RowResult& r = s.result;
     r.mpjpe_mm = r.mpjpe_joints ? 1000.0 * s.err_sum / r.mpjpe_joints : 0.0;
+    for (int c = 0; c < 8; ++c) r.mpjpe_class_mm[c] = s.class_n[c] ? 1000.0 * s.class_sum[c] / s.class_n[c] : 0.0;
+    if (!s.joint_errors.empty()) {
+      auto mid = s.joint_errors.begin() + s.joint_errors.size() / 2;
+      std::nth_element(s.joint_errors.begin(), mid, s.joint_errors.end());
+      r.median_joint_error_mm = 1000.0 * *mid;
+      r.joints_over_100mm = static_cast<double>(std::count_if(s.joint_errors.begin(), s.joint_errors.end(),
+                                                              [](float e) { return e > 0.1f; })) /
+                            s.joint_errors.size();
+    }
     r.recall = s.gt_instances ? static_cast<double>(s.matched) / s.gt_instances : 0.0;
     r.id_switches = eval::count_id_switches(s.id_frames).switches;
     for (const auto& node : s.nodes) {

@@ -7,6 +7,7 @@
 //
 // Deterministic and single-threaded: the same options give the same numbers bit for bit (only the
 // measured timings differ).
+#include <array>
 #include <functional>
 #include <optional>
 #include <string>
@@ -65,6 +66,10 @@ struct RowResult {
   /// Map updates (1 Hz outputs) after the move until no voxel of the moved object's class stays in its
   /// old place (−1: never within the run, or no move in the run).
   int moved_object_updates_to_clear = -1;
+  std::vector<long> moved_object_residual;  ///< voxels of its class left in the old place, per update after the move
+  std::array<double, 8> mpjpe_class_mm{};  ///< MPJPE per JointClass (kOther unused: COCO-17 only)
+  double median_joint_error_mm = 0;          ///< median over all matched joints
+  double joints_over_100mm = 0;              ///< share of matched joints more than 10 cm off
 };
 
 struct ClosedLoopResult {

@@ -70,6 +70,34 @@ Person3D lerp(const Person3D& a, const Person3D& b, double w) {
 
 double smooth(double w) { return w * w * (3 - 2 * w); }
 
+/// Restores the limb lengths after a joint-wise blend (local frame, facing +x): knees by two-link
+/// inverse kinematics bending forward, elbows and wrists along their blended directions.
+void fix_limbs(Person3D& p, double s) {
+  auto& x = p.joints;
+  const double thigh = bone(kRHip, kRKnee) * s, shin = bone(kRKnee, kRAnkle) * s;
+  const double upper = bone(kRShoulder, kRElbow) * s, fore = bone(kRElbow, kRWrist) * s;
+  for (auto [hip, knee, ankle] : {std::array{kLHip, kLKnee, kLAnkle}, std::array{kRHip, kRKnee, kRAnkle}}) {
+    const Eigen::Vector3d h = x[hip].pos, d = x[ankle].pos - h;
+    const double len = std::clamp(d.norm(), 1e-6, thigh + shin - 1e-9);
+    const Eigen::Vector3d u = d.normalized();
+    const double a = std::acos(std::clamp((thigh * thigh + len * len - shin * shin) / (2 * thigh * len), -1.0, 1.0));
+    // Rotate the hip→ankle direction forward (+x) by a about the lateral axis.
+    const Eigen::Vector3d r(u.x() * std::cos(a) - u.z() * std::sin(a), u.y(), u.x() * std::sin(a) + u.z() * std::cos(a));
+    x[knee].pos = h + thigh * r.normalized();
+    x[ankle].pos = x[knee].pos + shin * (h + len * u - x[knee].pos).normalized();
+  }
+  for (auto [sh, el, wr] : {std::array{kLShoulder, kLElbow, kLWrist}, std::array{kRShoulder, kRElbow, kRWrist}}) {
+    x[el].pos = x[sh].pos + upper * (x[el].pos - x[sh].pos).normalized();
+    x[wr].pos = x[el].pos + fore * (x[wr].pos - x[el].pos).normalized();
+  }
+}
+
+Person3D blend_sit(const Person3D& stand, const Person3D& sit, double w, double s) {
+  Person3D p = lerp(stand, sit, w);
+  fix_limbs(p, s);
+  return p;
+}
+
 // ---- planning ---------------------------------------------------------------------------------
 
 struct LanePoint {
@@ -264,9 +292,9 @@ Person3D People::segment_pose(const Script& s, const Segment& g, double t) const
     case Activity::kTurn:
       return place(s.stand_local, g.p0, g.yaw0 + smooth(w) * (g.yaw1 - g.yaw0));
     case Activity::kSitDown:
-      return place(lerp(s.stand_local, s.sit_local, smooth(w)), g.p0, g.yaw0);
+      return place(blend_sit(s.stand_local, s.sit_local, smooth(w), s.scale), g.p0, g.yaw0);
     case Activity::kStandUp:
-      return place(lerp(s.sit_local, s.stand_local, smooth(w)), g.p0, g.yaw0);
+      return place(blend_sit(s.sit_local, s.stand_local, smooth(w), s.scale), g.p0, g.yaw0);
     case Activity::kSit:
       return place(s.sit_local, g.p0, g.yaw0);
     case Activity::kStand:
@@ -275,17 +303,23 @@ Person3D People::segment_pose(const Script& s, const Segment& g, double t) const
   }
 }
 
+Person3D People::blended_pose(const Script& s, int k, double t) const {
+  const Segment& g = s.segments[k];
+  Person3D p = segment_pose(s, g, std::min(t, g.t1));
+  // Blend from where the previous activity ended (itself possibly mid-blend) when it was of another
+  // kind (walk → stand, …), so that no joint jumps.
+  if (k > 0 && s.segments[k - 1].kind != g.kind && t - g.t0 < options_.blend_s) {
+    const Person3D a = blended_pose(s, k - 1, g.t0);
+    p = lerp(a, p, smooth(std::clamp((t - g.t0) / options_.blend_s, 0.0, 1.0)));
+  }
+  return p;
+}
+
 Person3D People::pose(int i, double t) const {
   const Script& s = persons_.at(i);
   int k = 0;
-  const Segment& g = segment_at(s, t, &k);
-  Person3D p = segment_pose(s, g, std::min(t, g.t1));
-  // Blend from the end of the previous activity when it was of another kind (walk → stand, …).
-  if (k > 0 && s.segments[k - 1].kind != g.kind && t - g.t0 < options_.blend_s) {
-    const Segment& prev = s.segments[k - 1];
-    const Person3D a = segment_pose(s, prev, prev.t1);
-    p = lerp(a, p, smooth(std::clamp((t - g.t0) / options_.blend_s, 0.0, 1.0)));
-  }
+  segment_at(s, t, &k);
+  Person3D p = blended_pose(s, k, t);
   p.id = i;
   p.score = 1;
   for (auto& j : p.joints) j.conf = 1, j.carried = false;

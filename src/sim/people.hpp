@@ -61,6 +61,7 @@ class People {
     std::vector<Segment> segments;
   };
   Person3D segment_pose(const Script& s, const Segment& g, double t) const;
+  Person3D blended_pose(const Script& s, int k, double t) const;
   const Segment& segment_at(const Script& s, double t, int* index) const;
 
   PeopleOptions options_;

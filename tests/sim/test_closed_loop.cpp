@@ -1,0 +1,103 @@
+#include <gtest/gtest.h>
+
+#include "backend/backend_node.hpp"
+#include "sensor/sensor_node.hpp"
+#include "sensor/sensor_node_options.hpp"
+#include "sim/closed_loop.hpp"
+
+namespace edgescene::sim {
+namespace {
+
+VirtualSensorNetwork small_network(std::uint64_t seed) {
+  VirtualNetworkOptions o;
+  o.seed = seed;
+  o.people.seed = seed;
+  o.people.persons = 3;
+  o.thermal = false;
+  HallRigOptions r;
+  r.cameras = 8;
+  r.rgbd = 2;
+  return make_default_network(o, r);
+}
+
+TEST(VirtualNetwork, SameSeedSameFramesBitForBit) {
+  auto a = small_network(4), b = small_network(4), c = small_network(5);
+  bool differs = false;
+  for (int k = 0; k < 3; ++k) {
+    const SimFrame fa = a.step(), fb = b.step(), fc = c.step();
+    ASSERT_EQ(fa.views.size(), fb.views.size());
+    for (std::size_t v = 0; v < fa.views.size(); ++v) {
+      const auto &x = fa.views[v].frame, &y = fb.views[v].frame;
+      EXPECT_EQ(x.stamp, y.stamp);
+      ASSERT_EQ(x.persons.size(), y.persons.size());
+      for (std::size_t p = 0; p < x.persons.size(); ++p) EXPECT_EQ(x.persons[p].heat, y.persons[p].heat);
+      EXPECT_EQ(x.depth.data, y.depth.data);
+      EXPECT_EQ(x.segmentation.data, y.segmentation.data);
+      differs |= x.stamp != fc.views[v].frame.stamp;
+    }
+  }
+  EXPECT_TRUE(differs) << "another seed should give other noise";
+}
+
+// Every simulated output goes through the real sensor and backend types and code, without any of
+// their input checks complaining.
+TEST(VirtualNetwork, OutputsPassTheRealSensorNodeAndBackend) {
+  auto net = small_network(1);
+  const Rig& rig = net.rig();
+  std::vector<sensor::SensorNode> nodes;
+  for (const Camera& c : rig.cameras) nodes.emplace_back(c, sensor::SensorNodeOptions{});
+  const map::VoxelMap prior = make_prior_map(net.scene());
+  BackendNode backend(rig, {}, &prior);
+  int clouds = 0, fused = 0, persons = 0;
+  for (int k = 0; k < 40; ++k) {
+    const SimFrame f = net.step();
+    for (std::size_t c = 0; c < rig.size(); ++c) {
+      const sensor::HeatmapFrame& hf = f.views[c].frame;
+      for (const auto& h : hf.persons) ASSERT_TRUE(h.consistent());
+      if (rig.cameras[c].kind == CameraKind::kRgbd) EXPECT_FALSE(hf.depth.empty());
+      const sensor::SensorOutput out = nodes[c].process(hf);
+      persons += static_cast<int>(out.poses.persons.size());
+      if (auto r = backend.push(out.poses)) fused += static_cast<int>(r->fused.persons.size());
+      if (out.cloud) {
+        ++clouds;
+        EXPECT_TRUE(backend.push(*out.cloud).accepted);
+      }
+    }
+  }
+  for (const auto& n : nodes) {
+    EXPECT_EQ(n.counters().bad_heatmaps, 0);
+    EXPECT_EQ(n.counters().bad_depth, 0);
+    EXPECT_EQ(n.counters().bad_logits, 0);
+  }
+  EXPECT_EQ(backend.rejected_views(), 0);
+  EXPECT_EQ(backend.rejected_clouds(), 0);
+  EXPECT_GE(clouds, 2);  // each of the two RGB-D sensors sends one within any second
+  EXPECT_GT(persons, 40 * 3);
+  EXPECT_GT(fused, 20 * 3);
+}
+
+TEST(ClosedLoop, SameSeedSameTable) {
+  ClosedLoopOptions o;
+  o.frames = 25;
+  auto run = [&](std::uint64_t seed) {
+    auto net = small_network(seed);
+    return run_closed_loop(net, o);
+  };
+  const ClosedLoopResult a = run(3), b = run(3);
+  ASSERT_EQ(a.rows.size(), 4u);
+  for (std::size_t r = 0; r < a.rows.size(); ++r) {
+    EXPECT_EQ(a.rows[r].reprojection.sum_px, b.rows[r].reprojection.sum_px);
+    EXPECT_EQ(a.rows[r].reprojection.count, b.rows[r].reprojection.count);
+    EXPECT_EQ(a.rows[r].mpjpe_mm, b.rows[r].mpjpe_mm);
+    EXPECT_EQ(a.rows[r].id_switches, b.rows[r].id_switches);
+    EXPECT_EQ(a.rows[r].map.correct, b.rows[r].map.correct);
+    EXPECT_GT(a.rows[r].results, 15);
+    EXPECT_GT(a.rows[r].reprojection.associated, 0);
+    EXPECT_LT(a.rows[r].mpjpe_mm, 150);  // a working loop, not a bound on quality
+  }
+  EXPECT_GT(a.rows[1].feedback_used, 0);
+  EXPECT_EQ(a.rows[0].feedback_used, 0);
+}
+
+}  // namespace
+}  // namespace edgescene::sim
