@@ -65,6 +65,8 @@ void run(const Args& a) {
     rows.push_back({{"name", r.row.name},
                     {"mpjpe_class_mm", mpjpe_class},
                     {"median_joint_error_mm", r.median_joint_error_mm},
+                    {"mpjpe_measured_mm", r.mpjpe_measured_mm},
+                    {"carried_share", r.carried_share},
                     {"joints_over_100mm", r.joints_over_100mm},
                     {"moved_object_residual", r.moved_object_residual},
                     {"reproj_px", reproj},

@@ -46,6 +46,8 @@ struct RowState {
   std::array<double, 8> class_sum{};
   std::array<long, 8> class_n{};
   std::vector<float> joint_errors;
+  double measured_sum = 0;
+  long measured_n = 0, carried_n = 0;
   int updates_after_move = 0;
   bool cleared = false;
 };
@@ -142,6 +144,8 @@ ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOpti
             s.class_sum[jc] += e;
             ++s.class_n[jc];
             s.joint_errors.push_back(static_cast<float>(e));
+            if (fused.joints[k].carried) ++s.carried_n;
+            else s.measured_sum += e, ++s.measured_n;
           }
       }
     }
@@ -208,6 +212,8 @@ ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOpti
                                                               [](float e) { return e > 0.1f; })) /
                             s.joint_errors.size();
     }
+    r.mpjpe_measured_mm = s.measured_n ? 1000.0 * s.measured_sum / s.measured_n : 0.0;
+    r.carried_share = r.mpjpe_joints ? static_cast<double>(s.carried_n) / r.mpjpe_joints : 0.0;
     r.recall = s.gt_instances ? static_cast<double>(s.matched) / s.gt_instances : 0.0;
     r.id_switches = eval::count_id_switches(s.id_frames).switches;
     for (const auto& node : s.nodes) {

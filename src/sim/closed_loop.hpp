@@ -70,6 +70,8 @@ struct RowResult {
   std::array<double, 8> mpjpe_class_mm{};  ///< MPJPE per JointClass (kOther unused: COCO-17 only)
   double median_joint_error_mm = 0;          ///< median over all matched joints
   double joints_over_100mm = 0;              ///< share of matched joints more than 10 cm off
+  double mpjpe_measured_mm = 0;              ///< MPJPE over joints measured in the frame (not carried from the track)
+  double carried_share = 0;                  ///< share of matched joints carried from the track's prediction
 };
 
 struct ClosedLoopResult {

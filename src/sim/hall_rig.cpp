@@ -81,6 +81,7 @@ Rig make_hall_rig(const HallScene& scene, const HallRigOptions& o, RigExtras* ex
       SensorBlock depth;  // aligned to colour (RealSense align): same intrinsics, identity extrinsics
       depth.image_size = o.image_size;
       depth.K = K;
+      depth.distortion = d;
       ex.depth = depth;
       SensorBlock th;
       th.image_size = o.thermal_size;

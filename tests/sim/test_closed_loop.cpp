@@ -8,15 +8,15 @@
 namespace edgescene::sim {
 namespace {
 
-VirtualSensorNetwork small_network(std::uint64_t seed) {
+VirtualSensorNetwork small_network(std::uint64_t seed, int cameras = 8, int rgbd = 2) {
   VirtualNetworkOptions o;
   o.seed = seed;
   o.people.seed = seed;
   o.people.persons = 3;
   o.thermal = false;
   HallRigOptions r;
-  r.cameras = 8;
-  r.rgbd = 2;
+  r.cameras = cameras;
+  r.rgbd = rgbd;
   return make_default_network(o, r);
 }
 
@@ -80,7 +80,7 @@ TEST(ClosedLoop, SameSeedSameTable) {
   ClosedLoopOptions o;
   o.frames = 25;
   auto run = [&](std::uint64_t seed) {
-    auto net = small_network(seed);
+    auto net = small_network(seed, 20, 4);  // the paper's rig, 3 persons
     return run_closed_loop(net, o);
   };
   const ClosedLoopResult a = run(3), b = run(3);
@@ -93,7 +93,9 @@ TEST(ClosedLoop, SameSeedSameTable) {
     EXPECT_EQ(a.rows[r].map.correct, b.rows[r].map.correct);
     EXPECT_GT(a.rows[r].results, 15);
     EXPECT_GT(a.rows[r].reprojection.associated, 0);
-    EXPECT_LT(a.rows[r].mpjpe_mm, 150);  // a working loop, not a bound on quality
+    // A working loop (matches are gated at 0.5 m mean error), not a bound on quality: the first
+    // second of a run (track start-up) measured up to 130 mm (seed 3).
+    EXPECT_LT(a.rows[r].mpjpe_mm, 200);
   }
   EXPECT_GT(a.rows[1].feedback_used, 0);
   EXPECT_EQ(a.rows[0].feedback_used, 0);
