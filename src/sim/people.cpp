@@ -30,16 +30,13 @@ double bone(int a, int b) {
 Person3D sitting_pose(const Person3D& stand, double s, double seat_height) {
   Person3D p = stand;
   auto& x = p.joints;
-  const double thigh = bone(kRHip, kRKnee) * s, shin = bone(kRKnee, kRAnkle) * s, torso = bone(kMidHip, kNeck) * s;
+  const double thigh = bone(kRHip, kRKnee) * s, shin = bone(kRKnee, kRAnkle) * s;
   const double upper = bone(kRShoulder, kRElbow) * s, fore = bone(kRElbow, kRWrist) * s;
   const double hip_z = seat_height + 0.09 * s;  // hip joint centre above the seat surface
   const Eigen::Vector3d mid(-0.05, 0, hip_z);
-  const Eigen::Vector3d up = stand.joints[kNeck].pos - stand.joints[kMidHip].pos;
   const Eigen::Vector3d shift = mid - stand.joints[kMidHip].pos;
   for (int j : {kNose, kLEye, kREye, kLEar, kREar, kLShoulder, kRShoulder, kNeck, kMidHip, kLHip, kRHip})
     x[j].pos += shift;
-  (void)up;
-  (void)torso;
   for (auto [hip, knee, ankle] : {std::array{kLHip, kLKnee, kLAnkle}, std::array{kRHip, kRKnee, kRAnkle}}) {
     const Eigen::Vector3d h = x[hip].pos;
     // Thigh forward, slightly down toward a knee height that lets the shin reach the floor.
