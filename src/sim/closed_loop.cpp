@@ -48,6 +48,8 @@ struct RowState {
   std::vector<float> joint_errors;
   double measured_sum = 0;
   long measured_n = 0, carried_n = 0;
+  double seated_sum = 0, other_sum = 0;
+  long seated_n = 0, other_n = 0;
   int updates_after_move = 0;
   bool cleared = false;
 };
@@ -135,6 +137,8 @@ ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOpti
         if (a[g] < 0) continue;
         ++s.matched;
         const Person3D& fused = res.fused.persons[a[g]];
+        const Activity act = net.people().activity(static_cast<int>(g), t);
+        const bool seated = act == Activity::kSitDown || act == Activity::kSit || act == Activity::kStandUp;
         for (int k = 0; k < kNumCocoJoints; ++k)
           if (fused.joints[k].valid()) {
             const double e = (fused.joints[k].pos - idf.gt[g].joints.col(k)).norm();
@@ -144,6 +148,8 @@ ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOpti
             s.class_sum[jc] += e;
             ++s.class_n[jc];
             s.joint_errors.push_back(static_cast<float>(e));
+            if (seated) s.seated_sum += e, ++s.seated_n;
+            else s.other_sum += e, ++s.other_n;
             if (fused.joints[k].carried) ++s.carried_n;
             else s.measured_sum += e, ++s.measured_n;
           }
@@ -212,6 +218,9 @@ ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOpti
                                                               [](float e) { return e > 0.1f; })) /
                             s.joint_errors.size();
     }
+    r.mpjpe_seated_mm = s.seated_n ? 1000.0 * s.seated_sum / s.seated_n : 0.0;
+    r.mpjpe_not_seated_mm = s.other_n ? 1000.0 * s.other_sum / s.other_n : 0.0;
+    r.seated_share = r.mpjpe_joints ? static_cast<double>(s.seated_n) / r.mpjpe_joints : 0.0;
     r.mpjpe_measured_mm = s.measured_n ? 1000.0 * s.measured_sum / s.measured_n : 0.0;
     r.carried_share = r.mpjpe_joints ? static_cast<double>(s.carried_n) / r.mpjpe_joints : 0.0;
     r.recall = s.gt_instances ? static_cast<double>(s.matched) / s.gt_instances : 0.0;

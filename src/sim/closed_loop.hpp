@@ -72,6 +72,9 @@ struct RowResult {
   double joints_over_100mm = 0;              ///< share of matched joints more than 10 cm off
   double mpjpe_measured_mm = 0;              ///< MPJPE over joints measured in the frame (not carried from the track)
   double carried_share = 0;                  ///< share of matched joints carried from the track's prediction
+  double mpjpe_seated_mm = 0;                ///< MPJPE of persons sitting down, seated or getting up
+  double mpjpe_not_seated_mm = 0;            ///< … of everyone else
+  double seated_share = 0;                   ///< share of matched joints from seated persons
 };
 
 struct ClosedLoopResult {
