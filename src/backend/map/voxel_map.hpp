@@ -28,7 +28,9 @@ struct VoxelMapOptions {
   float log_prob_floor = kDefaultLogProbFloor;    ///< core/log_prob.hpp: log(1e-4)
   float hit = 0.85f;                              ///< log-odds per occupied observation; OctoMap default (p 0.7)
   float miss = -0.4f;                             ///< log-odds per free observation; OctoMap default (p 0.4)
-  float max_occupancy = 2.0f;                     ///< clamp; measured: a saturated voxel clears after 5 misses
+  /// Clamp. 1.2 = 3 misses clear a saturated voxel, so a moved chair is gone within 3 map updates (issue 5;
+  /// the hall simulation sees about one free-space ray per voxel and update there). 2.0 needed 5 updates.
+  float max_occupancy = 1.2f;
   int max_points = 1000;                          ///< original.md §4.4: point statistics capped at 1000
 };
 

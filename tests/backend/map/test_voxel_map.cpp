@@ -89,7 +89,10 @@ TEST(VoxelMap, OccupancyClampsAndMissReportsTransition) {
   EXPECT_FLOAT_EQ(m.occupancy_log_odds(s), o.max_occupancy);
   int misses = 0;
   while (!m.miss(s)) ++misses;
-  EXPECT_EQ(misses + 1, static_cast<int>(std::ceil(o.max_occupancy / -o.miss)));  // 5 with the defaults
+  // Occupancy is kept in exact 1/1000 steps: a saturated voxel leaves "occupied" at the miss that takes it to ≤ 0.
+  const long clamp = std::lround(o.max_occupancy * 1000), step = std::lround(-o.miss * 1000);
+  EXPECT_EQ(misses + 1, (clamp + step - 1) / step);
+  EXPECT_EQ(misses + 1, 3);  // the defaults: a moved chair is gone within 3 map updates
   m.state(s).flags |= VoxelState::kPrior;
   EXPECT_FALSE(m.miss(s));  // prior voxels never leave "occupied"
   EXPECT_TRUE(m.occupied(s));
