@@ -96,7 +96,7 @@ const CommandRegistrar keygen_reg([](CLI::App& root) {
 const CommandRegistrar reg([](CLI::App& root) {
   auto a = std::make_shared<BackendArgs>();
   CLI::App* cmd = root.add_subcommand("backend", "Run the central backend (ZeroMQ in, feedback out, viewer)");
-  cmd->add_option("--rig", a->rig, "Rig file, or sim[:C] for the simulated ring of C cameras")->required();
+  cmd->add_option("--rig", a->rig, "Rig file, or sim[:C] for the simulated hall with 20 (or C) cameras")->required();
   cmd->add_option("--prior-map", a->prior_map, "Prior map snapshot (backend/map/snapshot) to start from");
   cmd->add_option("--listen", a->listen, "Endpoint the sensors connect to (outputs on its port + 1)");
   cmd->add_option("--viewer-port", a->viewer_port, "HTTP + WebSocket port of the viewer (-1: no viewer)");

@@ -29,7 +29,7 @@ nlohmann::json run_one(const LatencyArgs& a, int n) {
   wo.persons = a.persons;
   wo.clouds = !a.no_clouds;
   std::cerr << "bench latency: " << n << " sensors, preparing the scene…\n";
-  const DemoWorld world = make_demo_world(wo);
+  DemoWorld world = make_demo_world(wo);
   LiveBackendOptions bo;
   bo.service.listen = "tcp://127.0.0.1:" + std::to_string(a.port);
   LiveBackend backend(world.rig, bo);

@@ -1,6 +1,6 @@
 // `edgescene demo [--duration S] [--cameras C] [--persons P] [--seed S] [--port P] [--viewer-port V] [--json]`:
-// the main job on its embedded default — 20 simulated smart edge sensors (half RGB-D) watching 8
-// walking people, the backend and the viewer, all talking ZeroMQ over TCP on loopback, in one process
+// the main job on its embedded default — the sim layer's hall: 20 simulated smart edge sensors (4 RGB-D),
+// each running the real SensorNode on the virtual network's outputs, watching 8 people, the backend and the viewer, all talking ZeroMQ over TCP on loopback, in one process
 // (the sensors on one thread, the backend on another, the viewer's I/O on a third). Prints where to
 // open the viewer, progress, and at the end (Ctrl-C or --duration) a summary: per-sensor bandwidth vs
 // the raw RGB-D video, loop latency percentiles, reprojection error and MPJPE vs the simulator's truth.
@@ -14,6 +14,7 @@
 #include "apps/loop_metrics.hpp"
 #include "apps/networked_sensor.hpp"
 #include "apps/output.hpp"
+#include "sim/closed_loop.hpp"
 
 namespace edgescene::apps {
 namespace {
@@ -32,13 +33,14 @@ void run(const DemoArgs& a) {
   wo.cameras = a.cameras;
   wo.persons = a.persons;
   wo.seed = a.seed;
-  const DemoWorld world = make_demo_world(wo);
+  DemoWorld world = make_demo_world(wo);
+  const map::VoxelMap prior = sim::make_prior_map(world.network->scene());  // the viewer shows it dimmed
 
   LiveBackendOptions bo;
   bo.service.listen = "tcp://127.0.0.1:" + std::to_string(a.port);
   bo.viewer_port = a.viewer_port;
-  LiveBackend backend(world.rig, bo);
-  TruthMetrics truth(*world.scene, 2.0);
+  LiveBackend backend(world.rig, bo, &prior);
+  TruthMetrics truth(world, 2.0);
   std::mutex truth_mutex;
   backend.on_result([&](const pose3d::PoseFrameResult& r) {
     std::lock_guard lock(truth_mutex);
@@ -88,6 +90,10 @@ void run(const DemoArgs& a) {
   std::cerr << '\n';
   print_table({"figure", "value"},
               {{"sensors (RGB-D + RGB)", std::to_string(a.cameras)},
+               {"frames published / late (skipped)", std::to_string(j["frames"].get<long>()) + " / " + std::to_string(j["late_frames"].get<long>())},
+               {"achieved rate (Hz, target 30)", v(j["achieved_hz"])},
+               {"sim render ms / frame (all cameras)", v(j["sim_ms_per_frame"])},
+               {"SensorNode ms / frame (all sensors)", v(j["sensor_ms_per_frame"])},
                {"bandwidth per RGB-D sensor (kB/s)", v(j["bandwidth_kBps"]["rgbd"])},
                {"bandwidth per RGB sensor (kB/s)", v(j["bandwidth_kBps"]["rgb"])},
                {"raw 848x480 RGB-D video (kB/s)", v(j["raw_rgbd_kBps"])},
@@ -105,7 +111,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   auto a = std::make_shared<DemoArgs>();
   CLI::App* cmd = root.add_subcommand("demo", "Simulated sensor network + backend + live viewer, one command");
   cmd->add_option("--duration", a->duration, "Seconds to run (0: until Ctrl-C)");
-  cmd->add_option("--cameras", a->cameras, "Simulated sensors (half RGB-D)");
+  cmd->add_option("--cameras", a->cameras, "Simulated sensors in the hall (one in five RGB-D)");
   cmd->add_option("--persons", a->persons, "People walking in the hall");
   cmd->add_option("--seed", a->seed, "Scene seed");
   cmd->add_option("--port", a->port, "Backend listen port on loopback (outputs on port + 1)");

@@ -3,19 +3,22 @@
 // video, an RGB-D folder (color/ + depth/, the TUM / ICL-NUIM slambook layout of shared/data/rgbd) or an
 // organised RGB-D cloud (.pcd: colour + z per pixel, intrinsics fitted to its points).
 // Writes the 2.5D poses as JSON and overlay PNGs (boxes, skeletons coloured by joint, occluded joints
-// orange). The networked mode (--backend tcp://…, publishing Pose25DList to a backend) belongs to the
-// net layer; its place is marked below.
+// orange). With --backend tcp://HOST:PORT every output also goes to a backend over the net layer
+// (net/sensor_link: Pose25DList every frame, semantic clouds when due) and the feedback received is
+// applied to the following frames (frames are then stamped with the system clock at capture).
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "apps/command.hpp"
 #include "apps/sim_sensor_command.hpp"
+#include "net/sensor_link.hpp"
 #include "apps/models_dir.hpp"
 #include "apps/output.hpp"
 #include "core/skeleton.hpp"
@@ -174,16 +177,14 @@ void run(SensorArgs a) {
     a.sim.json_out = a.json_out;
     return run_sim_sensor_command(a.sim);
   }
-  if (!a.backend_url.empty())
-    // Networked mode: publish each PoseView (and clouds) to the backend over the net layer's ZeroMQ
-    // transport and apply() the feedback it sends back. Not built yet (net layer, another issue).
-    throw std::runtime_error("--backend " + a.backend_url + ": the networked sensor mode is not built yet (net layer)");
   Eigen::Matrix3d K = Eigen::Matrix3d::Zero();
   const std::vector<InputFrame> frames = read_inputs(a, &K);
   if (frames.empty()) throw std::runtime_error("no frames in the input");
   const int w = frames[0].bgr.cols, h = frames[0].bgr.rows;
   if (K(0, 0) == 0) K << w, 0, 0.5 * w, 0, w, 0.5 * h, 0, 0, 1;  // uncalibrated stills: ~53° field of view
-  const Camera camera("sensor", frames[0].depth.empty() ? CameraKind::kRgb : CameraKind::kRgbd, {w, h}, K, {},
+  const bool networked = !a.backend_url.empty();
+  if (a.sim.ids.size() > 1) throw std::runtime_error("sensor: one --id for a real input");
+  const Camera camera(a.sim.ids.empty() ? "sensor" : a.sim.ids[0], frames[0].depth.empty() ? CameraKind::kRgb : CameraKind::kRgbd, {w, h}, K, {},
                       Eigen::Isometry3d::Identity());
 
   const std::string dir = models_dir(a.models);
@@ -202,6 +203,25 @@ void run(SensorArgs a) {
   sensor::SensorNodeOptions options;
   sensor::SensorNode node(camera, options, std::move(models));
 
+  std::unique_ptr<net::Context> ctx;
+  std::unique_ptr<net::SensorLink> link;
+  if (networked) {
+    net::SensorLinkOptions lo;
+    lo.backend = a.backend_url;
+    if (!a.sim.curve_key.empty()) {
+      if (a.sim.server_key.empty()) throw std::runtime_error("sensor: --curve-key needs --server-key");
+      lo.sockets.curve = net::CurveOptions{net::CurveOptions::Role::kClient, net::load_curve_keys(a.sim.curve_key),
+                                           net::load_curve_keys(a.sim.server_key).public_key};
+    }
+    ctx = std::make_unique<net::Context>();
+    link = std::make_unique<net::SensorLink>(*ctx, camera.id, lo);
+  }
+  const auto system_ns = [] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  };
+  const auto take_feedback = [&](int timeout_ms) {
+    while (auto fb = link->poll_feedback(timeout_ms)) node.apply(*fb, system_ns()), timeout_ms = 0;
+  };
   if (!a.out_dir.empty()) fs::create_directories(a.out_dir);
   nlohmann::json out_frames = nlohmann::json::array();
   double total_ms = 0;
@@ -210,10 +230,16 @@ void run(SensorArgs a) {
     progress("sensor", long(i + 1), long(frames.size()));
     sensor::SensorFrame f;
     f.camera_id = camera.id;
-    f.stamp = frames[i].stamp;
+    f.stamp = networked ? system_ns() : frames[i].stamp;
+    if (networked) take_feedback(0);
     f.rgb = to_rgb(frames[i].bgr);
     if (frames[i].depth.width == w && frames[i].depth.height == h) f.depth = frames[i].depth;
-    const sensor::SensorOutput o = node.process(f);
+    sensor::SensorOutput o = node.process(f);
+    if (networked) {
+      if (o.poses.feedback_delay < 0) o.poses.feedback_delay = link->last_round_trip();
+      link->send(o.poses);
+      if (o.cloud) link->send(*o.cloud);
+    }
     const double ms = o.timings.detect_ms + o.timings.pose_ms + o.timings.fusion_ms + o.timings.depth_ms;
     total_ms += ms;
     total_persons += o.poses.persons.size();
@@ -230,6 +256,13 @@ void run(SensorArgs a) {
   }
   nlohmann::json result{{"frames", frames.size()}, {"persons", total_persons},
                         {"ms_per_frame", total_ms / double(frames.size())}, {"poses", out_frames}};
+  if (networked) {
+    take_feedback(300);  // the last frame's feedback in flight
+    const net::SensorLinkStats s = link->stats();
+    result["network"] = {{"backend", a.backend_url}, {"id", camera.id}, {"poses_sent", s.poses_sent},
+                         {"clouds_sent", s.clouds_sent}, {"dropped", s.dropped}, {"feedback", s.feedback},
+                         {"feedback_used", node.counters().feedback_used}, {"last_round_trip_s", link->last_round_trip()}};
+  }
   if (!a.out_dir.empty()) std::ofstream(fs::path(a.out_dir) / "poses.json") << result.dump(1) << "\n";
   if (a.json_out) {
     print_json(result);
@@ -254,14 +287,14 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--models", a->models, "Directory of the converted networks (default: third_party/models)");
   c->add_option("--engine", a->engine, "Inference backend: auto, onnxruntime or opencv")
       ->check(CLI::IsMember({"auto", "onnxruntime", "opencv"}));
-  c->add_option("--backend", a->backend_url, "Backend address tcp://HOST:PORT (networked mode; --input sim)");
-  c->add_option("--id", a->sim.ids, "--input sim: camera id(s) to run (default: all of the rig)");
-  c->add_option("--rig", a->sim.rig, "--input sim: sim or sim:C (the simulated ring of C cameras)");
+  c->add_option("--backend", a->backend_url, "Backend address tcp://HOST:PORT: publish every output, apply the feedback (any input)");
+  c->add_option("--id", a->sim.ids, "--input sim: camera id(s) to run (default: all of the rig); real input: this sensor's rig id (default sensor)");
+  c->add_option("--rig", a->sim.rig, "--input sim: sim or sim:C (the simulated hall with 20 or C cameras)");
   c->add_option("--persons", a->sim.persons, "--input sim: people in the simulated scene");
   c->add_option("--seed", a->sim.seed, "--input sim: scene seed (the backend's and all sensors' must agree)");
   c->add_option("--duration", a->sim.duration, "--input sim: seconds to run (0: until SIGINT/SIGTERM)");
-  c->add_option("--curve-key", a->sim.curve_key, "--input sim: this sensor's CURVE key file");
-  c->add_option("--server-key", a->sim.server_key, "--input sim: the backend's public key file");
+  c->add_option("--curve-key", a->sim.curve_key, "With --backend: this sensor's CURVE key file");
+  c->add_option("--server-key", a->sim.server_key, "With --backend: the backend's public key file");
   c->add_flag("--json", a->json_out, "Print one JSON object with the results on stdout");
   c->callback([a] { run(*a); });
 });

@@ -2,9 +2,7 @@
 
 #include <chrono>
 #include <cmath>
-
-#include "sim/ring_rig.hpp"
-#include "sim/room_depth.hpp"
+#include <stdexcept>
 
 namespace edgescene::apps {
 
@@ -16,64 +14,70 @@ std::int64_t system_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
-std::int64_t day_start_ns() { return system_ns() / kDayNs * kDayNs; }
 
-// The furnished room's furniture, moved to the ring's centre, inside a room whose walls carry the cameras.
-sim::RoomScene hall_around(const Rig& rig) {
-  sim::RoomScene room = sim::furnished_room();
-  const Eigen::Vector3d shift(-(room.room_max.x() + room.room_min.x()) / 2, -(room.room_max.y() + room.room_min.y()) / 2, 0);
-  for (auto& b : room.boxes) {
-    b.min += shift;
-    b.max += shift;
-  }
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
-  for (const Camera& c : rig.cameras) {
-    lo = lo.cwiseMin(c.center());
-    hi = hi.cwiseMax(c.center());
-  }
-  room.room_min = {lo.x() - 0.3, lo.y() - 0.3, 0};  // walls 30 cm behind the cameras
-  room.room_max = {hi.x() + 0.3, hi.y() + 0.3, std::max(3.2, hi.z() + 0.2)};
-  return room;
+sim::HallRigOptions rig_options(const DemoWorldOptions& o) {
+  if (o.cameras < 1) throw std::invalid_argument("demo world: need at least one camera");
+  sim::HallRigOptions r;
+  r.cameras = o.cameras;
+  r.rgbd = o.rgbd >= 0 ? std::min(o.rgbd, o.cameras) : std::max(1, o.cameras / 5);
+  return r;
 }
 
 }  // namespace
 
+DemoWorldOptions demo_world_options(const std::string& arg) {
+  DemoWorldOptions o;
+  if (arg == "sim") return o;
+  if (arg.rfind("sim:", 0) != 0) throw std::runtime_error("expected --rig sim or sim:C, got " + arg);
+  o.cameras = std::stoi(arg.substr(4));
+  return o;
+}
+
+Rig make_demo_rig(const DemoWorldOptions& o) { return sim::make_hall_rig(sim::default_hall(), rig_options(o)); }
+
 DemoWorld make_demo_world(const DemoWorldOptions& o) {
   DemoWorld w;
   w.options = o;
-  w.rig = sim::make_ceiling_ring_rig(o.cameras);
-  for (std::size_t i = 0; i < w.rig.size(); ++i)
-    w.rig.cameras[i].kind = i % 2 == 0 ? CameraKind::kRgbd : CameraKind::kRgb;  // half RGB-D, half RGB
-  sim::PoseSceneOptions so;
-  so.persons = o.persons;
-  so.seed = o.seed;
-  so.frame_rate = o.rate;
-  so.start_stamp = day_start_ns();
-  w.scene = std::make_unique<sim::PoseScene>(w.rig, sim::ceiling_ring_area(o.cameras), std::vector<sim::MotionClip>{}, so);
-  w.clouds.resize(w.rig.size());
-  if (o.clouds) {
-    const sim::RoomScene room = hall_around(w.rig);
-    for (std::size_t i = 0; i < w.rig.size(); ++i) {
-      const Camera& c = w.rig.cameras[i];
-      if (c.kind != CameraKind::kRgbd) continue;
-      sim::DepthCameraOptions dc;
-      dc.seed = static_cast<std::uint32_t>(i + 1);
-      const sim::DepthFrame depth = sim::render_depth(room, c.T_world_camera(), dc);
-      sim::SemanticCloudOptions co;
-      co.seed = static_cast<std::uint32_t>(i + 7);
-      SemanticCloud cloud = sim::to_semantic_cloud(depth, co);
-      cloud.sensor_id = c.id;
-      w.clouds[i] = std::move(cloud);
-    }
-  }
+  sim::VirtualNetworkOptions n;
+  n.seed = o.seed;
+  n.frame_rate = o.rate;
+  n.thermal = false;  // nothing downstream of the SensorNode uses the thermal images yet
+  n.people.persons = o.persons;
+  n.people.seed = o.seed;
+  if (!o.clouds) n.cloud_period_s = 1e6;  // not due again within a run (and never sent: run_sim_sensors)
+  w.network = std::make_unique<sim::VirtualSensorNetwork>(sim::make_default_network(n, rig_options(o)));
+  w.rig = w.network->rig();
+  w.epoch = system_ns() / kDayNs * kDayNs;
+  w.cycle_frames = std::max(1, static_cast<int>(std::floor(n.people.duration_s * o.rate)));
   return w;
 }
 
 int current_frame(const DemoWorld& w) {
-  const double t = to_seconds(system_ns() - w.scene->options().start_stamp);
-  return static_cast<int>(std::floor(t * w.options.rate));
+  return static_cast<int>(std::floor(to_seconds(system_ns() - w.epoch) * w.options.rate));
 }
 
-std::int64_t frame_due_ns(const DemoWorld& w, int k) { return w.scene->frame_stamp(k); }
+std::int64_t frame_due_ns(const DemoWorld& w, int k) { return w.epoch + from_seconds(k / w.options.rate); }
+
+sim::SimFrame render_frame(DemoWorld& w, int k) {
+  w.network->seek(k % w.cycle_frames);
+  sim::SimFrame f = w.network->step();
+  const Stamp shift = frame_due_ns(w, k) - f.stamp;
+  f.index = k;
+  f.stamp += shift;
+  f.truth.stamp += shift;
+  for (auto& v : f.views) v.frame.stamp += shift;
+  return f;
+}
+
+Persons3D truth_at(const DemoWorld& w, Stamp stamp) {
+  const double wall_s = to_seconds(stamp - w.epoch);
+  const double cycle_s = w.cycle_frames / w.options.rate;
+  const double t = wall_s - std::floor(wall_s / cycle_s) * cycle_s;
+  Persons3D p;
+  p.stamp = stamp;
+  const sim::People& people = w.network->people();
+  for (int i = 0; i < people.size(); ++i) p.persons.push_back(people.pose(i, t));
+  return p;
+}
 
 }  // namespace edgescene::apps

@@ -1,41 +1,51 @@
 #pragma once
-// The demo's simulated world (until the sim layer's 20-sensor hall lands): a ring of ceiling cameras
-// around a walking area with people (sim/pose_scene), every other camera RGB-D, and for each RGB-D
-// camera the semantic cloud it would send of a furnished room built around the ring (sim/room_depth).
+// The demo's simulated world: the sim layer's hall (sim/hall_scene default_hall, sim/hall_rig, people
+// walking, sitting and standing) stepped by its virtual sensor network (sim/virtual_network) into the
+// per-camera network outputs (HeatmapFrame) that each simulated sensor's real SensorNode processes.
 // Shared by `demo`, `bench latency` and `sensor --input sim`, so that separate processes simulate the
-// same scene: frame k is a pure function of (cameras, persons, seed, k), and k comes from the wall clock.
+// same scene: frame k is a function of (cameras, persons, seed, k) only, k counts frames of the wall
+// clock since the last UTC midnight, and the people's scripts loop every `PeopleOptions::duration_s`.
 #include <cstdint>
 #include <memory>
-#include <optional>
-#include <vector>
+#include <string>
 
+#include "core/person.hpp"
 #include "core/rig.hpp"
-#include "core/semantic_cloud.hpp"
-#include "sim/pose_scene.hpp"
+#include "sim/virtual_network.hpp"
 
 namespace edgescene::apps {
 
 struct DemoWorldOptions {
-  int cameras = 20;         ///< issue 6: the 20-sensor simulated hall
-  int persons = 8;          ///< issue 6: with 8 people
+  int cameras = 20;         ///< issue 6 / paper §4: the 20-sensor simulated hall
+  int rgbd = -1;            ///< RGB-D (+ thermal) sensors; −1: one in five (paper §4: 4 of 20), at least 1
+  int persons = 8;          ///< issue 6 / paper §4: with 8 people
   std::uint64_t seed = 1;
   double rate = 30;         ///< Hz; DESIGN: 2.5D poses at 30 Hz
-  bool clouds = true;       ///< render the RGB-D cameras' semantic clouds (≈ 0.1 s per camera, once)
+  bool clouds = true;       ///< segmentation + semantic clouds at ~1 Hz (RGB-D sensors)
 };
 
 struct DemoWorld {
   DemoWorldOptions options;
   Rig rig;
-  std::unique_ptr<sim::PoseScene> scene;
-  std::vector<std::optional<SemanticCloud>> clouds;  ///< per rig camera (RGB-D only), sensor frame
+  std::unique_ptr<sim::VirtualSensorNetwork> network;
+  Stamp epoch = 0;          ///< system-clock ns of frame 0 (last UTC midnight)
+  int cycle_frames = 1;     ///< the people's scripts repeat after this many frames
 };
 
 DemoWorld make_demo_world(const DemoWorldOptions& options);
+/// The hall rig only (cheap; `--rig sim[:C]` of backend/replay must equal the sensors' rig).
+Rig make_demo_rig(const DemoWorldOptions& options);
+/// `sim` → 20 cameras, `sim:C` → C cameras; throws on anything else.
+DemoWorldOptions demo_world_options(const std::string& rig_arg);
 
-/// The scene frame of the current instant: frames are counted from the last UTC midnight on the
-/// system clock (the sensors' NTP-synchronised clock), so processes started apart agree on frame k.
+/// The frame of the current instant on the system clock (the sensors' NTP-synchronised clock).
 int current_frame(const DemoWorld& world);
 /// System-clock time (ns since the epoch) at which frame k is due.
 std::int64_t frame_due_ns(const DemoWorld& world, int k);
+/// Renders wall frame k (scene frame k mod cycle); every view's stamp is moved onto the wall clock
+/// (frame_due_ns(k) + the simulated trigger jitter). Not thread-safe (one network per thread).
+sim::SimFrame render_frame(DemoWorld& world, int k);
+/// The people's true poses at a wall-clock stamp (thread-safe: pure function of the scripts).
+Persons3D truth_at(const DemoWorld& world, Stamp stamp);
 
 }  // namespace edgescene::apps

@@ -44,7 +44,11 @@ nlohmann::json loop_report(const SimSensorReport& r) {
           {"feedback_received", feedback},
           {"dropped_at_sensor", dropped},
           {"feedback_lost", lost},
-          {"late_frames", r.late_ticks}};
+          {"late_frames", r.late_ticks},
+          {"frames", r.frames},
+          {"achieved_hz", num(r.total_s > 0 ? static_cast<double>(r.frames) / r.total_s : std::nan(""))},
+          {"sim_ms_per_frame", r.sim_ms},
+          {"sensor_ms_per_frame", r.sensor_ms}};
 }
 
 namespace {
@@ -58,14 +62,14 @@ double coco_distance(const Person3D& a, const Person3D& b) {
 }
 }  // namespace
 
-TruthMetrics::TruthMetrics(const sim::PoseScene& scene, double warmup_s) : scene_(scene), warmup_s_(warmup_s) {}
+TruthMetrics::TruthMetrics(const DemoWorld& world, double warmup_s) : world_(world), warmup_s_(warmup_s) {}
 
 void TruthMetrics::add(const pose3d::PoseFrameResult& r) {
   if (start_ == 0) start_ = r.stamp;
   if (to_seconds(r.stamp - start_) < warmup_s_) return;  // tracks are still being born
   ++frames_;
-  const Persons3D truth = scene_.truth_at(r.stamp);
-  const Rig& rig = scene_.rig();
+  const Persons3D truth = truth_at(world_, r.stamp);
+  const Rig& rig = world_.rig;
   for (const Person3D& g : truth.persons) {
     ++truth_;
     double best = std::numeric_limits<double>::infinity();

@@ -6,7 +6,7 @@
 
 #include "apps/networked_sensor.hpp"
 #include "backend/pose3d/pose_pipeline.hpp"
-#include "sim/pose_scene.hpp"
+#include "apps/demo_world.hpp"
 
 namespace edgescene::apps {
 
@@ -23,12 +23,12 @@ nlohmann::json loop_report(const SimSensorReport& report);
 /// COCO-17 joints and the reprojection error into every camera (px, fused vs true joint projections).
 class TruthMetrics {
  public:
-  TruthMetrics(const sim::PoseScene& scene, double warmup_s);
+  TruthMetrics(const DemoWorld& world, double warmup_s);
   void add(const pose3d::PoseFrameResult& result);
   nlohmann::json json() const;
 
  private:
-  const sim::PoseScene& scene_;
+  const DemoWorld& world_;
   Stamp start_ = 0;
   double warmup_s_;
   double err_m_ = 0, reproj_px_ = 0;

@@ -4,6 +4,9 @@
 #include <memory>
 #include <thread>
 
+#include "sensor/sensor_node.hpp"
+#include "sensor/sensor_node_options.hpp"
+
 namespace edgescene::apps {
 
 namespace {
@@ -12,74 +15,81 @@ Clock::time_point at(std::int64_t ns) { return Clock::time_point(std::chrono::du
 std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
 }
+double ms_between(std::int64_t a, std::int64_t b) { return static_cast<double>(b - a) * 1e-6; }
 }  // namespace
 
-SimSensorReport run_sim_sensors(const DemoWorld& world, const SimSensorRunOptions& o) {
+SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) {
   std::vector<int> cams = o.cameras;
   if (cams.empty())
     for (int i = 0; i < static_cast<int>(world.rig.size()); ++i) cams.push_back(i);
   net::Context ctx;
   std::vector<std::unique_ptr<net::SensorLink>> links;
   std::vector<net::Subscriber*> subs;
+  std::vector<sensor::SensorNode> nodes;
   for (int c : cams) {
     links.push_back(std::make_unique<net::SensorLink>(ctx, world.rig.cameras[c].id, o.link));
     subs.push_back(&links.back()->feedback_socket());
+    nodes.emplace_back(world.rig.cameras[c], o.sensor);
   }
-  const auto period_ns = static_cast<std::int64_t>(1e9 / world.options.rate);
   const std::int64_t start = now_ns();
   const std::int64_t warm_end = start + static_cast<std::int64_t>(o.warmup_s * 1e9);
   const std::int64_t end = o.duration_s > 0 ? warm_end + static_cast<std::int64_t>(o.duration_s * 1e9) : INT64_MAX;
-  std::vector<std::int64_t> next_cloud(links.size(), start);
   bool warmed = o.warmup_s <= 0;
   SimSensorReport report;
-  int k = world.scene->frame_index(now_ns()) + 1;
+  double sim_ms = 0, sensor_ms = 0;
+  int k = current_frame(world) + 1;
+  std::vector<std::optional<SemanticCloud>> clouds(links.size());
   while (!(o.stop && *o.stop) && now_ns() < end) {
     std::this_thread::sleep_until(at(frame_due_ns(world, k)));
     if (!warmed && now_ns() >= warm_end) {
       for (auto& l : links) l->clear_round_trips();
       warmed = true;
     }
-    const sim::SceneFrame f = world.scene->frame(k);
+    std::int64_t t0 = now_ns();
+    const sim::SimFrame f = render_frame(world, k);
+    std::int64_t t1 = now_ns();
+    sim_ms += ms_between(t0, t1);
     std::vector<Stamp> awaiting(links.size());
     int outstanding = 0;
     for (std::size_t i = 0; i < links.size(); ++i) {
-      PoseView view = f.views[cams[i]];
-      view.feedback_delay = links[i]->last_round_trip();
-      if (links[i]->send(view)) awaiting[i] = view.stamp, ++outstanding;
+      sensor::SensorOutput out = nodes[i].process(f.views[cams[i]].frame);
+      if (out.poses.feedback_delay < 0) out.poses.feedback_delay = links[i]->last_round_trip();
+      if (links[i]->send(out.poses)) awaiting[i] = out.poses.stamp, ++outstanding;
+      if (out.cloud && world.options.clouds) clouds[i] = std::move(out.cloud);
     }
+    sensor_ms += ms_between(t1, now_ns());
+    ++report.frames;
     // Collect feedback until the next frame is due. Clouds (encoding takes ~10 ms) go out once this
-    // frame's feedback is in (or 10 ms passed), so that they never delay taking a feedback's arrival time;
-    // each RGB-D sensor has its own phase in the cloud period, as independent sensors would.
+    // frame's feedback is in (or 10 ms passed), so that they never delay taking a feedback's arrival time.
     const std::int64_t next_due = frame_due_ns(world, k + 1);
     const std::int64_t cloud_after = now_ns() + 10'000'000;
     bool clouds_done = false;
     for (;;) {
       if (!clouds_done && (outstanding == 0 || now_ns() >= cloud_after)) {
         clouds_done = true;
-        for (std::size_t i = 0; i < links.size(); ++i) {
-          if (!world.clouds[cams[i]]) continue;
-          const auto phase = static_cast<std::int64_t>(o.cloud_period_s * 1e9 * static_cast<double>(i) / links.size());
-          if (now_ns() < next_cloud[i] + phase) continue;
-          next_cloud[i] += static_cast<std::int64_t>(o.cloud_period_s * 1e9);
-          SemanticCloud cloud = *world.clouds[cams[i]];
-          cloud.stamp = f.views[cams[i]].stamp;
-          links[i]->send(cloud);
-        }
+        for (std::size_t i = 0; i < links.size(); ++i)
+          if (clouds[i]) links[i]->send(*clouds[i]), clouds[i].reset();
       }
       const std::int64_t left = next_due - now_ns();
       if (left <= 0) break;
       const int ready = net::Subscriber::wait_any(subs, static_cast<int>(std::max<std::int64_t>(1, left / 1'000'000)));
       if (ready < 0) continue;
-      while (auto fb = links[ready]->poll_feedback(0))
+      while (auto fb = links[ready]->poll_feedback(0)) {
+        nodes[ready].apply(*fb, now_ns());  // the sensor's clock at arrival
         if (awaiting[ready] != 0 && fb->sensor_stamp == awaiting[ready]) awaiting[ready] = 0, --outstanding;
+      }
     }
-    // Skip frames the machine could not publish on time (the sensor would drop camera frames too).
-    const int due = world.scene->frame_index(now_ns());
+    for (std::size_t i = 0; i < links.size(); ++i)
+      if (clouds[i]) links[i]->send(*clouds[i]), clouds[i].reset();
+    // Skip frames the machine could not render on time (a camera drops frames too): counted, reported.
+    const int due = current_frame(world);
     if (due > k + 1) report.late_ticks += due - k - 1;
     k = std::max(k + 1, due);
   }
   report.elapsed_s = to_seconds(now_ns() - std::max(start, warm_end));
   report.total_s = to_seconds(now_ns() - start);
+  report.sim_ms = report.frames ? sim_ms / report.frames : 0;
+  report.sensor_ms = report.frames ? sensor_ms / report.frames : 0;
   for (std::size_t i = 0; i < links.size(); ++i) {
     SimSensorReport::Sensor s;
     s.id = links[i]->id();

@@ -1,15 +1,17 @@
 #pragma once
 // The networked sensor loop for simulated sensors (`edgescene sensor --input sim`, `demo`, `bench
-// latency`): at every frame of the shared clock each simulated sensor publishes its 2.5D pose list
-// (with its last measured feedback delay), RGB-D sensors their semantic cloud once per cloud period,
-// and in between every sensor collects its feedback and measures the loop latency. One thread drives
-// all the sensors it is given (each with its own sockets), so 50 sensors do not need 50 threads.
+// latency`): at every frame of the shared clock the hall's virtual sensor network renders every
+// camera's network outputs (HeatmapFrame), each simulated sensor runs them through its real
+// sensor::SensorNode and publishes the node's 2.5D pose list every frame and its semantic cloud when
+// one was due (RGB-D, ~1 Hz), and in between collects its feedback (SensorNode::apply) and measures
+// the loop latency. One thread drives all the sensors it is given (each with its own sockets).
 #include <atomic>
 #include <string>
 #include <vector>
 
 #include "apps/demo_world.hpp"
 #include "net/sensor_link.hpp"
+#include "sensor/sensor_node_options.hpp"
 
 namespace edgescene::apps {
 
@@ -17,8 +19,8 @@ struct SimSensorRunOptions {
   std::vector<int> cameras;    ///< rig indices to simulate; empty = all
   double duration_s = 10;      ///< ≤ 0: until stop
   double warmup_s = 0;         ///< latencies measured before this are discarded (connection set-up, track birth)
-  double cloud_period_s = 1;   ///< DESIGN: semantic cloud at ~1 Hz
   net::SensorLinkOptions link;
+  sensor::SensorNodeOptions sensor;  ///< every simulated sensor's node (defaults: sensor_node_options.hpp)
   const std::atomic<bool>* stop = nullptr;
 };
 
@@ -33,9 +35,11 @@ struct SimSensorReport {
   std::vector<Sensor> sensors;
   double elapsed_s = 0;    ///< measured part (after warm-up)
   double total_s = 0;      ///< whole run (the byte counters cover it)
-  long late_ticks = 0;     ///< frames published more than one period late (the machine could not keep up)
+  long late_ticks = 0;     ///< frames skipped because the previous one was not done in time (CPU-bound)
+  long frames = 0;         ///< frames rendered and published (all sensors each)
+  double sim_ms = 0, sensor_ms = 0;  ///< mean per frame: rendering all cameras; SensorNode::process, given sensors
 };
 
-SimSensorReport run_sim_sensors(const DemoWorld& world, const SimSensorRunOptions& options);
+SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& options);
 
 }  // namespace edgescene::apps

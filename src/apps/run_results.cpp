@@ -6,12 +6,7 @@
 namespace edgescene::apps {
 
 Rig load_rig_arg(const std::string& arg) {
-  if (arg == "sim" || arg.rfind("sim:", 0) == 0) {
-    DemoWorldOptions o;
-    if (arg.size() > 4) o.cameras = std::stoi(arg.substr(4));
-    o.clouds = false;
-    return make_demo_world(o).rig;
-  }
+  if (arg == "sim" || arg.rfind("sim:", 0) == 0) return make_demo_rig(demo_world_options(arg));
   return load_rig(arg);
 }
 

@@ -14,14 +14,10 @@ namespace edgescene::apps {
 
 void run_sim_sensor_command(const SimSensorArgs& a) {
   install_stop_signals();
-  DemoWorldOptions wo;
-  if (a.rig != "sim") {
-    if (a.rig.rfind("sim:", 0) != 0) throw std::runtime_error("sensor: --input sim needs --rig sim or sim:C");
-    wo.cameras = std::stoi(a.rig.substr(4));
-  }
+  DemoWorldOptions wo = demo_world_options(a.rig);
   wo.persons = a.persons;
   wo.seed = a.seed;
-  const DemoWorld world = make_demo_world(wo);
+  DemoWorld world = make_demo_world(wo);
   SimSensorRunOptions o;
   for (const auto& id : a.ids) {
     const int i = world.rig.index_of(id);
@@ -44,7 +40,8 @@ void run_sim_sensor_command(const SimSensorArgs& a) {
     sensors.push_back({{"id", s.id}, {"poses_sent", s.stats.poses_sent}, {"clouds_sent", s.stats.clouds_sent},
                        {"dropped", s.stats.dropped}, {"feedback", s.stats.feedback},
                        {"kBps", static_cast<double>(s.stats.pose_bytes + s.stats.cloud_bytes) / 1e3 / std::max(1e-9, r.total_s)}});
-  const nlohmann::json j{{"sensors", sensors}, {"run_s", r.total_s}, {"late_frames", r.late_ticks}};
+  const nlohmann::json j{{"sensors", sensors}, {"run_s", r.total_s}, {"late_frames", r.late_ticks},
+                         {"frames", r.frames}, {"sim_ms_per_frame", r.sim_ms}, {"sensor_ms_per_frame", r.sensor_ms}};
   if (a.json_out) print_json(j);
   else std::cout << j.dump(2) << '\n';
 }

@@ -245,6 +245,10 @@ VirtualSensorNetwork::VirtualSensorNetwork(VirtualSensorNetwork&&) noexcept = de
 VirtualSensorNetwork& VirtualSensorNetwork::operator=(VirtualSensorNetwork&&) noexcept = default;
 
 SimFrame VirtualSensorNetwork::step() { return impl_->step(); }
+void VirtualSensorNetwork::seek(int k) {
+  if (k < 0) throw std::invalid_argument("VirtualSensorNetwork::seek: negative frame");
+  impl_->next = k;
+}
 int VirtualSensorNetwork::next_index() const { return impl_->next; }
 Stamp VirtualSensorNetwork::stamp_of(int k) const { return impl_->stamp_of(k); }
 bool VirtualSensorNetwork::cloud_due(int c, int k) const { return impl_->cloud_due(c, k); }

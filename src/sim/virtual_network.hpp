@@ -70,6 +70,10 @@ class VirtualSensorNetwork {
 
   /// Renders frame next_index() for every camera and advances.
   SimFrame step();
+  /// Makes frame k the next one step() renders (a live simulator follows the wall clock and skips the
+  /// frames it had no time for, or loops the scripts). The frames after a seek equal a sequential run's
+  /// except for the RGB-D depth-noise pattern, which is redrawn at the next cloud.
+  void seek(int k);
   int next_index() const;
   Stamp stamp_of(int k) const;
   /// True when frame k carries segmentation for camera c (a semantic cloud is due).
