@@ -80,9 +80,11 @@ TEST(Processes, KilledSensorRestartsAndRejoinsWhileTheBackendRuns) {
   ASSERT_TRUE(r.is_object());
   EXPECT_GE(b["restarts"].get<long>(), 1) << b.dump();  // cam_00's sequence started again
   EXPECT_EQ(b["bad"].get<long>(), 0);
-  // The restarted sensor was heard and answered: the backend counted more poses from cam_00 than the
-  // first life could have sent, and the new process got feedback.
-  EXPECT_GT(b["sensors"]["cam_00"]["poses"].get<long>(), 2 * 30 + 30);
+  // The restarted sensor was heard and answered: the backend counted poses of both lives of cam_00
+  // (more than the second life sent; the hall renders below 30 Hz on a loaded machine, so no rate is
+  // assumed), and the new process got feedback.
+  EXPECT_GT(r["sensors"][0]["poses_sent"].get<long>(), 0) << r.dump();
+  EXPECT_GT(b["sensors"]["cam_00"]["poses"].get<long>(), r["sensors"][0]["poses_sent"].get<long>());
   EXPECT_GT(r["sensors"][0]["feedback"].get<long>(), 0) << r.dump();
   EXPECT_GT(b["fused_frames"].get<long>(), 0);
   for (const auto& f : {be_out, s1, s2, other}) fs::remove(f);
