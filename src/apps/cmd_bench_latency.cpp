@@ -19,6 +19,7 @@ constexpr double kTargetRawPct = 1.0;   // issue 6: ≤ 1 % of the raw RGB-D str
 
 struct LatencyArgs {
   int sensors = 0, persons = 8, port = 5655;
+  int precompute = 90;  // frames of sensor output prepared before the run (3 s at 30 Hz); 0 = live
   double duration = 10, warmup = 2;
   bool json_out = false, no_clouds = false;
 };
@@ -37,6 +38,7 @@ nlohmann::json run_one(const LatencyArgs& a, int n) {
   SimSensorRunOptions so;
   so.duration_s = a.duration;
   so.warmup_s = a.warmup;
+  so.precompute_frames = a.precompute;
   so.link.backend = bo.service.listen;
   std::cerr << "bench latency: " << n << " sensors × 30 Hz for " << a.warmup + a.duration << " s\n";
   const SimSensorReport report = run_sim_sensors(world, so);
@@ -86,6 +88,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->add_option("--warmup", a->warmup, "Seconds before measuring (connections, track birth)");
   cmd->add_option("--port", a->port, "Backend port on loopback");
   cmd->add_flag("--no-clouds", a->no_clouds, "Poses only (no semantic clouds, no map integration)");
+  cmd->add_option("--precompute", a->precompute, "Frames of sensor output prepared before the run and sent cyclically (0: render and run the sensors live)")->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", a->json_out, "Print one JSON object on stdout");
   cmd->callback([a] { run(*a); });
 });

@@ -39,6 +39,28 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
   double sim_ms = 0, sensor_ms = 0;
   int k = current_frame(world) + 1;
   std::vector<std::optional<SemanticCloud>> clouds(links.size());
+  // Precomputed outputs: cache[j][i] is camera i's output of frame k0 + j, with its stamps relative to that
+  // frame's due time, so that they can be re-stamped onto any later frame.
+  struct Cached {
+    sensor::SensorOutput out;
+    std::int64_t pose_offset = 0, cloud_offset = 0;
+  };
+  std::vector<std::vector<Cached>> cache;
+  if (o.precompute_frames > 0) {
+    for (int j = 0; j < o.precompute_frames; ++j) {
+      const int kj = k + j;
+      const sim::SimFrame f = render_frame(world, kj);
+      auto& row = cache.emplace_back();
+      for (std::size_t i = 0; i < links.size(); ++i) {
+        Cached c;
+        c.out = nodes[i].process(f.views[cams[i]].frame);
+        c.pose_offset = c.out.poses.stamp - frame_due_ns(world, kj);
+        if (c.out.cloud) c.cloud_offset = c.out.cloud->stamp - frame_due_ns(world, kj);
+        row.push_back(std::move(c));
+      }
+    }
+    k = current_frame(world) + 1;  // precomputing took wall time: start at the frame due next
+  }
   while (!(o.stop && *o.stop) && now_ns() < end) {
     std::this_thread::sleep_until(at(frame_due_ns(world, k)));
     if (!warmed && now_ns() >= warm_end) {
@@ -46,13 +68,22 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
       warmed = true;
     }
     std::int64_t t0 = now_ns();
-    const sim::SimFrame f = render_frame(world, k);
+    std::optional<sim::SimFrame> f;
+    if (cache.empty()) f = render_frame(world, k);
     std::int64_t t1 = now_ns();
     sim_ms += ms_between(t0, t1);
     std::vector<Stamp> awaiting(links.size());
     int outstanding = 0;
     for (std::size_t i = 0; i < links.size(); ++i) {
-      sensor::SensorOutput out = nodes[i].process(f.views[cams[i]].frame);
+      sensor::SensorOutput out;
+      if (cache.empty()) {
+        out = nodes[i].process(f->views[cams[i]].frame);
+      } else {
+        const Cached& c = cache[static_cast<std::size_t>(report.frames) % cache.size()][i];
+        out = c.out;
+        out.poses.stamp = frame_due_ns(world, k) + c.pose_offset;
+        if (out.cloud) out.cloud->stamp = frame_due_ns(world, k) + c.cloud_offset;
+      }
       if (out.poses.feedback_delay < 0) out.poses.feedback_delay = links[i]->last_round_trip();
       if (links[i]->send(out.poses)) awaiting[i] = out.poses.stamp, ++outstanding;
       if (out.cloud && world.options.clouds) clouds[i] = std::move(out.cloud);

@@ -21,6 +21,10 @@ struct SimSensorRunOptions {
   double warmup_s = 0;         ///< latencies measured before this are discarded (connection set-up, track birth)
   net::SensorLinkOptions link;
   sensor::SensorNodeOptions sensor;  ///< every simulated sensor's node (defaults: sensor_node_options.hpp)
+  /// > 0: render and process this many frames before the run and publish their outputs cyclically (stamps
+  /// moved to the current frame). `bench latency` uses it to measure the loop without the simulation's
+  /// rendering and the sensors' own compute in the way (issue 6: latency "excluding CNN time").
+  int precompute_frames = 0;
   const std::atomic<bool>* stop = nullptr;
 };
 
