@@ -6,6 +6,8 @@
 // semantic map's class accuracy and the per-component time per frame.
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "apps/command.hpp"
@@ -23,8 +25,9 @@ struct Args {
   int frames = 1000;
   int persons = 8;
   double delay = 0.1;
-  std::string scene, rig, save_rig;
+  std::string scene, rig, save_rig, trace, only_row;
   bool json_out = false;
+  double separation = 0.6;
 };
 
 json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
@@ -42,12 +45,28 @@ void run(const Args& a) {
   no.thermal = false;  // the loop enters at the heatmap stage; thermal images feed only the CNN path
   no.people.persons = a.persons;
   no.people.seed = a.seed;
+  no.people.min_separation_m = a.separation;
   no.people.duration_s = a.frames / no.frame_rate + 5;
   sim::VirtualSensorNetwork net(scene, rig, extras, no);
   sim::ClosedLoopOptions lo;
   lo.frames = a.frames;
   lo.feedback_delay_s = a.delay;
   lo.progress = [](int done, int total) { progress("eval table1", done, total); };
+  if (!a.only_row.empty()) {
+    std::erase_if(lo.rows, [&](const sim::LoopRow& r) { return r.name != a.only_row; });
+    if (lo.rows.empty()) throw std::runtime_error("eval table1: unknown --row '" + a.only_row + "'");
+  }
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> trace(nullptr, &std::fclose);
+  if (!a.trace.empty()) {
+    trace.reset(std::fopen(a.trace.c_str(), "w"));
+    if (!trace) throw std::runtime_error("eval table1: cannot write " + a.trace);
+    std::fprintf(trace.get(), "row,frame,t,min_gt_distance_m,gt,pred,matched,mpjpe_mm,joints,switches,switches_to_new_id,switch_min_distance_m\n");
+    lo.trace = [&, f = trace.get()](const sim::FrameTrace& t) {
+      std::fprintf(f, "%s,%d,%.3f,%.3f,%d,%d,%d,%.1f,%d,%d,%d,%.3f\n", lo.rows[t.row].name.c_str(), t.frame, t.t,
+                   t.min_gt_distance_m, t.gt, t.pred, t.matched, t.joints ? 1000 * t.err_sum_m / t.joints : 0.0, t.joints,
+                   t.switches, t.switches_to_new_id, t.switches ? t.switch_min_distance_m : -1.0);
+    };
+  }
   std::fprintf(stderr, "eval table1: %zu cameras, %d persons, %d frames, seed %llu\n", rig.size(), a.persons, a.frames,
                static_cast<unsigned long long>(a.seed));
   const sim::ClosedLoopResult res = sim::run_closed_loop(net, lo);
@@ -151,6 +170,9 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--scene", args->scene, "Scene file (YAML, docs/simulation.md); default: the embedded hall");
   c->add_option("--rig", args->rig, "Rig file (YAML); default: 20 ceiling cameras generated for the scene");
   c->add_option("--save-rig", args->save_rig, "Write the rig used (YAML, with depth/thermal blocks)");
+  c->add_option("--trace", args->trace, "Write a CSV line per row and fused frame (MPJPE, ID switches, closest persons)");
+  c->add_option("--row", args->only_row, "Run only this row (no_feedback, feedback, feedback_occlusion, feedback_occlusion_depth)");
+  c->add_option("--separation", args->separation, "People keep their mid-hips this far apart (m; 0 = scripts alone, as before the spacing pass)")->capture_default_str();
   c->add_flag("--json", args->json_out, "Print one JSON object with the results on stdout");
   c->callback([args] { run(*args); });
 });

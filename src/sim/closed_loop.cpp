@@ -52,6 +52,9 @@ struct RowState {
   long seated_n = 0, other_n = 0;
   int updates_after_move = 0;
   bool cleared = false;
+  int index = 0;
+  std::map<int, int> last_pid;  ///< true person → fused id at its last match (for the trace)
+  std::vector<int> seen_pids;
 };
 
 }  // namespace
@@ -100,6 +103,7 @@ ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOpti
   for (std::size_t r = 0; r < rows.size(); ++r) {
     RowState& s = rows[r];
     s.result.row = o.rows[r];
+    s.index = static_cast<int>(r);
     sensor::SensorNodeOptions so = o.sensor;
     so.use_feedback = o.rows[r].feedback;
     for (const Camera& cam : rig.cameras) s.nodes.emplace_back(cam, so);
@@ -127,6 +131,19 @@ ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOpti
     eval::IdFrame idf;
     for (int i = 0; i < net.people().size(); ++i) idf.gt.push_back(eval::id_pose(net.people().pose(i, t)));
     for (const Person3D& p : res.fused.persons) idf.pred.push_back(eval::id_pose(p));
+    FrameTrace tr;
+    tr.row = s.index;
+    tr.frame = j;
+    tr.t = t;
+    tr.gt = static_cast<int>(idf.gt.size());
+    tr.pred = static_cast<int>(idf.pred.size());
+    std::vector<double> nearest(idf.gt.size(), 1e9);
+    for (std::size_t g = 0; g < idf.gt.size(); ++g)
+      for (std::size_t h = 0; h < idf.gt.size(); ++h)
+        if (g != h)
+          nearest[g] = std::min(nearest[g], (idf.gt[g].joints.col(kMidHip).head<2>() - idf.gt[h].joints.col(kMidHip).head<2>()).norm());
+    tr.min_gt_distance_m = nearest.empty() ? 1e9 : *std::min_element(nearest.begin(), nearest.end());
+    tr.switch_min_distance_m = 1e9;
     if (!idf.pred.empty() && !idf.gt.empty()) {
       Eigen::MatrixXd cost(idf.gt.size(), idf.pred.size());
       for (std::size_t g = 0; g < idf.gt.size(); ++g)
@@ -137,12 +154,24 @@ ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOpti
         if (a[g] < 0) continue;
         ++s.matched;
         const Person3D& fused = res.fused.persons[a[g]];
+        ++tr.matched;
+        const bool is_new = std::find(s.seen_pids.begin(), s.seen_pids.end(), fused.id) == s.seen_pids.end();
+        if (is_new) s.seen_pids.push_back(fused.id);
+        const auto last = s.last_pid.find(idf.gt[g].id);
+        if (last != s.last_pid.end() && last->second != fused.id) {
+          ++tr.switches;
+          tr.switches_to_new_id += is_new;
+          tr.switch_min_distance_m = std::min(tr.switch_min_distance_m, nearest[g]);
+        }
+        s.last_pid[idf.gt[g].id] = fused.id;
         const Activity act = net.people().activity(static_cast<int>(g), t);
         const bool seated = act == Activity::kSitDown || act == Activity::kSit || act == Activity::kStandUp;
         for (int k = 0; k < kNumCocoJoints; ++k)
           if (fused.joints[k].valid()) {
             const double e = (fused.joints[k].pos - idf.gt[g].joints.col(k)).norm();
             s.err_sum += e;
+            tr.err_sum_m += e;
+            ++tr.joints;
             ++s.result.mpjpe_joints;
             const int jc = static_cast<int>(joint_class(k));
             s.class_sum[jc] += e;
@@ -156,6 +185,7 @@ ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOpti
       }
     }
     s.gt_instances += static_cast<long>(idf.gt.size());
+    if (o.trace) o.trace(tr);
     s.id_frames.push_back(std::move(idf));
   };
 

@@ -32,6 +32,20 @@ struct LoopRow {
 /// no_feedback, feedback, feedback_occlusion, feedback_occlusion_depth.
 std::vector<LoopRow> table1_rows();
 
+/// One fused frame of one row, for diagnosing the metrics over time (`eval table1 --trace`).
+struct FrameTrace {
+  int row = 0;                  ///< index into ClosedLoopOptions::rows
+  int frame = 0;                ///< frame index of the fused stamp
+  double t = 0;                 ///< s since the start
+  double min_gt_distance_m = 0; ///< smallest ground-plane distance between two true persons' mid-hips
+  int gt = 0, pred = 0, matched = 0;
+  double err_sum_m = 0;         ///< Σ joint errors of the matched persons (COCO-17)
+  int joints = 0;
+  int switches = 0;             ///< true persons whose matched fused id changed at this frame
+  int switches_to_new_id = 0;   ///< … to a fused id never seen before (a track birth)
+  double switch_min_distance_m = 0;  ///< for a switch: that person's distance to its nearest other true person
+};
+
 struct ClosedLoopOptions {
   int frames = 1000;                   ///< issue 5: ≥ 1000 frames
   double feedback_delay_s = 0.1;       ///< backend → sensor pipeline delay (predictor default, original.md §4.2)
@@ -42,6 +56,7 @@ struct ClosedLoopOptions {
   double match_gate_m = 0.5;           ///< fused ↔ true person match for MPJPE (as the ID-switch metric)
   double surface_tolerance = 0.15;     ///< m; voxel ↔ scene surface for map accuracy (half diagonal of a 10 cm voxel + noise)
   std::function<void(int done, int total)> progress;  ///< called after every frame (apps print it)
+  std::function<void(const FrameTrace&)> trace;       ///< called per row and fused frame when set
 };
 
 struct ComponentTimes {

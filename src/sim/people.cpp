@@ -270,6 +270,71 @@ People::People(const HallScene& scene, const PeopleOptions& o) : options_(o) {
     if (s.segments.empty()) s.segments.push_back({Activity::kStand, 0, 0, pl.pos, pl.pos, pl.yaw, pl.yaw, 0, -1});
     persons_.push_back(std::move(s));
   }
+  plan_spacing();
+}
+
+// Spacing: every sample, start from the previous sidestep (decayed toward the script), then push
+// pairs closer than the separation apart. Moving pairs are pushed across their relative motion only
+// (they pass each other instead of blocking: two people meeting head-on on a lane both step aside,
+// each to its own right when exactly aligned); still pairs straight apart. Seated persons (and those
+// sitting down or getting up) do not move: the other takes the whole push.
+void People::plan_spacing() {
+  const int n = size();
+  const double dt = 1.0 / options_.spacing_rate_hz;
+  const int samples = static_cast<int>(std::ceil(options_.duration_s / dt)) + 2;
+  sidestep_.assign(n, std::vector<Eigen::Vector2d>(samples, Eigen::Vector2d::Zero()));
+  if (n < 2) return;
+  std::vector<Eigen::Vector2d> base(n), prev_base(n), vel(n), d(n, Eigen::Vector2d::Zero());
+  std::vector<double> yaw(n);
+  std::vector<bool> fixed(n);
+  for (int k = 0; k < samples; ++k) {
+    const double t = k * dt;
+    for (int i = 0; i < n; ++i) {
+      const Person3D p = script_pose(i, t);
+      base[i] = p.joints[kMidHip].pos.head<2>();
+      vel[i] = k ? Eigen::Vector2d((base[i] - prev_base[i]) / dt) : Eigen::Vector2d::Zero();
+      const Eigen::Vector3d across = p.joints[kLHip].pos - p.joints[kRHip].pos;
+      yaw[i] = std::atan2(-across.x(), across.y());  // facing direction: left hip is to the left
+      const Activity a = activity(i, t);
+      fixed[i] = a == Activity::kSitDown || a == Activity::kSit || a == Activity::kStandUp;
+      d[i] = fixed[i] ? Eigen::Vector2d::Zero() : Eigen::Vector2d((1 - options_.sidestep_return) * d[i]);
+    }
+    for (int iter = 0; iter < 10; ++iter)
+      for (int i = 0; i < n; ++i)
+        for (int j = i + 1; j < n; ++j) {
+          if (fixed[i] && fixed[j]) continue;
+          const Eigen::Vector2d sep = (base[i] + d[i]) - (base[j] + d[j]);
+          const double dist = sep.norm();
+          const double deficit = options_.min_separation_m - dist;
+          if (deficit <= 0) continue;
+          Eigen::Vector2d dir = dist > 1e-6 ? Eigen::Vector2d(sep / dist) : Eigen::Vector2d::UnitX();
+          const Eigen::Vector2d rel = vel[i] - vel[j];
+          if (rel.norm() > 0.2) {
+            const Eigen::Vector2d u = rel.normalized();
+            Eigen::Vector2d perp = sep - sep.dot(u) * u;
+            if (perp.norm() < 0.05) perp = Eigen::Vector2d(std::sin(yaw[i]), -std::cos(yaw[i]));  // i's right
+            dir = perp.normalized();
+          }
+          const double push = deficit / std::max(0.2, std::abs(dir.dot(dist > 1e-6 ? Eigen::Vector2d(sep / dist) : dir)));
+          const double wi = fixed[i] ? 0 : fixed[j] ? 1 : 0.5;
+          d[i] += wi * std::min(push, 0.1) * dir;
+          d[j] -= (1 - wi) * std::min(push, 0.1) * dir;
+        }
+    for (int i = 0; i < n; ++i) {
+      if (d[i].norm() > options_.max_sidestep_m) d[i] *= options_.max_sidestep_m / d[i].norm();
+      sidestep_[i][k] = d[i];
+      prev_base[i] = base[i];
+    }
+  }
+}
+
+Eigen::Vector2d People::sidestep(int i, double t) const {
+  const auto& v = sidestep_.at(i);
+  const double x = std::max(0.0, t) * options_.spacing_rate_hz;
+  const int k = std::min(static_cast<int>(x), static_cast<int>(v.size()) - 2);
+  if (k < 0) return Eigen::Vector2d::Zero();
+  const double w = std::clamp(x - k, 0.0, 1.0);
+  return (1 - w) * v[k] + w * v[k + 1];
 }
 
 const People::Segment& People::segment_at(const Script& s, double t, int* index) const {
@@ -312,11 +377,19 @@ Person3D People::blended_pose(const Script& s, int k, double t) const {
   return p;
 }
 
-Person3D People::pose(int i, double t) const {
+Person3D People::script_pose(int i, double t) const {
   const Script& s = persons_.at(i);
   int k = 0;
   segment_at(s, t, &k);
-  Person3D p = blended_pose(s, k, t);
+  return blended_pose(s, k, t);
+}
+
+Person3D People::pose(int i, double t) const {
+  Person3D p = script_pose(i, t);
+  if (!sidestep_.empty()) {
+    const Eigen::Vector2d d = sidestep(i, t);
+    for (auto& j : p.joints) j.pos.head<2>() += d;
+  }
   p.id = i;
   p.score = 1;
   for (auto& j : p.joints) j.conf = 1, j.carried = false;

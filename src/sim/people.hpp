@@ -5,8 +5,10 @@
 // times a body scale: procedural gait (sim/walker.hpp) while walking, a standing and a sitting pose
 // otherwise, blended over short transitions so that no joint jumps.
 //
-// People do not avoid each other (each keeps its own lateral offset on the lanes); they pass through
-// chair backrests on the last step to a seat. Deterministic in (scene, options).
+// People keep apart: the scripts are planned independently, then a spacing pass (sampled at
+// `spacing_rate_hz`) sidesteps everyone who is not seated so that no two mid-hips come closer than
+// `min_separation_m` on the ground plane (a real person cannot stand inside another). They still pass
+// through chair backrests on the last step to a seat. Deterministic in (scene, options).
 #include <cstdint>
 #include <vector>
 
@@ -29,6 +31,10 @@ struct PeopleOptions {
   double sit_transition_s = 1.2;   ///< sitting down / getting up (typical sit-to-stand duration 1–2 s)
   double turn_rate = 2.5;          ///< rad/s turning in place (≈ 140°/s)
   double blend_s = 0.3;            ///< pose blend between activities
+  double min_separation_m = 0.6;   ///< mid-hip to mid-hip on the floor; two torsos (capsule radius ≈ 0.17 m) plus swinging arms
+  double max_sidestep_m = 0.6;     ///< the spacing pass moves a person at most this far off its script
+  double sidestep_return = 0.05;   ///< share of the sidestep given back per sample when free (≈ 0.7 s to return at 30 Hz)
+  double spacing_rate_hz = 30;     ///< the spacing pass's sample rate (the sim's frame rate)
 };
 
 enum class Activity { kWalk, kTurn, kStand, kSitDown, kSit, kStandUp };
@@ -63,9 +69,13 @@ class People {
   Person3D segment_pose(const Script& s, const Segment& g, double t) const;
   Person3D blended_pose(const Script& s, int k, double t) const;
   const Segment& segment_at(const Script& s, double t, int* index) const;
+  Person3D script_pose(int i, double t) const;  ///< the script alone, before spacing
+  void plan_spacing();
+  Eigen::Vector2d sidestep(int i, double t) const;
 
   PeopleOptions options_;
   std::vector<Script> persons_;
+  std::vector<std::vector<Eigen::Vector2d>> sidestep_;  ///< per person, per spacing sample
 };
 
 }  // namespace edgescene::sim

@@ -39,6 +39,36 @@ TEST(People, StayInTheHallKeepTheirLimbsAndNeverJump) {
   EXPECT_GT(std::count_if(sat.begin(), sat.end(), [](int n) { return n > 0; }), 0) << "nobody sat down";
 }
 
+// Smallest floor distance between two persons' mid-hips over the run, and the time spent closer than 0.4 m.
+std::pair<double, double> closest_approach(const People& people, double duration) {
+  double min_d = 1e9, close_s = 0;
+  for (double t = 0; t < duration; t += 1 / 30.0) {
+    double frame_min = 1e9;
+    for (int i = 0; i < people.size(); ++i)
+      for (int j = i + 1; j < people.size(); ++j)
+        frame_min = std::min(frame_min, (people.pose(i, t).joints[kMidHip].pos.head<2>() -
+                                         people.pose(j, t).joints[kMidHip].pos.head<2>()).norm());
+    min_d = std::min(min_d, frame_min);
+    if (frame_min < 0.4) close_s += 1 / 30.0;
+  }
+  return {min_d, close_s};
+}
+
+TEST(People, KeepApartWhereTheScriptsAloneWalkThroughEachOther) {
+  const HallScene scene = default_hall();
+  PeopleOptions o;
+  o.duration_s = 35;
+  PeopleOptions no_spacing = o;
+  no_spacing.min_separation_m = 0;  // the scripts alone
+  const auto [raw_min, raw_close] = closest_approach(People(scene, no_spacing), o.duration_s);
+  const auto [min_d, close] = closest_approach(People(scene, o), o.duration_s);
+  std::printf("closest mid-hips: scripts alone %.3f m (%.1f s closer than 0.4 m), with spacing %.3f m (%.1f s)\n",
+              raw_min, raw_close, min_d, close);
+  EXPECT_LT(raw_min, 0.3) << "the default scripts should contain a pass-through, else this test shows nothing";
+  EXPECT_GT(min_d, 0.5);  // target 0.6; the relaxation is approximate near seated persons
+  EXPECT_EQ(close, 0.0);
+}
+
 TEST(People, NoTwoPeopleShareAChairAndTheMovedChairIsNotUsed) {
   const HallScene scene = default_hall();
   PeopleOptions o;
