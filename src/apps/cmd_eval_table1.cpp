@@ -60,11 +60,11 @@ void run(const Args& a) {
   if (!a.trace.empty()) {
     trace.reset(std::fopen(a.trace.c_str(), "w"));
     if (!trace) throw std::runtime_error("eval table1: cannot write " + a.trace);
-    std::fprintf(trace.get(), "row,frame,t,min_gt_distance_m,gt,pred,matched,mpjpe_mm,joints,switches,switches_to_new_id,switch_min_distance_m\n");
+    std::fprintf(trace.get(), "row,frame,t,min_gt_distance_m,gt,pred,matched,mpjpe_mm,joints,switches,switches_to_new_id,switch_min_distance_m,duplicates\n");
     lo.trace = [&, f = trace.get()](const sim::FrameTrace& t) {
-      std::fprintf(f, "%s,%d,%.3f,%.3f,%d,%d,%d,%.1f,%d,%d,%d,%.3f\n", lo.rows[t.row].name.c_str(), t.frame, t.t,
+      std::fprintf(f, "%s,%d,%.3f,%.3f,%d,%d,%d,%.1f,%d,%d,%d,%.3f,%d\n", lo.rows[t.row].name.c_str(), t.frame, t.t,
                    t.min_gt_distance_m, t.gt, t.pred, t.matched, t.joints ? 1000 * t.err_sum_m / t.joints : 0.0, t.joints,
-                   t.switches, t.switches_to_new_id, t.switches ? t.switch_min_distance_m : -1.0);
+                   t.switches, t.switches_to_new_id, t.switches ? t.switch_min_distance_m : -1.0, t.duplicates);
     };
   }
   std::fprintf(stderr, "eval table1: %zu cameras, %d persons, %d frames, seed %llu\n", rig.size(), a.persons, a.frames,

@@ -144,6 +144,12 @@ ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOpti
           nearest[g] = std::min(nearest[g], (idf.gt[g].joints.col(kMidHip).head<2>() - idf.gt[h].joints.col(kMidHip).head<2>()).norm());
     tr.min_gt_distance_m = nearest.empty() ? 1e9 : *std::min_element(nearest.begin(), nearest.end());
     tr.switch_min_distance_m = 1e9;
+    for (std::size_t p = 0; p < res.fused.persons.size(); ++p)
+      for (std::size_t q = p + 1; q < res.fused.persons.size(); ++q) {
+        const auto& a = res.fused.persons[p].joints[kMidHip];
+        const auto& b = res.fused.persons[q].joints[kMidHip];
+        tr.duplicates += a.valid() && b.valid() && (a.pos - b.pos).head<2>().norm() < 0.3;
+      }
     if (!idf.pred.empty() && !idf.gt.empty()) {
       Eigen::MatrixXd cost(idf.gt.size(), idf.pred.size());
       for (std::size_t g = 0; g < idf.gt.size(); ++g)

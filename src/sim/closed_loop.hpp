@@ -39,6 +39,7 @@ struct FrameTrace {
   double t = 0;                 ///< s since the start
   double min_gt_distance_m = 0; ///< smallest ground-plane distance between two true persons' mid-hips
   int gt = 0, pred = 0, matched = 0;
+  int duplicates = 0;           ///< pairs of fused persons whose mid-hips are < 0.3 m apart (one person tracked twice)
   double err_sum_m = 0;         ///< Σ joint errors of the matched persons (COCO-17)
   int joints = 0;
   int switches = 0;             ///< true persons whose matched fused id changed at this frame

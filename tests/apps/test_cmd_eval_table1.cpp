@@ -1,7 +1,10 @@
 // `edgescene eval table1` end to end on a short run: the JSON keys DESIGN.md fixes, and bad options.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "test_data.hpp"
 
@@ -26,6 +29,28 @@ TEST(CmdEvalTable1, ShortRunHasTheFixedKeys) {
     EXPECT_TRUE(row["id_switches"].is_number_integer());
   }
   EXPECT_NE(r.err.find("eval table1"), std::string::npos) << "progress goes to stderr";
+}
+
+TEST(CmdEvalTable1, OneRowWithATraceLinePerFusedFrame) {
+  const auto path = std::filesystem::temp_directory_path() / "edgescene_table1_trace.csv";
+  const auto r = edgescene::test::run_cli("eval table1 --frames 12 --persons 2 --seed 3 --row feedback --trace " +
+                                          path.string() + " --json");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_EQ(j["rows"].size(), 1u);
+  EXPECT_EQ(j["rows"][0]["name"], "feedback");
+  std::ifstream in(path);
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line.rfind("row,frame,t,min_gt_distance_m,gt,pred,matched,mpjpe_mm", 0), 0u) << line;
+  int lines = 0;
+  while (std::getline(in, line)) {
+    EXPECT_EQ(line.rfind("feedback,", 0), 0u) << line;
+    ++lines;
+  }
+  EXPECT_EQ(lines, j["rows"][0]["fused_frames"].get<int>());
+  std::filesystem::remove(path);
+  EXPECT_NE(edgescene::test::run_cli("eval table1 --frames 2 --row nonsense").rc, 0);
 }
 
 TEST(CmdEvalTable1, BadOptionsFailClearly) {
