@@ -294,6 +294,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--seed", a->sim.seed, "--input sim: scene seed (the backend's and all sensors' must agree)");
   c->add_option("--duration", a->sim.duration, "--input sim: seconds to run (0: until SIGINT/SIGTERM)");
   c->add_option("--curve-key", a->sim.curve_key, "With --backend: this sensor's CURVE key file");
+  c->add_option("--ready-file", a->sim.ready_file, "--input sim: create this file once the first pose lists are published");
   c->add_option("--server-key", a->sim.server_key, "With --backend: the backend's public key file");
   c->add_flag("--json", a->json_out, "Print one JSON object with the results on stdout");
   c->callback([a] { run(*a); });

@@ -1,6 +1,7 @@
 #include "apps/networked_sensor.hpp"
 
 #include <chrono>
+#include <fstream>
 #include <memory>
 #include <thread>
 
@@ -90,6 +91,7 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
     }
     sensor_ms += ms_between(t1, now_ns());
     ++report.frames;
+    if (report.frames == 1 && !o.ready_file.empty()) std::ofstream(o.ready_file) << "ready\n";
     // Collect feedback until the next frame is due. Clouds (encoding takes ~10 ms) go out once this
     // frame's feedback is in (or 10 ms passed), so that they never delay taking a feedback's arrival time.
     const std::int64_t next_due = frame_due_ns(world, k + 1);

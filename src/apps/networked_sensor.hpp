@@ -25,6 +25,9 @@ struct SimSensorRunOptions {
   /// moved to the current frame). `bench latency` uses it to measure the loop without the simulation's
   /// rendering and the sensors' own compute in the way (issue 6: latency "excluding CNN time").
   int precompute_frames = 0;
+  /// Non-empty: this file is created once every sensor has published its first pose list (readiness for
+  /// orchestration and tests: "the sensor is live").
+  std::string ready_file;
   const std::atomic<bool>* stop = nullptr;
 };
 

@@ -25,6 +25,7 @@ void run_sim_sensor_command(const SimSensorArgs& a) {
     o.cameras.push_back(i);
   }
   o.duration_s = a.duration;
+  o.ready_file = a.ready_file;
   o.stop = &stop_requested();
   o.link.backend = a.backend;
   if (!a.curve_key.empty()) {

@@ -8,7 +8,7 @@
 namespace edgescene::apps {
 
 struct SimSensorArgs {
-  std::string backend = "tcp://127.0.0.1:5555", rig = "sim", curve_key, server_key;
+  std::string backend = "tcp://127.0.0.1:5555", rig = "sim", curve_key, server_key, ready_file;
   std::vector<std::string> ids;
   int persons = 8;
   std::uint64_t seed = 1;

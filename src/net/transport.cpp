@@ -3,6 +3,7 @@
 #include <zmq.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <fstream>
 #include <mutex>
@@ -12,6 +13,20 @@
 #include <zmq.hpp>
 
 namespace edgescene::net {
+
+namespace {
+// zmq::poll that treats a signal (EINTR: SIGINT/SIGTERM asking the process to stop) as "nothing ready", so
+// that the caller's loop sees its stop flag instead of an exception.
+void poll_items(zmq::pollitem_t* items, std::size_t n, int timeout_ms) {
+  try {
+    zmq::poll(items, n, std::chrono::milliseconds(timeout_ms));
+  } catch (const zmq::error_t& e) {
+    if (e.num() != EINTR) throw;
+    for (std::size_t i = 0; i < n; ++i) items[i].revents = 0;
+  }
+}
+}  // namespace
+
 
 namespace {
 
@@ -87,7 +102,7 @@ struct Context::Impl {
   void serve(zmq::socket_t rep) {
     while (!stop) {
       zmq::pollitem_t item{rep.handle(), 0, ZMQ_POLLIN, 0};
-      zmq::poll(&item, 1, std::chrono::milliseconds(50));
+      poll_items(&item, 1, 50);
       if (!(item.revents & ZMQ_POLLIN)) continue;
       std::vector<zmq::message_t> req;
       do {
@@ -187,7 +202,7 @@ std::optional<Received> Subscriber::receive(int timeout_ms) {
   zmq::socket_t& s = impl_->socket;
   for (;;) {
     zmq::pollitem_t item{s.handle(), 0, ZMQ_POLLIN, 0};
-    zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms));
+    poll_items(&item, 1, timeout_ms);
     if (!(item.revents & ZMQ_POLLIN)) return std::nullopt;
     std::vector<zmq::message_t> frames;
     do {
@@ -208,7 +223,7 @@ int Subscriber::wait_any(std::span<Subscriber* const> subscribers, int timeout_m
   std::vector<zmq::pollitem_t> items;
   items.reserve(subscribers.size());
   for (Subscriber* s : subscribers) items.push_back({s->impl_->socket.handle(), 0, ZMQ_POLLIN, 0});
-  zmq::poll(items.data(), items.size(), std::chrono::milliseconds(timeout_ms));
+  poll_items(items.data(), items.size(), timeout_ms);
   for (std::size_t i = 0; i < items.size(); ++i)
     if (items[i].revents & ZMQ_POLLIN) return static_cast<int>(i);
   return -1;

@@ -57,23 +57,38 @@ json read_json(const fs::path& p) {
   return json::parse(s.str(), nullptr, false);
 }
 
+bool wait_for_file(const fs::path& f, int seconds) {
+  for (int i = 0; i < seconds * 20; ++i) {
+    if (fs::exists(f)) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
 fs::path tmp(const std::string& name) { return fs::path(EDGESCENE_BINARY_DIR) / ("test_net_" + std::to_string(getpid()) + "_" + name); }
 std::string endpoint() { return "tcp://127.0.0.1:" + std::to_string(49200 + getpid() % 300 * 2); }
 
 TEST(Processes, KilledSensorRestartsAndRejoinsWhileTheBackendRuns) {
-  const fs::path be_out = tmp("backend.json"), s1 = tmp("s1.json"), s2 = tmp("s2.json"), other = tmp("other.json");
-  const pid_t backend = spawn({"backend", "--rig", "sim:4", "--listen", endpoint(), "--viewer-port", "-1", "--duration", "9", "--json"}, be_out);
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  const fs::path be_out = tmp("backend.json"), s1 = tmp("s1.json"), s2 = tmp("s2.json"), other = tmp("other.json"),
+                 ready1 = tmp("ready1"), ready2 = tmp("ready2");
+  // Event-driven, not timed: each life of the victim is killed / awaited only after it has published
+  // (readiness files), and backend and steady sensor run until told to stop, however loaded the machine.
+  const pid_t backend = spawn({"backend", "--rig", "sim:4", "--listen", endpoint(), "--viewer-port", "-1", "--json"}, be_out);
   // cam_01 runs throughout; cam_00 is killed (SIGKILL: no goodbye) and started again.
-  const pid_t steady = spawn({"sensor", "--input", "sim", "--rig", "sim:4", "--id", "cam_01", "--backend", endpoint(), "--duration", "7", "--json"}, other);
-  pid_t victim = spawn({"sensor", "--input", "sim", "--rig", "sim:4", "--id", "cam_00", "--backend", endpoint(), "--json"}, s1);
-  std::this_thread::sleep_for(std::chrono::seconds(2));
+  const pid_t steady = spawn({"sensor", "--input", "sim", "--rig", "sim:4", "--id", "cam_01", "--backend", endpoint(), "--json"}, other);
+  pid_t victim = spawn({"sensor", "--input", "sim", "--rig", "sim:4", "--id", "cam_00", "--backend", endpoint(),
+                        "--ready-file", ready1.string(), "--json"}, s1);
+  ASSERT_TRUE(wait_for_file(ready1, 60)) << "the first life never published";
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
   kill(victim, SIGKILL);
   waitpid(victim, nullptr, 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  victim = spawn({"sensor", "--input", "sim", "--rig", "sim:4", "--id", "cam_00", "--backend", endpoint(), "--duration", "3", "--json"}, s2);
-  EXPECT_EQ(wait_for(victim, 20), 0);
+  victim = spawn({"sensor", "--input", "sim", "--rig", "sim:4", "--id", "cam_00", "--backend", endpoint(), "--duration", "2",
+                  "--ready-file", ready2.string(), "--json"}, s2);
+  EXPECT_TRUE(wait_for_file(ready2, 60)) << "the second life never published";
+  EXPECT_EQ(wait_for(victim, 60), 0);
+  kill(steady, SIGTERM);
   EXPECT_EQ(wait_for(steady, 20), 0);
+  kill(backend, SIGTERM);
   ASSERT_EQ(wait_for(backend, 25), 0) << "the backend must keep running and exit cleanly";
   const json b = read_json(be_out), r = read_json(s2);
   ASSERT_TRUE(b.is_object());
@@ -81,13 +96,12 @@ TEST(Processes, KilledSensorRestartsAndRejoinsWhileTheBackendRuns) {
   EXPECT_GE(b["restarts"].get<long>(), 1) << b.dump();  // cam_00's sequence started again
   EXPECT_EQ(b["bad"].get<long>(), 0);
   // The restarted sensor was heard and answered: the backend counted poses of both lives of cam_00
-  // (more than the second life sent; the hall renders below 30 Hz on a loaded machine, so no rate is
-  // assumed), and the new process got feedback.
+  // (more than the second life sent), and the new process got feedback.
   EXPECT_GT(r["sensors"][0]["poses_sent"].get<long>(), 0) << r.dump();
   EXPECT_GT(b["sensors"]["cam_00"]["poses"].get<long>(), r["sensors"][0]["poses_sent"].get<long>());
   EXPECT_GT(r["sensors"][0]["feedback"].get<long>(), 0) << r.dump();
   EXPECT_GT(b["fused_frames"].get<long>(), 0);
-  for (const auto& f : {be_out, s1, s2, other}) fs::remove(f);
+  for (const auto& f : {be_out, s1, s2, other, ready1, ready2}) fs::remove(f);
 }
 
 TEST(Processes, ReplayReproducesTheLiveResultsExactly) {
