@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "apps/bench_util.hpp"
 #include "apps/command.hpp"
 #include "apps/output.hpp"
 #include "core/camera.hpp"
@@ -21,16 +22,6 @@
 
 namespace edgescene::apps {
 namespace {
-
-using clock_type = std::chrono::steady_clock;
-double ms_since(clock_type::time_point t0) {
-  return std::chrono::duration<double, std::milli>(clock_type::now() - t0).count();
-}
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 struct BenchInput {
   DepthImage depth;

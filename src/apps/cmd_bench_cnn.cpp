@@ -9,6 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "apps/bench_util.hpp"
 #include "apps/command.hpp"
 #include "apps/models_dir.hpp"
 #include "apps/output.hpp"
@@ -17,8 +18,6 @@
 
 namespace edgescene::apps {
 namespace {
-
-using clock_type = std::chrono::steady_clock;
 
 struct BenchCnnArgs {
   std::string models;
@@ -29,7 +28,6 @@ struct BenchCnnArgs {
   bool json_out = false;
 };
 
-double elapsed_ms(clock_type::time_point t0) { return std::chrono::duration<double, std::milli>(clock_type::now() - t0).count(); }
 
 double quantile(std::vector<double> t, double q) {
   std::sort(t.begin(), t.end());
@@ -43,17 +41,9 @@ double median_ms(int runs, F&& f) {
   for (int i = 0; i < runs; ++i) {
     const auto t0 = clock_type::now();
     f();
-    t.push_back(elapsed_ms(t0));
+    t.push_back(ms_since(t0));
   }
   return quantile(t, 0.5);
-}
-
-std::string cpu_model() {
-  std::ifstream f("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown";
 }
 
 /// 1-minute load average (the machine is shared: the figures depend on it), −1 when unknown.
@@ -129,10 +119,10 @@ void run(const BenchCnnArgs& a) {
       const std::vector<Eigen::Vector4d> b(boxes.begin(), boxes.begin() + n);
       auto t0 = clock_type::now();
       pose.estimate(img, b);
-      tb[n].push_back(elapsed_ms(t0));
+      tb[n].push_back(ms_since(t0));
       t0 = clock_type::now();
       pose.estimate_one_by_one(img, b);
-      ts[n].push_back(elapsed_ms(t0));
+      ts[n].push_back(ms_since(t0));
     }
   }
   nlohmann::json batch, single, batch_min;

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "apps/bench_util.hpp"
 #include "apps/command.hpp"
 #include "apps/output.hpp"
 #include "backend/map/hash_table_bench.hpp"
@@ -23,26 +24,6 @@
 
 namespace edgescene::apps {
 namespace {
-
-using clock_type = std::chrono::steady_clock;
-
-double ms_since(clock_type::time_point t0) {
-  return std::chrono::duration<double, std::milli>(clock_type::now() - t0).count();
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
-std::string cpu_model() {
-  std::ifstream f("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown";
-}
 
 octomap::Pointcloud to_octomap(const SemanticCloud& c, const Eigen::Isometry3d& T) {
   octomap::Pointcloud pc;

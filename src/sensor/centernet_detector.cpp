@@ -12,13 +12,6 @@
 
 namespace edgescene::sensor {
 
-namespace {
-int index_of(const std::vector<std::string>& names, const std::string& name, const std::string& model) {
-  const auto it = std::find(names.begin(), names.end(), name);
-  if (it == names.end()) throw std::runtime_error(model + ": no output named '" + name + "' (re-run scripts/fetch_models)");
-  return int(it - names.begin());
-}
-}  // namespace
 
 Detections non_max_suppression(Detections dets, double iou_threshold) {
   std::stable_sort(dets.begin(), dets.end(), [](const Detection& a, const Detection& b) { return a.score > b.score; });
@@ -34,8 +27,8 @@ Detections non_max_suppression(Detections dets, double iou_threshold) {
 
 CenterNetDetector::CenterNetDetector(CenterNetOptions options) : options_(std::move(options)) {
   engine_ = make_inference_engine(options_.model, options_.engine);
-  heat_index_ = index_of(engine_->output_names(), "heat", options_.model);
-  wh_index_ = index_of(engine_->output_names(), "wh", options_.model);
+  heat_index_ = output_index(engine_->output_names(), "heat", options_.model);
+  wh_index_ = output_index(engine_->output_names(), "wh", options_.model);
 }
 
 CenterNetDetector::~CenterNetDetector() = default;

@@ -3,12 +3,22 @@
 // network inputs.
 #include <opencv2/core.hpp>
 
+#include <algorithm>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "core/image.hpp"
 #include "sensor/inference_engine.hpp"
 
 namespace edgescene::sensor {
+
+/// Index of the output called `name` among a model's outputs; a clear error naming the model when absent.
+inline int output_index(const std::vector<std::string>& names, const std::string& name, const std::string& model) {
+  const auto it = std::find(names.begin(), names.end(), name);
+  if (it == names.end()) throw std::runtime_error(model + ": no output named '" + name + "' (re-run scripts/fetch_models)");
+  return int(it - names.begin());
+}
 
 /// A cv::Mat header over the image's pixels (no copy; RGB stays RGB).
 inline cv::Mat as_mat(const ImageU8& image) {

@@ -10,13 +10,6 @@
 
 namespace edgescene::sensor {
 
-namespace {
-int index_of(const std::vector<std::string>& names, const std::string& name, const std::string& model) {
-  const auto it = std::find(names.begin(), names.end(), name);
-  if (it == names.end()) throw std::runtime_error(model + ": no output named '" + name + "' (re-run scripts/fetch_models)");
-  return int(it - names.begin());
-}
-}  // namespace
 
 Eigen::Vector4d square_crop(const Eigen::Vector4d& box, double factor) {
   const double cx = 0.5 * (box[0] + box[2]), cy = 0.5 * (box[1] + box[3]);
@@ -27,10 +20,10 @@ Eigen::Vector4d square_crop(const Eigen::Vector4d& box, double factor) {
 MoveNetPose::MoveNetPose(MoveNetOptions options) : options_(std::move(options)) {
   engine_ = make_inference_engine(options_.model, options_.engine);
   const auto names = engine_->output_names();
-  heat_ = index_of(names, "heat", options_.model);
-  centre_ = index_of(names, "centre", options_.model);
-  regress_ = index_of(names, "regress", options_.model);
-  offsets_ = index_of(names, "offsets", options_.model);
+  heat_ = output_index(names, "heat", options_.model);
+  centre_ = output_index(names, "centre", options_.model);
+  regress_ = output_index(names, "regress", options_.model);
+  offsets_ = output_index(names, "offsets", options_.model);
 }
 
 MoveNetPose::~MoveNetPose() = default;
