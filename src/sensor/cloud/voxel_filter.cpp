@@ -78,6 +78,10 @@ std::vector<Eigen::Vector3f> voxel_filter(std::span<const Eigen::Vector3f> point
   KeyTable table(points.size() / 8);
   std::uint64_t last_key = 0;
   std::uint32_t last = 0;
+  // The current voxel's sums live in registers while consecutive points share it (written back on a
+  // change): the same additions in the same order as summing into acc[last], without a store-to-load
+  // dependency through memory per point.
+  Accum cur;
   for (const Eigen::Vector3f& p : points) {
     if (!(std::abs(p.x()) < ext && std::abs(p.y()) < ext && std::abs(p.z()) < ext)) continue;  // NaN too
     const std::uint64_t kx = static_cast<std::uint64_t>(floor_int(p.x() * inv) + off);
@@ -85,16 +89,18 @@ std::vector<Eigen::Vector3f> voxel_filter(std::span<const Eigen::Vector3f> point
     const std::uint64_t kz = static_cast<std::uint64_t>(floor_int(p.z() * inv) + off);
     const std::uint64_t key = (kx << 42) | (ky << 21) | kz;
     if (key != last_key) {
+      if (last_key != 0) acc[last] = cur;
       last = table.find_or_insert(key, static_cast<std::uint32_t>(acc.size()));
       if (last == acc.size()) acc.emplace_back();
+      cur = acc[last];
       last_key = key;
     }
-    Accum& a = acc[last];
-    a.x += p.x();
-    a.y += p.y();
-    a.z += p.z();
-    ++a.n;
+    cur.x += p.x();
+    cur.y += p.y();
+    cur.z += p.z();
+    ++cur.n;
   }
+  if (last_key != 0) acc[last] = cur;
   std::vector<Eigen::Vector3f> out;
   out.reserve(acc.size());
   for (const Accum& a : acc)

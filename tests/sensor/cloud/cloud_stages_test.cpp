@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
+#include <random>
+#include <tuple>
 
 #include "core/semantic_classes.hpp"
 #include "sensor/cloud/depth_points.hpp"
@@ -52,6 +55,47 @@ TEST(VoxelFilter, ManyCellsGrowTheTable) {
   for (int x = 0; x < 100; ++x)
     for (int y = 0; y < 100; ++y) pts.emplace_back(0.05f * x + 0.025f, 0.05f * y + 0.025f, 1.f);
   EXPECT_EQ(voxel_filter(pts).size(), 10000u);
+}
+
+// Reference: a std::map keyed by std::floor cells, sums in point order, centroids in first-seen order.
+std::vector<Eigen::Vector3f> voxel_reference(const std::vector<Eigen::Vector3f>& pts, double voxel, float ext) {
+  struct Sum { double x = 0, y = 0, z = 0; std::uint32_t n = 0; std::size_t order = 0; };
+  std::map<std::tuple<long, long, long>, Sum> cells;
+  const float inv = static_cast<float>(1.0 / voxel);
+  for (const auto& p : pts) {
+    if (!(std::abs(p.x()) < ext && std::abs(p.y()) < ext && std::abs(p.z()) < ext)) continue;
+    const auto key = std::make_tuple(long(std::floor(p.x() * inv)), long(std::floor(p.y() * inv)), long(std::floor(p.z() * inv)));
+    auto [it, fresh] = cells.try_emplace(key);
+    if (fresh) it->second.order = cells.size() - 1;
+    it->second.x += p.x(), it->second.y += p.y(), it->second.z += p.z(), ++it->second.n;
+  }
+  std::vector<Eigen::Vector3f> out(cells.size());
+  for (const auto& [k, s] : cells) out[s.order] = Eigen::Vector3f(float(s.x / s.n), float(s.y / s.n), float(s.z / s.n));
+  return out;
+}
+
+TEST(VoxelFilter, BitIdenticalToAnOrderedReferenceWithRunsAndRevisits) {
+  // Runs of points in one cell (the register-held sums), returns to earlier cells, negative
+  // coordinates, values far apart in magnitude (the summation order matters), out-of-range and NaN.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  std::vector<Eigen::Vector3f> pts;
+  for (int run = 0; run < 4000; ++run) {
+    const Eigen::Vector3f c(u(rng), u(rng), 2.f + u(rng));
+    const int len = 1 + static_cast<int>(rng() % 12);
+    for (int k = 0; k < len; ++k) pts.push_back(c + 0.01f * Eigen::Vector3f(u(rng), u(rng), u(rng)));
+    if (run % 97 == 0) pts.emplace_back(std::numeric_limits<float>::quiet_NaN(), 0.f, 1.f);
+    if (run % 89 == 0) pts.emplace_back(0.f, 11.f, 1.f);
+    if (run % 13 == 0) pts.emplace_back(1e-7f * u(rng), 3e-8f, 0.04f);
+  }
+  const auto got = voxel_filter(pts);
+  const auto want = voxel_reference(pts, 0.05, 10.f);
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    ASSERT_EQ(got[i].x(), want[i].x()) << i;
+    ASSERT_EQ(got[i].y(), want[i].y()) << i;
+    ASSERT_EQ(got[i].z(), want[i].z()) << i;
+  }
 }
 
 TEST(OutlierFilter, RemovesIsolatedPointsKeepsTheSurface) {
