@@ -32,9 +32,6 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
     subs.push_back(&links.back()->feedback_socket());
     nodes.emplace_back(world.rig.cameras[c], o.sensor);
   }
-  const std::int64_t start = now_ns();
-  const std::int64_t warm_end = start + static_cast<std::int64_t>(o.warmup_s * 1e9);
-  const std::int64_t end = o.duration_s > 0 ? warm_end + static_cast<std::int64_t>(o.duration_s * 1e9) : INT64_MAX;
   bool warmed = o.warmup_s <= 0;
   SimSensorReport report;
   double sim_ms = 0, sensor_ms = 0;
@@ -62,6 +59,11 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
     }
     k = current_frame(world) + 1;  // precomputing took wall time: start at the frame due next
   }
+  // The run (warm-up, measured part, totals) starts after any precomputation.
+  const std::int64_t start = now_ns();
+  const std::int64_t warm_end = start + static_cast<std::int64_t>(o.warmup_s * 1e9);
+  const std::int64_t end = o.duration_s > 0 ? warm_end + static_cast<std::int64_t>(o.duration_s * 1e9) : INT64_MAX;
+
   while (!(o.stop && *o.stop) && now_ns() < end) {
     std::this_thread::sleep_until(at(frame_due_ns(world, k)));
     if (!warmed && now_ns() >= warm_end) {
