@@ -1,5 +1,7 @@
 #include "sim/hall_rig.hpp"
 
+#include "sim/factory_calibration.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -20,7 +22,6 @@ Rig make_hall_rig(const HallScene& scene, const HallRigOptions& o, RigExtras* ex
   per_wall[1] = (o.cameras - 2 * per_wall[0]) / 2;
   per_wall[3] = o.cameras - per_wall[0] - per_wall[1] - per_wall[2];
   std::mt19937_64 rng(o.seed);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
   const Eigen::Vector2d centre(X / 2, Y / 2);
   struct Mount {
     Eigen::Vector2d xy;
@@ -62,15 +63,9 @@ Rig make_hall_rig(const HallScene& scene, const HallRigOptions& o, RigExtras* ex
   for (int m = 0; m < static_cast<int>(mounts.size()); ++m) {
     const Eigen::Vector3d pos(mounts[m].xy.x(), mounts[m].xy.y(), Z);
     const Eigen::Vector2d aim = mounts[m].xy + o.aim_fraction * (centre - mounts[m].xy);
-    Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
-    K(0, 0) = o.focal_px * (1 + 0.01 * unit(rng));  // factory calibrations differ by ~1 %
-    K(1, 1) = K(0, 0) * (1 + 0.002 * unit(rng));
-    K(0, 2) = (o.image_size.x() - 1) / 2.0 + 3 * unit(rng);
-    K(1, 2) = (o.image_size.y() - 1) / 2.0 + 3 * unit(rng);
-    Distortion d = o.distortion;
-    const double f = 1 + 0.25 * unit(rng);
-    d.k1 *= f;
-    d.k2 *= f;
+    const FactoryCalibration cal = factory_calibration(o.focal_px, o.image_size, 3, o.distortion, 0.25, rng);
+    const Eigen::Matrix3d& K = cal.K;
+    const Distortion& d = cal.distortion;
     char id[16];
     std::snprintf(id, sizeof id, "cam_%02d", m);
     const bool is_rgbd = std::count(rgbd.begin(), rgbd.end(), m) > 0;

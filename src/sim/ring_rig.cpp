@@ -1,5 +1,7 @@
 #include "sim/ring_rig.hpp"
 
+#include "sim/factory_calibration.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -47,15 +49,9 @@ Rig make_ceiling_ring_rig(int cameras, const RingRigOptions& o) {
     const Eigen::Vector3d pos(xy.x() + area.center.x(), xy.y() + area.center.y(), area.floor_z + height);
     const Eigen::Vector3d target(area.center.x() + o.aim_jitter * unit(rng), area.center.y() + o.aim_jitter * unit(rng),
                                  area.floor_z + o.aim_height);
-    Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
-    K(0, 0) = o.focal_px * (1 + 0.01 * unit(rng));  // factory calibrations differ by ~1 %
-    K(1, 1) = K(0, 0) * (1 + 0.002 * unit(rng));
-    K(0, 2) = (o.image_size.x() - 1) / 2.0 + 4 * unit(rng);
-    K(1, 2) = (o.image_size.y() - 1) / 2.0 + 4 * unit(rng);
-    Distortion d = o.distortion;
-    const double f = 1 + o.distortion_spread * unit(rng);
-    d.k1 *= f;
-    d.k2 *= f;
+    const FactoryCalibration cal = factory_calibration(o.focal_px, o.image_size, 4, o.distortion, o.distortion_spread, rng);
+    const Eigen::Matrix3d& K = cal.K;
+    Distortion d = cal.distortion;
     d.p1 *= 1 + o.distortion_spread * unit(rng);
     d.p2 *= 1 + o.distortion_spread * unit(rng);
     char id[16];
