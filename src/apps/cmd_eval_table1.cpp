@@ -25,7 +25,7 @@ struct Args {
   int frames = 1000;
   int persons = 8;
   double delay = 0.1;
-  std::string scene, rig, save_rig, trace, only_row;
+  std::string scene, rig, save_rig, trace, person_trace, only_row;
   bool json_out = false;
   double separation = 0.6;
 };
@@ -65,6 +65,20 @@ void run(const Args& a) {
       std::fprintf(f, "%s,%d,%.3f,%.3f,%d,%d,%d,%.1f,%d,%d,%d,%.3f,%d\n", lo.rows[t.row].name.c_str(), t.frame, t.t,
                    t.min_gt_distance_m, t.gt, t.pred, t.matched, t.joints ? 1000 * t.err_sum_m / t.joints : 0.0, t.joints,
                    t.switches, t.switches_to_new_id, t.switches ? t.switch_min_distance_m : -1.0, t.duplicates);
+    };
+  }
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> ptrace(nullptr, &std::fclose);
+  if (!a.person_trace.empty()) {
+    ptrace.reset(std::fopen(a.person_trace.c_str(), "w"));
+    if (!ptrace) throw std::runtime_error("eval table1: cannot write " + a.person_trace);
+    std::fprintf(ptrace.get(), "row,frame,gt_id,fused_id,mean_err_mm,worst_joint,worst_err_mm,activity,nearest_m\n");
+    auto frame_trace = std::move(lo.trace);
+    lo.trace = [&, frame_trace, f = ptrace.get()](const sim::FrameTrace& t) {
+      if (frame_trace) frame_trace(t);
+      for (const sim::PersonTrace& p : t.persons)
+        std::fprintf(f, "%s,%d,%d,%d,%.1f,%d,%.1f,%d,%.3f\n", lo.rows[t.row].name.c_str(), t.frame, p.gt_id, p.fused_id,
+                     p.mean_err_m < 0 ? -1.0 : 1000 * p.mean_err_m, p.worst_joint, 1000 * p.worst_err_m, p.activity,
+                     p.nearest_m);
     };
   }
   std::fprintf(stderr, "eval table1: %zu cameras, %d persons, %d frames, seed %llu\n", rig.size(), a.persons, a.frames,
@@ -171,6 +185,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--rig", args->rig, "Rig file (YAML); default: 20 ceiling cameras generated for the scene");
   c->add_option("--save-rig", args->save_rig, "Write the rig used (YAML, with depth/thermal blocks)");
   c->add_option("--trace", args->trace, "Write a CSV line per row and fused frame (MPJPE, ID switches, closest persons)");
+  c->add_option("--person-trace", args->person_trace, "Write a CSV line per row, fused frame and true person (match, error, worst joint, activity)");
   c->add_option("--row", args->only_row, "Run only this row (no_feedback, feedback, feedback_occlusion, feedback_occlusion_depth)");
   c->add_option("--separation", args->separation, "People keep their mid-hips this far apart (m; 0 = scripts alone, as before the spacing pass)")->capture_default_str();
   c->add_flag("--json", args->json_out, "Print one JSON object with the results on stdout");

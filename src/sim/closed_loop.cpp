@@ -150,6 +150,12 @@ ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOpti
         const auto& b = res.fused.persons[q].joints[kMidHip];
         tr.duplicates += a.valid() && b.valid() && (a.pos - b.pos).head<2>().norm() < 0.3;
       }
+    tr.persons.resize(idf.gt.size());
+    for (std::size_t g = 0; g < idf.gt.size(); ++g) {
+      tr.persons[g].gt_id = idf.gt[g].id;
+      tr.persons[g].nearest_m = nearest[g];
+      tr.persons[g].activity = static_cast<int>(net.people().activity(static_cast<int>(g), t));
+    }
     if (!idf.pred.empty() && !idf.gt.empty()) {
       Eigen::MatrixXd cost(idf.gt.size(), idf.pred.size());
       for (std::size_t g = 0; g < idf.gt.size(); ++g)
@@ -172,9 +178,13 @@ ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOpti
         s.last_pid[idf.gt[g].id] = fused.id;
         const Activity act = net.people().activity(static_cast<int>(g), t);
         const bool seated = act == Activity::kSitDown || act == Activity::kSit || act == Activity::kStandUp;
+        PersonTrace& pt = tr.persons[g];
+        pt.fused_id = fused.id;
+        pt.mean_err_m = cost(static_cast<Eigen::Index>(g), a[g]);
         for (int k = 0; k < kNumCocoJoints; ++k)
           if (fused.joints[k].valid()) {
             const double e = (fused.joints[k].pos - idf.gt[g].joints.col(k)).norm();
+            if (e > pt.worst_err_m) pt.worst_err_m = e, pt.worst_joint = k;
             s.err_sum += e;
             tr.err_sum_m += e;
             ++tr.joints;

@@ -32,6 +32,17 @@ struct LoopRow {
 /// no_feedback, feedback, feedback_occlusion, feedback_occlusion_depth.
 std::vector<LoopRow> table1_rows();
 
+/// One true person in one fused frame (`eval table1 --person-trace`).
+struct PersonTrace {
+  int gt_id = -1;
+  int fused_id = -1;              ///< matched fused track, −1 = unmatched
+  double mean_err_m = -1;         ///< mean COCO-17 joint error of the match (−1 = unmatched)
+  int worst_joint = -1;           ///< COCO index of the largest joint error
+  double worst_err_m = 0;
+  int activity = 0;               ///< sim::Activity as int
+  double nearest_m = 0;           ///< ground-plane distance to the nearest other true person
+};
+
 /// One fused frame of one row, for diagnosing the metrics over time (`eval table1 --trace`).
 struct FrameTrace {
   int row = 0;                  ///< index into ClosedLoopOptions::rows
@@ -45,6 +56,7 @@ struct FrameTrace {
   int switches = 0;             ///< true persons whose matched fused id changed at this frame
   int switches_to_new_id = 0;   ///< … to a fused id never seen before (a track birth)
   double switch_min_distance_m = 0;  ///< for a switch: that person's distance to its nearest other true person
+  std::vector<PersonTrace> persons;  ///< one per true person
 };
 
 struct ClosedLoopOptions {
