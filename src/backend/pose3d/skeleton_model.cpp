@@ -61,9 +61,25 @@ bool usable_cov(const Eigen::Matrix3d& c) {
 
 namespace {
 
-// The unary factors of one joint: (mean, covariance) pairs.
+// r = (z − z0) / σ: the ground-contact factor of an ankle.
+class HeightFactor : public ceres::SizedCostFunction<1, 3> {
+ public:
+  HeightFactor(double z0, double sigma) : z0_(z0), s_(sigma) {}
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    r[0] = (p[0][2] - z0_) / s_;
+    if (J && J[0]) J[0][0] = 0, J[0][1] = 0, J[0][2] = 1 / s_;
+    return true;
+  }
+
+ private:
+  double z0_, s_;
+};
+
+// The unary factors of one joint: (mean, covariance) pairs, and an optional height factor.
 struct JointFactors {
   int count = 0;
+  bool height = false;
+  double height_z = 0, height_sigma = 1;
   std::array<Eigen::Vector3d, 2> mean;
   std::array<Eigen::Matrix3d, 2> cov;
   void add(const Eigen::Vector3d& m, const Eigen::Matrix3d& c) {
@@ -79,6 +95,8 @@ bool solve_ceres(const std::array<JointFactors, kNumJoints>& F, const std::array
   for (int j = 0; j < kNumJoints; ++j)
     for (int k = 0; k < F[j].count; ++k)
       problem.AddResidualBlock(new PositionFactor(F[j].mean[k], F[j].cov[k]), nullptr, X[j].data());
+  for (int j = 0; j < kNumJoints; ++j)
+    if (F[j].height) problem.AddResidualBlock(new HeightFactor(F[j].height_z, F[j].height_sigma), nullptr, X[j].data());
   for (const Bone& b : bone_priors())
     if (active[b.a] && active[b.b])
       problem.AddResidualBlock(new BoneFactor(b.length, b.sigma), new ceres::CauchyLoss(o.bone_loss_scale),
@@ -109,6 +127,11 @@ bool solve_tree_gn(const std::array<JointFactors, kNumJoints>& F, const std::arr
       P.info[j] += L;
       P.info_mean[j] += L * F[j].mean[k];
     }
+    if (F[j].height) {
+      const double w = 1.0 / (F[j].height_sigma * F[j].height_sigma);
+      P.info[j](2, 2) += w;
+      P.info_mean[j](2) += w * F[j].height_z;
+    }
   }
   return solve_tree(P, X);
 }
@@ -136,6 +159,14 @@ bool refine_skeleton(Person3D& person, const SkeletonPrior* prior, const Skeleto
       F[j].add(X[j], carry_cov);
     }
   }
+  if (o.ground_contact)
+    for (int j : {kLAnkle, kRAnkle}) {
+      const double z0 = o.floor_z + o.ankle_height;
+      if (!active[j] || X[j].z() < z0 - o.floor_gate_below || X[j].z() > z0 + o.floor_gate_above) continue;
+      F[j].height = true;
+      F[j].height_z = z0;
+      F[j].height_sigma = o.ankle_height_sigma;
+    }
   const bool ok = o.solver == SkeletonSolver::kCeres ? solve_ceres(F, active, o, X) : solve_tree_gn(F, active, o, X);
   if (!ok) return false;
   for (int j = 0; j < kNumJoints; ++j) {

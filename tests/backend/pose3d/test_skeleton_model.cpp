@@ -86,3 +86,68 @@ TEST(SkeletonModel, TreeSolverAgreesWithCeres) {
 
 }  // namespace
 }  // namespace edgescene::pose3d
+
+namespace edgescene::pose3d {
+namespace {
+
+// An ankle seen only from far away at a low elevation: its triangulation is uncertain along the
+// (nearly horizontal) viewing ray and here displaced 0.6 m along it. Ground contact pins it back.
+Person3D person_with_ankle_off_along_ray(const Eigen::Vector3d& lift, Eigen::Vector3d* true_ankle) {
+  Person3D p = test::standing_person(0, 0);
+  for (auto& j : p.joints) j.pos += lift, j.cov = Eigen::Matrix3d::Identity() * 0.03 * 0.03;
+  const Eigen::Vector3d ray = Eigen::Vector3d(0, std::cos(0.17), std::sin(0.17));  // 10° elevation
+  Eigen::Matrix3d basis;
+  basis.col(0) = ray;
+  basis.col(1) = Eigen::Vector3d::UnitX();
+  basis.col(2) = ray.cross(Eigen::Vector3d::UnitX());
+  *true_ankle = p.joints[kRAnkle].pos;
+  p.joints[kRAnkle].pos += 0.6 * ray;
+  p.joints[kRAnkle].cov = basis * Eigen::Vector3d(0.5 * 0.5, 0.03 * 0.03, 0.03 * 0.03).asDiagonal() * basis.transpose();
+  return p;
+}
+
+TEST(SkeletonModel, GroundContactPinsAnAnkleOnItsViewingRay) {
+  for (SkeletonSolver solver : {SkeletonSolver::kTreeGaussNewton, SkeletonSolver::kCeres}) {
+    Eigen::Vector3d truth;
+    SkeletonModelOptions on, off;
+    on.solver = off.solver = solver;
+    on.max_iterations = off.max_iterations = 20;
+    off.ground_contact = false;
+    // The ankle alone (its knee unseen, so no bone): exactly the Gaussian posterior of the ray
+    // measurement and the height factor (about halves the 0.6 m offset at this elevation).
+    Person3D a = person_with_ankle_off_along_ray(Eigen::Vector3d::Zero(), &truth);
+    a.joints[kRKnee].conf = 0;
+    Person3D b = a;
+    const Eigen::Matrix3d Lm = a.joints[kRAnkle].cov.inverse();
+    Eigen::Matrix3d L = Lm;
+    L(2, 2) += 1 / (on.ankle_height_sigma * on.ankle_height_sigma);
+    Eigen::Vector3d rhs = Lm * a.joints[kRAnkle].pos;
+    rhs.z() += (on.floor_z + on.ankle_height) / (on.ankle_height_sigma * on.ankle_height_sigma);
+    const Eigen::Vector3d posterior = L.inverse() * rhs;
+    ASSERT_NEAR(truth.z(), on.ankle_height, 0.02) << "fixture ankle height";
+    ASSERT_TRUE(refine_skeleton(a, nullptr, on));
+    ASSERT_TRUE(refine_skeleton(b, nullptr, off));
+    EXPECT_LT((a.joints[kRAnkle].pos - posterior).norm(), 1e-4);
+    EXPECT_LT((a.joints[kRAnkle].pos - truth).norm(), 0.42);
+    EXPECT_NEAR((b.joints[kRAnkle].pos - truth).norm(), 0.6, 1e-6);
+    // With the bones as well, ground contact still lowers the error.
+    Person3D c = person_with_ankle_off_along_ray(Eigen::Vector3d::Zero(), &truth), d = c;
+    ASSERT_TRUE(refine_skeleton(c, nullptr, on));
+    ASSERT_TRUE(refine_skeleton(d, nullptr, off));
+    EXPECT_LT((c.joints[kRAnkle].pos - truth).norm(), (d.joints[kRAnkle].pos - truth).norm() - 0.01);
+  }
+}
+
+TEST(SkeletonModel, GroundContactLeavesARaisedPersonAlone) {
+  // Standing 0.9 m above the floor (a platform, a stepladder): outside the gate, no height factor.
+  Eigen::Vector3d truth;
+  SkeletonModelOptions on, off;
+  off.ground_contact = false;
+  Person3D a = person_with_ankle_off_along_ray(Eigen::Vector3d(0, 0, 0.9), &truth), b = a;
+  ASSERT_TRUE(refine_skeleton(a, nullptr, on));
+  ASSERT_TRUE(refine_skeleton(b, nullptr, off));
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_EQ(a.joints[j].pos, b.joints[j].pos) << j;
+}
+
+}  // namespace
+}  // namespace edgescene::pose3d
