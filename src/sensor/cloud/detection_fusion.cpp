@@ -25,7 +25,10 @@ DetectionFusionStats fuse_detections(const DetectionFusionInput& in, const Detec
   const std::size_t n = in.points.size();
   const int B = static_cast<int>(dets.size());
   if (B == 0 || n == 0) return stats;
-  auto usable = [&](int b) { return dets[b].cls >= 0 && dets[b].cls < C && area(dets[b].box) > 0 && dets[b].score > 0; };
+  // Per box once (it was re-evaluated per point and box: a third of this stage's instructions).
+  std::vector<char> ok(B);
+  for (int b = 0; b < B; ++b) ok[b] = dets[b].cls >= 0 && dets[b].cls < C && area(dets[b].box) > 0 && dets[b].score > 0;
+  auto usable = [&](int b) { return ok[b] != 0; };
   // replaces(b, a): a later box b takes a point from candidate a (different label, smaller, > 50 % inside a).
   std::vector<char> replaces(std::size_t(B) * B, 0);
   for (int a = 0; a < B; ++a)

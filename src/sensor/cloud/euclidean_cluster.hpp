@@ -16,7 +16,9 @@ struct ClusterTolerance {
   double at(double range) const;
 };
 
-/// Indices (into points) of the cluster grown from `seed`, ascending. nanoflann radius search.
+/// Indices (into points) of the cluster grown from `seed`, ascending: j joins when d²(i, j) < r(i)² in
+/// float for a member i (the KD-tree radius search's rule; a uniform grid finds the candidates).
+/// Non-finite points never join.
 std::vector<std::uint32_t> grow_cluster(std::span<const Eigen::Vector3f> points, std::uint32_t seed,
                                         const ClusterTolerance& tolerance);
 
