@@ -51,12 +51,41 @@ void project_logits(std::span<const Eigen::Vector2f> pixels, const ClassLogits& 
   std::vector<float> l(LC), p(C);
   bool identity = LC == C;
   for (int c = 0; c < LC && identity; ++c) identity = cmap[c] == c;
+  // Grid cell of every point inside the image; points are then visited by grid row (a stable counting
+  // sort): the 2 × C logit rows a point reads are streamed in order instead of jumping between the
+  // planes' rows in the cloud's order (the full-resolution logits do not fit in cache).
+  std::vector<std::uint32_t> cell(n, 0), start(std::size_t(H) + 1, 0), order;
+  std::vector<float> fx(n), fy(n);
+  std::size_t inside = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const float u = pixels[i].x(), v = pixels[i].y();
-    if (!(u >= 0 && v >= 0 && u < L.image_width && v < L.image_height)) continue;  // NaN too
-    const float gx = std::clamp((u + 0.5f) * sx - 0.5f, 0.f, static_cast<float>(W - 1));
-    const float gy = std::clamp((v + 0.5f) * sy - 0.5f, 0.f, static_cast<float>(H - 1));
-    const int x0 = std::min(static_cast<int>(gx), W - 2 < 0 ? 0 : W - 2), y0 = std::min(static_cast<int>(gy), H - 2 < 0 ? 0 : H - 2);
+    if (!(u >= 0 && v >= 0 && u < L.image_width && v < L.image_height)) {  // NaN too
+      cell[i] = std::uint32_t(-1);
+      continue;
+    }
+    fx[i] = std::clamp((u + 0.5f) * sx - 0.5f, 0.f, static_cast<float>(W - 1));
+    fy[i] = std::clamp((v + 0.5f) * sy - 0.5f, 0.f, static_cast<float>(H - 1));
+    cell[i] = static_cast<std::uint32_t>(std::min(static_cast<int>(fy[i]), H - 2 < 0 ? 0 : H - 2));
+    ++start[cell[i] + 1];
+    ++inside;
+  }
+  for (int r = 0; r < H; ++r) start[r + 1] += start[r];
+  order.resize(inside);
+  for (std::size_t i = 0; i < n; ++i)
+    if (cell[i] != std::uint32_t(-1)) order[start[cell[i]]++] = static_cast<std::uint32_t>(i);
+  constexpr std::size_t kAhead = 8;  // points ahead (4, 8 and 16 measured alike); a point's loads are ~2 × C cache misses
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    if (k + kAhead < order.size()) {
+      const std::uint32_t a = order[k + kAhead];
+      const std::size_t ia = std::size_t(cell[a]) * W + static_cast<std::size_t>(fx[a]);
+      for (int c = 0; c < LC; ++c) {
+        __builtin_prefetch(L.plane(c) + ia);
+        __builtin_prefetch(L.plane(c) + ia + W);
+      }
+    }
+    const std::uint32_t i = order[k];
+    const float gx = fx[i], gy = fy[i];
+    const int x0 = std::min(static_cast<int>(gx), W - 2 < 0 ? 0 : W - 2), y0 = static_cast<int>(cell[i]);
     const int x1 = std::min(x0 + 1, W - 1), y1 = std::min(y0 + 1, H - 1);
     const float ax = gx - x0, ay = gy - y0;
     const float w00 = (1 - ax) * (1 - ay), w10 = ax * (1 - ay), w01 = (1 - ax) * ay, w11 = ax * ay;
@@ -83,11 +112,10 @@ void project_logits(std::span<const Eigen::Vector2f> pixels, const ClassLogits& 
       }
     }
     float* row = probs.data() + i * C;
+    for (int c = 0; c < C; ++c) row[c] = p[c] / sum;  // apart from the argmax: vectorises
     int best = 0;
-    for (int c = 0; c < C; ++c) {
-      row[c] = p[c] / sum;
+    for (int c = 1; c < C; ++c)
       if (row[c] > row[best]) best = c;
-    }
     argmax[i] = best;
   }
 }
