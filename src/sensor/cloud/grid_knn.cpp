@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 
+#include "sensor/cloud/parallel.hpp"
 #include "sensor/cloud/point_kdtree.hpp"
 
 namespace edgescene::sensor::cloud {
@@ -141,96 +142,6 @@ std::vector<float> knn_mean_distances(std::span<const Eigen::Vector3f> points, i
   std::stable_sort(offsets.begin(), offsets.end(),
                    [&](const Offset& a, const Offset& b) { return a.g != b.g ? a.g < b.g : l2(a) < l2(b); });
   const float h2 = static_cast<float>(h * h * kSlack * kSlack);
-  // Lazily built fallback for queries whose neighbours lie beyond the ring.
-  std::optional<PointSpanAdaptor> adaptor;
-  std::unique_ptr<PointKdTree> tree;
-  std::array<std::array<float, 33>, 3> gap2{};  // per axis, per offset d + R: squared distance to that cell slab
-  TopK top;
-  top.k = K;
-  // One query, cells nearest-bound first (the exact general path): fills `top`.
-  auto search = [&](std::uint32_t j) {
-    const Eigen::Vector3f& q = sorted[j];
-    std::array<double, 3> frac{};
-    const std::size_t c = cell_of(q, &frac);
-    for (int a = 0; a < 3; ++a)
-      for (int d = -R; d <= R; ++d) {
-        const double g = d > 0 ? d - frac[a] : (d < 0 ? frac[a] - d - 1 : 0.0);
-        gap2[a][d + R] = static_cast<float>(g * g) * h2;
-      }
-    top.n = 0;
-    bool done = false;
-    for (const Offset& off : offsets) {
-      float worst = top.worst();
-      if (static_cast<float>(off.g) * h2 >= worst) {
-        done = true;
-        break;
-      }
-      if (gap2[0][off.dx + R] + gap2[1][off.dy + R] + gap2[2][off.dz + R] >= worst) continue;
-      const std::size_t cc = static_cast<std::size_t>(static_cast<std::int64_t>(c) + off.delta);
-      for (std::uint32_t m = begin[cc], e = begin[cc + 1]; m < e; ++m) {
-        if (m == j) continue;
-        const float d2 = dist2(q, sorted[m]);
-        if (d2 < worst) {
-          top.push(d2);
-          worst = top.worst();
-        }
-      }
-    }
-    // Beyond the cube (isolated points): whole shells of cells at Chebyshev distance r > R, clipped to
-    // the grid; after shell r every unvisited cell is ≥ r cells away. Past max_shell, the KD-tree.
-    const int max_shell = std::max(R, o.max_shell);
-    int r = R;
-    if (!done && top.worst() > static_cast<float>(r * r) * h2) ++st.shells;
-    while (!done && top.worst() > static_cast<float>(r * r) * h2 && r < max_shell) {
-      ++r;
-      const std::array<std::int64_t, 3> cc3{static_cast<std::int64_t>(c % dim[0]),
-                                            static_cast<std::int64_t>((c / dim[0]) % dim[1]),
-                                            static_cast<std::int64_t>(c / (dim[0] * dim[1]))};
-      auto lo_of = [&](int a) { return std::max<std::int64_t>(cc3[a] - r, R); };
-      auto hi_of = [&](int a) { return std::min<std::int64_t>(cc3[a] + r, dim[a] - 1 - R); };
-      for (std::int64_t z = lo_of(2); z <= hi_of(2); ++z)
-        for (std::int64_t y = lo_of(1); y <= hi_of(1); ++y) {
-          const bool face = std::abs(z - cc3[2]) == r || std::abs(y - cc3[1]) == r;
-          auto scan = [&](std::int64_t x) {
-            const std::size_t cell_id = static_cast<std::size_t>((z * dim[1] + y) * dim[0] + x);
-            for (std::uint32_t m = begin[cell_id], e = begin[cell_id + 1]; m < e; ++m) {
-              const float d2 = dist2(q, sorted[m]);
-              if (d2 < top.worst()) top.push(d2);
-            }
-          };
-          const std::int64_t x0 = lo_of(0), x1 = hi_of(0);
-          if (face) {
-            for (std::int64_t x = x0; x <= x1; ++x) scan(x);
-          } else {
-            if (cc3[0] - r >= x0) scan(cc3[0] - r);
-            if (cc3[0] + r <= x1) scan(cc3[0] + r);
-          }
-        }
-    }
-    if (!done && top.worst() > static_cast<float>(r * r) * h2) {
-      // Still not settled within max_shell cells: exact KD-tree query, k + 1 including the point itself.
-      ++st.fallback;
-      if (!tree) {
-        adaptor.emplace(PointSpanAdaptor{sorted});
-        tree = std::make_unique<PointKdTree>(3, *adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-        tree->buildIndex();
-      }
-      std::array<std::uint32_t, kMaxNeighbours + 1> idx;
-      std::array<float, kMaxNeighbours + 1> d2;
-      nanoflann::KNNResultSet<float, std::uint32_t> rs(K + 1);
-      rs.init(idx.data(), d2.data());
-      tree->findNeighbors(rs, q.data(), nanoflann::SearchParams(32, 0, false));
-      int taken = 0;
-      for (std::size_t i = 0; i < rs.size() && taken < K; ++i)
-        if (idx[i] != j) top.d2[taken++] = d2[i];
-      top.n = taken;
-    }
-  };
-  // Fast path, batched per cell: the points of the 3 × 3 × 3 cells around a cell are gathered once
-  // (structure of arrays) and every query of that cell scans them in one vectorisable loop. The
-  // result is exact when the k-th distance is within the query's distance to the outside of that
-  // block, (1 + min(frac, 1 − frac)) cells; otherwise the query takes the general path above.
-  std::vector<float> bx, by, bz, bd;
   std::vector<std::int64_t> block;
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
@@ -245,58 +156,169 @@ std::vector<float> knn_mean_distances(std::span<const Eigen::Vector3f> points, i
     };
     return l1(a) < l1(b);
   });
-  for (std::uint32_t j0 = 0; j0 < finite;) {
-    const std::size_t c = cell[original[j0]];
-    const std::uint32_t j1 = begin[c + 1];
-    std::size_t nb = 0;
-    for (const std::int64_t off : block) {
-      const std::size_t cc = static_cast<std::size_t>(static_cast<std::int64_t>(c) + off);
-      nb += begin[cc + 1] - begin[cc];
-    }
-    if (bx.size() < nb) bx.resize(nb), by.resize(nb), bz.resize(nb), bd.resize(nb);
-    float* __restrict X = bx.data();
-    float* __restrict Y = by.data();
-    float* __restrict Z = bz.data();
-    float* __restrict D = bd.data();
-    std::uint32_t self0 = 0, w = 0;
-    for (const std::int64_t off : block) {
-      const std::size_t cc = static_cast<std::size_t>(static_cast<std::int64_t>(c) + off);
-      if (off == 0) self0 = w;
-      for (std::uint32_t m = begin[cc], e = begin[cc + 1]; m < e; ++m, ++w) {
-        X[w] = sorted[m].x();
-        Y[w] = sorted[m].y();
-        Z[w] = sorted[m].z();
-      }
-    }
-    for (std::uint32_t j = j0; j < j1; ++j) {
-      const float qx = sorted[j].x(), qy = sorted[j].y(), qz = sorted[j].z();
-      for (std::size_t m = 0; m < nb; ++m) {  // same operation order as dist2(); vectorised
-        float r = 0;
-        const float d0 = qx - X[m], d1 = qy - Y[m], d2 = qz - Z[m];
-        r += d0 * d0;
-        r += d1 * d1;
-        r += d2 * d2;
-        D[m] = r;
-      }
-      D[self0 + (j - j0)] = kInf;  // not its own neighbour (by index: duplicates stay neighbours)
+  // One slice of the queries (whole cells of the sorted order), with its own scratch state: slices
+  // write disjoint entries of `mean` and compute each exactly as a single thread would.
+  auto run_slice = [&](std::uint32_t slice_begin, std::uint32_t slice_end, GridKnnStats& st) {
+    // Lazily built fallback for queries whose neighbours lie beyond the ring.
+    std::optional<PointSpanAdaptor> adaptor;
+    std::unique_ptr<PointKdTree> tree;
+    std::array<std::array<float, 33>, 3> gap2{};  // per axis, per offset d + R: squared distance to that cell slab
+    TopK top;
+    top.k = K;
+    // One query, cells nearest-bound first (the exact general path): fills `top`.
+    auto search = [&](std::uint32_t j) {
+      const Eigen::Vector3f& q = sorted[j];
       std::array<double, 3> frac{};
-      cell_of(sorted[j], &frac);
-      double margin = 1;
-      for (int a = 0; a < 3; ++a) margin = std::min(margin, std::min(frac[a], 1 - frac[a]));
-      // Candidates beyond `inside` could only matter when the block does not settle the query.
-      const float inside = static_cast<float>((1 + margin) * (1 + margin)) * h2;
+      const std::size_t c = cell_of(q, &frac);
+      for (int a = 0; a < 3; ++a)
+        for (int d = -R; d <= R; ++d) {
+          const double g = d > 0 ? d - frac[a] : (d < 0 ? frac[a] - d - 1 : 0.0);
+          gap2[a][d + R] = static_cast<float>(g * g) * h2;
+        }
       top.n = 0;
-      float worst = inside;
-      for (std::size_t m = 0; m < nb; ++m)
-        if (D[m] < worst) top.push(D[m]), worst = std::min(inside, top.worst());
-      if (top.n < top.k) {
-        ++st.general;
-        search(j);
+      bool done = false;
+      for (const Offset& off : offsets) {
+        float worst = top.worst();
+        if (static_cast<float>(off.g) * h2 >= worst) {
+          done = true;
+          break;
+        }
+        if (gap2[0][off.dx + R] + gap2[1][off.dy + R] + gap2[2][off.dz + R] >= worst) continue;
+        const std::size_t cc = static_cast<std::size_t>(static_cast<std::int64_t>(c) + off.delta);
+        for (std::uint32_t m = begin[cc], e = begin[cc + 1]; m < e; ++m) {
+          if (m == j) continue;
+          const float d2 = dist2(q, sorted[m]);
+          if (d2 < worst) {
+            top.push(d2);
+            worst = top.worst();
+          }
+        }
       }
-      mean[original[j]] = top.mean_distance();
+      // Beyond the cube (isolated points): whole shells of cells at Chebyshev distance r > R, clipped to
+      // the grid; after shell r every unvisited cell is ≥ r cells away. Past max_shell, the KD-tree.
+      const int max_shell = std::max(R, o.max_shell);
+      int r = R;
+      if (!done && top.worst() > static_cast<float>(r * r) * h2) ++st.shells;
+      while (!done && top.worst() > static_cast<float>(r * r) * h2 && r < max_shell) {
+        ++r;
+        const std::array<std::int64_t, 3> cc3{static_cast<std::int64_t>(c % dim[0]),
+                                              static_cast<std::int64_t>((c / dim[0]) % dim[1]),
+                                              static_cast<std::int64_t>(c / (dim[0] * dim[1]))};
+        auto lo_of = [&](int a) { return std::max<std::int64_t>(cc3[a] - r, R); };
+        auto hi_of = [&](int a) { return std::min<std::int64_t>(cc3[a] + r, dim[a] - 1 - R); };
+        for (std::int64_t z = lo_of(2); z <= hi_of(2); ++z)
+          for (std::int64_t y = lo_of(1); y <= hi_of(1); ++y) {
+            const bool face = std::abs(z - cc3[2]) == r || std::abs(y - cc3[1]) == r;
+            auto scan = [&](std::int64_t x) {
+              const std::size_t cell_id = static_cast<std::size_t>((z * dim[1] + y) * dim[0] + x);
+              for (std::uint32_t m = begin[cell_id], e = begin[cell_id + 1]; m < e; ++m) {
+                const float d2 = dist2(q, sorted[m]);
+                if (d2 < top.worst()) top.push(d2);
+              }
+            };
+            const std::int64_t x0 = lo_of(0), x1 = hi_of(0);
+            if (face) {
+              for (std::int64_t x = x0; x <= x1; ++x) scan(x);
+            } else {
+              if (cc3[0] - r >= x0) scan(cc3[0] - r);
+              if (cc3[0] + r <= x1) scan(cc3[0] + r);
+            }
+          }
+      }
+      if (!done && top.worst() > static_cast<float>(r * r) * h2) {
+        // Still not settled within max_shell cells: exact KD-tree query, k + 1 including the point itself.
+        ++st.fallback;
+        if (!tree) {
+          adaptor.emplace(PointSpanAdaptor{sorted});
+          tree = std::make_unique<PointKdTree>(3, *adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+          tree->buildIndex();
+        }
+        std::array<std::uint32_t, kMaxNeighbours + 1> idx;
+        std::array<float, kMaxNeighbours + 1> d2;
+        nanoflann::KNNResultSet<float, std::uint32_t> rs(K + 1);
+        rs.init(idx.data(), d2.data());
+        tree->findNeighbors(rs, q.data(), nanoflann::SearchParams(32, 0, false));
+        int taken = 0;
+        for (std::size_t i = 0; i < rs.size() && taken < K; ++i)
+          if (idx[i] != j) top.d2[taken++] = d2[i];
+        top.n = taken;
+      }
+    };
+    // Fast path, batched per cell: the points of the 3 × 3 × 3 cells around a cell are gathered once
+    // (structure of arrays) and every query of that cell scans them in one vectorisable loop. The
+    // result is exact when the k-th distance is within the query's distance to the outside of that
+    // block, (1 + min(frac, 1 − frac)) cells; otherwise the query takes the general path above.
+    std::vector<float> bx, by, bz, bd;
+    for (std::uint32_t j0 = slice_begin; j0 < slice_end;) {
+      const std::size_t c = cell[original[j0]];
+      const std::uint32_t j1 = begin[c + 1];
+      std::size_t nb = 0;
+      for (const std::int64_t off : block) {
+        const std::size_t cc = static_cast<std::size_t>(static_cast<std::int64_t>(c) + off);
+        nb += begin[cc + 1] - begin[cc];
+      }
+      if (bx.size() < nb) bx.resize(nb), by.resize(nb), bz.resize(nb), bd.resize(nb);
+      float* __restrict X = bx.data();
+      float* __restrict Y = by.data();
+      float* __restrict Z = bz.data();
+      float* __restrict D = bd.data();
+      std::uint32_t self0 = 0, w = 0;
+      for (const std::int64_t off : block) {
+        const std::size_t cc = static_cast<std::size_t>(static_cast<std::int64_t>(c) + off);
+        if (off == 0) self0 = w;
+        for (std::uint32_t m = begin[cc], e = begin[cc + 1]; m < e; ++m, ++w) {
+          X[w] = sorted[m].x();
+          Y[w] = sorted[m].y();
+          Z[w] = sorted[m].z();
+        }
+      }
+      for (std::uint32_t j = j0; j < j1; ++j) {
+        const float qx = sorted[j].x(), qy = sorted[j].y(), qz = sorted[j].z();
+        for (std::size_t m = 0; m < nb; ++m) {  // same operation order as dist2(); vectorised
+          float r = 0;
+          const float d0 = qx - X[m], d1 = qy - Y[m], d2 = qz - Z[m];
+          r += d0 * d0;
+          r += d1 * d1;
+          r += d2 * d2;
+          D[m] = r;
+        }
+        D[self0 + (j - j0)] = kInf;  // not its own neighbour (by index: duplicates stay neighbours)
+        std::array<double, 3> frac{};
+        cell_of(sorted[j], &frac);
+        double margin = 1;
+        for (int a = 0; a < 3; ++a) margin = std::min(margin, std::min(frac[a], 1 - frac[a]));
+        // Candidates beyond `inside` could only matter when the block does not settle the query.
+        const float inside = static_cast<float>((1 + margin) * (1 + margin)) * h2;
+        top.n = 0;
+        float worst = inside;
+        for (std::size_t m = 0; m < nb; ++m)
+          if (D[m] < worst) top.push(D[m]), worst = std::min(inside, top.worst());
+        if (top.n < top.k) {
+          ++st.general;
+          search(j);
+        }
+        mean[original[j]] = top.mean_distance();
+      }
+      j0 = j1;
     }
-    j0 = j1;
+  };
+  // Slices of about equal query counts, cut at cell boundaries.
+  const int T = thread_count(o.threads, finite, 2048);
+  std::vector<std::uint32_t> cut(T + 1, static_cast<std::uint32_t>(finite));
+  cut[0] = 0;
+  for (int t = 1; t < T; ++t) {
+    std::uint32_t j = std::max(cut[t - 1], static_cast<std::uint32_t>(finite * t / T));
+    while (j > 0 && j < finite && cell[original[j]] == cell[original[j - 1]]) ++j;
+    cut[t] = j;
   }
+  std::vector<GridKnnStats> slice_stats(T);
+  run_slices(T, [&](int t) { run_slice(cut[t], cut[t + 1], slice_stats[t]); });
+  for (const GridKnnStats& s : slice_stats) {
+    st.general += s.general;
+    st.shells += s.shells;
+    st.fallback += s.fallback;
+  }
+  st.threads = T;
   if (out_stats) *out_stats = st;
   return mean;
 }

@@ -8,6 +8,7 @@
 
 #include "core/log_prob.hpp"
 #include "core/semantic_classes.hpp"
+#include "sensor/cloud/parallel.hpp"
 
 namespace edgescene::sensor::cloud {
 
@@ -48,7 +49,6 @@ void project_logits(std::span<const Eigen::Vector2f> pixels, const ClassLogits& 
   const int LC = L.num_classes, W = L.width, H = L.height;
   const float sx = static_cast<float>(W) / L.image_width, sy = static_cast<float>(H) / L.image_height;
   const float T = static_cast<float>(o.temperature);
-  std::vector<float> l(LC), p(C);
   bool identity = LC == C;
   for (int c = 0; c < LC && identity; ++c) identity = cmap[c] == c;
   // Grid cell of every point inside the image; points are then visited by grid row (a stable counting
@@ -73,51 +73,58 @@ void project_logits(std::span<const Eigen::Vector2f> pixels, const ClassLogits& 
   order.resize(inside);
   for (std::size_t i = 0; i < n; ++i)
     if (cell[i] != std::uint32_t(-1)) order[start[cell[i]]++] = static_cast<std::uint32_t>(i);
-  constexpr std::size_t kAhead = 8;  // points ahead (4, 8 and 16 measured alike); a point's loads are ~2 × C cache misses
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    if (k + kAhead < order.size()) {
-      const std::uint32_t a = order[k + kAhead];
-      const std::size_t ia = std::size_t(cell[a]) * W + static_cast<std::size_t>(fx[a]);
-      for (int c = 0; c < LC; ++c) {
-        __builtin_prefetch(L.plane(c) + ia);
-        __builtin_prefetch(L.plane(c) + ia + W);
+  // Slices of the row order on `threads` threads: each point's row of probs is written by one thread,
+  // computed as in the single-threaded loop.
+  auto run_slice = [&](std::size_t k_begin, std::size_t k_end) {
+    std::vector<float> l(LC), p(C);
+    constexpr std::size_t kAhead = 8;  // points ahead (4, 8, 16 measured alike); a point is ~2 × C cache misses
+    for (std::size_t k = k_begin; k < k_end; ++k) {
+      if (k + kAhead < k_end) {
+        const std::uint32_t a = order[k + kAhead];
+        const std::size_t ia = std::size_t(cell[a]) * W + static_cast<std::size_t>(fx[a]);
+        for (int c = 0; c < LC; ++c) {
+          __builtin_prefetch(L.plane(c) + ia);
+          __builtin_prefetch(L.plane(c) + ia + W);
+        }
       }
-    }
-    const std::uint32_t i = order[k];
-    const float gx = fx[i], gy = fy[i];
-    const int x0 = std::min(static_cast<int>(gx), W - 2 < 0 ? 0 : W - 2), y0 = static_cast<int>(cell[i]);
-    const int x1 = std::min(x0 + 1, W - 1), y1 = std::min(y0 + 1, H - 1);
-    const float ax = gx - x0, ay = gy - y0;
-    const float w00 = (1 - ax) * (1 - ay), w10 = ax * (1 - ay), w01 = (1 - ax) * ay, w11 = ax * ay;
-    const std::size_t i00 = std::size_t(y0) * W + x0, i10 = std::size_t(y0) * W + x1;
-    const std::size_t i01 = std::size_t(y1) * W + x0, i11 = std::size_t(y1) * W + x1;
-    float lmax = -std::numeric_limits<float>::infinity();
-    for (int c = 0; c < LC; ++c) {
-      const float* P = L.plane(c);
-      l[c] = w00 * P[i00] + w10 * P[i10] + w01 * P[i01] + w11 * P[i11];
-      lmax = std::max(lmax, l[c]);
-    }
-    if (!std::isfinite(lmax)) continue;  // non-finite logits: keep uniform
-    float sum = 0;
-    if (identity) {
-      // Same values as the general branch (0 + e = e), but the exp loop has no scatter: it vectorises.
-      for (int c = 0; c < LC; ++c) p[c] = fast_exp(T * (l[c] - lmax));
-      for (int c = 0; c < LC; ++c) sum += p[c];  // same summation order
-    } else {
-      std::fill(p.begin(), p.end(), 0.f);
+      const std::uint32_t i = order[k];
+      const float gx = fx[i], gy = fy[i];
+      const int x0 = std::min(static_cast<int>(gx), W - 2 < 0 ? 0 : W - 2), y0 = static_cast<int>(cell[i]);
+      const int x1 = std::min(x0 + 1, W - 1), y1 = std::min(y0 + 1, H - 1);
+      const float ax = gx - x0, ay = gy - y0;
+      const float w00 = (1 - ax) * (1 - ay), w10 = ax * (1 - ay), w01 = (1 - ax) * ay, w11 = ax * ay;
+      const std::size_t i00 = std::size_t(y0) * W + x0, i10 = std::size_t(y0) * W + x1;
+      const std::size_t i01 = std::size_t(y1) * W + x0, i11 = std::size_t(y1) * W + x1;
+      float lmax = -std::numeric_limits<float>::infinity();
       for (int c = 0; c < LC; ++c) {
-        const float e = fast_exp(T * (l[c] - lmax));
-        p[cmap[c]] += e;
-        sum += e;
+        const float* P = L.plane(c);
+        l[c] = w00 * P[i00] + w10 * P[i10] + w01 * P[i01] + w11 * P[i11];
+        lmax = std::max(lmax, l[c]);
       }
+      if (!std::isfinite(lmax)) continue;  // non-finite logits: keep uniform
+      float sum = 0;
+      if (identity) {
+        // Same values as the general branch (0 + e = e), but the exp loop has no scatter: it vectorises.
+        for (int c = 0; c < LC; ++c) p[c] = fast_exp(T * (l[c] - lmax));
+        for (int c = 0; c < LC; ++c) sum += p[c];  // same summation order
+      } else {
+        std::fill(p.begin(), p.end(), 0.f);
+        for (int c = 0; c < LC; ++c) {
+          const float e = fast_exp(T * (l[c] - lmax));
+          p[cmap[c]] += e;
+          sum += e;
+        }
+      }
+      float* row = probs.data() + i * C;
+      for (int c = 0; c < C; ++c) row[c] = p[c] / sum;  // apart from the argmax: vectorises
+      int best = 0;
+      for (int c = 1; c < C; ++c)
+        if (row[c] > row[best]) best = c;
+      argmax[i] = best;
     }
-    float* row = probs.data() + i * C;
-    for (int c = 0; c < C; ++c) row[c] = p[c] / sum;  // apart from the argmax: vectorises
-    int best = 0;
-    for (int c = 1; c < C; ++c)
-      if (row[c] > row[best]) best = c;
-    argmax[i] = best;
-  }
+  };
+  const int threads = thread_count(o.threads, order.size(), 2048);
+  run_slices(threads, [&](int t) { run_slice(order.size() * t / threads, order.size() * (t + 1) / threads); });
 }
 
 }  // namespace edgescene::sensor::cloud

@@ -12,6 +12,8 @@ namespace edgescene::sensor::cloud {
 
 struct LogitProjectionOptions {
   double temperature = 0.25;  ///< p ∝ exp(T·(l − max l)) (original.md §3.9 step 5)
+  /// Threads: 1 = single-threaded, ≤ 0 = the hardware's count; any value gives identical results.
+  int threads = 1;
 };
 
 /// Colour-image pixel of every camera-frame point (NaN for points with z ≤ 0).

@@ -30,8 +30,11 @@ SemanticCloud build_semantic_cloud(const SemanticCloudInput& in, const SemanticC
   const auto t2 = clock_type::now();
   if (o.remove_outliers) {
     cloud::GridKnnStats ks;
-    const std::vector<std::uint32_t> keep = cloud::statistical_outlier_inliers(pts, o.outliers, &ks);
+    cloud::OutlierFilterOptions oo = o.outliers;
+    oo.grid.threads = o.threads;
+    const std::vector<std::uint32_t> keep = cloud::statistical_outlier_inliers(pts, oo, &ks);
     st.knn_fallback = ks.fallback;
+    st.threads = ks.threads;
     for (std::size_t k = 0; k < keep.size(); ++k) pts[k] = pts[keep[k]];
     pts.resize(keep.size());
   }
@@ -44,7 +47,9 @@ SemanticCloud build_semantic_cloud(const SemanticCloudInput& in, const SemanticC
   std::vector<float> probs;
   std::vector<int> argmax;
   static const ClassLogits kNoLogits;
-  cloud::project_logits(px, in.logits ? *in.logits : kNoLogits, C, probs, argmax, o.logits);
+  cloud::LogitProjectionOptions lo = o.logits;
+  lo.threads = o.threads;
+  cloud::project_logits(px, in.logits ? *in.logits : kNoLogits, C, probs, argmax, lo);
   const auto t4 = clock_type::now();
   std::optional<cloud::Plane> ground;
   if (in.T_world_camera) {

@@ -30,6 +30,10 @@ struct SemanticCloudOptions {
   float floor_confidence = 0.99f;  ///< floor points: 0.99 on floor (original: one-hot, which gives log 0, §9 bug 6)
   cloud::DetectionFusionOptions fusion;
   int num_classes = semantic::kNumClasses;
+  /// Threads for the per-point stages (outlier kNN queries, logit projection); overrides the stages'
+  /// own `threads`. 1 (default) = single-threaded: the node's cloud runs beside the CNNs at 1 Hz.
+  /// ≤ 0 = the hardware's thread count. Results are bit-identical for every value.
+  int threads = 1;
 };
 
 struct SemanticCloudInput {
@@ -47,6 +51,7 @@ struct SemanticCloudInput {
 struct SemanticCloudStats {
   std::size_t pixels = 0, invalid_depth = 0, points = 0, voxels = 0, inliers = 0, floor = 0, fused = 0, cleared = 0;
   std::size_t knn_fallback = 0;  ///< outlier-filter queries that needed the KD-tree fallback (isolated points)
+  int threads = 1;               ///< threads the kNN queries ran on
   bool ransac = false, ground_found = false;
   // Stage times (ms).
   double points_ms = 0, voxel_ms = 0, outlier_ms = 0, project_ms = 0, ground_ms = 0, fusion_ms = 0, total_ms = 0;
