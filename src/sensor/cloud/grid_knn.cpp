@@ -33,12 +33,55 @@ struct TopK {
     }
     d2[i] = v;
   }
+  // The k smallest of c[0 .. m), m ≥ k, ascending, without data-dependent branches: each value
+  // ripples through the k slots (a slot keeps the smaller, passes the larger on).
+  // The outlier filter's k = 9 has its own instance: the slots then stay in registers.
+  template <int Kc>
+  void ripple(const float* c, std::size_t m) {
+    std::array<float, Kc> r;
+    r.fill(kInf);
+    for (std::size_t i = 0; i < m; ++i) {
+      float v = c[i];
+      for (int s = 0; s < Kc; ++s) {
+        const float lo = std::min(r[s], v);
+        v = std::max(r[s], v);
+        r[s] = lo;
+      }
+    }
+    std::copy(r.begin(), r.end(), d2.begin());
+  }
+  void select(const float* c, std::size_t m) {
+    n = k;
+    if (k == 9) return ripple<9>(c, m);
+    std::fill(d2.begin(), d2.begin() + k, kInf);
+    for (std::size_t i = 0; i < m; ++i) {
+      float v = c[i];
+      for (int s = 0; s < k; ++s) {
+        const float lo = std::min(d2[s], v);
+        v = std::max(d2[s], v);
+        d2[s] = lo;
+      }
+    }
+  }
   float mean_distance() const {  // ascending sum, as the KD-tree version (bit-identical)
     float s = 0;
     for (int i = 0; i < n; ++i) s += std::sqrt(d2[i]);
     return n ? s / n : 0.f;
   }
 };
+
+// Copies the values of d[0 .. n) below t to out (order kept) and returns their count, branch-free.
+inline std::size_t compress(const float* __restrict d, std::size_t n, float t, float* __restrict out) {
+  std::size_t m = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    out[m] = d[i];
+    m += d[i] < t;
+  }
+  return m;
+}
+
+// First threshold: the previous query's squared k-th distance × this (measured on the bench frame).
+constexpr float kGuess = 1.3f;
 
 struct Offset {
   std::int64_t delta;  // linear cell offset
@@ -248,7 +291,8 @@ std::vector<float> knn_mean_distances(std::span<const Eigen::Vector3f> points, i
     // (structure of arrays) and every query of that cell scans them in one vectorisable loop. The
     // result is exact when the k-th distance is within the query's distance to the outside of that
     // block, (1 + min(frac, 1 − frac)) cells; otherwise the query takes the general path above.
-    std::vector<float> bx, by, bz, bd;
+    std::vector<float> bx, by, bz, bd, bc;
+    float guess = kInf;
     for (std::uint32_t j0 = slice_begin; j0 < slice_end;) {
       const std::size_t c = cell[original[j0]];
       const std::uint32_t j1 = begin[c + 1];
@@ -257,11 +301,12 @@ std::vector<float> knn_mean_distances(std::span<const Eigen::Vector3f> points, i
         const std::size_t cc = static_cast<std::size_t>(static_cast<std::int64_t>(c) + off);
         nb += begin[cc + 1] - begin[cc];
       }
-      if (bx.size() < nb) bx.resize(nb), by.resize(nb), bz.resize(nb), bd.resize(nb);
+      if (bx.size() < nb) bx.resize(nb), by.resize(nb), bz.resize(nb), bd.resize(nb), bc.resize(nb);
       float* __restrict X = bx.data();
       float* __restrict Y = by.data();
       float* __restrict Z = bz.data();
       float* __restrict D = bd.data();
+      float* __restrict Cn = bc.data();
       std::uint32_t self0 = 0, w = 0;
       for (const std::int64_t off : block) {
         const std::size_t cc = static_cast<std::size_t>(static_cast<std::int64_t>(c) + off);
@@ -289,14 +334,21 @@ std::vector<float> knn_mean_distances(std::span<const Eigen::Vector3f> points, i
         for (int a = 0; a < 3; ++a) margin = std::min(margin, std::min(frac[a], 1 - frac[a]));
         // Candidates beyond `inside` could only matter when the block does not settle the query.
         const float inside = static_cast<float>((1 + margin) * (1 + margin)) * h2;
-        top.n = 0;
-        float worst = inside;
-        for (std::size_t m = 0; m < nb; ++m)
-          if (D[m] < worst) top.push(D[m]), worst = std::min(inside, top.worst());
-        if (top.n < top.k) {
+        // Branch-free selection (data-dependent branches mispredicted on most candidates and were most
+        // of the time): the candidates below t are compacted, then rippled through k sorted slots.
+        // t = the previous query's k-th distance × kGuess when below `inside` (neighbouring queries
+        // have similar k-th distances), else `inside`; with ≥ k candidates below t the k smallest
+        // are exactly those of the block below `inside`, whatever t was.
+        float t = std::min(inside, guess);
+        std::size_t nc = compress(D, nb, t, Cn);
+        if (nc < static_cast<std::size_t>(K) && t < inside) nc = compress(D, nb, t = inside, Cn);
+        if (nc < static_cast<std::size_t>(K)) {
           ++st.general;
           search(j);
+        } else {
+          top.select(Cn, nc);
         }
+        guess = top.worst() * kGuess;
         mean[original[j]] = top.mean_distance();
       }
       j0 = j1;
