@@ -71,15 +71,19 @@ inline std::int32_t floor_int(float x) {
   return t - static_cast<std::int32_t>(x < static_cast<float>(t));
 }
 
-// Keys of a chunk of points, 0 for points outside the cube (or NaN): fields floor(c · inv) + off of
-// `bits` bits each. Branch-free over a plain loop, so that it vectorises (the 32-bit variant 4 wide
-// on baseline x86-64); the same float product and floor as before, so the same cells.
+// Keys of a chunk of n ≤ kChunk points, 0 for points outside the cube (or NaN): fields
+// floor(c · inv) + off of `bits` bits each. Coordinates are first split into arrays and the key loop is
+// branch-free, so that both vectorise (4 wide on baseline x86-64 for 32-bit keys; 0.83 → 0.49 ms per
+// 407 k points measured against the loop over the points themselves). Same float product and floor.
+constexpr std::size_t kChunk = 1024;
 template <class Key>
 void chunk_keys(const Eigen::Vector3f* p, std::size_t n, float inv, float ext, std::int32_t off, int bits, Key* out) {
+  std::array<float, kChunk> xs, ys, zs;
+  for (std::size_t i = 0; i < n; ++i) xs[i] = p[i].x(), ys[i] = p[i].y(), zs[i] = p[i].z();
+  using Wide = std::conditional_t<sizeof(Key) == 8, std::int64_t, std::int32_t>;  // no overflow in the sum
   for (std::size_t i = 0; i < n; ++i) {
-    const float x = p[i].x(), y = p[i].y(), z = p[i].z();
+    const float x = xs[i], y = ys[i], z = zs[i];
     const bool in = (std::abs(x) < ext) & (std::abs(y) < ext) & (std::abs(z) < ext);
-    using Wide = std::conditional_t<sizeof(Key) == 8, std::int64_t, std::int32_t>;  // no overflow in the sum
     const Key kx = static_cast<Key>(Wide(floor_int(x * inv)) + off), ky = static_cast<Key>(Wide(floor_int(y * inv)) + off);
     const Key kz = static_cast<Key>(Wide(floor_int(z * inv)) + off);
     out[i] = in ? static_cast<Key>((kx << (2 * bits)) | (ky << bits) | kz) : Key(0);
@@ -98,7 +102,6 @@ std::vector<Eigen::Vector3f> voxel_filter_with(std::span<const Eigen::Vector3f> 
   // change): the same additions in the same order as summing into acc[last], without a store-to-load
   // dependency through memory per point. Keys are computed a chunk at a time (L1-sized buffer).
   Accum cur;
-  constexpr std::size_t kChunk = 1024;
   std::array<Key, kChunk> keys;
   for (std::size_t c0 = 0; c0 < points.size(); c0 += kChunk) {
     const std::size_t m = std::min(kChunk, points.size() - c0);
