@@ -2,9 +2,12 @@
 // depth frame of the furnished room (sim::render_depth), with 16-class logits from the rendered
 // labels and detection boxes of the table, chairs, monitor and person; side by side with PCL's
 // VoxelGrid + StatisticalOutlierRemoval on the same points when PCL was found at configure time.
+// Our chain runs single-threaded (the headline numbers, like PCL's) and with --threads (default: the
+// hardware's), alternating, so that both are measured in the same machine state.
 #include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <thread>
 #include <nlohmann/json.hpp>
 
 #include "apps/bench_util.hpp"
@@ -94,7 +97,26 @@ double run_pcl(const std::vector<Eigen::Vector3f>& pts, std::size_t* out_points)
 }
 #endif
 
-void run_bench(int reps, bool json) {
+// Median of each stage over the runs, as the JSON object the bench reports.
+nlohmann::json stage_medians(const std::vector<sensor::SemanticCloudStats>& runs) {
+  auto med = [&](double sensor::SemanticCloudStats::*m) {
+    std::vector<double> v;
+    for (const auto& s : runs) v.push_back(s.*m);
+    return median(v);
+  };
+  nlohmann::json j;
+  j["total_ms"] = med(&sensor::SemanticCloudStats::total_ms);
+  j["stages"] = {{"depth_to_points", med(&sensor::SemanticCloudStats::points_ms)},
+                 {"voxel_filter", med(&sensor::SemanticCloudStats::voxel_ms)},
+                 {"outlier_removal", med(&sensor::SemanticCloudStats::outlier_ms)},
+                 {"logit_projection", med(&sensor::SemanticCloudStats::project_ms)},
+                 {"ground_plane", med(&sensor::SemanticCloudStats::ground_ms)},
+                 {"detection_fusion", med(&sensor::SemanticCloudStats::fusion_ms)}};
+  j["filters_ms"] = med(&sensor::SemanticCloudStats::voxel_ms) + med(&sensor::SemanticCloudStats::outlier_ms);
+  return j;
+}
+
+void run_bench(int reps, bool json, int threads) {
   progress("bench cloud: render 848x480 room", 0, 1);
   const BenchInput in = make_input();
   progress("bench cloud: render 848x480 room", 1, 1);
@@ -104,7 +126,12 @@ void run_bench(int reps, bool json) {
   ci.logits = &in.logits;
   ci.detections = &in.boxes;
   ci.T_world_camera = in.T;
-  std::vector<sensor::SemanticCloudStats> runs;
+  // Single-threaded (the default options, comparable with PCL's single-threaded chain) and, unless
+  // --threads 1, the threaded chain; alternated rep by rep so both see the same machine state.
+  sensor::SemanticCloudOptions threaded;
+  threaded.threads = threads;
+  const bool both = threads != 1;
+  std::vector<sensor::SemanticCloudStats> runs, runs_threaded;
   std::size_t fused_points = 0;
   for (int r = 0; r < reps; ++r) {
     progress("bench cloud: ours", r, reps);
@@ -112,24 +139,22 @@ void run_bench(int reps, bool json) {
     const SemanticCloud c = sensor::build_semantic_cloud(ci, {}, &st);
     fused_points = c.size();
     runs.push_back(st);
+    if (both) {
+      sensor::build_semantic_cloud(ci, threaded, &st);
+      runs_threaded.push_back(st);
+    }
   }
   progress("bench cloud: ours", reps, reps);
-  auto med = [&](double sensor::SemanticCloudStats::*m) {
-    std::vector<double> v;
-    for (const auto& s : runs) v.push_back(s.*m);
-    return median(v);
-  };
   const auto& s0 = runs.front();
-  nlohmann::json j;
-  j["total_ms"] = med(&sensor::SemanticCloudStats::total_ms);
-  j["stages"] = {{"depth_to_points", med(&sensor::SemanticCloudStats::points_ms)},
-                 {"voxel_filter", med(&sensor::SemanticCloudStats::voxel_ms)},
-                 {"outlier_removal", med(&sensor::SemanticCloudStats::outlier_ms)},
-                 {"logit_projection", med(&sensor::SemanticCloudStats::project_ms)},
-                 {"ground_plane", med(&sensor::SemanticCloudStats::ground_ms)},
-                 {"detection_fusion", med(&sensor::SemanticCloudStats::fusion_ms)}};
-  const double shared_ms = med(&sensor::SemanticCloudStats::voxel_ms) + med(&sensor::SemanticCloudStats::outlier_ms);
-  j["filters_ms"] = shared_ms;
+  nlohmann::json j = stage_medians(runs);
+  const double shared_ms = j["filters_ms"].get<double>();
+  j["threads"] = 1;
+  j["threaded"] = nullptr;
+  if (both) {
+    j["threaded"] = stage_medians(runs_threaded);
+    j["threaded"]["threads"] = runs_threaded.front().threads;
+  }
+  j["hardware_threads"] = std::thread::hardware_concurrency();
   j["pixels"] = s0.pixels;
   j["points"] = s0.points;
   j["voxels"] = s0.voxels;
@@ -154,18 +179,24 @@ void run_bench(int reps, bool json) {
     j["pcl_ms"] = median(pcl_runs);
     j["pcl_points"] = pcl_points;
     j["ratio_pcl"] = median(pcl_runs) / shared_ms;
+    if (both) j["threaded"]["ratio_pcl"] = median(pcl_runs) / j["threaded"]["filters_ms"].get<double>();
   }
 #endif
   if (json) {
     print_json(j);
     return;
   }
+  const bool t = both;
   std::vector<std::vector<std::string>> rows;
-  for (const auto& [name, v] : j["stages"].items()) rows.push_back({name, fmt(v.get<double>(), 3)});
-  rows.push_back({"total", fmt(j["total_ms"].get<double>(), 3)});
-  rows.push_back({"voxel + outlier (ours)", fmt(shared_ms, 3)});
-  rows.push_back({"voxel + outlier (PCL)", j["pcl_ms"].is_null() ? "not built" : fmt(j["pcl_ms"].get<double>(), 3)});
-  print_table({"stage", "median ms"}, rows);
+  auto cell = [&](const nlohmann::json& v) { return fmt(v.get<double>(), 3); };
+  for (const auto& [name, v] : j["stages"].items())
+    rows.push_back({name, cell(v), t ? cell(j["threaded"]["stages"][name]) : "-"});
+  rows.push_back({"total", cell(j["total_ms"]), t ? cell(j["threaded"]["total_ms"]) : "-"});
+  rows.push_back({"voxel + outlier (ours)", fmt(shared_ms, 3), t ? cell(j["threaded"]["filters_ms"]) : "-"});
+  rows.push_back({"voxel + outlier (PCL)", j["pcl_ms"].is_null() ? "not built" : fmt(j["pcl_ms"].get<double>(), 3), "-"});
+  const std::string threaded_head =
+      t ? "median ms, " + std::to_string(j["threaded"]["threads"].get<int>()) + " threads" : "threaded (not run)";
+  print_table({"stage", "median ms, 1 thread", threaded_head}, rows);
 }
 
 const CommandRegistrar kRegistrar([](CLI::App& root) {
@@ -173,9 +204,14 @@ const CommandRegistrar kRegistrar([](CLI::App& root) {
   auto* cmd = bench.add_subcommand("cloud", "semantic point cloud chain, stage by stage, vs PCL VoxelGrid + SOR");
   auto json = std::make_shared<bool>(false);
   auto reps = std::make_shared<int>(20);
+  auto threads = std::make_shared<int>(0);
   cmd->add_flag("--json", *json, "one JSON object on stdout");
   cmd->add_option("--reps", *reps, "timed repetitions (median reported)")->check(CLI::Range(1, 1000));
-  cmd->callback([=] { run_bench(*reps, *json); });
+  cmd->add_option("--threads", *threads,
+                  "threads of the threaded run beside the single-threaded one (0 = hardware threads, 1 = only "
+                  "the single-threaded run)")
+      ->check(CLI::Range(0, 256));
+  cmd->callback([=] { run_bench(*reps, *json, *threads); });
 });
 
 }  // namespace

@@ -50,4 +50,19 @@ TEST(CmdBenchCloud, RejectsBadReps) {
   EXPECT_NE(r.rc, 0);
 }
 
+TEST(CmdBenchCloud, ReportsTheThreadedRunBesideTheSingleThreadedOne) {
+  const auto r = edgescene::test::run_cli("bench cloud --json --reps 1 --threads 2");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["threads"].get<int>(), 1);
+  ASSERT_TRUE(j["threaded"].is_object());
+  EXPECT_EQ(j["threaded"]["threads"].get<int>(), 2);
+  EXPECT_GT(j["threaded"]["total_ms"].get<double>(), 0);
+  EXPECT_TRUE(j["threaded"]["stages"].contains("outlier_removal"));
+  EXPECT_EQ(j["threaded"].contains("ratio_pcl"), !j["pcl_ms"].is_null());
+  const auto single = edgescene::test::run_cli("bench cloud --json --reps 1 --threads 1");
+  ASSERT_EQ(single.rc, 0) << single.err;
+  EXPECT_TRUE(json::parse(single.out)["threaded"].is_null());
+}
+
 }  // namespace

@@ -1,11 +1,13 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <random>
 #include <tuple>
 
+#include "core/log_prob.hpp"
 #include "core/semantic_classes.hpp"
 #include "sensor/cloud/depth_points.hpp"
 #include "sensor/cloud/detection_fusion.hpp"
@@ -98,6 +100,31 @@ TEST(VoxelFilter, BitIdenticalToAnOrderedReferenceWithRunsAndRevisits) {
   }
 }
 
+TEST(VoxelFilter, CubeEdgesAndTheWideKeyPathMatchTheReference) {
+  // Points near ±10 m (the 32-bit key's extreme fields) and a ±1 km cube at 5 cm, whose fields need
+  // the 64-bit keys: both paths give the reference's cells, sums and order.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < 3000; ++i) {
+    const float e = i % 2 ? 9.99999f : -9.99999f;
+    pts.emplace_back(e - 0.02f * std::abs(u(rng)) * (e > 0 ? 1 : -1), 9.9f * u(rng), -9.9999f + 0.01f * std::abs(u(rng)));
+    pts.emplace_back(900.f * u(rng), 900.f * u(rng), 5.f * u(rng));
+  }
+  pts.emplace_back(10.f, 0.f, 0.f);  // on the boundary: dropped
+  const auto narrow = voxel_filter(pts);
+  const auto want_narrow = voxel_reference(pts, 0.05, 10.f);
+  ASSERT_EQ(narrow.size(), want_narrow.size());
+  for (std::size_t i = 0; i < narrow.size(); ++i) ASSERT_EQ(narrow[i], want_narrow[i]) << i;
+  VoxelFilterOptions wide;
+  wide.half_extent = 1000;
+  const auto got = voxel_filter(pts, wide);
+  const auto want = voxel_reference(pts, 0.05, 1000.f);
+  ASSERT_EQ(got.size(), want.size());
+  EXPECT_GT(got.size(), narrow.size() + 2000);
+  for (std::size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], want[i]) << i;
+}
+
 TEST(OutlierFilter, RemovesIsolatedPointsKeepsTheSurface) {
   std::vector<Eigen::Vector3f> pts;
   for (int x = 0; x < 30; ++x)
@@ -135,6 +162,65 @@ TEST(LogitProjection, BilinearTemperedSoftmax) {
   // Outside: uniform, argmax −1.
   EXPECT_NEAR(probs[32], 1.f / 16, 1e-7);
   EXPECT_EQ(am[2], -1);
+}
+
+TEST(LogitProjection, ThreadsAndVisitOrderGiveIdenticalRows) {
+  // Random logits on a coarser grid, pixels in random order (some outside, NaN): the row-ordered,
+  // threaded loop gives the plain per-point loop's values (a reference written here) for any threads.
+  ClassLogits L;
+  L.width = 97;
+  L.height = 61;
+  L.image_width = 400;
+  L.image_height = 250;
+  L.num_classes = 16;
+  std::mt19937 rng(9);
+  std::normal_distribution<float> g(0.f, 3.f);
+  L.data.resize(std::size_t(16) * L.width * L.height);
+  for (float& v : L.data) v = g(rng);
+  std::uniform_real_distribution<float> ux(-5.f, 405.f), uy(-5.f, 255.f);
+  std::vector<Eigen::Vector2f> px(5000);
+  for (auto& p : px) p = Eigen::Vector2f(ux(rng), uy(rng));
+  px[17] = Eigen::Vector2f(std::numeric_limits<float>::quiet_NaN(), 3.f);
+  std::vector<float> ref(px.size() * 16, 1.f / 16);
+  std::vector<int> ref_am(px.size(), -1);
+  const float sx = float(L.width) / L.image_width, sy = float(L.height) / L.image_height;
+  for (std::size_t i = 0; i < px.size(); ++i) {
+    const float u = px[i].x(), v = px[i].y();
+    if (!(u >= 0 && v >= 0 && u < L.image_width && v < L.image_height)) continue;
+    const float gx = std::clamp((u + 0.5f) * sx - 0.5f, 0.f, float(L.width - 1));
+    const float gy = std::clamp((v + 0.5f) * sy - 0.5f, 0.f, float(L.height - 1));
+    const int x0 = std::min(int(gx), L.width - 2), y0 = std::min(int(gy), L.height - 2);
+    const float ax = gx - x0, ay = gy - y0;
+    const float w00 = (1 - ax) * (1 - ay), w10 = ax * (1 - ay), w01 = (1 - ax) * ay, w11 = ax * ay;
+    float l[16], p[16], lmax = -std::numeric_limits<float>::infinity(), sum = 0;
+    for (int c = 0; c < 16; ++c) {
+      const float* P = L.plane(c);
+      const std::size_t r0 = std::size_t(y0) * L.width, r1 = r0 + L.width;
+      l[c] = w00 * P[r0 + x0] + w10 * P[r0 + x0 + 1] + w01 * P[r1 + x0] + w11 * P[r1 + x0 + 1];
+      lmax = std::max(lmax, l[c]);
+    }
+    for (int c = 0; c < 16; ++c) p[c] = fast_exp(0.25f * (l[c] - lmax));
+    for (int c = 0; c < 16; ++c) sum += p[c];
+    int best = 0;
+    for (int c = 0; c < 16; ++c) {
+      ref[i * 16 + c] = p[c] / sum;
+      if (ref[i * 16 + c] > ref[i * 16 + best]) best = c;
+    }
+    ref_am[i] = best;
+  }
+  for (int t : {1, 2, 3, 0}) {
+    LogitProjectionOptions o;
+    o.threads = t;
+    std::vector<float> probs;
+    std::vector<int> am;
+    project_logits(px, L, 16, probs, am, o);
+    ASSERT_EQ(probs.size(), ref.size());
+    std::size_t diff = 0;
+    for (std::size_t i = 0; i < ref.size(); ++i) diff += probs[i] != ref[i];
+    EXPECT_EQ(diff, 0u) << "threads " << t;
+    EXPECT_EQ(am, ref_am) << "threads " << t;
+  }
+  EXPECT_EQ(ref_am[17], -1);
 }
 
 TEST(LogitProjection, ThirtyTwoClassLogitsMergeIntoTheTaxonomy) {
@@ -177,6 +263,55 @@ TEST(EuclideanCluster, StopsAtGaps) {
   ASSERT_EQ(c.size(), 20u);
   EXPECT_EQ(c.front(), 0u);
   EXPECT_EQ(c.back(), 19u);
+}
+
+// Region growing with the rule the KD-tree version used, by brute force (d² < r² in float, nanoflann's
+// operation order).
+std::vector<std::uint32_t> cluster_reference(const std::vector<Eigen::Vector3f>& pts, std::uint32_t seed,
+                                             const ClusterTolerance& tol) {
+  std::vector<char> in(pts.size(), 0);
+  std::vector<std::uint32_t> frontier{seed}, out;
+  in[seed] = 1;
+  while (!frontier.empty()) {
+    const std::uint32_t i = frontier.back();
+    frontier.pop_back();
+    out.push_back(i);
+    const double r = tol.at(pts[i].norm());
+    const float r2 = static_cast<float>(r * r);
+    for (std::uint32_t j = 0; j < pts.size(); ++j) {
+      float d = 0;
+      const float a = pts[i].x() - pts[j].x(), b = pts[i].y() - pts[j].y(), c = pts[i].z() - pts[j].z();
+      d += a * a;
+      d += b * b;
+      d += c * c;
+      if (!in[j] && d < r2) in[j] = 1, frontier.push_back(j);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+TEST(EuclideanCluster, GridEqualsBruteForceRegionGrowing) {
+  // Clumps at 1–9 m (range-dependent radius), points on the radius, duplicates, NaN, a far outlier.
+  std::mt19937 rng(21);
+  std::normal_distribution<float> g(0.f, 0.06f);
+  std::vector<Eigen::Vector3f> pts;
+  for (int clump = 0; clump < 12; ++clump) {
+    const Eigen::Vector3f c(0.3f * clump - 1.5f, 0.1f * clump, 1.f + 0.7f * clump);
+    for (int i = 0; i < 150; ++i) pts.push_back(c + Eigen::Vector3f(g(rng), g(rng), g(rng)));
+  }
+  for (int i = 0; i < 30; ++i) pts.emplace_back(0.075f * i, -1.f, 2.f);  // spacing = 1.5 × 5 cm exactly-ish
+  pts.push_back(pts[5]);
+  pts.emplace_back(std::numeric_limits<float>::quiet_NaN(), 0.f, 2.f);
+  pts.emplace_back(300.f, 0.f, 400.f);
+  for (double factor : {1.5, 2.5})
+    for (std::uint32_t seed : {0u, 700u, 1500u, 1801u, static_cast<std::uint32_t>(pts.size() - 3)}) {
+      const ClusterTolerance tol{0.05, 0.0021, factor};
+      EXPECT_EQ(grow_cluster(pts, seed, tol), cluster_reference(pts, seed, tol)) << factor << " " << seed;
+    }
+  EXPECT_EQ(grow_cluster(pts, static_cast<std::uint32_t>(pts.size() - 2), ClusterTolerance{}),
+            std::vector<std::uint32_t>{static_cast<std::uint32_t>(pts.size() - 2)});  // NaN seed: alone
+  EXPECT_TRUE(grow_cluster(pts, static_cast<std::uint32_t>(pts.size()), ClusterTolerance{}).empty());
 }
 
 TEST(DetectionFusion, OnlyTheObjectsOwnPointsTakeTheBoxClass) {

@@ -159,5 +159,48 @@ TEST(GridKnn, OutlierFilterOnTheRoomFrameEqualsTheKdTreeVersion) {
   EXPECT_EQ(keep, ref);
 }
 
+TEST(GridKnn, ThreadsGiveBitIdenticalResults) {
+  // The room frame (cells of every occupancy) plus isolated points that take the shell and KD-tree
+  // paths in different slices: every thread count gives the single-threaded bits, stats included.
+  const sim::DepthFrame f = sim::render_depth(sim::furnished_room(), sim::d455_bench_pose());
+  DepthImage d(f.width, f.height, 1);
+  d.data = f.depth;
+  Eigen::Matrix3d K;
+  K << f.camera.fx, 0, f.camera.cx, 0, f.camera.fy, f.camera.cy, 0, 0, 1;
+  std::vector<Eigen::Vector3f> vox = voxel_filter(depth_to_points(d, K).points);
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<std::size_t> pick(0, vox.size() - 1);
+  for (int i = 0; i < 100; ++i) vox.push_back(vox[pick(rng)] * 0.7f);
+  vox.emplace_back(20.f, 20.f, 20.f);
+  vox.emplace_back(std::numeric_limits<float>::quiet_NaN(), 0.f, 1.f);
+  GridKnnOptions o;
+  o.max_shell = 8;
+  GridKnnStats s1;
+  const auto one = knn_mean_distances(vox, 9, o, &s1);
+  EXPECT_EQ(s1.threads, 1);
+  EXPECT_GE(s1.fallback, 1u);
+  for (int t : {2, 3, 7}) {
+    o.threads = t;
+    GridKnnStats st;
+    const auto many = knn_mean_distances(vox, 9, o, &st);
+    EXPECT_EQ(st.threads, t);
+    expect_identical(many, one);
+    EXPECT_EQ(st.general, s1.general);
+    EXPECT_EQ(st.shells, s1.shells);
+    EXPECT_EQ(st.fallback, s1.fallback);
+  }
+  // And the branch-free selection on the room frame is the KD-tree's answer.
+  expect_identical(one, kdtree(vox, 9));
+}
+
+TEST(GridKnn, OtherNeighbourCountsMatchBruteForce) {
+  // k = 9 has its own register instance of the selection; other k take the generic one.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-0.5f, 0.5f);
+  std::vector<Eigen::Vector3f> pts(1200);
+  for (auto& p : pts) p = Eigen::Vector3f(u(rng), u(rng), 0.2f * u(rng));
+  for (int k : {1, 4, 15, 30}) expect_identical(knn_mean_distances(pts, k), brute_force(pts, k));
+}
+
 }  // namespace
 }  // namespace edgescene::sensor::cloud

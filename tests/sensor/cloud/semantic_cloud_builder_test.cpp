@@ -98,5 +98,45 @@ TEST(SemanticCloudBuilder, MalformedLogitsAreAnError) {
   EXPECT_THROW(build_semantic_cloud(in), std::invalid_argument);
 }
 
+TEST(SemanticCloudBuilder, ThreadsGiveTheSingleThreadedCloudBitForBit) {
+  // The room frame with logits from the rendered labels and a box on the person: every thread count
+  // gives the same points, probabilities and stage counts.
+  const RoomFrame r = room_frame();
+  ClassLogits L;
+  L.width = L.image_width = r.frame.width;
+  L.height = L.image_height = r.frame.height;
+  L.num_classes = semantic::kNumClasses;
+  L.data.assign(std::size_t(L.num_classes) * L.width * L.height, 0.f);
+  for (std::size_t i = 0; i < r.frame.label.size(); ++i)
+    if (r.frame.label[i] >= 0) L.plane(r.frame.label[i])[i] = 4.f;
+  Detections boxes(1);
+  boxes[0].box = Eigen::Vector4d(300, 100, 500, 400);
+  boxes[0].score = 0.8;
+  boxes[0].cls = semantic::kChair;
+  SemanticCloudInput in;
+  in.depth = &r.depth;
+  in.K = r.K;
+  in.logits = &L;
+  in.detections = &boxes;
+  in.T_world_camera = r.frame.T_world_camera;
+  SemanticCloudStats s1;
+  const SemanticCloud one = build_semantic_cloud(in, {}, &s1);
+  EXPECT_EQ(s1.threads, 1);
+  EXPECT_GT(s1.fused, 0u);
+  for (int t : {2, 4, 0}) {
+    SemanticCloudOptions o;
+    o.threads = t;
+    SemanticCloudStats st;
+    const SemanticCloud many = build_semantic_cloud(in, o, &st);
+    if (t > 0) EXPECT_EQ(st.threads, t);
+    ASSERT_EQ(many.points.size(), one.points.size());
+    EXPECT_TRUE(many.points == one.points) << "threads " << t;
+    EXPECT_TRUE(many.probs == one.probs) << "threads " << t;
+    EXPECT_EQ(st.inliers, s1.inliers);
+    EXPECT_EQ(st.fused, s1.fused);
+    EXPECT_EQ(st.cleared, s1.cleared);
+  }
+}
+
 }  // namespace
 }  // namespace edgescene::sensor
