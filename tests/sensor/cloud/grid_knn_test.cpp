@@ -189,8 +189,11 @@ TEST(GridKnn, ThreadsGiveBitIdenticalResults) {
     EXPECT_EQ(st.shells, s1.shells);
     EXPECT_EQ(st.fallback, s1.fallback);
   }
-  // And the branch-free selection on the room frame is the KD-tree's answer.
-  expect_identical(one, kdtree(vox, 9));
+  // And the branch-free selection is the KD-tree's answer (the NaN, last, is nobody's neighbour;
+  // nanoflann itself cannot hold it).
+  EXPECT_TRUE(std::isinf(one.back()));
+  vox.pop_back();
+  expect_identical(std::vector<float>(one.begin(), one.end() - 1), kdtree(vox, 9));
 }
 
 TEST(GridKnn, OtherNeighbourCountsMatchBruteForce) {
