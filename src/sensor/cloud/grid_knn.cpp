@@ -73,6 +73,7 @@ struct TopK {
 // Copies the values of d[0 .. n) below t to out (order kept) and returns their count, branch-free.
 inline std::size_t compress(const float* __restrict d, std::size_t n, float t, float* __restrict out) {
   std::size_t m = 0;
+#pragma GCC unroll 4
   for (std::size_t i = 0; i < n; ++i) {
     out[m] = d[i];
     m += d[i] < t;
