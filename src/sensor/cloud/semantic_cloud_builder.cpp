@@ -25,7 +25,9 @@ SemanticCloud build_semantic_cloud(const SemanticCloudInput& in, const SemanticC
   st.invalid_depth = raw.invalid;
   st.points = raw.points.size();
   const auto t1 = clock_type::now();
-  std::vector<Eigen::Vector3f> pts = cloud::voxel_filter(raw.points, o.voxel);
+  cloud::VoxelFilterOptions vo = o.voxel;
+  vo.threads = o.threads;
+  std::vector<Eigen::Vector3f> pts = cloud::voxel_filter(raw.points, vo);
   st.voxels = pts.size();
   const auto t2 = clock_type::now();
   if (o.remove_outliers) {

@@ -125,6 +125,29 @@ TEST(VoxelFilter, CubeEdgesAndTheWideKeyPathMatchTheReference) {
   for (std::size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], want[i]) << i;
 }
 
+TEST(VoxelFilter, ThreadsGiveTheSingleThreadedCentroids) {
+  // Enough points for several threads (one per 65 536): rows of a synthetic organised cloud with
+  // revisits, NaN and out-of-range points; every thread count gives the reference's bits.
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  std::vector<Eigen::Vector3f> pts;
+  for (int v = 0; v < 400; ++v)
+    for (int c = 0; c < 700; ++c) {
+      const float z = 1.f + 3.f * (0.5f + 0.5f * std::sin(0.01f * c + 0.03f * v));
+      pts.emplace_back((c - 350) * 0.003f * z + 0.001f * u(rng), (v - 200) * 0.003f * z, z);
+      if ((v * 700 + c) % 5003 == 0) pts.emplace_back(std::numeric_limits<float>::quiet_NaN(), 0.f, 1.f);
+      if ((v * 700 + c) % 7001 == 0) pts.emplace_back(0.f, -12.f, 1.f);
+    }
+  const auto want = voxel_reference(pts, 0.05, 10.f);
+  for (int t : {1, 2, 3, 0}) {
+    VoxelFilterOptions o;
+    o.threads = t;
+    const auto got = voxel_filter(pts, o);
+    ASSERT_EQ(got.size(), want.size()) << "threads " << t;
+    for (std::size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], want[i]) << "threads " << t << " voxel " << i;
+  }
+}
+
 TEST(OutlierFilter, RemovesIsolatedPointsKeepsTheSurface) {
   std::vector<Eigen::Vector3f> pts;
   for (int x = 0; x < 30; ++x)
