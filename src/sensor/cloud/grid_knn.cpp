@@ -36,11 +36,23 @@ struct TopK {
   // The k smallest of c[0 .. m), m ≥ k, ascending, without data-dependent branches: each value
   // ripples through the k slots (a slot keeps the smaller, passes the larger on).
   // The outlier filter's k = 9 has its own instance: the slots then stay in registers.
+  // The first k values only need the slots filled so far (slot i is still +∞ for value i): 36
+  // instead of 81 min/max pairs for k = 9 (m ≥ k).
   template <int Kc>
   void ripple(const float* c, std::size_t m) {
     std::array<float, Kc> r;
     r.fill(kInf);
-    for (std::size_t i = 0; i < m; ++i) {
+#pragma GCC unroll 9
+    for (int i = 0; i < Kc; ++i) {
+      float v = c[i];
+#pragma GCC unroll 9
+      for (int s = 0; s <= i; ++s) {
+        const float lo = std::min(r[s], v);
+        v = std::max(r[s], v);
+        r[s] = lo;
+      }
+    }
+    for (std::size_t i = Kc; i < m; ++i) {
       float v = c[i];
       for (int s = 0; s < Kc; ++s) {
         const float lo = std::min(r[s], v);
