@@ -34,10 +34,9 @@ struct TopK {
     d2[i] = v;
   }
   // The k smallest of c[0 .. m), m ≥ k, ascending, without data-dependent branches: each value
-  // ripples through the k slots (a slot keeps the smaller, passes the larger on).
-  // The outlier filter's k = 9 has its own instance: the slots then stay in registers.
-  // The first k values only need the slots filled so far (slot i is still +∞ for value i): 36
-  // instead of 81 min/max pairs for k = 9 (m ≥ k).
+  // ripples through the k slots (a slot keeps the smaller, passes the larger on). The outlier
+  // filter's k = 9 has its own instance, whose slots stay in registers; its first k values only need
+  // the slots filled so far (slot i is still +∞ for value i): 36 instead of 81 min/max pairs.
   template <int Kc>
   void ripple(const float* c, std::size_t m) {
     std::array<float, Kc> r;
