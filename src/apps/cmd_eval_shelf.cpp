@@ -1,6 +1,8 @@
 // `edgescene eval shelf --data DIR [--json] [--out FILE]`: runs the pose backend on a folder in the
 // shared/data/shelf-dev layout (4DA calibration, BODY_25 detections, optional gt.txt and 4DA's own
 // skel_4da.txt) and scores it with the standard Shelf PCP protocol, side by side with 4DA.
+#include <cmath>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -29,6 +31,7 @@ struct EvalShelfArgs {
   bool json_out = false;
   bool no_skeleton = false;
   bool no_temporal = false;
+  double floor_z = std::numeric_limits<double>::quiet_NaN();
   std::string solver = "tree";
 };
 
@@ -84,6 +87,10 @@ void run(const EvalShelfArgs& args) {
   pose3d::PosePipelineOptions options;
   options.skeleton.enabled = !args.no_skeleton;
   options.skeleton.temporal = !args.no_temporal;
+  // Shelf's world does not follow the project's floor convention (z = 0; its GT ankles are at about
+  // −0.05 m): ground contact only with a floor height given (docs/pose.md "Ground contact").
+  options.skeleton.ground_contact = std::isfinite(args.floor_z);
+  if (options.skeleton.ground_contact) options.skeleton.floor_z = args.floor_z;
   if (args.solver != "tree" && args.solver != "ceres")
     throw std::runtime_error("eval shelf: --skeleton-solver must be tree or ceres");
   options.skeleton.solver = args.solver == "ceres" ? pose3d::SkeletonSolver::kCeres : pose3d::SkeletonSolver::kTreeGaussNewton;
@@ -170,6 +177,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--head-rule", args->head_rule, "Head joints for Shelf-14: 4da (default) or voxelpose");
   c->add_flag("--no-skeleton", args->no_skeleton, "Disable the skeleton model (ablation)");
   c->add_flag("--no-temporal", args->no_temporal, "Disable the skeleton model's temporal factor (ablation)");
+  c->add_option("--floor-z", args->floor_z, "World floor height (m): enables the skeleton model's ankle height factor");
   c->add_option("--skeleton-solver", args->solver, "tree (default) or ceres (the reference solver)");
   c->add_flag("--json", args->json_out, "Print one JSON object with the results on stdout");
   c->callback([args] { run(*args); });
