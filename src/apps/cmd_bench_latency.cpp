@@ -33,6 +33,7 @@ nlohmann::json run_one(const LatencyArgs& a, int n) {
   DemoWorld world = make_demo_world(wo);
   LiveBackendOptions bo;
   bo.service.listen = "tcp://127.0.0.1:" + std::to_string(a.port);
+  bo.service.trace_loops = 1 << 18;  // every loop of a run (≈ 30 Hz × N × (warm-up + duration)) for the stage breakdown
   LiveBackend backend(world.rig, bo);
   backend.start();
   SimSensorRunOptions so;
@@ -56,6 +57,7 @@ nlohmann::json run_one(const LatencyArgs& a, int n) {
                  j["output_dropped"].get<long>();
   j["fused_frames"] = b.value("fused_frames", 0L);
   j["backend"] = b;
+  j["stages"] = stage_breakdown(report, backend.service().loop_traces());
   j["target_p99_ms"] = kTargetP99Ms;
   j["target_raw_pct"] = kTargetRawPct;
   return j;
@@ -76,6 +78,16 @@ void run(const LatencyArgs& a) {
                     v(r["bandwidth_kBps"]["rgbd"]), v(r["bandwidth_kBps"]["rgb"]), v(r["rgbd_fraction_of_raw_pct"]),
                     std::to_string(r["dropped"].get<long>()), std::to_string(r["late_frames"].get<long>())});
   print_table({"sensors", "p50 ms", "p99 ms", "max ms", "RGB-D kB/s", "RGB kB/s", "% of raw", "dropped", "late frames"}, rows);
+  // Where the time goes, per run: each stage's p50 / p99 and its mean over the slowest 1 % of loops.
+  std::vector<std::vector<std::string>> stages;
+  for (const auto& r : runs) {
+    const nlohmann::json& st = r["stages"];
+    if (st.value("samples", 0) == 0) continue;
+    for (const char* k : {"to_backend", "decode", "wait_set", "fusion", "send", "to_sensor"})
+      stages.push_back({std::to_string(r["sensors"].get<int>()), k, v(st[k]["p50_ms"]), v(st[k]["p99_ms"]),
+                        v(st["slowest_1pct"][k])});
+  }
+  if (!stages.empty()) print_table({"sensors", "stage", "p50 ms", "p99 ms", "slowest 1 % mean ms"}, stages);
 }
 
 const CommandRegistrar reg([](CLI::App& root) {

@@ -137,6 +137,8 @@ void LiveBackend::make_status() {  // backend thread
                      {"clouds_dropped", service_->clouds_dropped()},
                      {"integrate_ms_total", service_->integrate_ms_total()},
                      {"integrate_ms_max", service_->integrate_ms_max()},
+                     {"map_updates", service_->map_updates()},
+                     {"map_update_ms_max", service_->map_update_ms_max()},
                      {"map_voxels", node_.map().size()},
                      {"rejected_views", node_.rejected_views()},
                      {"rejected_clouds", node_.rejected_clouds()}};

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <array>
+#include <iterator>
 #include <limits>
+#include <map>
 
 namespace edgescene::apps {
 
@@ -49,6 +52,48 @@ nlohmann::json loop_report(const SimSensorReport& r) {
           {"achieved_hz", num(r.total_s > 0 ? static_cast<double>(r.frames) / r.total_s : std::nan(""))},
           {"sim_ms_per_frame", r.sim_ms},
           {"sensor_ms_per_frame", r.sensor_ms}};
+}
+
+nlohmann::json stage_breakdown(const SimSensorReport& r, const std::deque<net::LoopTrace>& traces) {
+  std::map<std::pair<std::string, Stamp>, const net::LoopTrace*> by_loop;
+  for (const auto& t : traces) by_loop[{t.camera_id, t.stamp}] = &t;
+  static constexpr const char* kStages[] = {"to_backend", "decode", "wait_set", "fusion", "send", "to_sensor"};
+  constexpr std::size_t kN = std::size(kStages);
+  std::vector<std::array<double, kN>> loops;
+  std::vector<double> totals;
+  for (const auto& s : r.sensors)
+    for (const net::LoopSample& l : s.loops) {
+      const auto it = by_loop.find({s.id, l.stamp});
+      if (it == by_loop.end()) continue;
+      const net::LoopTrace& t = *it->second;
+      const std::int64_t at[] = {l.sent_ns, t.received_ns, t.decoded_ns, t.complete_ns, t.fused_ns, t.sent_ns, l.received_ns};
+      std::array<double, kN> d{};
+      for (std::size_t k = 0; k < kN; ++k) d[k] = static_cast<double>(at[k + 1] - at[k]) * 1e-6;
+      loops.push_back(d);
+      totals.push_back(static_cast<double>(l.received_ns - l.sent_ns) * 1e-6);
+    }
+  nlohmann::json j{{"samples", loops.size()}};
+  if (loops.empty()) return j;
+  const double p99 = percentile(totals, 0.99);
+  nlohmann::json slow = nlohmann::json::object();
+  std::size_t n_slow = 0;
+  for (std::size_t i = 0; i < loops.size(); ++i) n_slow += totals[i] >= p99;
+  for (std::size_t k = 0; k < kN; ++k) {
+    std::vector<double> v(loops.size());
+    double sum = 0, sum_slow = 0;
+    for (std::size_t i = 0; i < loops.size(); ++i) {
+      v[i] = loops[i][k];
+      sum += v[i];
+      if (totals[i] >= p99) sum_slow += v[i];
+    }
+    j[kStages[k]] = {{"p50_ms", percentile(v, 0.5)}, {"p99_ms", percentile(v, 0.99)},
+                     {"mean_ms", sum / static_cast<double>(v.size())}, {"max_ms", *std::max_element(v.begin(), v.end())}};
+    slow[kStages[k]] = sum_slow / static_cast<double>(std::max<std::size_t>(n_slow, 1));
+  }
+  slow["loops"] = n_slow;
+  slow["round_trip_ms_from"] = p99;
+  j["slowest_1pct"] = slow;
+  return j;
 }
 
 namespace {

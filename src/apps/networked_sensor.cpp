@@ -37,10 +37,13 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
   double sim_ms = 0, sensor_ms = 0;
   int k = current_frame(world) + 1;
   std::vector<std::optional<SemanticCloud>> clouds(links.size());
-  // Precomputed outputs: cache[j][i] is camera i's output of frame k0 + j, with its stamps relative to that
-  // frame's due time, so that they can be re-stamped onto any later frame.
+  // Precomputed outputs: cache[j][i] is camera i's output of frame k0 + j, encoded once (restampable), with
+  // its stamps relative to that frame's due time, so that it can be re-stamped onto any later frame: the
+  // run then spends no time on rendering, the SensorNodes or encoding (a real sensor does those on its own
+  // machine, before it publishes).
   struct Cached {
-    sensor::SensorOutput out;
+    net::Bytes poses, cloud;  // cloud empty: none this frame (or clouds off)
+    double feedback_delay = -1;
     std::int64_t pose_offset = 0, cloud_offset = 0;
   };
   std::vector<std::vector<Cached>> cache;
@@ -51,9 +54,14 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
       auto& row = cache.emplace_back();
       for (std::size_t i = 0; i < links.size(); ++i) {
         Cached c;
-        c.out = nodes[i].process(f.views[cams[i]].frame);
-        c.pose_offset = c.out.poses.stamp - frame_due_ns(world, kj);
-        if (c.out.cloud) c.cloud_offset = c.out.cloud->stamp - frame_due_ns(world, kj);
+        const sensor::SensorOutput out = nodes[i].process(f.views[cams[i]].frame);
+        c.poses = net::encode_restampable(out.poses, o.link.codec);
+        c.feedback_delay = out.poses.feedback_delay;
+        c.pose_offset = out.poses.stamp - frame_due_ns(world, kj);
+        if (out.cloud && world.options.clouds) {
+          c.cloud = net::encode_restampable(*out.cloud, o.link.codec);
+          c.cloud_offset = out.cloud->stamp - frame_due_ns(world, kj);
+        }
         row.push_back(std::move(c));
       }
     }
@@ -76,17 +84,18 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
     std::int64_t t1 = now_ns();
     sim_ms += ms_between(t0, t1);
     std::vector<Stamp> awaiting(links.size());
+    std::vector<std::pair<net::Bytes*, Stamp>> prepared_clouds(links.size(), {nullptr, 0});
     int outstanding = 0;
     for (std::size_t i = 0; i < links.size(); ++i) {
-      sensor::SensorOutput out;
-      if (cache.empty()) {
-        out = nodes[i].process(f->views[cams[i]].frame);
-      } else {
-        const Cached& c = cache[static_cast<std::size_t>(report.frames) % cache.size()][i];
-        out = c.out;
-        out.poses.stamp = frame_due_ns(world, k) + c.pose_offset;
-        if (out.cloud) out.cloud->stamp = frame_due_ns(world, k) + c.cloud_offset;
+      if (!cache.empty()) {
+        Cached& c = cache[static_cast<std::size_t>(report.frames) % cache.size()][i];
+        const Stamp stamp = frame_due_ns(world, k) + c.pose_offset;
+        const double delay = c.feedback_delay >= 0 ? c.feedback_delay : links[i]->last_round_trip();
+        if (links[i]->send_prepared_poses(c.poses, stamp, delay)) awaiting[i] = stamp, ++outstanding;
+        if (!c.cloud.empty()) prepared_clouds[i] = {&c.cloud, frame_due_ns(world, k) + c.cloud_offset};
+        continue;
       }
+      sensor::SensorOutput out = nodes[i].process(f->views[cams[i]].frame);
       if (out.poses.feedback_delay < 0) out.poses.feedback_delay = links[i]->last_round_trip();
       if (links[i]->send(out.poses)) awaiting[i] = out.poses.stamp, ++outstanding;
       if (out.cloud && world.options.clouds) clouds[i] = std::move(out.cloud);
@@ -99,23 +108,30 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
     const std::int64_t next_due = frame_due_ns(world, k + 1);
     const std::int64_t cloud_after = now_ns() + 10'000'000;
     bool clouds_done = false;
+    auto send_clouds = [&] {
+      for (std::size_t i = 0; i < links.size(); ++i) {
+        if (clouds[i]) links[i]->send(*clouds[i]), clouds[i].reset();
+        if (auto [bytes, stamp] = prepared_clouds[i]; bytes) links[i]->send_prepared_cloud(*bytes, stamp);
+        prepared_clouds[i] = {nullptr, 0};
+      }
+    };
     for (;;) {
       if (!clouds_done && (outstanding == 0 || now_ns() >= cloud_after)) {
         clouds_done = true;
-        for (std::size_t i = 0; i < links.size(); ++i)
-          if (clouds[i]) links[i]->send(*clouds[i]), clouds[i].reset();
+        send_clouds();
       }
       const std::int64_t left = next_due - now_ns();
       if (left <= 0) break;
       const int ready = net::Subscriber::wait_any(subs, static_cast<int>(std::max<std::int64_t>(1, left / 1'000'000)));
       if (ready < 0) continue;
       while (auto fb = links[ready]->poll_feedback(0)) {
-        nodes[ready].apply(*fb, now_ns());  // the sensor's clock at arrival
+        // Precomputed outputs do not depend on feedback: applying it would only add work on this thread,
+        // which stands in for 20 sensors' own CPUs, between the other sensors' feedback arrivals.
+        if (cache.empty()) nodes[ready].apply(*fb, now_ns());  // the sensor's clock at arrival
         if (awaiting[ready] != 0 && fb->sensor_stamp == awaiting[ready]) awaiting[ready] = 0, --outstanding;
       }
     }
-    for (std::size_t i = 0; i < links.size(); ++i)
-      if (clouds[i]) links[i]->send(*clouds[i]), clouds[i].reset();
+    send_clouds();
     // Skip frames the machine could not render on time (a camera drops frames too): counted, reported.
     const int due = current_frame(world);
     if (due > k + 1) report.late_ticks += due - k - 1;
@@ -133,6 +149,7 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
     s.bad_feedback = links[i]->feedback_stats().bad;
     s.lost_feedback = links[i]->feedback_stats().lost;
     s.round_trips_ms = links[i]->round_trips_ms();
+    s.loops = links[i]->loops();
     report.sensors.push_back(std::move(s));
   }
   return report;

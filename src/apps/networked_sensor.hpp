@@ -38,6 +38,7 @@ struct SimSensorReport {
     net::SensorLinkStats stats;
     long bad_feedback = 0, lost_feedback = 0;
     std::vector<double> round_trips_ms;
+    std::vector<net::LoopSample> loops;  ///< the same loops with stamps and clock readings (stage breakdown)
   };
   std::vector<Sensor> sensors;
   double elapsed_s = 0;    ///< measured part (after warm-up)

@@ -58,19 +58,36 @@ void BackendService::process(Incoming in) {
       delays_ms_.push_back(view->feedback_delay * 1e3);
       if (static_cast<int>(delays_ms_.size()) > options_.delay_window) delays_ms_.pop_front();
     }
+    if (options_.trace_loops > 0) {
+      auto& a = arrivals_[view->camera_id];
+      a.emplace_back(view->stamp, in.received_ns ? in.received_ns : now, now);
+      while (a.size() > 64) a.pop_front();
+    }
     latest_stamp_ = std::max(latest_stamp_, view->stamp);
     std::optional<pose3d::PoseFrameResult> result = node_.push(*view);
-    if (result) {
-      ++fused_frames_;
-      last_fused_stamp_ = result->stamp;
-      if (sender_) {
-        const Stamp sent = steady_ns();
-        for (const Feedback& f : result->feedback) sender_->send(feedback_topic(f.camera_id), f, sent);
-        sender_->send(kPersonsTopic, result->fused, sent);
+    if (!result) return;  // nothing else on the pose path: map outputs wait for the gap after a frame set
+    const std::int64_t fused = steady_ns();
+    ++fused_frames_;
+    last_fused_stamp_ = result->stamp;
+    if (sender_) {
+      const Stamp sent = steady_ns();
+      for (const Feedback& f : result->feedback) {
+        sender_->send(feedback_topic(f.camera_id), f, sent);
+        if (options_.trace_loops <= 0) continue;
+        auto it = arrivals_.find(f.camera_id);
+        if (it == arrivals_.end()) continue;
+        for (const auto& [stamp, received, decoded] : it->second)
+          if (stamp == f.sensor_stamp) {
+            traces_.push_back({f.camera_id, stamp, received, decoded, now, fused, steady_ns()});
+            if (static_cast<int>(traces_.size()) > options_.trace_loops) traces_.pop_front();
+            break;
+          }
       }
-      if (on_result) on_result(*result);
-      if (!pending_clouds_.empty()) integrate_slice(static_cast<std::size_t>(options_.cloud_points_per_gap));
+      sender_->send(kPersonsTopic, result->fused, sent);
     }
+    if (on_result) on_result(*result);
+    if (!pending_clouds_.empty()) integrate_slice(static_cast<std::size_t>(options_.cloud_points_per_gap));
+    publish_map_update();
   } else if (auto* cloud = std::get_if<SemanticCloud>(&in.message.body)) {
     SensorTraffic& s = sensors_[cloud->sensor_id];
     if (s.first_seen_ns == 0) s.first_seen_ns = now;
@@ -84,14 +101,25 @@ void BackendService::process(Incoming in) {
       pending_offset_ = 0;
       ++clouds_dropped_;
     }
-    if (!options_.defer_clouds || to_seconds(latest_stamp_ - last_fused_stamp_) > options_.idle_poses_s) flush_clouds();
-  } else {
-    return;  // sensors send only poses and clouds; anything else on these topics is ignored
+    if (!options_.defer_clouds || to_seconds(latest_stamp_ - last_fused_stamp_) > options_.idle_poses_s) {
+      flush_clouds();
+      publish_map_update();
+    }
   }
-  if (std::optional<map::MapUpdate> update = node_.map_update(latest_stamp_)) {
-    if (sender_) sender_->send(kMapTopic, *update, steady_ns());
-    if (on_map) on_map(*update);
-  }
+  // Sensors send only poses and clouds; anything else on these topics is ignored.
+}
+
+// Decided by stamps (MapPublisher: at most once per period of sensor time) and called only after a fused
+// frame set's feedback went out or after clouds were integrated outside a gap, so a replay builds the
+// same outputs at the same points. Building one walks the whole map (ms): never on the pose path.
+void BackendService::publish_map_update() {
+  const std::int64_t t0 = steady_ns();
+  std::optional<map::MapUpdate> update = node_.map_update(latest_stamp_);
+  if (!update) return;
+  if (sender_) sender_->send(kMapTopic, *update, steady_ns());
+  if (on_map) on_map(*update);
+  ++map_updates_;
+  map_update_ms_max_ = std::max(map_update_ms_max_, (steady_ns() - t0) * 1e-6);
 }
 
 void BackendService::integrate_slice(std::size_t max_points) {

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <tuple>
 
 #include "backend/backend_node.hpp"
 #include "net/channel.hpp"
@@ -30,6 +31,18 @@ struct BackendServiceOptions {
   /// point, so slicing changes only which points share a voxel bin). 20 RGB-D-heavy sensors send
   /// ≈ 10 × 37k points/s = 12k per 30 Hz gap (measured, docs/network.md): 16k keeps up with margin.
   int cloud_points_per_gap = 16384;
+  /// > 0: keep the last this many LoopTraces (bench latency's per-stage breakdown); 0 = none (no cost).
+  int trace_loops = 0;
+};
+
+/// One sensor's pose list through the backend, on this process's steady clock (ns): off the socket →
+/// decoded → its frame set complete (the view that completed it decoded) → fusion and feedback built
+/// (BackendNode::push returned) → this sensor's feedback handed to ZeroMQ. Joined with the sensor's
+/// LoopSample by (camera_id, stamp) when both run in one process (bench latency).
+struct LoopTrace {
+  std::string camera_id;
+  Stamp stamp = 0;
+  std::int64_t received_ns = 0, decoded_ns = 0, complete_ns = 0, fused_ns = 0, sent_ns = 0;
 };
 
 struct SensorTraffic {
@@ -70,11 +83,17 @@ class BackendService {
   long output_dropped() const;
   /// Percentile (0..1) of the feedback round-trip delays the sensors reported (ms); −1 when none.
   double reported_delay_ms(double q) const;
+  /// The last options.trace_loops loops (oldest first).
+  const std::deque<LoopTrace>& loop_traces() const { return traces_; }
+  /// Map outputs built (each at most once per MapOutputOptions::min_period_s of sensor time).
+  long map_updates() const { return map_updates_; }
+  double map_update_ms_max() const { return map_update_ms_max_; }
   BackendNode& node() { return node_; }
 
  private:
   void process(Incoming in);
   void integrate_slice(std::size_t max_points);
+  void publish_map_update();
   BackendNode& node_;
   BackendServiceOptions options_;
   std::unique_ptr<Subscriber> sub_;
@@ -92,6 +111,11 @@ class BackendService {
   std::size_t pending_offset_ = 0;  // points of the front cloud already integrated
   long clouds_integrated_ = 0, clouds_dropped_ = 0;
   double integrate_ms_ = 0, integrate_ms_max_ = 0;
+  long map_updates_ = 0;
+  double map_update_ms_max_ = 0;
+  // Tracing only: each sensor's recent pose lists (stamp → off the socket, decoded), and the traces.
+  std::map<std::string, std::deque<std::tuple<Stamp, std::int64_t, std::int64_t>>> arrivals_;
+  std::deque<LoopTrace> traces_;
 };
 
 /// Steady-clock nanoseconds (this process's monotonic clock).

@@ -1,6 +1,7 @@
 #include "net/channel.hpp"
 
 #include <chrono>
+#include <stdexcept>
 
 namespace edgescene::net {
 
@@ -20,6 +21,17 @@ bool MessageSender::send(const std::string& topic, const Body& body, Stamp now) 
   return true;
 }
 
+bool MessageSender::send_prepared(const std::string& topic, Bytes& bytes, Stamp stamp, Stamp now,
+                                  std::optional<double> feedback_delay) {
+  std::uint64_t& seq = seq_[topic];
+  if (!restamp(bytes, Header{seq, now}, stamp, feedback_delay))
+    throw std::invalid_argument("send_prepared: not a buffer from encode_restampable");
+  if (!publisher_.send(topic, bytes)) return false;
+  ++seq;
+  last_bytes_ = topic.size() + bytes.size();
+  return true;
+}
+
 MessageReceiver::MessageReceiver(Subscriber* subscriber, const CodecOptions& options)
     : subscriber_(subscriber), options_(options) {}
 
@@ -30,8 +42,13 @@ std::optional<Incoming> MessageReceiver::receive(int timeout_ms) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     std::optional<Received> raw = subscriber_->receive(static_cast<int>(std::max<long>(0, left.count())));
     if (!raw) return std::nullopt;
+    const std::int64_t at = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                std::chrono::steady_clock::now().time_since_epoch()).count();
     if (tap_) tap_(*raw);
-    if (auto in = accept(std::move(*raw))) return in;
+    if (auto in = accept(std::move(*raw))) {
+      in->received_ns = at;
+      return in;
+    }
     if (std::chrono::steady_clock::now() >= deadline) return std::nullopt;
   }
 }
@@ -55,7 +72,9 @@ std::optional<Incoming> MessageReceiver::accept(Received raw) {
   ++stats_.received;
   const std::size_t bytes = raw.topic.size() + raw.payload.size();
   stats_.bytes += bytes;
-  return Incoming{std::move(raw.topic), std::move(*m), bytes};
+  const std::int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                              std::chrono::steady_clock::now().time_since_epoch()).count();
+  return Incoming{std::move(raw.topic), std::move(*m), bytes, now};
 }
 
 }  // namespace edgescene::net

@@ -25,6 +25,11 @@ class MessageSender {
   explicit MessageSender(Publisher& publisher, const CodecOptions& options = {});
   /// Encodes with the topic's next sequence number and `now` (sender clock); false when dropped at the HWM.
   bool send(const std::string& topic, const Body& body, Stamp now);
+  /// Sends a buffer from encode_restampable with its header rewritten (the topic's next sequence number,
+  /// `now`) and its stamp set to `stamp`: no encoding at send time. False when dropped at the HWM; throws
+  /// std::invalid_argument for a buffer that encode_restampable did not make.
+  bool send_prepared(const std::string& topic, Bytes& bytes, Stamp stamp, Stamp now,
+                     std::optional<double> feedback_delay = std::nullopt);
   /// Bytes (topic + payload) of the last successful send.
   std::size_t last_bytes() const { return last_bytes_; }
   Publisher& publisher() { return publisher_; }
@@ -40,6 +45,7 @@ struct Incoming {
   std::string topic;
   Message message;
   std::size_t bytes = 0;  ///< topic + payload
+  std::int64_t received_ns = 0;  ///< steady clock when the raw message was taken off the socket (before decoding)
 };
 
 struct ReceiverStats {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <Eigen/Core>  // Eigen::half: IEEE float16 conversions (round to nearest even)
+
 #include "messages_generated.h"
 
 namespace edgescene::net {
@@ -23,16 +25,104 @@ Eigen::Vector4d box4(const fb::Box4* b) {
 
 // ---- encode -------------------------------------------------------------------------------------
 
-Offset<fb::Pose25DList> put(FlatBufferBuilder& b, const PoseView& v, const CodecOptions&) {
+// ---- the quantised joint records (Keypoint25DQ, FeedbackJoint25DQ) ----------------------------------
+// Each value is quantised and checked: a person whose values do not fit (pixels beyond ±4096 px, a
+// covariance beyond float16 or no longer positive definite after rounding, depth beyond 65 m, conf
+// outside [0, 1]) is sent with the float record instead, so the compact record never changes a
+// message's meaning beyond its steps (bounds: kPixelStep / 2, float16's 2^-11 relative, 0.5 mm, 0.5/255).
+
+constexpr double kPixelStep = 1.0 / 8;  // px per int16 step
+constexpr double kMmStep = 1e-3;        // m per depth step
+
+std::optional<std::int16_t> q_px(double x) {
+  const double q = std::round(x / kPixelStep);
+  if (!(std::abs(q) <= 32767)) return std::nullopt;  // also NaN
+  return static_cast<std::int16_t>(q);
+}
+std::optional<std::uint16_t> q_half(double x) {
+  const Eigen::half h(static_cast<float>(x));
+  if (!Eigen::numext::isfinite(h)) return std::nullopt;
+  return Eigen::numext::bit_cast<std::uint16_t>(h);
+}
+float from_half(std::uint16_t bits) { return static_cast<float>(Eigen::numext::bit_cast<Eigen::half>(bits)); }
+// 0 stays 0 ("none"); a positive value never rounds to 0.
+std::optional<std::uint16_t> q_mm(double m) {
+  if (m == 0) return std::uint16_t{0};
+  const double q = std::round(m / kMmStep);
+  if (!(q >= 1 && q <= 65535)) return std::nullopt;
+  return static_cast<std::uint16_t>(q);
+}
+// 0 stays 0 ("missing"); any value in (0, 1] sends ≥ 1.
+std::optional<std::uint8_t> q_unit(double p) {
+  if (p == 0) return std::uint8_t{0};
+  if (!(p > 0 && p <= 1)) return std::nullopt;
+  return static_cast<std::uint8_t>(std::max(1L, std::lround(p * 255)));
+}
+bool spd(double xx, double xy, double yy) { return xx > 0 && xx * yy - xy * xy > 0; }
+
+struct HalfCov2 {
+  std::uint16_t xx, xy, yy;
+};
+// The covariance as float16s; nullopt when one does not fit or a positive definite one would stop being so.
+std::optional<HalfCov2> q_cov(const Eigen::Matrix2d& c) {
+  const auto xx = q_half(c(0, 0)), xy = q_half(c(0, 1)), yy = q_half(c(1, 1));
+  if (!xx || !xy || !yy) return std::nullopt;
+  if (spd(c(0, 0), c(0, 1), c(1, 1)) && !spd(from_half(*xx), from_half(*xy), from_half(*yy))) return std::nullopt;
+  return HalfCov2{*xx, *xy, *yy};
+}
+
+std::optional<fb::Keypoint25DQ> quantise(const Keypoint2D& k) {
+  const auto x = q_px(k.px.x()), y = q_px(k.px.y());
+  const auto cov = q_cov(k.cov);
+  const auto d = q_mm(k.depth), ds = q_mm(k.depth_sigma);
+  const auto c = q_unit(k.conf);
+  if (!x || !y || !cov || !d || !ds || !c) return std::nullopt;
+  return fb::Keypoint25DQ(*x, *y, cov->xx, cov->xy, cov->yy, *d, *ds, *c, k.occluded ? 1 : 0);
+}
+
+std::optional<fb::FeedbackJoint25DQ> quantise(const FeedbackJoint& j) {
+  const auto x = q_px(j.px.x()), y = q_px(j.px.y());
+  const auto cov = q_cov(j.cov);
+  const auto s = q_unit(j.score);
+  if (!x || !y || !cov || !s) return std::nullopt;
+  return fb::FeedbackJoint25DQ(*x, *y, cov->xx, cov->xy, cov->yy, *s, j.occluded ? 1 : 0);
+}
+
+// Every joint of a person quantised, or empty when one does not fit (the person goes as floats).
+template <class Q, class J, std::size_t N>
+bool quantise_all(const std::array<J, N>& joints, std::vector<Q>& out) {
+  out.clear();
+  for (const J& j : joints) {
+    const std::optional<Q> q = quantise(j);
+    if (!q) return false;
+    out.push_back(*q);
+  }
+  return true;
+}
+
+// ---- encode -------------------------------------------------------------------------------------
+
+Offset<fb::Pose25DList> put(FlatBufferBuilder& b, const PoseView& v, const CodecOptions& o) {
   std::vector<Offset<fb::Person25D>> persons;
   persons.reserve(v.persons.size());
   std::vector<fb::Keypoint25D> kps;
+  std::vector<fb::Keypoint25DQ> kqs;
   for (const auto& p : v.persons) {
+    const fb::Box4 bx = box4(p.box);
+    if (o.quantise_joints && quantise_all(p.keypoints, kqs)) {
+      auto q = b.CreateVectorOfStructs(kqs);
+      fb::Person25DBuilder pb(b);
+      pb.add_box(&bx);
+      pb.add_score(f(p.score));
+      pb.add_track_id(p.track_id);
+      pb.add_keypoints_q(q);
+      persons.push_back(pb.Finish());
+      continue;
+    }
     kps.clear();
     for (const auto& k : p.keypoints)
       kps.emplace_back(f(k.px.x()), f(k.px.y()), f(k.conf), f(k.cov(0, 0)), f(k.cov(0, 1)), f(k.cov(1, 1)),
                        f(k.depth), f(k.depth_sigma), k.occluded);
-    const fb::Box4 bx = box4(p.box);
     persons.push_back(fb::CreatePerson25D(b, &bx, f(p.score), p.track_id, b.CreateVectorOfStructs(kps)));
   }
   return fb::CreatePose25DList(b, b.CreateString(v.camera_id), v.stamp, f(v.feedback_delay), b.CreateVector(persons));
@@ -90,14 +180,24 @@ Offset<fb::SemanticCloud> put(FlatBufferBuilder& b, const SemanticCloud& c, cons
   return sb.Finish();
 }
 
-Offset<fb::Feedback> put(FlatBufferBuilder& b, const Feedback& fbk, const CodecOptions&) {
+Offset<fb::Feedback> put(FlatBufferBuilder& b, const Feedback& fbk, const CodecOptions& o) {
   std::vector<Offset<fb::FeedbackPerson>> persons;
   std::vector<fb::FeedbackJoint25D> js;
+  std::vector<fb::FeedbackJoint25DQ> qs;
   for (const auto& p : fbk.persons) {
+    const fb::Box4 bx = box4(p.box);
+    if (o.quantise_joints && quantise_all(p.joints, qs)) {
+      auto q = b.CreateVectorOfStructs(qs);
+      fb::FeedbackPersonBuilder pb(b);
+      pb.add_track_id(p.track_id);
+      pb.add_box(&bx);
+      pb.add_joints_q(q);
+      persons.push_back(pb.Finish());
+      continue;
+    }
     js.clear();
     for (const auto& j : p.joints)
       js.emplace_back(f(j.px.x()), f(j.px.y()), f(j.cov(0, 0)), f(j.cov(0, 1)), f(j.cov(1, 1)), f(j.score), j.occluded);
-    const fb::Box4 bx = box4(p.box);
     persons.push_back(fb::CreateFeedbackPerson(b, p.track_id, &bx, b.CreateVectorOfStructs(js)));
   }
   return fb::CreateFeedback(b, b.CreateString(fbk.camera_id), fbk.sensor_stamp, f(fbk.predicted_delay),
@@ -161,6 +261,7 @@ PoseView get(const fb::Pose25DList& m) {
       q.box = box4(p->box());
       q.score = p->score();
       q.track_id = p->track_id();
+      if (p->keypoints() && p->keypoints_q()) throw Invalid{"Pose25DList: a person with both keypoint records"};
       if (p->keypoints()) {
         if (p->keypoints()->size() > kNumJoints) throw Invalid{"Pose25DList: more keypoints than joint slots"};
         for (flatbuffers::uoffset_t j = 0; j < p->keypoints()->size(); ++j) {
@@ -174,6 +275,22 @@ PoseView get(const fb::Pose25DList& m) {
           o.depth = k->depth();
           o.depth_sigma = k->depth_sigma();
           o.occluded = k->occluded();
+        }
+      }
+      if (p->keypoints_q()) {
+        if (p->keypoints_q()->size() > kNumJoints) throw Invalid{"Pose25DList: more keypoints than joint slots"};
+        for (flatbuffers::uoffset_t j = 0; j < p->keypoints_q()->size(); ++j) {
+          const fb::Keypoint25DQ* k = p->keypoints_q()->Get(j);
+          if (k->flags() & ~1u) throw Invalid{"Pose25DList: unknown keypoint flag bits"};
+          const float xx = from_half(k->cxx()), xy = from_half(k->cxy()), yy = from_half(k->cyy());
+          if (!finite(xx) || !finite(xy) || !finite(yy)) throw Invalid{"Pose25DList: non-finite keypoint"};
+          Keypoint2D& o = q.keypoints[j];
+          o.px = Eigen::Vector2d(k->x(), k->y()) * kPixelStep;
+          o.conf = k->conf() / 255.0;
+          o.cov = cov2(xx, xy, yy);
+          o.depth = k->depth_mm() * kMmStep;
+          o.depth_sigma = k->depth_sigma_mm() * kMmStep;
+          o.occluded = k->flags() & 1u;
         }
       }
       v.persons.push_back(q);
@@ -238,6 +355,7 @@ Feedback get(const fb::Feedback& m) {
       FeedbackPerson q;
       q.track_id = p->track_id();
       q.box = box4(p->box());
+      if (p->joints() && p->joints_q()) throw Invalid{"Feedback: a person with both joint records"};
       if (p->joints()) {
         if (p->joints()->size() > kNumJoints) throw Invalid{"Feedback: more joints than joint slots"};
         for (flatbuffers::uoffset_t j = 0; j < p->joints()->size(); ++j) {
@@ -248,6 +366,19 @@ Feedback get(const fb::Feedback& m) {
           q.joints[j].cov = cov2(k->cxx(), k->cxy(), k->cyy());
           q.joints[j].score = k->score();
           q.joints[j].occluded = k->occluded();
+        }
+      }
+      if (p->joints_q()) {
+        if (p->joints_q()->size() > kNumJoints) throw Invalid{"Feedback: more joints than joint slots"};
+        for (flatbuffers::uoffset_t j = 0; j < p->joints_q()->size(); ++j) {
+          const fb::FeedbackJoint25DQ* k = p->joints_q()->Get(j);
+          if (k->flags() & ~1u) throw Invalid{"Feedback: unknown joint flag bits"};
+          const float xx = from_half(k->cxx()), xy = from_half(k->cxy()), yy = from_half(k->cyy());
+          if (!finite(xx) || !finite(xy) || !finite(yy)) throw Invalid{"Feedback: non-finite joint"};
+          q.joints[j].px = Eigen::Vector2d(k->x(), k->y()) * kPixelStep;
+          q.joints[j].cov = cov2(xx, xy, yy);
+          q.joints[j].score = k->score() / 255.0;
+          q.joints[j].occluded = k->flags() & 1u;
         }
       }
       out.persons.push_back(q);
@@ -324,8 +455,10 @@ float quantised_prob(float p) {
   return std::max(0.5f, static_cast<float>(std::lround(std::clamp(p, 0.f, 1.f) * 255.f))) / 255.f;
 }
 
-Bytes encode(const Body& body, const Header& header, const CodecOptions& options) {
+namespace {
+Bytes encode_with(const Body& body, const Header& header, const CodecOptions& options, bool force_defaults) {
   FlatBufferBuilder b(1024);
+  b.ForceDefaults(force_defaults);
   auto [type, offset] = std::visit(
       [&](const auto& m) -> std::pair<fb::Body, flatbuffers::Offset<void>> {
         using T = std::decay_t<decltype(m)>;
@@ -339,6 +472,43 @@ Bytes encode(const Body& body, const Header& header, const CodecOptions& options
       body);
   fb::FinishEnvelopeBuffer(b, fb::CreateEnvelope(b, header.seq, header.sent, type, offset));
   return {b.GetBufferPointer(), b.GetBufferPointer() + b.GetSize()};
+}
+}  // namespace
+
+Bytes encode(const Body& body, const Header& header, const CodecOptions& options) {
+  return encode_with(body, header, options, false);
+}
+
+Bytes encode_restampable(const Body& body, const CodecOptions& options) { return encode_with(body, {}, options, true); }
+
+bool restamp(std::span<std::uint8_t> bytes, const Header& header, Stamp stamp, std::optional<double> feedback_delay) {
+  if (bytes.size() < 8 || !fb::EnvelopeBufferHasIdentifier(bytes.data())) return false;
+  flatbuffers::Verifier verifier(bytes.data(), bytes.size());
+  if (!fb::VerifyEnvelopeBuffer(verifier)) return false;
+  auto* e = flatbuffers::GetMutableRoot<flatbuffers::Table>(bytes.data());
+  const auto* env = fb::GetEnvelope(bytes.data());
+  auto* body = const_cast<flatbuffers::Table*>(static_cast<const flatbuffers::Table*>(env->body()));
+  if (!body) return false;
+  flatbuffers::voffset_t field = 0;
+  switch (env->body_type()) {
+    case fb::Body_Pose25DList: field = fb::Pose25DList::VT_STAMP; break;
+    case fb::Body_SemanticCloud: field = fb::SemanticCloud::VT_STAMP; break;
+    case fb::Body_Feedback: field = fb::Feedback::VT_SENSOR_STAMP; break;
+    case fb::Body_Persons3D: field = fb::Persons3D::VT_STAMP; break;
+    case fb::Body_MapUpdate: field = fb::MapUpdate::VT_STAMP; break;
+    default: return false;
+  }
+  const bool delay = feedback_delay && env->body_type() == fb::Body_Pose25DList;
+  if (feedback_delay && (!delay || !std::isfinite(*feedback_delay))) return false;
+  // Every field present (forced defaults) or nothing is written.
+  if (!e->GetAddressOf(fb::Envelope::VT_SEQ) || !e->GetAddressOf(fb::Envelope::VT_SENT) || !body->GetAddressOf(field) ||
+      (delay && !body->GetAddressOf(fb::Pose25DList::VT_FEEDBACK_DELAY)))
+    return false;
+  e->SetField<std::uint64_t>(fb::Envelope::VT_SEQ, header.seq);
+  e->SetField<std::int64_t>(fb::Envelope::VT_SENT, header.sent);
+  body->SetField<std::int64_t>(field, stamp);
+  if (delay) body->SetField<float>(fb::Pose25DList::VT_FEEDBACK_DELAY, f(*feedback_delay));
+  return true;
 }
 
 std::optional<Message> decode(std::span<const std::uint8_t> bytes, std::string* why, const CodecOptions& options) {

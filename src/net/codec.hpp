@@ -42,10 +42,25 @@ struct CodecOptions {
                               ///< poses under 1 % of its raw stream (measured, docs/network.md); the
                               ///< segmentation's mass beyond the third class is spread evenly
   int max_classes = 255;      ///< decode rejects clouds with more classes (the taxonomy has 16)
+  /// Pose keypoints and feedback joints as the quantised records (16 B / 12 B instead of 36 B / 28 B:
+  /// pixels 1/8 px, covariance float16, depth 1 mm, conf 1/255; schemas/messages.fbs). A person whose
+  /// values do not fit goes as floats. false: the float records only (what recordings before them hold;
+  /// decode reads both either way).
+  bool quantise_joints = true;
 };
 
 /// Throws std::invalid_argument for a SemanticCloud that is not consistent().
 Bytes encode(const Body& body, const Header& header = {}, const CodecOptions& options = {});
+
+/// As encode(), with every scalar stored (FlatBuffers leaves out default values), so that restamp() can
+/// rewrite the header and the stamp in place: a sender that publishes prepared outputs again and again
+/// (`bench latency`'s precomputed sensors) pays the encoding once, not at every send.
+Bytes encode_restampable(const Body& body, const CodecOptions& options = {});
+/// Rewrites the header and the body's stamp (PoseView / SemanticCloud / Persons3D / MapUpdate `stamp`,
+/// Feedback `sensor_stamp`) of a buffer from encode_restampable, and a pose list's feedback_delay (s) when
+/// given. False (bytes untouched) when the buffer fails the verifier or lacks one of the fields.
+bool restamp(std::span<std::uint8_t> bytes, const Header& header, Stamp stamp,
+             std::optional<double> feedback_delay = std::nullopt);
 
 /// The message, or nullopt with `why` set when the bytes are not a valid message.
 std::optional<Message> decode(std::span<const std::uint8_t> bytes, std::string* why = nullptr,

@@ -17,7 +17,14 @@ namespace edgescene::net {
 struct SensorLinkOptions {
   std::string backend = "tcp://127.0.0.1:5555";  ///< the backend's listen endpoint
   SocketOptions sockets;
+  CodecOptions codec;  ///< how pose lists and clouds are encoded (defaults: codec.hpp)
   int pending = 64;  ///< sent stamps remembered for the round trip (2 s at 30 Hz ≫ any sane loop delay)
+};
+
+/// One pose list's loop on this process's steady clock: published → its feedback taken off the socket.
+struct LoopSample {
+  Stamp stamp = 0;  ///< the pose list's stamp (echoed by the feedback)
+  std::int64_t sent_ns = 0, received_ns = 0;
 };
 
 struct SensorLinkStats {
@@ -33,6 +40,10 @@ class SensorLink {
 
   bool send(const PoseView& view);
   bool send(const SemanticCloud& cloud);
+  /// A pose list / cloud prepared with encode_restampable, sent under `stamp` (no encoding at send time);
+  /// the pose list reports `feedback_delay` (s, −1 = none).
+  bool send_prepared_poses(Bytes& bytes, Stamp stamp, double feedback_delay);
+  bool send_prepared_cloud(Bytes& bytes, Stamp stamp);
   /// The next feedback within timeout_ms (bad messages counted and skipped); updates the round trip.
   std::optional<Feedback> poll_feedback(int timeout_ms);
   Subscriber& feedback_socket() { return *sub_; }
@@ -41,7 +52,9 @@ class SensorLink {
   double last_round_trip() const { return last_rtt_; }
   /// Every loop latency measured so far (ms).
   const std::vector<double>& round_trips_ms() const { return rtts_ms_; }
-  void clear_round_trips() { rtts_ms_.clear(); }
+  /// The same loops with their stamps and clock readings (to join with the backend's LoopTrace).
+  const std::vector<LoopSample>& loops() const { return loops_; }
+  void clear_round_trips() { rtts_ms_.clear(), loops_.clear(); }
   const SensorLinkStats& stats() const { return stats_; }
   const ReceiverStats& feedback_stats() const { return receiver_->stats(); }
 
@@ -55,7 +68,9 @@ class SensorLink {
   std::deque<std::pair<Stamp, std::int64_t>> sent_;  // (pose stamp, steady ns at send)
   double last_rtt_ = -1;
   std::vector<double> rtts_ms_;
+  std::vector<LoopSample> loops_;
   SensorLinkStats stats_;
+  void sent_poses(Stamp stamp, std::int64_t now);
 };
 
 }  // namespace edgescene::net

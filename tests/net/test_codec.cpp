@@ -1,6 +1,7 @@
 // Schema round trips, the cloud's quantisation, and the verifier on truncated/garbled buffers.
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <numeric>
 #include <random>
 
@@ -34,9 +35,15 @@ PoseView sample_view() {
   return v;
 }
 
+CodecOptions float_records() {
+  CodecOptions o;
+  o.quantise_joints = false;
+  return o;
+}
+
 template <class T>
-T round_trip(const T& in, Header h = {}) {
-  const Bytes b = encode(in, h);
+T round_trip(const T& in, Header h = {}, const CodecOptions& options = {}) {
+  const Bytes b = encode(in, h, options);
   std::string why;
   auto m = decode(b, &why);
   EXPECT_TRUE(m) << why;
@@ -46,9 +53,10 @@ T round_trip(const T& in, Header h = {}) {
   return std::get<T>(m->body);
 }
 
-TEST(Codec, PoseListRoundTrip) {
+// The float record (the only one before Keypoint25DQ; old recordings hold it) still round-trips.
+TEST(Codec, PoseListFloatRecordRoundTrip) {
   const PoseView in = sample_view();
-  const PoseView out = round_trip(in, Header{41, 99});
+  const PoseView out = round_trip(in, Header{41, 99}, float_records());
   EXPECT_EQ(out.camera_id, in.camera_id);
   EXPECT_EQ(out.stamp, in.stamp);
   EXPECT_NEAR(out.feedback_delay, in.feedback_delay, 1e-7);
@@ -68,6 +76,197 @@ TEST(Codec, PoseListRoundTrip) {
       EXPECT_EQ(a.occluded, b.occluded);
     }
   }
+}
+
+// Bounds of the quantised record: half a step of each field (pixels 1/8 px, depth 1 mm, conf 1/255),
+// float16's half-ulp (2^-11 relative) on the covariance; flags and missing joints exact.
+void expect_within_steps(const Keypoint2D& a, const Keypoint2D& b) {
+  EXPECT_EQ(a.valid(), b.valid());
+  EXPECT_LE((a.px - b.px).cwiseAbs().maxCoeff(), 1.0 / 16 + 1e-9);
+  EXPECT_LE(std::abs(a.conf - b.conf), 0.5 / 255 + 1e-9);
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 2; ++c) EXPECT_LE(std::abs(a.cov(r, c) - b.cov(r, c)), std::abs(a.cov(r, c)) * 0x1p-11 + 1e-9);
+  EXPECT_EQ(b.cov(0, 1), b.cov(1, 0));
+  EXPECT_LE(std::abs(a.depth - b.depth), 0.0005 + 1e-9);
+  EXPECT_LE(std::abs(a.depth_sigma - b.depth_sigma), 0.0005 + 1e-9);
+  EXPECT_EQ(a.depth > 0, b.depth > 0);
+  EXPECT_EQ(a.occluded, b.occluded);
+}
+
+TEST(Codec, PoseListQuantisedRecordBoundsAndSize) {
+  const PoseView in = sample_view();
+  const PoseView out = round_trip(in, Header{41, 99});  // the default: quantised
+  EXPECT_EQ(out.camera_id, in.camera_id);
+  EXPECT_EQ(out.stamp, in.stamp);
+  ASSERT_EQ(out.persons.size(), in.persons.size());
+  for (std::size_t p = 0; p < in.persons.size(); ++p) {
+    EXPECT_EQ(out.persons[p].track_id, in.persons[p].track_id);
+    EXPECT_NEAR(out.persons[p].score, in.persons[p].score, 1e-6);
+    for (int j = 0; j < kNumJoints; ++j) expect_within_steps(in.persons[p].keypoints[j], out.persons[p].keypoints[j]);
+  }
+  // 20 B less per joint slot (36 → 16), give or take the vectors' alignment padding.
+  const std::size_t slots = in.persons.size() * kNumJoints;
+  const std::size_t saved = encode(in, {}, float_records()).size() - encode(in).size();
+  EXPECT_GE(saved, 20 * slots - 8 * in.persons.size());
+  EXPECT_LE(saved, 20 * slots + 8 * in.persons.size());
+}
+
+TEST(Codec, QuantisedRecordKeepsSmallValuesAndEdges) {
+  PoseView v;
+  v.camera_id = "cam_00";
+  Person2D p;
+  Keypoint2D& k = p.keypoints[0];
+  k.px = {4095.8, -4095.9};  // the range's edges
+  k.conf = 1e-4;             // tiny but present: must not become "missing"
+  k.cov << 0.3, -0.299, -0.299, 0.3;  // positive definite, nearly singular: still so after float16
+  k.depth = 0.0012;
+  k.depth_sigma = 0.15;
+  k.occluded = true;
+  v.persons.push_back(p);
+  const Keypoint2D o = round_trip(v).persons[0].keypoints[0];
+  EXPECT_TRUE(o.valid());
+  EXPECT_LE(o.conf, 1.0 / 255 + 1e-12);
+  EXPECT_LE((o.px - k.px).cwiseAbs().maxCoeff(), 1.0 / 16 + 1e-9);
+  EXPECT_GT(o.cov(0, 0) * o.cov(1, 1) - o.cov(0, 1) * o.cov(1, 0), 0);  // still positive definite
+  EXPECT_NEAR(o.depth, 0.001, 1e-12);
+  EXPECT_TRUE(o.occluded);
+}
+
+// A person whose values do not fit the quantised record is sent as floats, exactly as before; the
+// other persons of the list stay quantised.
+TEST(Codec, UnrepresentablePersonsFallBackToTheFloatRecord) {
+  const PoseView base = sample_view();
+  auto bytes_with = [&](auto change) {
+    PoseView v = base;
+    change(v.persons[1].keypoints[4]);
+    const PoseView out = round_trip(v);
+    const Keypoint2D &a = v.persons[1].keypoints[4], &b = out.persons[1].keypoints[4];
+    EXPECT_NEAR((a.px - b.px).norm(), 0, 1e-3);  // float precision, not 1/8 px
+    EXPECT_NEAR(a.conf, b.conf, 1e-6);
+    EXPECT_NEAR((a.cov - b.cov).norm(), 0, 1e-4 * a.cov.norm());
+    EXPECT_NEAR(a.depth, b.depth, 1e-5);
+    for (int j = 0; j < kNumJoints; ++j) expect_within_steps(v.persons[0].keypoints[j], out.persons[0].keypoints[j]);
+    return encode(v).size();
+  };
+  const std::size_t quantised = encode(base).size();
+  const std::size_t one_float_person = 20 * kNumJoints;  // 36 B instead of 16 B per slot
+  for (auto change : std::vector<std::function<void(Keypoint2D&)>>{
+           [](Keypoint2D& k) { k.px.x() = 5000.3; },                      // beyond ±4096 px
+           [](Keypoint2D& k) { k.px.y() = -4200; },
+           [](Keypoint2D& k) { k.cov << 7e4, 0, 0, 1; },                   // beyond float16
+           [](Keypoint2D& k) { k.cov << 1, 1 - 1e-6, 1 - 1e-6, 1; },        // would stop being positive definite
+           [](Keypoint2D& k) { k.depth = 70.0; },                          // beyond 65.535 m
+           [](Keypoint2D& k) { k.depth = 0.0002; },                        // would round to "none"
+           [](Keypoint2D& k) { k.conf = 1.5; }}) {                         // outside [0, 1]
+    const std::size_t n = bytes_with(change);
+    EXPECT_NEAR(static_cast<double>(n), static_cast<double>(quantised + one_float_person), 32.0);  // + its own vtable, padding
+  }
+}
+
+TEST(Codec, FeedbackQuantisedRecordBoundsAndFallback) {
+  Feedback f;
+  f.camera_id = "cam_03";
+  f.sensor_stamp = 42;
+  f.predicted_delay = 0.05;
+  for (int p = 0; p < 2; ++p) {
+    FeedbackPerson fp;
+    fp.track_id = 7 + p;
+    for (int j = 0; j < kNumJoints; j += 2) {
+      fp.joints[j].px = {10.3 + 41.7 * j, 470.9 - 13.1 * j};
+      fp.joints[j].score = 0.05 * j;
+      fp.joints[j].occluded = j % 3 == 0;
+      fp.joints[j].cov << 9 + j, 1.5, 1.5, 16;
+    }
+    fp.box = {1, 2, 300, 400};
+    f.persons.push_back(fp);
+  }
+  f.persons[1].joints[4].px.x() = -9000;  // a prediction far outside the image: that person goes as floats
+  const Feedback g = round_trip(f);
+  ASSERT_EQ(g.persons.size(), 2u);
+  for (int j = 0; j < kNumJoints; ++j) {
+    const FeedbackJoint &a = f.persons[0].joints[j], &b = g.persons[0].joints[j];
+    EXPECT_EQ(a.valid(), b.valid()) << j;
+    EXPECT_LE((a.px - b.px).cwiseAbs().maxCoeff(), 1.0 / 16 + 1e-9);
+    EXPECT_LE(std::abs(a.score - b.score), 0.5 / 255 + 1e-9);
+    EXPECT_LE((a.cov - b.cov).cwiseAbs().maxCoeff(), a.cov.cwiseAbs().maxCoeff() * 0x1p-11 + 1e-9);
+    EXPECT_EQ(a.occluded, b.occluded);
+  }
+  EXPECT_NEAR(g.persons[1].joints[4].px.x(), -9000, 1e-3);
+  EXPECT_NEAR(g.persons[1].joints[6].px.x(), f.persons[1].joints[6].px.x(), 1e-4);  // float, not 1/8 px
+  EXPECT_LT(encode(f).size(), encode(f, {}, float_records()).size());
+  const Feedback h = round_trip(f, {}, float_records());
+  EXPECT_NEAR(h.persons[0].joints[2].px.x(), f.persons[0].joints[2].px.x(), 1e-4);
+}
+
+// Malformed-but-verifiable quantised records are rejected with the reason.
+TEST(Codec, MalformedQuantisedRecordsAreRejected) {
+  auto pose = [](std::uint16_t cxx, std::uint8_t flags, bool both) {
+    flatbuffers::FlatBufferBuilder b;
+    std::vector<fb::Keypoint25DQ> q{fb::Keypoint25DQ(80, 80, cxx, 0, 0x3c00, 2500, 150, 200, flags)};
+    std::vector<fb::Keypoint25D> k{fb::Keypoint25D(10, 10, 0.8f, 1, 0, 1, 2.5f, 0.15f, false)};
+    auto qv = b.CreateVectorOfStructs(q);
+    auto kv = b.CreateVectorOfStructs(k);
+    fb::Person25DBuilder pb(b);
+    pb.add_keypoints_q(qv);
+    if (both) pb.add_keypoints(kv);
+    auto person = pb.Finish();
+    auto persons = b.CreateVector(std::vector{person});
+    auto list = fb::CreatePose25DList(b, b.CreateString("cam_00"), 1, -1.f, persons);
+    fb::FinishEnvelopeBuffer(b, fb::CreateEnvelope(b, 0, 0, fb::Body_Pose25DList, list.Union()));
+    std::string why;
+    const auto m = decode(std::span(b.GetBufferPointer(), b.GetSize()), &why);
+    return m ? std::string() : why;
+  };
+  EXPECT_EQ(pose(0x3c00, 1, false), "");  // the valid reference: cov 1 px², occluded
+  EXPECT_NE(pose(0x7c00, 0, false).find("non-finite"), std::string::npos);  // +inf
+  EXPECT_NE(pose(0x7e00, 0, false).find("non-finite"), std::string::npos);  // NaN
+  EXPECT_NE(pose(0x3c00, 2, false).find("flag"), std::string::npos);
+  EXPECT_NE(pose(0x3c00, 0, true).find("both"), std::string::npos);
+}
+
+SemanticCloud random_cloud_for_restamp() {
+  SemanticCloud c;
+  c.sensor_id = "cam_04";
+  c.stamp = 1;
+  for (int i = 0; i < 50; ++i) c.push_back_label({0.1f * i, 1.f, 2.f}, i % 16, 0.8f);
+  return c;
+}
+
+// A prepared buffer re-stamped in place decodes exactly like a fresh encoding with that header and stamp.
+TEST(Codec, RestampRewritesHeaderStampAndDelayInPlace) {
+  PoseView v = sample_view();
+  Bytes prepared = encode_restampable(v);
+  ASSERT_TRUE(restamp(prepared, Header{0, 0}, 0));  // defaults are stored: zeros can be rewritten too
+  ASSERT_TRUE(restamp(prepared, Header{17, 5'000}, 987'654'321, 0.031));
+  v.stamp = 987'654'321;
+  v.feedback_delay = 0.031;
+  const auto a = decode(prepared), b = decode(encode(v, Header{17, 5'000}));
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->header.seq, 17u);
+  EXPECT_EQ(a->header.sent, 5'000);
+  const auto &x = std::get<PoseView>(a->body), &y = std::get<PoseView>(b->body);
+  EXPECT_EQ(x.stamp, 987'654'321);
+  EXPECT_EQ(x.feedback_delay, y.feedback_delay);
+  ASSERT_EQ(x.persons.size(), y.persons.size());
+  for (std::size_t p = 0; p < x.persons.size(); ++p)
+    for (int j = 0; j < kNumJoints; ++j) EXPECT_EQ(x.persons[p].keypoints[j].px, y.persons[p].keypoints[j].px);
+
+  SemanticCloud c = random_cloud_for_restamp();
+  Bytes cb = encode_restampable(c);
+  ASSERT_TRUE(restamp(cb, Header{3, 4}, 55));
+  EXPECT_FALSE(restamp(cb, Header{3, 4}, 55, 0.01));  // a delay only belongs to pose lists
+  const auto m = decode(cb);
+  ASSERT_TRUE(m);
+  EXPECT_EQ(std::get<SemanticCloud>(m->body).stamp, 55);
+  EXPECT_EQ(std::get<SemanticCloud>(m->body).size(), c.size());
+
+  // A plain encoding leaves default-valued fields out: refused, bytes untouched. So is garbage.
+  Bytes plain = encode(sample_view());
+  const Bytes before = plain;
+  EXPECT_FALSE(restamp(plain, Header{1, 1}, 1));
+  EXPECT_EQ(plain, before);
+  Bytes junk(64, 0xab);
+  EXPECT_FALSE(restamp(junk, Header{1, 1}, 1));
 }
 
 SemanticCloud random_cloud(int n, std::uint32_t seed) {
@@ -198,16 +397,22 @@ TEST(Codec, FeedbackPersonsMapRoundTrip) {
 }
 
 TEST(Codec, VerifierRejectsEveryTruncation) {
-  const Bytes b = encode(sample_view());
-  for (std::size_t n = 0; n < b.size(); ++n) {
-    std::string why;
-    EXPECT_FALSE(decode(std::span(b.data(), n), &why)) << "truncated to " << n << " of " << b.size();
-    EXPECT_FALSE(why.empty());
+  for (const CodecOptions& o : {CodecOptions{}, float_records()}) {
+    const Bytes b = encode(sample_view(), {}, o);
+    for (std::size_t n = 0; n < b.size(); ++n) {
+      std::string why;
+      EXPECT_FALSE(decode(std::span(b.data(), n), &why)) << "truncated to " << n << " of " << b.size();
+      EXPECT_FALSE(why.empty());
+    }
   }
 }
 
-TEST(Codec, GarbledBuffersNeverCrashAndAreMostlyRejected) {
-  const Bytes good = encode(sample_view());
+class GarbledBuffers : public ::testing::TestWithParam<bool> {};
+
+TEST_P(GarbledBuffers, NeverCrashAndAreMostlyRejected) {
+  CodecOptions o;
+  o.quantise_joints = GetParam();
+  const Bytes good = encode(sample_view(), {}, o);
   std::mt19937 rng(11);
   int rejected = 0;
   const int trials = 2000;
@@ -220,9 +425,12 @@ TEST(Codec, GarbledBuffersNeverCrashAndAreMostlyRejected) {
       ++rejected;
       continue;
     }
-    if (const auto* v = std::get_if<PoseView>(&m->body))  // accepted: every number is finite
+    if (const auto* v = std::get_if<PoseView>(&m->body)) {  // accepted: every number is finite
       for (const auto& p : v->persons)
-        for (const auto& k : p.keypoints) ASSERT_TRUE(k.px.allFinite() && std::isfinite(k.conf) && k.cov.allFinite());
+        for (const auto& k : p.keypoints) {
+          ASSERT_TRUE(k.px.allFinite() && std::isfinite(k.conf) && k.cov.allFinite());
+        }
+    }
   }
   // A flipped byte inside a float payload is still a valid buffer; offsets and sizes are what the
   // verifier guards. Expect a good share rejected, and nothing accepted that breaks the invariants.
@@ -231,6 +439,8 @@ TEST(Codec, GarbledBuffersNeverCrashAndAreMostlyRejected) {
   for (auto& x : random) x = static_cast<std::uint8_t>(rng());
   EXPECT_FALSE(decode(random));
 }
+INSTANTIATE_TEST_SUITE_P(Codec, GarbledBuffers, ::testing::Values(true, false),
+                         [](const auto& i) { return i.param ? "Quantised" : "FloatRecords"; });
 
 TEST(Codec, InconsistentCloudsAreRefusedOnBothSides) {
   SemanticCloud c;
