@@ -35,6 +35,9 @@ nlohmann::json run_one(const LatencyArgs& a, int n) {
   bo.service.listen = "tcp://127.0.0.1:" + std::to_string(a.port);
   bo.service.trace_loops = 1 << 18;  // every loop of a run (≈ 30 Hz × N × (warm-up + duration)) for the stage breakdown
   LiveBackend backend(world.rig, bo);
+  // The pose pipeline's own stage timings of every fused frame set (what "fusion" in the breakdown is made of).
+  auto timings = std::make_shared<std::vector<pose3d::StageTimings>>();
+  backend.on_result([timings](const pose3d::PoseFrameResult& r) { timings->push_back(r.timings); });
   backend.start();
   SimSensorRunOptions so;
   so.duration_s = a.duration;
@@ -58,6 +61,16 @@ nlohmann::json run_one(const LatencyArgs& a, int n) {
   j["fused_frames"] = b.value("fused_frames", 0L);
   j["backend"] = b;
   j["stages"] = stage_breakdown(report, backend.service().loop_traces());
+  nlohmann::json ps = nlohmann::json::object();
+  using T = pose3d::StageTimings;
+  for (auto [name, field] : {std::pair{"sync", &T::sync_ms}, {"associate", &T::associate_ms}, {"triangulate", &T::triangulate_ms},
+                             {"skeleton", &T::skeleton_ms}, {"track", &T::track_ms}, {"predict", &T::predict_ms},
+                             {"feedback", &T::feedback_ms}}) {
+    std::vector<double> v;
+    for (const T& t : *timings) v.push_back(t.*field);
+    ps[name] = {{"p50_ms", percentile(v, 0.5)}, {"p99_ms", percentile(v, 0.99)}};
+  }
+  j["stages"]["fusion_parts"] = ps;
   j["target_p99_ms"] = kTargetP99Ms;
   j["target_raw_pct"] = kTargetRawPct;
   return j;

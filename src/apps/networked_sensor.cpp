@@ -108,6 +108,7 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
     const std::int64_t next_due = frame_due_ns(world, k + 1);
     const std::int64_t cloud_after = now_ns() + 10'000'000;
     bool clouds_done = false;
+    std::vector<int> ready;
     auto send_clouds = [&] {
       for (std::size_t i = 0; i < links.size(); ++i) {
         if (clouds[i]) links[i]->send(*clouds[i]), clouds[i].reset();
@@ -122,14 +123,15 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
       }
       const std::int64_t left = next_due - now_ns();
       if (left <= 0) break;
-      const int ready = net::Subscriber::wait_any(subs, static_cast<int>(std::max<std::int64_t>(1, left / 1'000'000)));
-      if (ready < 0) continue;
-      while (auto fb = links[ready]->poll_feedback(0)) {
-        // Precomputed outputs do not depend on feedback: applying it would only add work on this thread,
-        // which stands in for 20 sensors' own CPUs, between the other sensors' feedback arrivals.
-        if (cache.empty()) nodes[ready].apply(*fb, now_ns());  // the sensor's clock at arrival
-        if (awaiting[ready] != 0 && fb->sensor_stamp == awaiting[ready]) awaiting[ready] = 0, --outstanding;
-      }
+      // One poll for all sockets, then every ready one drained (the backend answers all sensors at once).
+      if (!net::Subscriber::wait_ready(subs, static_cast<int>(std::max<std::int64_t>(1, left / 1'000'000)), ready)) continue;
+      for (const int r : ready)
+        while (auto fb = links[r]->poll_feedback(0)) {
+          // Precomputed outputs do not depend on feedback: applying it would only add work on this thread,
+          // which stands in for 20 sensors' own CPUs, between the other sensors' feedback arrivals.
+          if (cache.empty()) nodes[r].apply(*fb, now_ns());  // the sensor's clock at arrival
+          if (awaiting[r] != 0 && fb->sensor_stamp == awaiting[r]) awaiting[r] = 0, --outstanding;
+        }
     }
     send_clouds();
     // Skip frames the machine could not render on time (a camera drops frames too): counted, reported.

@@ -229,6 +229,17 @@ int Subscriber::wait_any(std::span<Subscriber* const> subscribers, int timeout_m
   return -1;
 }
 
+bool Subscriber::wait_ready(std::span<Subscriber* const> subscribers, int timeout_ms, std::vector<int>& ready) {
+  thread_local std::vector<zmq::pollitem_t> items;
+  items.clear();
+  for (Subscriber* s : subscribers) items.push_back({s->impl_->socket.handle(), 0, ZMQ_POLLIN, 0});
+  poll_items(items.data(), items.size(), timeout_ms);
+  ready.clear();
+  for (std::size_t i = 0; i < items.size(); ++i)
+    if (items[i].revents & ZMQ_POLLIN) ready.push_back(static_cast<int>(i));
+  return !ready.empty();
+}
+
 std::string next_port(const std::string& endpoint) {
   const auto colon = endpoint.rfind(':');
   if (colon == std::string::npos || endpoint.rfind("tcp://", 0) != 0)

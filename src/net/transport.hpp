@@ -92,6 +92,9 @@ class Subscriber {
   long malformed() const { return malformed_; }
   /// Waits at most timeout_ms until one of `subscribers` has a message; its index, or −1 on timeout.
   static int wait_any(std::span<Subscriber* const> subscribers, int timeout_ms);
+  /// Waits like wait_any and fills `ready` with the indices of every subscriber that has a message (one
+  /// poll for all, so that a thread serving many sockets drains them in one pass); false on timeout.
+  static bool wait_ready(std::span<Subscriber* const> subscribers, int timeout_ms, std::vector<int>& ready);
 
  private:
   struct Impl;
