@@ -14,14 +14,7 @@ bool occluded(const VoxelMap& map, const Eigen::Vector3d& camera_center, const E
   const double near_cam2 = options.ignore_near_camera * options.ignore_near_camera;
   const double near_joint2 = options.ignore_near_joint * options.ignore_near_joint;
   int hits = 0;
-  // Jumps across empty 8³ blocks (as the integration's free-space rays): a ray through the open hall
-  // touches a few dozen blocks instead of ~100 voxels. Only stored voxels can count as hits, and an
-  // empty block holds none, so the result is the plain walk's up to the corner-tie rounding after a
-  // jump (ray_traversal.hpp).
-  traverse_skipping<OccupancyFilter::kBlockShift>(
-      camera_center * inv, end,
-      [&](std::int32_t bx, std::int32_t by, std::int32_t bz) { return map.filter().block_empty(bx, by, bz); },
-      [&](std::int32_t x, std::int32_t y, std::int32_t z) {
+  traverse_voxels(camera_center * inv, end, [&](std::int32_t x, std::int32_t y, std::int32_t z) {
     if (!map.maybe_stored(x, y, z)) return true;
     const Eigen::Vector3d c = map.center_of({x, y, z});
     if ((c - camera_center).squaredNorm() < near_cam2 || (c - joint).squaredNorm() < near_joint2) return true;
