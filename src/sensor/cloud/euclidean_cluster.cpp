@@ -1,4 +1,5 @@
 #include "sensor/cloud/euclidean_cluster.hpp"
+#include "sensor/cloud/squared_distance.hpp"
 
 #include <algorithm>
 #include <array>
@@ -8,16 +9,8 @@
 namespace edgescene::sensor::cloud {
 namespace {
 
-// Same operation order as nanoflann's L2_Simple_Adaptor (the KD-tree this replaced), so the
-// membership test d² < r² decides exactly as its radius search did.
-inline float dist2(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
-  float r = 0;
-  const float d0 = a.x() - b.x(), d1 = a.y() - b.y(), d2 = a.z() - b.z();
-  r += d0 * d0;
-  r += d1 * d1;
-  r += d2 * d2;
-  return r;
-}
+// The membership test d² < r² decides exactly as the KD-tree (nanoflann) this replaced.
+inline float dist2(const Eigen::Vector3f& a, const Eigen::Vector3f& b) { return squared_distance(a, b); }
 
 constexpr std::size_t kMaxCells = std::size_t(1) << 21;  // dense grid cap (8 MB of offsets); the cell grows beyond
 

@@ -1,4 +1,5 @@
 #include "sensor/cloud/grid_knn.hpp"
+#include "sensor/cloud/squared_distance.hpp"
 
 #include <algorithm>
 #include <array>
@@ -101,15 +102,8 @@ struct Offset {
   int g;               // Σ max(|d| − 1, 0)²: lower bound of the distance in cells², for any query in its cell
 };
 
-inline float dist2(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
-  // Same operation order as nanoflann's L2_Simple_Adaptor.
-  float r = 0;
-  const float d0 = a.x() - b.x(), d1 = a.y() - b.y(), d2 = a.z() - b.z();
-  r += d0 * d0;
-  r += d1 * d1;
-  r += d2 * d2;
-  return r;
-}
+// The membership test d² < r² decides exactly as the KD-tree (nanoflann) this replaced.
+inline float dist2(const Eigen::Vector3f& a, const Eigen::Vector3f& b) { return squared_distance(a, b); }
 
 }  // namespace
 

@@ -133,13 +133,18 @@ TEST(GridKnn, HugeExtentGrowsTheCell) {
   expect_identical(m, brute_force(pts, 9));
 }
 
-TEST(GridKnn, OutlierFilterOnTheRoomFrameEqualsTheKdTreeVersion) {
+// The bench's 848×480 room frame, voxel-filtered at 5 cm.
+std::vector<Eigen::Vector3f> room_frame_voxels() {
   const sim::DepthFrame f = sim::render_depth(sim::furnished_room(), sim::d455_bench_pose());
   DepthImage d(f.width, f.height, 1);
   d.data = f.depth;
   Eigen::Matrix3d K;
   K << f.camera.fx, 0, f.camera.cx, 0, f.camera.fy, f.camera.cy, 0, 0, 1;
-  std::vector<Eigen::Vector3f> vox = voxel_filter(depth_to_points(d, K).points);
+  return voxel_filter(depth_to_points(d, K).points);
+}
+
+TEST(GridKnn, OutlierFilterOnTheRoomFrameEqualsTheKdTreeVersion) {
+  std::vector<Eigen::Vector3f> vox = room_frame_voxels();
   // Add measured-like noise: flying pixels in front of the surfaces.
   std::mt19937 rng(5);
   std::uniform_int_distribution<std::size_t> pick(0, vox.size() - 1);
@@ -162,12 +167,7 @@ TEST(GridKnn, OutlierFilterOnTheRoomFrameEqualsTheKdTreeVersion) {
 TEST(GridKnn, ThreadsGiveBitIdenticalResults) {
   // The room frame (cells of every occupancy) plus isolated points that take the shell and KD-tree
   // paths in different slices: every thread count gives the single-threaded bits, stats included.
-  const sim::DepthFrame f = sim::render_depth(sim::furnished_room(), sim::d455_bench_pose());
-  DepthImage d(f.width, f.height, 1);
-  d.data = f.depth;
-  Eigen::Matrix3d K;
-  K << f.camera.fx, 0, f.camera.cx, 0, f.camera.fy, f.camera.cy, 0, 0, 1;
-  std::vector<Eigen::Vector3f> vox = voxel_filter(depth_to_points(d, K).points);
+  std::vector<Eigen::Vector3f> vox = room_frame_voxels();
   std::mt19937 rng(11);
   std::uniform_int_distribution<std::size_t> pick(0, vox.size() - 1);
   for (int i = 0; i < 100; ++i) vox.push_back(vox[pick(rng)] * 0.7f);
