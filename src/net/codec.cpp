@@ -249,6 +249,16 @@ Eigen::Matrix2d cov2(float xx, float xy, float yy) {
   return c;
 }
 
+// The checks both quantised joint records share: only the occluded flag bit is known, and the
+// float16 covariance must be finite. Returns the covariance.
+template <class Record>
+Eigen::Matrix2d checked_half_cov(const Record& k, const char* message, const char* joint) {
+  if (k.flags() & ~1u) throw Invalid{std::string(message) + ": unknown " + joint + " flag bits"};
+  const float xx = from_half(k.cxx()), xy = from_half(k.cxy()), yy = from_half(k.cyy());
+  if (!finite(xx) || !finite(xy) || !finite(yy)) throw Invalid{std::string(message) + ": non-finite " + joint};
+  return cov2(xx, xy, yy);
+}
+
 PoseView get(const fb::Pose25DList& m) {
   PoseView v;
   v.camera_id = m.camera_id() ? m.camera_id()->str() : "";
@@ -281,13 +291,10 @@ PoseView get(const fb::Pose25DList& m) {
         if (p->keypoints_q()->size() > kNumJoints) throw Invalid{"Pose25DList: more keypoints than joint slots"};
         for (flatbuffers::uoffset_t j = 0; j < p->keypoints_q()->size(); ++j) {
           const fb::Keypoint25DQ* k = p->keypoints_q()->Get(j);
-          if (k->flags() & ~1u) throw Invalid{"Pose25DList: unknown keypoint flag bits"};
-          const float xx = from_half(k->cxx()), xy = from_half(k->cxy()), yy = from_half(k->cyy());
-          if (!finite(xx) || !finite(xy) || !finite(yy)) throw Invalid{"Pose25DList: non-finite keypoint"};
           Keypoint2D& o = q.keypoints[j];
           o.px = Eigen::Vector2d(k->x(), k->y()) * kPixelStep;
           o.conf = k->conf() / 255.0;
-          o.cov = cov2(xx, xy, yy);
+          o.cov = checked_half_cov(*k, "Pose25DList", "keypoint");
           o.depth = k->depth_mm() * kMmStep;
           o.depth_sigma = k->depth_sigma_mm() * kMmStep;
           o.occluded = k->flags() & 1u;
@@ -372,11 +379,8 @@ Feedback get(const fb::Feedback& m) {
         if (p->joints_q()->size() > kNumJoints) throw Invalid{"Feedback: more joints than joint slots"};
         for (flatbuffers::uoffset_t j = 0; j < p->joints_q()->size(); ++j) {
           const fb::FeedbackJoint25DQ* k = p->joints_q()->Get(j);
-          if (k->flags() & ~1u) throw Invalid{"Feedback: unknown joint flag bits"};
-          const float xx = from_half(k->cxx()), xy = from_half(k->cxy()), yy = from_half(k->cyy());
-          if (!finite(xx) || !finite(xy) || !finite(yy)) throw Invalid{"Feedback: non-finite joint"};
           q.joints[j].px = Eigen::Vector2d(k->x(), k->y()) * kPixelStep;
-          q.joints[j].cov = cov2(xx, xy, yy);
+          q.joints[j].cov = checked_half_cov(*k, "Feedback", "joint");
           q.joints[j].score = k->score() / 255.0;
           q.joints[j].occluded = k->flags() & 1u;
         }

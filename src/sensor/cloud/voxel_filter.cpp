@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <type_traits>
 
-#include "sensor/cloud/parallel.hpp"
 
 namespace edgescene::sensor::cloud {
 namespace {
@@ -133,76 +132,6 @@ std::vector<Eigen::Vector3f> voxel_filter_with(std::span<const Eigen::Vector3f> 
   return out;
 }
 
-// Several threads, 32-bit keys: keys of all points first (slices), then every thread takes the voxels
-// of one range of x cells (ranges of about equal point counts; runs along an image row stay in one
-// range, so the ownership test predicts well) and sums their points in point order: each voxel is
-// summed by one thread in the single-threaded order. The threads' voxel lists, each in first-seen
-// order, are merged by first point index: the single-threaded output, bit for bit.
-std::vector<Eigen::Vector3f> voxel_filter_threaded(std::span<const Eigen::Vector3f> points, float inv, float ext,
-                                                   std::int32_t off, int bits, int threads) {
-  const std::size_t n = points.size();
-  std::vector<std::uint32_t> keys(n);
-  const std::size_t chunks = (n + kChunk - 1) / kChunk;
-  const std::size_t cells_x = std::size_t(1) << bits;
-  std::vector<std::vector<std::uint32_t>> hist(threads, std::vector<std::uint32_t>(cells_x, 0));
-  run_slices(threads, [&](int t) {
-    for (std::size_t c = chunks * t / threads; c < chunks * (t + 1) / threads; ++c) {
-      const std::size_t c0 = c * kChunk, m = std::min(kChunk, n - c0);
-      chunk_keys(points.data() + c0, m, inv, ext, off, bits, keys.data() + c0);
-      for (std::size_t i = c0; i < c0 + m; ++i) ++hist[t][keys[i] >> (2 * bits)];
-    }
-  });
-  // x-cell ranges [cut[t], cut[t + 1]) of about equal point counts (key 0 = dropped points: x cell 0, unowned).
-  std::vector<std::uint32_t> cut(threads + 1, static_cast<std::uint32_t>(cells_x));
-  std::size_t total = 0;
-  for (std::size_t x = 1; x < cells_x; ++x)
-    for (int t = 0; t < threads; ++t) total += hist[t][x];
-  cut[0] = 1;
-  std::size_t seen = 0;
-  for (std::size_t x = 1, t = 1; x < cells_x && t < static_cast<std::size_t>(threads); ++x) {
-    for (int h = 0; h < threads; ++h) seen += hist[h][x];
-    while (t < static_cast<std::size_t>(threads) && seen * threads >= total * t) cut[t++] = static_cast<std::uint32_t>(x + 1);
-  }
-  std::vector<std::vector<Accum>> acc(threads);
-  std::vector<std::vector<std::uint32_t>> first(threads);
-  run_slices(threads, [&](int t) {
-    KeyTable<std::uint32_t> table(n / 8 / threads);
-    std::vector<Accum>& a = acc[t];
-    const std::uint32_t lo = cut[t], hi = cut[t + 1];
-    std::uint32_t last_key = 0, last = 0;
-    Accum cur;
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::uint32_t key = keys[i], x = key >> (2 * bits);
-      if (x < lo || x >= hi) continue;  // another thread's voxel, or dropped (key 0)
-      if (key != last_key) {
-        if (last_key != 0) a[last] = cur;
-        last = table.find_or_insert(key, static_cast<std::uint32_t>(a.size()));
-        if (last == a.size()) a.emplace_back(), first[t].push_back(static_cast<std::uint32_t>(i));
-        cur = a[last];
-        last_key = key;
-      }
-      cur.x += points[i].x();
-      cur.y += points[i].y();
-      cur.z += points[i].z();
-      ++cur.n;
-    }
-    if (last_key != 0) a[last] = cur;
-  });
-  std::size_t voxels = 0;
-  for (const auto& a : acc) voxels += a.size();
-  std::vector<Eigen::Vector3f> out;
-  out.reserve(voxels);
-  std::vector<std::size_t> next(threads, 0);
-  for (std::size_t k = 0; k < voxels; ++k) {
-    int best = -1;
-    for (int t = 0; t < threads; ++t)
-      if (next[t] < first[t].size() && (best < 0 || first[t][next[t]] < first[best][next[best]])) best = t;
-    const Accum& v = acc[best][next[best]++];
-    out.emplace_back(static_cast<float>(v.x / v.n), static_cast<float>(v.y / v.n), static_cast<float>(v.z / v.n));
-  }
-  return out;
-}
-
 }  // namespace
 
 std::vector<Eigen::Vector3f> voxel_filter(std::span<const Eigen::Vector3f> points, const VoxelFilterOptions& o) {
@@ -213,8 +142,6 @@ std::vector<Eigen::Vector3f> voxel_filter(std::span<const Eigen::Vector3f> point
   const double e = std::ceil(static_cast<double>(ext) * static_cast<double>(inv)) + 2;
   const int bits = std::bit_width(static_cast<std::uint64_t>(2 * e + 2));
   if (3 * bits <= 32) {
-    const int threads = thread_count(o.threads, points.size(), std::size_t(1) << 16);
-    if (threads > 1) return voxel_filter_threaded(points, inv, ext, static_cast<std::int32_t>(e), bits, threads);
     return voxel_filter_with<std::uint32_t>(points, inv, ext, static_cast<std::int32_t>(e), bits);
   }
   return voxel_filter_with<std::uint64_t>(points, inv, ext, std::int32_t(1) << 20, 21);

@@ -9,9 +9,6 @@ namespace edgescene::sensor::cloud {
 struct VoxelFilterOptions {
   double voxel = 0.05;     ///< m; paper §3.2 / original.md §3.9
   double half_extent = 10; ///< m; points outside the ±10 m cube are dropped (original.md §3.9)
-  /// Threads: 1 = single-threaded, ≤ 0 = the hardware's count (at most one per 65 536 points; only when
-  /// the keys fit 32 bits, as for the defaults). Any value gives bit-identical centroids.
-  int threads = 1;
 };
 
 /// Centroids of the occupied voxels, in order of first occurrence (deterministic).

@@ -125,9 +125,8 @@ TEST(VoxelFilter, CubeEdgesAndTheWideKeyPathMatchTheReference) {
   for (std::size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], want[i]) << i;
 }
 
-TEST(VoxelFilter, ThreadsGiveTheSingleThreadedCentroids) {
-  // Enough points for several threads (one per 65 536): rows of a synthetic organised cloud with
-  // revisits, NaN and out-of-range points; every thread count gives the reference's bits.
+TEST(VoxelFilter, LargeOrganisedCloudGivesTheReferenceCentroids) {
+  // Rows of a synthetic organised cloud with revisits, NaN and out-of-range points: the reference's bits.
   std::mt19937 rng(17);
   std::uniform_real_distribution<float> u(-1.f, 1.f);
   std::vector<Eigen::Vector3f> pts;
@@ -139,13 +138,9 @@ TEST(VoxelFilter, ThreadsGiveTheSingleThreadedCentroids) {
       if ((v * 700 + c) % 7001 == 0) pts.emplace_back(0.f, -12.f, 1.f);
     }
   const auto want = voxel_reference(pts, 0.05, 10.f);
-  for (int t : {1, 2, 3, 0}) {
-    VoxelFilterOptions o;
-    o.threads = t;
-    const auto got = voxel_filter(pts, o);
-    ASSERT_EQ(got.size(), want.size()) << "threads " << t;
-    for (std::size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], want[i]) << "threads " << t << " voxel " << i;
-  }
+  const auto got = voxel_filter(pts);
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], want[i]) << "voxel " << i;
 }
 
 TEST(OutlierFilter, RemovesIsolatedPointsKeepsTheSurface) {
