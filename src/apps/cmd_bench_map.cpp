@@ -17,9 +17,13 @@
 #include "apps/output.hpp"
 #include "backend/map/hash_table_bench.hpp"
 #include "backend/map/integrate.hpp"
+#include "backend/map/occlusion_query.hpp"
 #include "backend/map/ray_traversal.hpp"
 #include "eval/datasets/rgbd_labels.hpp"
 #include "eval/datasets/rgbd_sequence.hpp"
+#include "sim/closed_loop.hpp"
+#include "sim/hall_rig.hpp"
+#include "sim/hall_scene.hpp"
 #include "sim/room_depth.hpp"
 
 namespace edgescene::apps {
@@ -118,6 +122,66 @@ std::vector<Posed> load_sequence(const std::filesystem::path& dir) {
                                              seq.T_world_camera[i], up, floor_h),
                    seq.T_world_camera[i]});
   return out;
+}
+
+
+// Occlusion queries as the feedback builder asks them in the simulated hall: the prior map of the
+// building plus the furniture's surfaces (5 cm samples), the 20 cameras of the hall rig, and for each
+// camera the joints of a person standing at every point of a 1 m grid that the camera sees (COCO joint
+// heights 0.08 … 1.62 m, ±0.2 m sideways). Times the walk with and without tile jumps, interleaved.
+nlohmann::json bench_occlusion(int reps) {
+  progress("bench map: occlusion queries in the hall", 0, 1);
+  const sim::HallScene scene = sim::default_hall();
+  map::VoxelMap m = sim::make_prior_map(scene);
+  std::vector<Eigen::Vector3f> pts;
+  for (const sim::Box& b : scene.boxes_at(0)) {
+    const Eigen::Vector3d size = b.max - b.min;
+    const int nx = std::max(1, static_cast<int>(size.x() / 0.05)), ny = std::max(1, static_cast<int>(size.y() / 0.05)),
+              nz = std::max(1, static_cast<int>(size.z() / 0.05));
+    for (int i = 0; i <= nx; ++i)
+      for (int k = 0; k <= ny; ++k)
+        for (int l = 0; l <= nz; ++l)
+          if (i == 0 || i == nx || k == 0 || k == ny || l == 0 || l == nz)
+            pts.push_back((b.min + size.cwiseProduct(Eigen::Vector3d(double(i) / nx, double(k) / ny, double(l) / nz))).cast<float>());
+  }
+  for (const Eigen::Vector3f& p : pts) m.hit(m.find_or_insert(m.index_of(p.cast<double>())));
+  const Rig rig = sim::make_hall_rig(scene);
+  const double heights[kNumJoints] = {1.62, 1.66, 1.66, 1.6, 1.6, 1.42, 1.42, 1.12, 1.12, 0.85, 0.85, 0.95, 0.95, 0.5, 0.5, 0.08, 0.08};
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> queries;  // camera centre, joint
+  for (const Camera& cam : rig.cameras)
+    for (double x = 0.5; x < scene.size.x(); x += 1.0)
+      for (double y = 0.5; y < scene.size.y(); y += 1.0)
+        for (int j = 0; j < kNumJoints; ++j) {
+          const Eigen::Vector3d X(x + (j % 2 ? 0.2 : -0.2), y, heights[j]);
+          const Eigen::Vector3d Xc = cam.to_camera(X);
+          if (Xc.z() > 0.1 && cam.in_image(cam.project_camera(Xc))) queries.emplace_back(cam.center(), X);
+        }
+  map::OcclusionOptions plain;
+  plain.jump_tiles = false;
+  std::vector<double> jump_ms, plain_ms;
+  std::size_t occluded = 0, differ = 0;
+  for (int r = 0; r < reps; ++r) {
+    std::vector<std::uint8_t> a, b;
+    a.reserve(queries.size()), b.reserve(queries.size());
+    auto t0 = clock_type::now();
+    for (const auto& [c, X] : queries) a.push_back(map::occluded(m, c, X));
+    jump_ms.push_back(ms_since(t0));
+    t0 = clock_type::now();
+    for (const auto& [c, X] : queries) b.push_back(map::occluded(m, c, X, plain));
+    plain_ms.push_back(ms_since(t0));
+    occluded = static_cast<std::size_t>(std::count(a.begin(), a.end(), 1));
+    differ = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) differ += a[i] != b[i];
+  }
+  progress("bench map: occlusion queries in the hall", 1, 1);
+  const double n = static_cast<double>(std::max<std::size_t>(1, queries.size()));
+  return {{"queries", queries.size()},
+          {"map_voxels", m.size()},
+          {"occluded", occluded},
+          {"flags_differ", differ},
+          {"us_per_query", median(jump_ms) * 1e3 / n},
+          {"us_per_query_no_jumps", median(plain_ms) * 1e3 / n},
+          {"speedup", median(plain_ms) / std::max(1e-9, median(jump_ms))}};
 }
 
 void run_bench(int reps, const std::string& rgbd_root, bool json) {
@@ -230,6 +294,7 @@ void run_bench(int reps, const std::string& rgbd_root, bool json) {
   j["hash_tables"] = hj;
   j["machine"] = {{"cpu", cpu_model()}, {"threads", std::thread::hardware_concurrency()}};
   j["checksum"] = sum & 0xffff;
+  j["occlusion"] = bench_occlusion(std::max(3, reps / 4));
 
   nlohmann::json ds = nlohmann::json::array();
   for (const char* name : {"icl-nuim-slambook", "kinect-slambook"}) {
@@ -263,6 +328,13 @@ void run_bench(int reps, const std::string& rgbd_root, bool json) {
   std::vector<std::vector<std::string>> hrows;
   for (const auto& h : hash) hrows.push_back({h.name, fmt(h.insert_ms, 3), fmt(h.probe_ms, 3)});
   print_table({"hash table (map access pattern)", "insert ms", "probe ms"}, hrows);
+  const nlohmann::json& oc = j["occlusion"];
+  std::printf("\nocclusion queries in the hall (%zu queries, %zu voxels, %zu occluded, %zu flags differ)\n",
+              oc["queries"].get<std::size_t>(), oc["map_voxels"].get<std::size_t>(), oc["occluded"].get<std::size_t>(),
+              oc["flags_differ"].get<std::size_t>());
+  print_table({"walk", "us/query", "speed-up"},
+              {{"tile jumps (default)", fmt(oc["us_per_query"].get<double>(), 3), fmt(oc["speedup"].get<double>(), 2)},
+               {"every voxel (traverse_voxels)", fmt(oc["us_per_query_no_jumps"].get<double>(), 3), "1.00"}});
   if (!ds.empty()) {
     std::printf("\n");
     std::vector<std::vector<std::string>> drows;

@@ -110,7 +110,10 @@ TEST(Transport, CurveRefusesUnauthorisedSensorAndAdmitsAuthorisedOne) {
   good_o.curve = CurveOptions{CurveOptions::Role::kClient, good, server.public_key};
   Publisher intruder(sensor_ctx, endpoint(3), false, bad_o);
   const std::vector<std::uint8_t> evil{6, 6, 6};
-  for (int i = 0; i < 20; ++i) {
+  // Event-driven: the CURVE handshake takes long on a loaded machine, so wait for the refusal itself
+  // (bounded generously) instead of a fixed number of sends.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  for (int i = 0; i < 20 || (backend_ctx.zap_refused() < 1 && std::chrono::steady_clock::now() < deadline); ++i) {
     intruder.send("poses/intruder", evil);
     EXPECT_FALSE(sub.receive(20));
   }
@@ -119,7 +122,7 @@ TEST(Transport, CurveRefusesUnauthorisedSensorAndAdmitsAuthorisedOne) {
   Publisher sensor(sensor_ctx, endpoint(3), false, good_o);
   const std::vector<std::uint8_t> hello{1, 2, 3};
   std::optional<Received> r;
-  for (int i = 0; i < 100 && !r; ++i) {
+  for (int i = 0; !r && (i < 100 || std::chrono::steady_clock::now() < deadline); ++i) {
     sensor.send("poses/cam_00", hello);
     intruder.send("poses/intruder", evil);
     r = sub.receive(20);

@@ -17,6 +17,10 @@ struct OcclusionOptions {
   double ignore_near_camera = 1.0;  ///< m; original.md §4.3 skips the first 10 cells (1 m at 10 cm)
   double ignore_near_joint = 0.15;  ///< m; voxels whose centre is this close to the joint are the
                                     ///< person's own surroundings (the chair they sit on); original: 1 cell
+  /// Jump column tiles with nothing stored at the ray's heights (traverse_tiles); false walks every voxel
+  /// (traverse_voxels), which `bench map` times beside it. The flags differ only where a face tie after a
+  /// jump breaks the other way (bench: 18 of 77 783 hall queries).
+  bool jump_tiles = true;
 };
 
 /// True when the ray camera → joint is blocked. Prior voxels count as occupied; people never do

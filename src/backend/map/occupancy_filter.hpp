@@ -12,6 +12,12 @@
 //
 // A second, coarse level holds one bit per 8×8×8 block (same wrapped tile, 1 KiB): rays jump across
 // blocks with no stored voxel instead of stepping through them (traverse_skipping in ray_traversal.hpp).
+//
+// A third level holds, per column tile of 8×8 voxels (all heights), a 64-bit mask of the z levels
+// (z mod 64) that hold a stored voxel (32 × 32 tiles, the same wrapped tile, 8 KiB). A ray that crosses
+// a tile at heights where nothing is stored jumps it (traverse_tiles): unlike the 8³ blocks, a floor or
+// a table at another height in the same tile does not stop the jump.
+#include <bit>
 #include <cstdint>
 #include <vector>
 
@@ -22,8 +28,19 @@ class OccupancyFilter {
   static constexpr int kWordsX = 64, kWordsY = 64, kWordsZ = 16;  // 256 × 256 × 64 cells
 
   static constexpr int kBlockShift = 3;  // coarse blocks of 8³ voxels: 32 × 32 × 8 of them per tile
+  static constexpr int kTileShift = 4;   // column tiles of 16 × 16 voxels: 32 × 32 of them, wrapped at 51.2 m
 
-  OccupancyFilter() : words_(kWordsX * kWordsY * kWordsZ, 0), coarse_(32 * 32 * 8 / 64, 0) {}
+  OccupancyFilter() : words_(kWordsX * kWordsY * kWordsZ, 0), coarse_(32 * 32 * 8 / 64, 0), tiles_(32 * 32, 0) {}
+
+  /// True when no stored voxel can lie in column tile (tx, ty) = (x, y) >> kTileShift at a height
+  /// z_lo ≤ z ≤ z_hi (voxel indices). Levels wrap at 64: a span of 64 or more asks for any level.
+  bool tile_empty(std::int32_t tx, std::int32_t ty, std::int32_t z_lo, std::int32_t z_hi) const {
+    const std::uint64_t m = tiles_[static_cast<std::uint32_t>((tx & 31) | ((ty & 31) << 5))];
+    const std::int64_t span = static_cast<std::int64_t>(z_hi) - z_lo;
+    if (span >= 63) return m == 0;
+    const std::uint64_t run = (2ull << span) - 1;  // span + 1 levels
+    return (m & std::rotl(run, static_cast<int>(z_lo & 63))) == 0;
+  }
 
   /// True when no stored voxel can lie in coarse block (bx, by, bz) = voxel index >> kBlockShift.
   bool block_empty(std::int32_t bx, std::int32_t by, std::int32_t bz) const {
@@ -48,12 +65,14 @@ class OccupancyFilter {
     words_[word_of(x, y, z)] |= bit_of(x, y, z);
     const std::uint32_t b = block_bit(x >> kBlockShift, y >> kBlockShift, z >> kBlockShift);
     coarse_[b >> 6] |= 1ull << (b & 63);
+    tiles_[static_cast<std::uint32_t>(((x >> kTileShift) & 31) | (((y >> kTileShift) & 31) << 5))] |= 1ull << (z & 63);
   }
   void clear() {
     std::fill(words_.begin(), words_.end(), 0);
     std::fill(coarse_.begin(), coarse_.end(), 0);
+    std::fill(tiles_.begin(), tiles_.end(), 0);
   }
-  std::size_t memory_bytes() const { return (words_.size() + coarse_.size()) * sizeof(std::uint64_t); }
+  std::size_t memory_bytes() const { return (words_.size() + coarse_.size() + tiles_.size()) * sizeof(std::uint64_t); }
 
  private:
   static std::uint32_t block_bit(std::int32_t bx, std::int32_t by, std::int32_t bz) {
@@ -61,6 +80,7 @@ class OccupancyFilter {
   }
   std::vector<std::uint64_t> words_;
   std::vector<std::uint64_t> coarse_;
+  std::vector<std::uint64_t> tiles_;
 };
 
 }  // namespace edgescene::map

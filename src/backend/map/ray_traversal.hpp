@@ -129,4 +129,104 @@ inline int traverse_skipping(const Eigen::Vector3d& from, const Eigen::Vector3i&
                                   std::forward<Empty>(empty), std::forward<Visit>(visit));
 }
 
+/// traverse_voxels' walk that jumps column tiles of 2^Shift × 2^Shift voxels (all heights). On entering
+/// a tile it computes where the segment leaves it, from face parameters t = (face − from) / d computed
+/// directly (the state at any parameter is known without stepping to it), and when
+/// tile_empty(tx, ty, z_lo, z_hi) says nothing is stored at the z levels the walk covers up to there,
+/// it moves there at once and restarts its face parameters there. Inside a tile it steps exactly as
+/// traverse_voxels (summed parameters, the same tight loop); without a jump it is traverse_voxels bit
+/// for bit. After a jump, an exact tie of two faces can break the other way than the running sums
+/// would have broken it (both voxels touch the segment at a corner): on the tests' random rays the
+/// stored voxels visited are always traverse_voxels'; `bench map` counts the occlusion flags that
+/// differ on the hall's structured rays. With t_begin > 0 the walk starts at the segment's parameter
+/// t_begin of [0, 1]: the voxels before are not visited (they count as covered). Returns the voxels
+/// covered, as traverse_voxels counts them.
+template <int Shift, typename TileEmpty, typename Visit>
+inline int traverse_tiles(const Eigen::Vector3d& from, const Eigen::Vector3i& to, TileEmpty&& tile_empty, Visit&& visit,
+                          double t_begin = 0) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  constexpr std::int32_t kLow = ~((std::int32_t{1} << Shift) - 1), kSpan = (std::int32_t{1} << Shift) - 1;
+  std::int32_t x = static_cast<std::int32_t>(floor_to_int(from.x())), y = static_cast<std::int32_t>(floor_to_int(from.y())),
+               z = static_cast<std::int32_t>(floor_to_int(from.z()));
+  const std::int32_t ex = to.x(), ey = to.y(), ez = to.z();
+  const std::int32_t sx = ex > x ? 1 : -1, sy = ey > y ? 1 : -1, sz = ez > z ? 1 : -1;
+  const double fx = from.x(), fy = from.y(), fz = from.z();
+  const double dx = ex + 0.5 - fx, dy = ey + 0.5 - fy, dz = ez + 0.5 - fz;  // |d| ≥ 0.5 where the end differs
+  const double ix = dx != 0 ? 1.0 / dx : kInf, iy = dy != 0 ? 1.0 / dy : kInf, iz = dz != 0 ? 1.0 / dz : kInf;
+  // Parameter of the face between voxel c and c + s: (c + o) / d with o = [s > 0] − f, one expression
+  // for steps, jumps and starts, so that they all agree to the last bit.
+  const double ox = (sx > 0 ? 1.0 : 0.0) - fx, oy = (sy > 0 ? 1.0 : 0.0) - fy, oz = (sz > 0 ? 1.0 : 0.0) - fz;
+  auto face = [](std::int32_t c, double o, double inv) { return (static_cast<double>(c) + o) * inv; };
+  const double tdx = std::abs(ix), tdy = std::abs(iy), tdz = std::abs(iz);
+  // The voxel along one axis once the walk is about to cross a face at parameter T: faces before T are
+  // crossed, one at exactly T only by the axis that wins the tie (x before y before z).
+  auto voxel_at = [&face](std::int32_t c0, std::int32_t e, std::int32_t s, double f, double o, double d, double inv,
+                          double T, bool wins_tie) {
+    if (c0 == e) return c0;
+    std::int32_t c = static_cast<std::int32_t>(floor_to_int(std::clamp(f + T * d, -2.0e9, 2.0e9)));
+    c = s > 0 ? std::clamp(c, c0, e) : std::clamp(c, e, c0);
+    auto crossed = [&](std::int32_t k) {
+      const double t = face(k, o, inv);
+      return t < T || (wins_tie && t == T);
+    };
+    if (c != c0 && !crossed(c - s)) c -= s;  // the estimate is off by at most one voxel (rounding)
+    else if (c != e && crossed(c)) c += s;
+    return c;
+  };
+  int rx = std::abs(ex - x), ry = std::abs(ey - y), rz = std::abs(ez - z);
+  const int n = rx + ry + rz;
+  int i = 0;
+  if (t_begin > 0) {
+    const std::int32_t nx = voxel_at(x, ex, sx, fx, ox, dx, ix, t_begin, false), ny = voxel_at(y, ey, sy, fy, oy, dy, iy, t_begin, false),
+                       nz = voxel_at(z, ez, sz, fz, oz, dz, iz, t_begin, false);
+    i = std::abs(nx - x) + std::abs(ny - y) + std::abs(nz - z);
+    x = nx, y = ny, z = nz;
+    rx = std::abs(ex - x), ry = std::abs(ey - y), rz = std::abs(ez - z);
+  }
+  double tx = rx == 0 ? kInf : face(x, ox, ix), ty = ry == 0 ? kInf : face(y, oy, iy),
+         tz = rz == 0 ? kInf : face(z, oz, iz);
+  // Per tile: try the jump (outside the stepping loop, which stays traverse_voxels' tight loop).
+  auto try_jump = [&]() {
+    const std::int32_t lx = x & kLow, ly = y & kLow, hx = lx + kSpan, hy = ly + kSpan;
+    const double tex = (sx > 0 ? ex > hx : ex < lx) ? face(sx > 0 ? hx : lx, ox, ix) : kInf;
+    const double tey = (sy > 0 ? ey > hy : ey < ly) ? face(sy > 0 ? hy : ly, oy, iy) : kInf;
+    if (tex == kInf && tey == kInf) return false;  // the end voxel is in this tile
+    const bool exit_x = tex <= tey;
+    const double T = exit_x ? tex : tey;
+    const std::int32_t nx = exit_x ? (sx > 0 ? hx : lx) : voxel_at(x, ex, sx, fx, ox, dx, ix, T, true);
+    const std::int32_t ny = exit_x ? voxel_at(y, ey, sy, fy, oy, dy, iy, T, false) : (sy > 0 ? hy : ly);
+    const std::int32_t nz = voxel_at(z, ez, sz, fz, oz, dz, iz, T, false);
+    if (!tile_empty(x >> Shift, y >> Shift, std::min(z, nz), std::max(z, nz))) return false;
+    // Nothing to visit up to the face: move to the voxel at it, then step across.
+    i += std::abs(nx - x) + std::abs(ny - y) + std::abs(nz - z) + 1;
+    x = nx + (exit_x ? sx : 0), y = ny + (exit_x ? 0 : sy), z = nz;
+    rx = std::abs(ex - x), ry = std::abs(ey - y), rz = std::abs(ez - z);
+    tx = rx == 0 ? kInf : face(x, ox, ix);
+    ty = ry == 0 ? kInf : face(y, oy, iy);
+    tz = rz == 0 ? kInf : face(z, oz, iz);
+    return true;
+  };
+  while (i < n) {
+    if (try_jump()) continue;
+    const std::int32_t tile_x = x >> Shift, tile_y = y >> Shift;
+    do {  // traverse_voxels' branch-free step, until the walk leaves the tile
+      if (!visit(x, y, z)) return i + 1;
+      const bool cx = tx <= ty && tx <= tz;
+      const bool cy = !cx && ty <= tz;
+      const bool cz = !cx && !cy;
+      x += cx ? sx : 0;
+      y += cy ? sy : 0;
+      z += cz ? sz : 0;
+      rx -= cx;
+      ry -= cy;
+      rz -= cz;
+      tx = rx == 0 ? kInf : tx + (cx ? tdx : 0.0);
+      ty = ry == 0 ? kInf : ty + (cy ? tdy : 0.0);
+      tz = rz == 0 ? kInf : tz + (cz ? tdz : 0.0);
+      ++i;
+    } while (i < n && (x >> Shift) == tile_x && (y >> Shift) == tile_y);
+  }
+  return n;
+}
+
 }  // namespace edgescene::map

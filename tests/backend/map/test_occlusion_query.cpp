@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "backend/map/occlusion_query.hpp"
 
 namespace edgescene::map {
@@ -69,6 +71,43 @@ TEST(Occlusion, BatchAndAdapterAgreeWithSingleQueries) {
   EXPECT_TRUE(batch[1 * 4 + 1]);
   EXPECT_FALSE(batch[1 * 4 + 0]);
   EXPECT_GE(occluded_count, 4);
+}
+
+
+TEST(Occlusion, TileJumpsGiveTheFlagsOfTheWalkOverEveryVoxel) {
+  // A 12 × 22 m hall: floor, ceiling, walls, and boxes of furniture at assorted heights; cameras under the
+  // ceiling by the walls, joints anywhere at body height.
+  VoxelMap m;
+  for (int x = 0; x < 120; ++x)
+    for (int y = 0; y < 220; ++y) m.hit(m.find_or_insert({x, y, 0})), m.hit(m.find_or_insert({x, y, 40}));
+  for (int z = 0; z < 40; ++z) {
+    for (int y = 0; y < 220; ++y) m.hit(m.find_or_insert({-1, y, z})), m.hit(m.find_or_insert({120, y, z}));
+    for (int x = 0; x < 120; ++x) m.hit(m.find_or_insert({x, -1, z})), m.hit(m.find_or_insert({x, 220, z}));
+  }
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> bx(0, 110), by(0, 210), bz(1, 15), bs(2, 9);
+  for (int b = 0; b < 80; ++b) {
+    const int x0 = bx(rng), y0 = by(rng), z0 = bz(rng), sx = bs(rng), sy = bs(rng), sz = bs(rng);
+    for (int x = x0; x < x0 + sx; ++x)
+      for (int y = y0; y < y0 + sy; ++y)
+        for (int z = z0; z < z0 + sz; ++z) m.hit(m.find_or_insert({x, y, z}));
+  }
+  std::uniform_real_distribution<double> ux(0.3, 11.7), uy(0.3, 21.7), uz(0.1, 1.8), side(0, 1);
+  OcclusionOptions every;
+  every.jump_tiles = false;
+  int queries = 0, differ = 0, hidden = 0;
+  for (int q = 0; q < 4000; ++q) {
+    const Eigen::Vector3d cam = side(rng) < 0.5 ? Eigen::Vector3d(0.23, uy(rng), 3.57) : Eigen::Vector3d(ux(rng), 21.77, 3.61);
+    const Eigen::Vector3d joint(ux(rng), uy(rng), uz(rng));
+    const bool a = occluded(m, cam, joint), b = occluded(m, cam, joint, every);
+    ++queries;
+    differ += a != b;
+    hidden += b;
+  }
+  EXPECT_EQ(differ, 0) << differ << " of " << queries;
+  // Both outcomes are common, so the agreement says something.
+  EXPECT_GT(hidden, queries / 20);
+  EXPECT_LT(hidden, queries * 19 / 20);
 }
 
 }  // namespace
