@@ -16,35 +16,18 @@
 
 namespace edgescene::map {
 
-/// Calls visit(x, y, z) for every voxel from the voxel of `from` (included) up to the voxel `to`
-/// (excluded), where both are given in voxel units (world / resolution). `visit` returns false to stop.
-/// Returns the number of voxels visited.
-template <typename Visit>
-inline int traverse_voxels(const Eigen::Vector3d& from, const Eigen::Vector3i& to, Visit&& visit) {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  // floor_to_int: std::floor is a libm call on the x86-64 baseline (no SSE4.1 round).
-  std::int32_t x = static_cast<std::int32_t>(floor_to_int(from.x())), y = static_cast<std::int32_t>(floor_to_int(from.y())),
-               z = static_cast<std::int32_t>(floor_to_int(from.z()));
-  // Per axis: step direction, voxels left to cross, ray parameter of the next boundary and between
-  // boundaries (t in [0, 1] from `from` to the centre of the end voxel).
-  auto setup = [](double f, std::int32_t v, std::int32_t e, std::int32_t* step, int* rem, double* t_max, double* t_delta) {
-    const double d = e + 0.5 - f;
-    *rem = std::abs(e - v);
-    *step = e > v ? 1 : -1;
-    *t_delta = d != 0 ? 1.0 / std::abs(d) : kInf;
-    *t_max = *rem == 0 ? kInf : (d > 0 ? (v + 1.0 - f) : (f - v)) * *t_delta;
-  };
-  std::int32_t sx, sy, sz;
+namespace detail {
+
+/// The state of an Amanatides–Woo walk (per axis: voxel, step direction, voxels left, parameter of
+/// the next face and between faces) and its step, shared by traverse_voxels and traverse_tiles.
+struct VoxelWalk {
+  std::int32_t x, y, z, sx, sy, sz;
   int rx, ry, rz;
   double tx, ty, tz, dx, dy, dz;
-  setup(from.x(), x, to.x(), &sx, &rx, &tx, &dx);
-  setup(from.y(), y, to.y(), &sy, &ry, &ty, &dy);
-  setup(from.z(), z, to.z(), &sz, &rz, &tz, &dz);
-  const int n = rx + ry + rz;
-  for (int i = 0; i < n; ++i) {
-    if (!visit(x, y, z)) return i + 1;
-    // Branch-free step along the axis whose boundary comes first. An axis with no voxels left has
-    // t = ∞, so the walk ends exactly in the end voxel even when rounding ties the boundaries.
+  /// Branch-free step along the axis whose face comes first (ties: x, then y, then z). An axis with no
+  /// voxels left has t = ∞, so the walk ends exactly in the end voxel even when rounding ties the faces.
+  void step() {
+    constexpr double kInf = std::numeric_limits<double>::infinity();
     const bool cx = tx <= ty && tx <= tz;
     const bool cy = !cx && ty <= tz;
     const bool cz = !cx && !cy;
@@ -57,6 +40,37 @@ inline int traverse_voxels(const Eigen::Vector3d& from, const Eigen::Vector3i& t
     tx = rx == 0 ? kInf : tx + (cx ? dx : 0.0);
     ty = ry == 0 ? kInf : ty + (cy ? dy : 0.0);
     tz = rz == 0 ? kInf : tz + (cz ? dz : 0.0);
+  }
+};
+
+}  // namespace detail
+
+/// Calls visit(x, y, z) for every voxel from the voxel of `from` (included) up to the voxel `to`
+/// (excluded), where both are given in voxel units (world / resolution). `visit` returns false to stop.
+/// Returns the number of voxels visited.
+template <typename Visit>
+inline int traverse_voxels(const Eigen::Vector3d& from, const Eigen::Vector3i& to, Visit&& visit) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  detail::VoxelWalk w;
+  // floor_to_int: std::floor is a libm call on the x86-64 baseline (no SSE4.1 round).
+  w.x = static_cast<std::int32_t>(floor_to_int(from.x())), w.y = static_cast<std::int32_t>(floor_to_int(from.y())),
+  w.z = static_cast<std::int32_t>(floor_to_int(from.z()));
+  // Per axis: step direction, voxels left to cross, ray parameter of the next boundary and between
+  // boundaries (t in [0, 1] from `from` to the centre of the end voxel).
+  auto setup = [](double f, std::int32_t v, std::int32_t e, std::int32_t* step, int* rem, double* t_max, double* t_delta) {
+    const double d = e + 0.5 - f;
+    *rem = std::abs(e - v);
+    *step = e > v ? 1 : -1;
+    *t_delta = d != 0 ? 1.0 / std::abs(d) : kInf;
+    *t_max = *rem == 0 ? kInf : (d > 0 ? (v + 1.0 - f) : (f - v)) * *t_delta;
+  };
+  setup(from.x(), w.x, to.x(), &w.sx, &w.rx, &w.tx, &w.dx);
+  setup(from.y(), w.y, to.y(), &w.sy, &w.ry, &w.ty, &w.dy);
+  setup(from.z(), w.z, to.z(), &w.sz, &w.rz, &w.tz, &w.dz);
+  const int n = w.rx + w.ry + w.rz;
+  for (int i = 0; i < n; ++i) {
+    if (!visit(w.x, w.y, w.z)) return i + 1;
+    w.step();
   }
   return n;
 }
@@ -146,10 +160,11 @@ inline int traverse_tiles(const Eigen::Vector3d& from, const Eigen::Vector3i& to
                           double t_begin = 0) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   constexpr std::int32_t kLow = ~((std::int32_t{1} << Shift) - 1), kSpan = (std::int32_t{1} << Shift) - 1;
-  std::int32_t x = static_cast<std::int32_t>(floor_to_int(from.x())), y = static_cast<std::int32_t>(floor_to_int(from.y())),
-               z = static_cast<std::int32_t>(floor_to_int(from.z()));
+  detail::VoxelWalk w;
+  w.x = static_cast<std::int32_t>(floor_to_int(from.x())), w.y = static_cast<std::int32_t>(floor_to_int(from.y())),
+  w.z = static_cast<std::int32_t>(floor_to_int(from.z()));
   const std::int32_t ex = to.x(), ey = to.y(), ez = to.z();
-  const std::int32_t sx = ex > x ? 1 : -1, sy = ey > y ? 1 : -1, sz = ez > z ? 1 : -1;
+  const std::int32_t sx = w.sx = ex > w.x ? 1 : -1, sy = w.sy = ey > w.y ? 1 : -1, sz = w.sz = ez > w.z ? 1 : -1;
   const double fx = from.x(), fy = from.y(), fz = from.z();
   const double dx = ex + 0.5 - fx, dy = ey + 0.5 - fy, dz = ez + 0.5 - fz;  // |d| ≥ 0.5 where the end differs
   const double ix = dx != 0 ? 1.0 / dx : kInf, iy = dy != 0 ? 1.0 / dy : kInf, iz = dz != 0 ? 1.0 / dz : kInf;
@@ -157,7 +172,7 @@ inline int traverse_tiles(const Eigen::Vector3d& from, const Eigen::Vector3i& to
   // for steps, jumps and starts, so that they all agree to the last bit.
   const double ox = (sx > 0 ? 1.0 : 0.0) - fx, oy = (sy > 0 ? 1.0 : 0.0) - fy, oz = (sz > 0 ? 1.0 : 0.0) - fz;
   auto face = [](std::int32_t c, double o, double inv) { return (static_cast<double>(c) + o) * inv; };
-  const double tdx = std::abs(ix), tdy = std::abs(iy), tdz = std::abs(iz);
+  w.dx = std::abs(ix), w.dy = std::abs(iy), w.dz = std::abs(iz);  // parameter between faces
   // The voxel along one axis once the walk is about to cross a face at parameter T: faces before T are
   // crossed, one at exactly T only by the axis that wins the tie (x before y before z).
   auto voxel_at = [&face](std::int32_t c0, std::int32_t e, std::int32_t s, double f, double o, double d, double inv,
@@ -173,58 +188,46 @@ inline int traverse_tiles(const Eigen::Vector3d& from, const Eigen::Vector3i& to
     else if (c != e && crossed(c)) c += s;
     return c;
   };
-  int rx = std::abs(ex - x), ry = std::abs(ey - y), rz = std::abs(ez - z);
-  const int n = rx + ry + rz;
+  w.rx = std::abs(ex - w.x), w.ry = std::abs(ey - w.y), w.rz = std::abs(ez - w.z);
+  const int n = w.rx + w.ry + w.rz;
   int i = 0;
   if (t_begin > 0) {
-    const std::int32_t nx = voxel_at(x, ex, sx, fx, ox, dx, ix, t_begin, false), ny = voxel_at(y, ey, sy, fy, oy, dy, iy, t_begin, false),
-                       nz = voxel_at(z, ez, sz, fz, oz, dz, iz, t_begin, false);
-    i = std::abs(nx - x) + std::abs(ny - y) + std::abs(nz - z);
-    x = nx, y = ny, z = nz;
-    rx = std::abs(ex - x), ry = std::abs(ey - y), rz = std::abs(ez - z);
+    const std::int32_t nx = voxel_at(w.x, ex, sx, fx, ox, dx, ix, t_begin, false), ny = voxel_at(w.y, ey, sy, fy, oy, dy, iy, t_begin, false),
+                       nz = voxel_at(w.z, ez, sz, fz, oz, dz, iz, t_begin, false);
+    i = std::abs(nx - w.x) + std::abs(ny - w.y) + std::abs(nz - w.z);
+    w.x = nx, w.y = ny, w.z = nz;
+    w.rx = std::abs(ex - w.x), w.ry = std::abs(ey - w.y), w.rz = std::abs(ez - w.z);
   }
-  double tx = rx == 0 ? kInf : face(x, ox, ix), ty = ry == 0 ? kInf : face(y, oy, iy),
-         tz = rz == 0 ? kInf : face(z, oz, iz);
+  w.tx = w.rx == 0 ? kInf : face(w.x, ox, ix), w.ty = w.ry == 0 ? kInf : face(w.y, oy, iy), w.tz = w.rz == 0 ? kInf : face(w.z, oz, iz);
   // Per tile: try the jump (outside the stepping loop, which stays traverse_voxels' tight loop).
   auto try_jump = [&]() {
-    const std::int32_t lx = x & kLow, ly = y & kLow, hx = lx + kSpan, hy = ly + kSpan;
+    const std::int32_t lx = w.x & kLow, ly = w.y & kLow, hx = lx + kSpan, hy = ly + kSpan;
     const double tex = (sx > 0 ? ex > hx : ex < lx) ? face(sx > 0 ? hx : lx, ox, ix) : kInf;
     const double tey = (sy > 0 ? ey > hy : ey < ly) ? face(sy > 0 ? hy : ly, oy, iy) : kInf;
     if (tex == kInf && tey == kInf) return false;  // the end voxel is in this tile
     const bool exit_x = tex <= tey;
     const double T = exit_x ? tex : tey;
-    const std::int32_t nx = exit_x ? (sx > 0 ? hx : lx) : voxel_at(x, ex, sx, fx, ox, dx, ix, T, true);
-    const std::int32_t ny = exit_x ? voxel_at(y, ey, sy, fy, oy, dy, iy, T, false) : (sy > 0 ? hy : ly);
-    const std::int32_t nz = voxel_at(z, ez, sz, fz, oz, dz, iz, T, false);
-    if (!tile_empty(x >> Shift, y >> Shift, std::min(z, nz), std::max(z, nz))) return false;
+    const std::int32_t nx = exit_x ? (sx > 0 ? hx : lx) : voxel_at(w.x, ex, sx, fx, ox, dx, ix, T, true);
+    const std::int32_t ny = exit_x ? voxel_at(w.y, ey, sy, fy, oy, dy, iy, T, false) : (sy > 0 ? hy : ly);
+    const std::int32_t nz = voxel_at(w.z, ez, sz, fz, oz, dz, iz, T, false);
+    if (!tile_empty(w.x >> Shift, w.y >> Shift, std::min(w.z, nz), std::max(w.z, nz))) return false;
     // Nothing to visit up to the face: move to the voxel at it, then step across.
-    i += std::abs(nx - x) + std::abs(ny - y) + std::abs(nz - z) + 1;
-    x = nx + (exit_x ? sx : 0), y = ny + (exit_x ? 0 : sy), z = nz;
-    rx = std::abs(ex - x), ry = std::abs(ey - y), rz = std::abs(ez - z);
-    tx = rx == 0 ? kInf : face(x, ox, ix);
-    ty = ry == 0 ? kInf : face(y, oy, iy);
-    tz = rz == 0 ? kInf : face(z, oz, iz);
+    i += std::abs(nx - w.x) + std::abs(ny - w.y) + std::abs(nz - w.z) + 1;
+    w.x = nx + (exit_x ? sx : 0), w.y = ny + (exit_x ? 0 : sy), w.z = nz;
+    w.rx = std::abs(ex - w.x), w.ry = std::abs(ey - w.y), w.rz = std::abs(ez - w.z);
+    w.tx = w.rx == 0 ? kInf : face(w.x, ox, ix);
+    w.ty = w.ry == 0 ? kInf : face(w.y, oy, iy);
+    w.tz = w.rz == 0 ? kInf : face(w.z, oz, iz);
     return true;
   };
   while (i < n) {
     if (try_jump()) continue;
-    const std::int32_t tile_x = x >> Shift, tile_y = y >> Shift;
-    do {  // traverse_voxels' branch-free step, until the walk leaves the tile
-      if (!visit(x, y, z)) return i + 1;
-      const bool cx = tx <= ty && tx <= tz;
-      const bool cy = !cx && ty <= tz;
-      const bool cz = !cx && !cy;
-      x += cx ? sx : 0;
-      y += cy ? sy : 0;
-      z += cz ? sz : 0;
-      rx -= cx;
-      ry -= cy;
-      rz -= cz;
-      tx = rx == 0 ? kInf : tx + (cx ? tdx : 0.0);
-      ty = ry == 0 ? kInf : ty + (cy ? tdy : 0.0);
-      tz = rz == 0 ? kInf : tz + (cz ? tdz : 0.0);
+    const std::int32_t tile_x = w.x >> Shift, tile_y = w.y >> Shift;
+    do {  // traverse_voxels' steps, until the walk leaves the tile
+      if (!visit(w.x, w.y, w.z)) return i + 1;
+      w.step();
       ++i;
-    } while (i < n && (x >> Shift) == tile_x && (y >> Shift) == tile_y);
+    } while (i < n && (w.x >> Shift) == tile_x && (w.y >> Shift) == tile_y);
   }
   return n;
 }
