@@ -124,11 +124,10 @@ std::vector<Posed> load_sequence(const std::filesystem::path& dir) {
   return out;
 }
 
-
 // Occlusion queries as the feedback builder asks them in the simulated hall: the prior map of the
 // building plus the furniture's surfaces (5 cm samples), the 20 cameras of the hall rig, and for each
 // camera the joints of a person standing at every point of a 1 m grid that the camera sees (COCO joint
-// heights 0.08 … 1.62 m, ±0.2 m sideways). Times the walk with and without tile jumps, interleaved.
+// heights 0.08 … 1.66 m, ±0.2 m sideways). Times the walk with and without tile jumps, interleaved.
 nlohmann::json bench_occlusion(int reps) {
   progress("bench map: occlusion queries in the hall", 0, 1);
   const sim::HallScene scene = sim::default_hall();

@@ -13,10 +13,11 @@
 // A second, coarse level holds one bit per 8×8×8 block (same wrapped tile, 1 KiB): rays jump across
 // blocks with no stored voxel instead of stepping through them (traverse_skipping in ray_traversal.hpp).
 //
-// A third level holds, per column tile of 8×8 voxels (all heights), a 64-bit mask of the z levels
-// (z mod 64) that hold a stored voxel (32 × 32 tiles, the same wrapped tile, 8 KiB). A ray that crosses
-// a tile at heights where nothing is stored jumps it (traverse_tiles): unlike the 8³ blocks, a floor or
-// a table at another height in the same tile does not stop the jump.
+// A third level holds, per column tile of 16 × 16 voxels (all heights), a 64-bit mask of the z levels
+// (z mod 64) that hold a stored voxel (32 × 32 tiles wrapped at 51.2 m, 8 KiB). A ray that crosses a
+// tile at heights where nothing is stored jumps it (traverse_tiles): unlike the 8³ blocks, a floor or a
+// table at another height in the same tile does not stop the jump. 16 × 16 measured against 8 × 8:
+// the same in the furnished hall, faster in open space (docs/map.md).
 #include <bit>
 #include <cstdint>
 #include <vector>
@@ -33,7 +34,7 @@ class OccupancyFilter {
   OccupancyFilter() : words_(kWordsX * kWordsY * kWordsZ, 0), coarse_(32 * 32 * 8 / 64, 0), tiles_(32 * 32, 0) {}
 
   /// True when no stored voxel can lie in column tile (tx, ty) = (x, y) >> kTileShift at a height
-  /// z_lo ≤ z ≤ z_hi (voxel indices). Levels wrap at 64: a span of 64 or more asks for any level.
+  /// z_lo ≤ z ≤ z_hi (voxel indices, z_lo ≤ z_hi). Levels wrap at 64: a span of 64 or more asks for any level.
   bool tile_empty(std::int32_t tx, std::int32_t ty, std::int32_t z_lo, std::int32_t z_hi) const {
     const std::uint64_t m = tiles_[static_cast<std::uint32_t>((tx & 31) | ((ty & 31) << 5))];
     const std::int64_t span = static_cast<std::int64_t>(z_hi) - z_lo;
