@@ -45,18 +45,35 @@ struct Posed {
   Eigen::Isometry3d T;
 };
 
+// Voxels present in only one of two maps, and voxels present in both whose argmax class differs.
+struct MapDifference {
+  std::size_t only_a = 0, only_b = 0, argmax_differs = 0;
+};
+MapDifference compare_maps(const map::VoxelMap& a, const map::VoxelMap& b) {
+  MapDifference d;
+  for (map::VoxelMap::Slot s = 0; s < a.size(); ++s) {
+    const map::VoxelMap::Slot t = b.find_key(a.key(s));
+    if (t == map::VoxelMap::kNoSlot) ++d.only_a;
+    else d.argmax_differs += a.best_class(s).cls != b.best_class(t).cls;
+  }
+  for (map::VoxelMap::Slot s = 0; s < b.size(); ++s) d.only_b += a.find_key(b.key(s)) == map::VoxelMap::kNoSlot;
+  return d;
+}
+
 // Sequence timings: mean ms per frame over the sequence, median over `reps` fresh runs.
 nlohmann::json bench_sequence(const std::string& name, const std::vector<Posed>& frames, int reps) {
   double points = 0;
   for (const auto& f : frames) points += static_cast<double>(f.cloud.size());
   map::VoxelMap fast_map, exact_map;
-  auto run_ours = [&](bool rays, bool exact, std::size_t* voxels, double* bpv, map::VoxelMap* keep) {
+  enum class Mode { kDefault, kWalks, kExact, kPointsOnly };
+  auto run_ours = [&](Mode mode, std::size_t* voxels, double* bpv, map::VoxelMap* keep) {
     std::vector<double> per;
     for (int r = 0; r < reps; ++r) {
       map::VoxelMap m;
       map::IntegrateOptions o;
-      o.ray_cast = rays;
-      o.free_space.shared_prefixes = !exact;
+      o.ray_cast = mode != Mode::kPointsOnly;
+      if (mode == Mode::kWalks || mode == Mode::kExact) o.free_space.method = map::FreeSpaceOptions::Method::kWalks;
+      o.free_space.shared_prefixes = mode != Mode::kExact;
       map::Integrator integ(o);
       const auto t0 = clock_type::now();
       for (const auto& f : frames) integ.integrate(m, f.cloud, f.T);
@@ -89,20 +106,15 @@ nlohmann::json bench_sequence(const std::string& name, const std::vector<Posed>&
   j["name"] = name;
   j["frames"] = frames.size();
   j["points_per_frame"] = points / std::max<std::size_t>(1, frames.size());
-  j["ours_ms"] = run_ours(true, false, &voxels, &bpv, &fast_map);
-  j["ours_exact_ms"] = run_ours(true, true, nullptr, nullptr, &exact_map);
-  j["points_only_ms"] = run_ours(false, false, nullptr, nullptr, nullptr);
-  // The approximation's effect on the final map: voxels present in only one of the two maps, and
-  // voxels present in both whose argmax class differs.
-  std::size_t only_exact = 0, only_fast = 0, argmax_differs = 0;
-  for (map::VoxelMap::Slot s = 0; s < exact_map.size(); ++s) {
-    const map::VoxelMap::Slot t = fast_map.find_key(exact_map.key(s));
-    if (t == map::VoxelMap::kNoSlot) ++only_exact;
-    else argmax_differs += exact_map.best_class(s).cls != fast_map.best_class(t).cls;
-  }
-  for (map::VoxelMap::Slot s = 0; s < fast_map.size(); ++s) only_fast += exact_map.find_key(fast_map.key(s)) == map::VoxelMap::kNoSlot;
-  j["exact_vs_shared_prefixes"] = {{"voxels_exact", exact_map.size()}, {"voxels_shared", fast_map.size()},
-                                   {"only_exact", only_exact}, {"only_shared", only_fast}, {"argmax_differs", argmax_differs}};
+  j["ours_ms"] = run_ours(Mode::kDefault, &voxels, &bpv, &fast_map);
+  j["ours_walks_ms"] = run_ours(Mode::kWalks, nullptr, nullptr, nullptr);
+  j["ours_exact_ms"] = run_ours(Mode::kExact, nullptr, nullptr, &exact_map);
+  j["points_only_ms"] = run_ours(Mode::kPointsOnly, nullptr, nullptr, nullptr);
+  // The default's final map against the full traversal's: voxels present in only one of the two maps,
+  // and voxels present in both whose argmax class differs.
+  const MapDifference d = compare_maps(exact_map, fast_map);
+  j["exact_vs_default"] = {{"voxels_exact", exact_map.size()}, {"voxels_default", fast_map.size()},
+                           {"only_exact", d.only_a}, {"only_default", d.only_b}, {"argmax_differs", d.argmax_differs}};
   j["octomap_ms"] = run_octo(false, &nodes);
   j["octomap_discretize_ms"] = run_octo(true, nullptr);
   j["ratio_octomap"] = j["octomap_discretize_ms"].get<double>() / j["ours_ms"].get<double>();
@@ -197,12 +209,14 @@ void run_bench(int reps, const std::string& rgbd_root, bool json) {
   // Each method warms up on the frame once (the first frame builds the map), then the steady state on
   // the same frame. The methods run interleaved, one of each per round, so that a burst of load on a
   // shared machine hits them alike (the ratios are taken within the same rounds).
-  map::VoxelMap m, mp, me;
-  map::Integrator integ;
-  map::IntegrateOptions eo;
+  map::VoxelMap m, mp, me, mw;
+  map::Integrator integ;  // default: crossing tests (FreeSpaceOptions::Method::kAuto)
+  map::IntegrateOptions eo, wo;
+  eo.free_space.method = wo.free_space.method = map::FreeSpaceOptions::Method::kWalks;
   eo.free_space.shared_prefixes = false;  // full traversal of every ray (exact)
-  map::Integrator integ_e(eo);
+  map::Integrator integ_e(eo), integ_w(wo);  // walks with shared prefixes: the default before round 5
   integ_e.integrate(me, cloud, T);
+  integ_w.integrate(mw, cloud, T);
   map::IntegrateOptions po;
   po.ray_cast = false;
   map::Integrator integ_p(po);
@@ -215,8 +229,8 @@ void run_bench(int reps, const std::string& rgbd_root, bool json) {
   tree.insertPointCloud(pc, origin, -1, false, false);
   tree_d.insertPointCloud(pc, origin, -1, false, true);
   const int octo_every = 4;  // OctoMap is ~10× slower: time it every 4th round (at least 3 times)
-  std::vector<double> ours, ours_exact, points_only, floor_t, octo, octo_d;
-  map::IntegrationStats st, st_e;
+  std::vector<double> ours, ours_exact, ours_walks, points_only, floor_t, octo, octo_d;
+  map::IntegrationStats st, st_e, st_w;
   std::uint64_t sum = 0, check = 0;
   std::size_t visits = 0;
   for (int r = 0; r < reps; ++r) {
@@ -226,6 +240,9 @@ void run_bench(int reps, const std::string& rgbd_root, bool json) {
     t0 = clock_type::now();
     st_e = integ_e.integrate(me, cloud, T);
     ours_exact.push_back(ms_since(t0));
+    t0 = clock_type::now();
+    st_w = integ_w.integrate(mw, cloud, T);
+    ours_walks.push_back(ms_since(t0));
     t0 = clock_type::now();
     integ_p.integrate(mp, cloud, T);
     points_only.push_back(ms_since(t0));
@@ -261,6 +278,9 @@ void run_bench(int reps, const std::string& rgbd_root, bool json) {
   j["ours_exact_ms"] = median(ours_exact);
   j["ratio_octomap_exact"] = median(octo_d) / median(ours_exact);
   j["ratio_floor_exact"] = median(ours_exact) / median(floor_t);
+  j["ours_walks_ms"] = median(ours_walks);
+  j["ratio_octomap_walks"] = median(octo_d) / median(ours_walks);
+  j["ratio_floor_walks"] = median(ours_walks) / median(floor_t);
   j["points_only_ms"] = median(points_only);
   j["floor_ms"] = median(floor_t);
   j["octomap_ms"] = median(octo);
@@ -273,16 +293,24 @@ void run_bench(int reps, const std::string& rgbd_root, bool json) {
   j["octomap_bytes"] = octo_bytes;
   j["octomap_nodes"] = octo_nodes;
   j["frame"] = {{"width", frame.width},   {"height", frame.height},        {"raw_points", raw},
-                {"points", cloud.size()}, {"endpoints", st.endpoints},     {"visits", st.visits},
-                {"floor_visits", visits}, {"probes", st.probes},           {"person_points", st.person_points},
+                {"points", cloud.size()}, {"endpoints", st.endpoints},     {"visits", st_e.visits},
+                {"floor_visits", visits}, {"probes", st_e.probes},         {"person_points", st.person_points},
                 {"new_voxels_first_frame", first.new_voxels}};
-  const map::FreeSpaceComparison fc = map::compare_free_space(m, T.translation(), ends, integ.options().free_space);
-  j["free_space"] = {{"max_consecutive", integ.options().free_space.max_consecutive}, {"exact_voxels", fc.exact},
+  // The default's free space: crossing tests (per stored voxel not hit this frame) and their cost.
+  const MapDifference d = compare_maps(me, m);
+  j["crossings"] = {{"used", st.crossing_tests_used}, {"voxels_tested", st.probes}, {"ray_box_tests", st.visits},
+                    {"voxels_exact", me.size()}, {"only_exact", d.only_a}, {"only_default", d.only_b},
+                    {"argmax_differs", d.argmax_differs}};
+  // The walks with shared prefixes against the full traversal (voxels walked inside non-empty blocks).
+  const map::FreeSpaceComparison fc = map::compare_free_space(m, T.translation(), ends, wo.free_space);
+  j["free_space"] = {{"max_consecutive", wo.free_space.max_consecutive}, {"exact_voxels", fc.exact},
                      {"shared_voxels", fc.approx}, {"missed", fc.missed}, {"extra", fc.extra},
-                     {"missed_stored", fc.missed_stored}, {"exact_visits", st_e.visits}, {"exact_probes", st_e.probes}};
+                     {"missed_stored", fc.missed_stored}, {"exact_visits", st_e.visits}, {"exact_probes", st_e.probes},
+                     {"shared_visits", st_w.visits}, {"shared_probes", st_w.probes}};
   j["reps"] = reps;
   j["octomap_reps"] = octo.size();
-  j["min_ms"] = {{"ours", min_of(ours)}, {"points_only", min_of(points_only)}, {"floor", min_of(floor_t)},
+  j["min_ms"] = {{"ours", min_of(ours)}, {"ours_walks", min_of(ours_walks)}, {"ours_exact", min_of(ours_exact)},
+                 {"points_only", min_of(points_only)}, {"floor", min_of(floor_t)},
                  {"octomap", min_of(octo)}, {"octomap_discretize", min_of(octo_d)}};
   j["record_bytes"] = sizeof(map::VoxelKey) + sizeof(map::VoxelState) + sizeof(map::VoxelGeometry) +
                       2 * static_cast<std::size_t>(m.num_classes()) + sizeof(std::pair<map::VoxelKey, std::uint32_t>) + 1;
@@ -313,15 +341,18 @@ void run_bench(int reps, const std::string& rgbd_root, bool json) {
     return;
   }
   std::vector<std::vector<std::string>> rows = {
-      {"ours (ray casting)", fmt(median(ours), 2), "1.00"},
-      {"ours, full traversal (exact)", fmt(median(ours_exact), 2), fmt(median(ours_exact) / median(ours), 2)},
+      {"ours (ray casting by crossing tests)", fmt(median(ours), 2), "1.00"},
+      {"ours, walks with shared prefixes", fmt(median(ours_walks), 2), fmt(median(ours_walks) / median(ours), 2)},
+      {"ours, walks, full traversal (exact)", fmt(median(ours_exact), 2), fmt(median(ours_exact) / median(ours), 2)},
       {"ours (points only)", fmt(median(points_only), 2), fmt(median(points_only) / median(ours), 2)},
       {"traversal floor (no map access)", fmt(median(floor_t), 2), fmt(median(floor_t) / median(ours), 2)},
       {"OctoMap insertPointCloud", fmt(median(octo), 2), fmt(median(octo) / median(ours), 2)},
       {"OctoMap insertPointCloud discretize", fmt(median(octo_d), 2), fmt(median(octo_d) / median(ours), 2)}};
-  std::printf("848x480 room frame: %zu raw points, %zu after 5 cm filter, %zu endpoint voxels, %zu visits; "
-              "%zu voxels, %.1f B/voxel\n",
-              raw, cloud.size(), st.endpoints, st.visits, m.size(), m.bytes_per_voxel());
+  std::printf("848x480 room frame: %zu raw points, %zu after 5 cm filter, %zu endpoint voxels, %zu voxels walked "
+              "(full traversal), %zu stored voxels crossing-tested (%zu ray-box tests); %zu voxels (%zu by the full "
+              "traversal), %.1f B/voxel\n",
+              raw, cloud.size(), st.endpoints, st_e.visits, st.probes, st.visits, m.size(), me.size(),
+              m.bytes_per_voxel());
   print_table({"method", "ms/frame", "× ours"}, rows);
   std::printf("\n");
   std::vector<std::vector<std::string>> hrows;
@@ -339,10 +370,11 @@ void run_bench(int reps, const std::string& rgbd_root, bool json) {
     std::vector<std::vector<std::string>> drows;
     for (const auto& d : ds)
       drows.push_back({d["name"], std::to_string(d["frames"].get<int>()), fmt(d["points_per_frame"].get<double>(), 0),
-                       fmt(d["ours_ms"].get<double>(), 2), fmt(d["points_only_ms"].get<double>(), 2),
+                       fmt(d["ours_ms"].get<double>(), 2), fmt(d["ours_walks_ms"].get<double>(), 2),
+                       fmt(d["points_only_ms"].get<double>(), 2),
                        fmt(d["octomap_ms"].get<double>(), 2), fmt(d["octomap_discretize_ms"].get<double>(), 2),
                        std::to_string(d["voxels"].get<std::size_t>())});
-    print_table({"sequence", "frames", "points/frame", "ours ms", "points-only ms", "octomap ms", "octomap disc. ms", "voxels"},
+    print_table({"sequence", "frames", "points/frame", "ours ms", "walks ms", "points-only ms", "octomap ms", "octomap disc. ms", "voxels"},
                 drows);
   }
 }

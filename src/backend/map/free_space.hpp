@@ -49,8 +49,21 @@ class WalkedSet {
 };
 
 struct FreeSpaceOptions {
-  /// false: full traversal of every ray (exact); true: shared prefixes, stop after max_consecutive
-  /// already-walked voxels (approximate, faster). Measured in docs/map.md.
+  /// How a frame's free space is found (docs/map.md "Crossing tests"):
+  /// - kCrossings: per stored voxel in view, the rays whose direction falls into its footprint are tested
+  ///   against its box (RayBundle). The same voxels as the full traversal, up to exact ties; the cost
+  ///   follows the stored voxels in view, not the rays' length.
+  /// - kWalks: every ray is walked (Amanatides–Woo), with or without shared prefixes below.
+  /// - kAuto (default): crossings, unless the map holds so many voxels that scanning them would cost
+  ///   more than walking (map voxels > auto_scan_factor × the frame's summed ray length, in voxels), or
+  ///   the rays do not fit one central projection (a panoramic cloud).
+  enum class Method { kAuto, kCrossings, kWalks };
+  Method method = Method::kAuto;
+  /// kAuto's break-even: scanning one stored voxel's state costs about a quarter of a walk step
+  /// (bench map: ≈ 0.8 ns against 3.3 ns per voxel of the floor).
+  double auto_scan_factor = 4.0;
+  /// Walks only. false: full traversal of every ray (exact); true: shared prefixes, stop after
+  /// max_consecutive already-walked voxels (approximate, faster). Measured in docs/map.md.
   bool shared_prefixes = true;
   int max_consecutive = 8;  ///< measured (docs/map.md): the smallest N that keeps the moved-chair test
 };

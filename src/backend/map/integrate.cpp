@@ -19,12 +19,13 @@ constexpr int kRescaleEvery = 8;
 constexpr float kTiny = 1e-37f;
 
 // Sorts the valid points by voxel, stably (cloud order within a voxel): on return the low 32 bits of
-// items[k] are the k-th point number in voxel order. The frame's voxel box [lo, hi] is packed into a
-// relative key of ≤ 32 bits (a 12 m frame at 10 cm needs 24) and LSD-radix-sorted 8 bits per pass; a box
+// items[k] are the k-th point number in voxel order, and the high 32 bits are equal exactly when two
+// points share a voxel. The frame's voxel box [lo, hi] is packed into a
+// relative key of ≤ 32 bits (a 12 m frame at 10 cm needs 24) and LSD-radix-sorted ≤ 12 bits per pass; a box
 // too large for that falls back to std::stable_sort on the full keys.
 void sort_by_voxel(const std::vector<VoxelIndex>& idx, const VoxelIndex& lo, const VoxelIndex& hi,
                    std::vector<std::uint64_t>& items, std::vector<std::uint64_t>& tmp,
-                   std::vector<std::pair<VoxelKey, std::uint32_t>>& wide) {
+                   std::vector<std::pair<VoxelKey, std::uint32_t>>& wide, std::vector<std::uint32_t>& hist_) {
   const std::size_t n = idx.size();
   items.resize(n);
   if (n == 0) return;
@@ -35,34 +36,33 @@ void sort_by_voxel(const std::vector<VoxelIndex>& idx, const VoxelIndex& lo, con
     wide.resize(n);
     for (std::size_t i = 0; i < n; ++i) wide[i] = {pack_key(idx[i]), static_cast<std::uint32_t>(i)};
     std::stable_sort(wide.begin(), wide.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-    for (std::size_t i = 0; i < n; ++i) items[i] = wide[i].second;
+    std::uint64_t run = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      run += i > 0 && wide[i].first != wide[i - 1].first;
+      items[i] = run << 32 | wide[i].second;
+    }
     return;
   }
-  const int passes = (total + 7) / 8;
-  std::uint32_t hist[4][256] = {};
+  // Digits of up to 12 bits (a 4096-entry histogram stays in L1): a 12 m frame at 10 cm sorts in 2 passes.
+  const int passes = (total + 11) / 12, digit = passes > 0 ? (total + passes - 1) / passes : 1;
+  const std::uint64_t mask = (1ull << digit) - 1;
+  hist_.assign(static_cast<std::size_t>(passes) << digit, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint64_t rel = static_cast<std::uint64_t>(idx[i].x() - lo.x()) |
                               (static_cast<std::uint64_t>(idx[i].y() - lo.y()) << bits[0]) |
                               (static_cast<std::uint64_t>(idx[i].z() - lo.z()) << (bits[0] + bits[1]));
     items[i] = rel << 32 | i;
-    for (int p = 0; p < passes; ++p) ++hist[p][(rel >> (8 * p)) & 255];
+    for (int p = 0; p < passes; ++p) ++hist_[(static_cast<std::size_t>(p) << digit) + ((rel >> (digit * p)) & mask)];
   }
   tmp.resize(n);
   for (int p = 0; p < passes; ++p) {
+    std::uint32_t* h = hist_.data() + (static_cast<std::size_t>(p) << digit);
     std::uint32_t off = 0;
-    for (std::uint32_t& h : hist[p]) off += std::exchange(h, off);
-    const int shift = 32 + 8 * p;
-    for (std::size_t i = 0; i < n; ++i) tmp[hist[p][(items[i] >> shift) & 255]++] = items[i];
+    for (std::uint64_t b = 0; b <= mask; ++b) off += std::exchange(h[b], off);
+    const int shift = 32 + digit * p;
+    for (std::size_t i = 0; i < n; ++i) tmp[h[(items[i] >> shift) & mask]++] = items[i];
     items.swap(tmp);
   }
-}
-
-// True when class k holds the largest probability of the row (ties count; NaN never wins).
-inline bool is_argmax(const float* p, int C, int k) {
-  float m = 0.f;
-#pragma omp simd reduction(max : m)
-  for (int c = 0; c < C; ++c) m = p[c] > m ? p[c] : m;
-  return p[k] > 0.f && p[k] >= m;
 }
 
 }  // namespace
@@ -74,6 +74,7 @@ IntegrationStats Integrator::integrate(VoxelMap& map, const SemanticCloud& cloud
     throw std::invalid_argument("integrate: cloud has " + std::to_string(cloud.num_classes) +
                                 " classes (or a probability block of the wrong size), the map " + std::to_string(C));
   // The default taxonomy gets fully unrolled per-class loops; any other class count the generic ones.
+  static_assert(semantic::kNumClasses == kFusedClasses, "the default taxonomy has the fixed-size fusion kernel");
   return C == semantic::kNumClasses ? run<semantic::kNumClasses>(map, cloud, T_world_sensor)
                                     : run<0>(map, cloud, T_world_sensor);
 }
@@ -92,16 +93,15 @@ IntegrationStats Integrator::run(VoxelMap& map, const SemanticCloud& cloud, cons
   const float floor_p = std::exp(map.options().log_prob_floor);
   const double res = map.resolution();
   const int person = options_.person_class < C ? options_.person_class : -1;
-  idx_.clear();
-  world_.clear();
-  src_.clear();
-  inv_sum_.clear();
-  person_.clear();
+  // Written by index and trimmed after pass 1 (no per-point capacity checks).
+  idx_.resize(cloud.size());
+  pts_.resize(cloud.size());
+  std::size_t n_pts = 0;
   endpoints_.clear();
   to_erase_.clear();
   VoxelIndex lo = VoxelIndex::Constant(kIndexMax), hi = VoxelIndex::Constant(kIndexMin);
 
-  // 1. Per point: range checks, voxel, usable probability row, person rule.
+  // 1. Per point: range checks and voxel. (The probability rows are read once, in pass 2.)
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3f& p = cloud.points[i];
     if (!p.allFinite()) {
@@ -125,8 +125,39 @@ IntegrationStats Integrator::run(VoxelMap& map, const SemanticCloud& cloud, cons
       continue;
     }
     const VoxelIndex v(static_cast<std::int32_t>(fx), static_cast<std::int32_t>(fy), static_cast<std::int32_t>(fz));
-    const float* prob = cloud.probs.data() + i * C;
-    // One pass for the row's sum and maximum (NaN and negatives count as 0).
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+    idx_[n_pts] = v;
+    pts_[n_pts++] = {w.x(), w.y(), w.z(), static_cast<std::uint32_t>(i)};
+  }
+  idx_.resize(n_pts);
+  pts_.resize(n_pts);
+
+  // 2. Bin by voxel (sort, no per-point hashing), then per voxel: the product of its points' floored
+  //    likelihoods (Bayes' rule: the normaliser is a constant, applied once by the fusion), one Bayesian
+  //    update, one occupancy hit, one merge of the point statistics. Products are rescaled every few
+  //    points so they cannot underflow. Person points only mark their voxel as a ray endpoint.
+  //    The sort only numbers the voxels; the points are then read in cloud order (the probability rows,
+  //    most of the frame's bytes, stream from memory) into per-voxel accumulators, which stay in cache.
+  //    Within a voxel that is the sorted order too (the sort is stable): the products are the same.
+  sort_by_voxel(idx_, lo, hi, items_, items_tmp_, wide_, hist_);
+  const std::size_t n_valid = items_.size();
+  rank_.resize(n_valid);
+  first_.clear();
+  for (std::size_t k = 0; k < n_valid; ++k) {
+    const std::uint32_t j = static_cast<std::uint32_t>(items_[k]);
+    if (k == 0 || (items_[k] >> 32) != (items_[k - 1] >> 32)) first_.push_back(j);
+    rank_[j] = static_cast<std::uint32_t>(first_.size() - 1);
+  }
+  const std::size_t n_vox = first_.size();
+  acc_.assign(n_vox * C, 1.f);
+  geo_.assign(n_vox, VoxelSums{});
+  for (std::size_t r = 0; r < n_vox; ++r) geo_[r].corner = (idx_[first_[r]].cast<double>() * res).cast<float>();
+  for (std::size_t j = 0; j < n_valid; ++j) {
+    if (j + 8 < n_valid) __builtin_prefetch(acc_.data() + std::size_t{rank_[j + 8]} * C);
+    const ValidPoint& vp = pts_[j];
+    const float* prob = cloud.probs.data() + std::size_t{vp.row} * C;
+    // The row's sum and maximum (NaN and negatives count as 0), the person rule.
     float sum = 0, best = 0;
 #pragma omp simd reduction(+ : sum) reduction(max : best)
     for (int c = 0; c < C; ++c) {
@@ -134,123 +165,148 @@ IntegrationStats Integrator::run(VoxelMap& map, const SemanticCloud& cloud, cons
       sum += q;
       best = q > best ? q : best;
     }
-    const bool is_person = person >= 0 && prob[person] > 0.f && prob[person] >= best;
-    st.person_points += is_person;
-    lo = lo.cwiseMin(v);
-    hi = hi.cwiseMax(v);
-    idx_.push_back(v);
-    world_.push_back(w);
-    src_.push_back(static_cast<std::uint32_t>(i));
-    inv_sum_.push_back(sum > 1e-30f && sum < 1e30f ? 1.f / sum : 0.f);
-    person_.push_back(is_person);
-  }
-
-  // 2. Bin by voxel (sort, no per-point hashing), then per voxel: the product of its points' floored
-  //    likelihoods (Bayes' rule: the normaliser is a constant, applied once by the fusion), one Bayesian
-  //    update, one occupancy hit, one merge of the point statistics. Products are rescaled every few
-  //    points so they cannot underflow. Person points only mark their voxel as a ray endpoint.
-  sort_by_voxel(idx_, lo, hi, items_, items_tmp_, wide_);
-  const std::size_t n_valid = items_.size();
-  float ll[1024], a[1024];
-  std::size_t k = 0;
-  while (k < n_valid) {
-    const VoxelIndex v = idx_[items_[k] & 0xffffffffu];
-    std::size_t end = k + 1;
-    while (end < n_valid && idx_[items_[end] & 0xffffffffu] == v) ++end;
-    endpoints_.push_back(v);
-    const Eigen::Vector3f corner = (v.cast<double>() * res).cast<float>();
-    for (int c = 0; c < C; ++c) a[c] = 1.f;
-    float g[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};  // n, Σq, Σqqᵀ with q relative to the voxel corner
-    int since_rescale = 0;
-    for (; k < end; ++k) {
-      if (k + 8 < n_valid) __builtin_prefetch(cloud.probs.data() + std::size_t{src_[items_[k + 8] & 0xffffffffu]} * C);
-      const std::uint32_t j = items_[k] & 0xffffffffu;
-      if (person_[j]) continue;
-      const float inv = inv_sum_[j];
-      if (inv > 0.f) {
-        const float* prob = cloud.probs.data() + std::size_t{src_[j]} * C;
-        for (int c = 0; c < C; ++c) {
-          const float q = (prob[c] > 0.f ? (prob[c] < 1e30f ? prob[c] : 1e30f) : 0.f) * inv;
-          a[c] *= q > floor_p ? q : floor_p;
-        }
-        if (++since_rescale == kRescaleEvery) {
-          float m = 0.f;
-#pragma omp simd reduction(max : m)
-          for (int c = 0; c < C; ++c) m = a[c] > m ? a[c] : m;
-          const float inv_m = 1.f / m;
-          for (int c = 0; c < C; ++c) a[c] *= inv_m;
-          since_rescale = 0;
-        }
-      } else {
-        ++st.bad_probs;  // uniform likelihood: geometry only
-      }
-      const Eigen::Vector3f q = world_[j] - corner;
-      g[0] += 1.f, g[1] += q.x(), g[2] += q.y(), g[3] += q.z();
-      g[4] += q.x() * q.x(), g[5] += q.x() * q.y(), g[6] += q.x() * q.z(), g[7] += q.y() * q.y(),
-          g[8] += q.y() * q.z(), g[9] += q.z() * q.z();
+    if (person >= 0 && prob[person] > 0.f && prob[person] >= best) {
+      ++st.person_points;
+      continue;
     }
-    if (g[0] == 0.f) continue;  // person points only: a ray endpoint, never stored
+    const std::uint32_t r = rank_[j];
+    VoxelSums& g = geo_[r];
+    if (sum > 1e-30f && sum < 1e30f) {
+      float* a = acc_.data() + std::size_t{r} * C;
+      const float inv = 1.f / sum;
+      for (int c = 0; c < C; ++c) {
+        const float q = (prob[c] > 0.f ? (prob[c] < 1e30f ? prob[c] : 1e30f) : 0.f) * inv;
+        a[c] *= q > floor_p ? q : floor_p;
+      }
+      if (++g.since_rescale == kRescaleEvery) {
+        float m = 0.f;
+#pragma omp simd reduction(max : m)
+        for (int c = 0; c < C; ++c) m = a[c] > m ? a[c] : m;
+        const float inv_m = 1.f / m;
+        for (int c = 0; c < C; ++c) a[c] *= inv_m;
+        g.since_rescale = 0;
+      }
+    } else {
+      ++st.bad_probs;  // uniform likelihood: geometry only
+    }
+    const Eigen::Vector3f q = Eigen::Vector3f(vp.x, vp.y, vp.z) - g.corner;
+    g.s[0] += 1.f, g.s[1] += q.x(), g.s[2] += q.y(), g.s[3] += q.z();
+    g.s[4] += q.x() * q.x(), g.s[5] += q.x() * q.y(), g.s[6] += q.x() * q.z(), g.s[7] += q.y() * q.y(),
+        g.s[8] += q.y() * q.z(), g.s[9] += q.z() * q.z();
+  }
+  float ll[1024];
+  if (n_vox > 0) map.prefetch_key(pack_key(idx_[first_[0]]));
+  for (std::size_t r = 0; r < n_vox; ++r) {
+    const VoxelIndex v = idx_[first_[r]];
+    if (r + 1 < n_vox) map.prefetch_key(pack_key(idx_[first_[r + 1]]));  // the next voxel's hash slot
+    endpoints_.push_back(v);
+    const VoxelSums& g = geo_[r];
+    if (g.s[0] == 0.f) continue;  // person points only: a ray endpoint, never stored
+    const float* a = acc_.data() + r * C;
     bool inserted = false;
     const VoxelMap::Slot s = map.find_or_insert_key(pack_key(v), &inserted);
     st.new_voxels += inserted;
-    st.points_fused += static_cast<std::size_t>(g[0]);
+    st.points_fused += static_cast<std::size_t>(g.s[0]);
     map.state(s).stamp = frame;  // endpoint of this frame: its rays never free it
-    for (int c = 0; c < C; ++c) ll[c] = fast_log(std::max(a[c], kTiny));
-    if constexpr (N > 0) map.fuse_fixed<N>(s, ll);
-    else map.fuse(s, std::span<const float>(ll, C));
+    if constexpr (N == kFusedClasses) {
+      map.fuse_product(s, a);
+    } else {
+      for (int c = 0; c < C; ++c) ll[c] = fast_log(std::max(a[c], kTiny));
+      map.fuse(s, std::span<const float>(ll, C));
+    }
     map.hit(s);
-    const float n = g[0], inv_n = 1.f / n;
-    const Eigen::Vector3f mean(g[1] * inv_n, g[2] * inv_n, g[3] * inv_n);
-    const float scatter[6] = {g[4] - n * mean.x() * mean.x(), g[5] - n * mean.x() * mean.y(),
-                              g[6] - n * mean.x() * mean.z(), g[7] - n * mean.y() * mean.y(),
-                              g[8] - n * mean.y() * mean.z(), g[9] - n * mean.z() * mean.z()};
-    map.merge_points(s, static_cast<int>(n), corner + mean, scatter);
+    const float n = g.s[0], inv_n = 1.f / n;
+    const Eigen::Vector3f mean(g.s[1] * inv_n, g.s[2] * inv_n, g.s[3] * inv_n);
+    const float scatter[6] = {g.s[4] - n * mean.x() * mean.x(), g.s[5] - n * mean.x() * mean.y(),
+                              g.s[6] - n * mean.x() * mean.z(), g.s[7] - n * mean.y() * mean.y(),
+                              g.s[8] - n * mean.y() * mean.z(), g.s[9] - n * mean.z() * mean.z()};
+    map.merge_points(s, static_cast<int>(n), g.corner + mean, scatter);
   }
   st.endpoints = endpoints_.size();
 
   // 3. Free space: one ray per unique endpoint voxel. Endpoints of this frame carry stamp == frame and
   //    are never freed by it; every other stored voxel gets at most one free update per frame.
-  if (options_.ray_cast) {
+  if (options_.ray_cast && !endpoints_.empty()) {
     const Eigen::Vector3d origin = T_world_sensor.translation() * inv_res;  // voxel units
     const float cos_limit = options_.grazing_cos, plane_tol = options_.grazing_plane_distance;
-    Eigen::Vector3f ray_dir = Eigen::Vector3f::UnitX(), ray_end = Eigen::Vector3f::Zero();
-    // A voxel gets at most one free update per frame (it is stamped when freed). A ray that the guard
-    // stops leaves it unstamped: another ray of the frame that clearly passes through may still free it.
-    // The ray being walked: its direction and endpoint feed the grazing guard of the stored voxels it meets.
-    auto visit_stored = [&](std::int32_t x, std::int32_t y, std::int32_t z) {
-      ++st.probes;
-      const VoxelMap::Slot s = map.find_key(pack_key(x, y, z));
-      if (s == VoxelMap::kNoSlot) return true;
-      VoxelState& vs = map.state(s);
-      if (vs.stamp == frame) return true;
-      if (vs.prior()) {  // prior voxels are never cleared by free space
-        vs.stamp = frame;
-        return true;
-      }
-      if (options_.grazing_guard) {
+    // Grazing-angle guard for a ray ending at `end` (world) and running along `dir`.
+    auto grazing = [&](VoxelMap::Slot s, const Eigen::Vector3f& n, const Eigen::Vector3f& dir, const Eigen::Vector3f& end) {
+      return std::abs(dir.dot(n)) < cos_limit && std::abs(n.dot(end - map.geometry(s).mean)) < plane_tol;
+    };
+    const FreeSpaceOptions& fs = options_.free_space;
+    bool crossings = fs.method != FreeSpaceOptions::Method::kWalks;
+    if (fs.method == FreeSpaceOptions::Method::kAuto) {
+      double length = 0;  // summed ray length in voxels: what the walks would step through
+      for (const VoxelIndex& e : endpoints_) length += (e.cast<double>() + Eigen::Vector3d::Constant(0.5) - origin).norm();
+      crossings = static_cast<double>(map.size()) <= fs.auto_scan_factor * length;
+    }
+    if (crossings) crossings = bundle_.build(origin, endpoints_);
+    st.crossing_tests_used = crossings;
+    if (crossings) {
+      // Per stored voxel that this frame has not hit and that is not prior: is it crossed by a ray that
+      // does not end in it? The first such ray the guard lets through frees it once.
+      for (VoxelMap::Slot s = 0; s < map.size(); ++s) {
+        VoxelState& vs = map.state(s);
+        if (vs.stamp == frame || vs.prior()) continue;
+        ++st.probes;
+        int normal = -1;  // unknown / 0 none / 1 in n
         Eigen::Vector3f n;
-        if (map.normal(s, &n) && std::abs(ray_dir.dot(n)) < cos_limit &&
-            std::abs(n.dot(ray_end - map.geometry(s).mean)) < plane_tol) {
-          ++st.grazing_skipped;
+        st.visits += bundle_.for_each_crossing(map.index(s), [&](std::uint32_t i) {
+          if (options_.grazing_guard) {
+            if (normal < 0) normal = map.normal(s, &n) ? 1 : 0;
+            if (normal == 1) {
+              const Eigen::Vector3d e = (endpoints_[i].cast<double>() + Eigen::Vector3d::Constant(0.5)) * res;
+              const Eigen::Vector3f dir = (e - T_world_sensor.translation()).normalized().cast<float>();
+              if (grazing(s, n, dir, e.cast<float>())) {
+                ++st.grazing_skipped;
+                return true;  // another ray may still clearly pass through
+              }
+            }
+          }
+          vs.stamp = frame;
+          if (map.miss(s)) to_erase_.push_back(s);
+          return false;
+        });
+      }
+    } else {
+      Eigen::Vector3f ray_dir = Eigen::Vector3f::UnitX(), ray_end = Eigen::Vector3f::Zero();
+      // A voxel gets at most one free update per frame (it is stamped when freed). A ray that the guard
+      // stops leaves it unstamped: another ray of the frame that clearly passes through may still free it.
+      // The ray being walked: its direction and endpoint feed the grazing guard of the stored voxels it meets.
+      auto visit_stored = [&](std::int32_t x, std::int32_t y, std::int32_t z) {
+        ++st.probes;
+        const VoxelMap::Slot s = map.find_key(pack_key(x, y, z));
+        if (s == VoxelMap::kNoSlot) return true;
+        VoxelState& vs = map.state(s);
+        if (vs.stamp == frame) return true;
+        if (vs.prior()) {  // prior voxels are never cleared by free space
+          vs.stamp = frame;
           return true;
         }
-      }
-      vs.stamp = frame;
-      if (map.miss(s)) to_erase_.push_back(s);
-      return true;
-    };
-    st.visits += cast_free_space<OccupancyFilter::kBlockShift>(
-        origin, endpoints_, options_.free_space, walked_,
-        [&](const VoxelIndex& end) {
-          const Eigen::Vector3d e = (end.cast<double>() + Eigen::Vector3d::Constant(0.5)) * res;
-          ray_end = e.cast<float>();
-          ray_dir = (e - T_world_sensor.translation()).normalized().cast<float>();
-        },
-        [&](std::int32_t bx, std::int32_t by, std::int32_t bz) { return map.filter().block_empty(bx, by, bz); },
-        [&](std::int32_t x, std::int32_t y, std::int32_t z) {
-          if (!map.maybe_stored(x, y, z)) return true;  // the common case: certainly free space
-          return visit_stored(x, y, z);
-        });
+        if (options_.grazing_guard) {
+          Eigen::Vector3f n;
+          if (map.normal(s, &n) && grazing(s, n, ray_dir, ray_end)) {
+            ++st.grazing_skipped;
+            return true;
+          }
+        }
+        vs.stamp = frame;
+        if (map.miss(s)) to_erase_.push_back(s);
+        return true;
+      };
+      st.visits += cast_free_space<OccupancyFilter::kBlockShift>(
+          origin, endpoints_, fs, walked_,
+          [&](const VoxelIndex& end) {
+            const Eigen::Vector3d e = (end.cast<double>() + Eigen::Vector3d::Constant(0.5)) * res;
+            ray_end = e.cast<float>();
+            ray_dir = (e - T_world_sensor.translation()).normalized().cast<float>();
+          },
+          [&](std::int32_t bx, std::int32_t by, std::int32_t bz) { return map.filter().block_empty(bx, by, bz); },
+          [&](std::int32_t x, std::int32_t y, std::int32_t z) {
+            if (!map.maybe_stored(x, y, z)) return true;  // the common case: certainly free space
+            return visit_stored(x, y, z);
+          });
+    }
     // Occupied → free: erase (the voxel's semantics are gone). Descending order keeps the pending
     // slot ids valid under swap-remove.
     std::sort(to_erase_.begin(), to_erase_.end(), std::greater<>());

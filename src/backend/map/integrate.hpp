@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "backend/map/free_space.hpp"
+#include "backend/map/ray_bundle.hpp"
 #include "backend/map/voxel_map.hpp"
 #include "core/semantic_cloud.hpp"
 
@@ -16,8 +17,8 @@ struct IntegrateOptions {
   double min_range = 0.3;             ///< m from the sensor; original.md §3.9 keeps depth in (0.3, 12) m
   double max_range = 12.0;            ///< m; original.md §3.9
   bool ray_cast = true;               ///< paper §3.3: free space by ray tracing (false = points only)
-  /// How the rays are walked: shared prefixes (default, approximate) or full traversal
-  /// (free_space.shared_prefixes = false: exact). free_space.hpp, docs/map.md.
+  /// How free space is found: crossing tests per stored voxel (default when the map is not huge; exact)
+  /// or ray walks, with shared prefixes (approximate) or full traversal. free_space.hpp, docs/map.md.
   FreeSpaceOptions free_space;
   int person_class = semantic::kPerson;  ///< paper §3.3: never stored (−1 disables the rule)
   /// Grazing-angle guard (original.md §4.4, refined): a ray does not free a stored surface voxel when it
@@ -38,8 +39,12 @@ struct IntegrationStats {
   std::size_t bad_probs = 0;       ///< points whose probability row was unusable (treated as uniform)
   std::size_t endpoints = 0;       ///< unique endpoint voxels (rays cast to each when ray_cast)
   std::size_t new_voxels = 0;      ///< voxels created
-  std::size_t visits = 0;          ///< voxels traversed by the rays
-  std::size_t probes = 0;          ///< hash lookups during traversal (visits the filter could not rule out)
+  /// Free space by crossing tests (FreeSpaceOptions::Method): visits = ray–box tests, probes = stored
+  /// voxels tested. By walks: visits = voxels traversed, probes = hash lookups (what the filter could not
+  /// rule out).
+  bool crossing_tests_used = false;
+  std::size_t visits = 0;
+  std::size_t probes = 0;
   std::size_t freed = 0;           ///< voxels that went occupied → free (erased, semantics lost)
   std::size_t grazing_skipped = 0; ///< free updates skipped by the grazing-angle guard
 };
@@ -59,17 +64,30 @@ class Integrator {
   template <int N>  // N > 0: the class count fixed at compile time (unrolled loops); 0: map.num_classes()
   IntegrationStats run(VoxelMap& map, const SemanticCloud& cloud, const Eigen::Isometry3d& T_world_sensor);
   IntegrateOptions options_;
-  // Per valid point, in cloud order: voxel index, world position, 1/Σp (0: unusable row), person flag.
+  // Per valid point, in cloud order: voxel index, and its world position and cloud row.
   std::vector<VoxelIndex> idx_;
-  std::vector<Eigen::Vector3f> world_;
-  std::vector<std::uint32_t> src_;   ///< cloud row of each valid point
-  std::vector<float> inv_sum_;
-  std::vector<std::uint8_t> person_;
+  struct ValidPoint {
+    float x, y, z;      ///< world position
+    std::uint32_t row;  ///< cloud row
+  };
+  std::vector<ValidPoint> pts_;
+  std::vector<std::uint32_t> rank_;   ///< per valid point: the number of its voxel (in key order)
+  std::vector<std::uint32_t> first_;  ///< per voxel: its first valid point
+  /// Per voxel of the frame: the point statistics (n, Σq, Σqqᵀ with q relative to the voxel's corner).
+  struct VoxelSums {
+    Eigen::Vector3f corner = Eigen::Vector3f::Zero();
+    float s[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+    int since_rescale = 0;
+  };
+  std::vector<VoxelSums> geo_;
+  std::vector<float> acc_;  ///< per voxel: the product of its points' likelihoods (C floats)
   std::vector<std::uint64_t> items_, items_tmp_;  ///< (relative voxel key << 32) | valid-point number
+  std::vector<std::uint32_t> hist_;  ///< radix sort histograms
   std::vector<std::pair<VoxelKey, std::uint32_t>> wide_;  ///< fallback sort when the key does not fit
   std::vector<VoxelIndex> endpoints_;  ///< unique endpoint voxels of the frame (rays cast to each)
   std::vector<VoxelMap::Slot> to_erase_;
   WalkedSet walked_;
+  RayBundle bundle_;
 };
 
 /// One-shot form of Integrator::integrate.

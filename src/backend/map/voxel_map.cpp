@@ -79,6 +79,8 @@ VoxelMap::Slot VoxelMap::find_key(VoxelKey key) const {
   return it == index_->table.end() ? kNoSlot : it->second;
 }
 
+void VoxelMap::prefetch_key(VoxelKey key) const { index_->table.prefetch(key); }
+
 VoxelMap::Slot VoxelMap::find_or_insert_key(VoxelKey key, bool* inserted) {
   const auto [it, fresh] = index_->table.try_emplace(key, static_cast<Slot>(keys_.size()));
   if (inserted) *inserted = fresh;

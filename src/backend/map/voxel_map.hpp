@@ -15,6 +15,7 @@
 #include <span>
 #include <vector>
 
+#include "backend/map/class_fusion.hpp"
 #include "backend/map/occupancy_filter.hpp"
 #include "backend/map/voxel_key.hpp"
 #include "core/log_prob.hpp"
@@ -85,6 +86,8 @@ class VoxelMap {
   /// Slot of v, inserting an empty voxel (occupancy 0, uniform semantics) when absent.
   Slot find_or_insert(const VoxelIndex& v, bool* inserted = nullptr) { return find_or_insert_key(pack_key(v), inserted); }
   Slot find_or_insert_key(VoxelKey key, bool* inserted = nullptr);
+  /// Prefetches the hash slot of `key` (a lookup soon after finds it in cache).
+  void prefetch_key(VoxelKey key) const;
   /// Removes a voxel. The last slot moves into its place: slot ids above it are not stable.
   void erase(Slot s);
 
@@ -111,35 +114,12 @@ class VoxelMap {
   void set_log_probs(Slot s, std::span<const float> l);
   /// Bayes' rule in log form with the map's floor (core/log_prob.hpp).
   void fuse(Slot s, std::span<const float> log_likelihood);
-  /// fuse() for a class count fixed at compile time (== num_classes()): the integration hot path.
-  template <int N>
-  void fuse_fixed(Slot s, const float* ll) {
-    // Written as reduction-free element-wise loops plus explicit pairwise reductions: GCC vectorises
-    // those without -ffast-math (a running `sum +=` / `max` over the classes stays scalar).
-    std::uint16_t* code = codes_.data() + static_cast<std::size_t>(s) * N;
-    float l[N], e[N];
-    for (int c = 0; c < N; ++c) l[c] = static_cast<float>(code[c]) * code_scale_ + (ll[c] > -1e30f ? ll[c] : -1e30f);
-    const float m = pairwise_max<N>(l);
-    for (int c = 0; c < N; ++c) e[c] = fast_exp(l[c] - m);
-    const float lse = m + fast_log(pairwise_sum<N>(e)), floor = options_.log_prob_floor, inv = 1.f / code_scale_;
-    for (int c = 0; c < N; ++c) {
-      const float x = l[c] - lse;
-      code[c] = static_cast<std::uint16_t>((x < floor ? floor : (x > 0.f ? 0.f : x)) * inv + 0.5f);
-    }
+  /// fuse() with the product `a` of the frame's point likelihoods instead of their log (any positive
+  /// scale), for num_classes() == kFusedClasses: the integration hot path (class_fusion.hpp).
+  void fuse_product(Slot s, const float* a) {
+    fuse_likelihood_product(codes_.data() + static_cast<std::size_t>(s) * kFusedClasses, a, code_scale_,
+                            options_.log_prob_floor);
     state_[s].flags |= VoxelState::kLabelled;
-  }
-  template <int N>
-  static float pairwise_max(const float* x) {
-    if constexpr (N == 1) return x[0];
-    else {
-      const float a = pairwise_max<N / 2>(x), b = pairwise_max<N - N / 2>(x + N / 2);
-      return a > b ? a : b;
-    }
-  }
-  template <int N>
-  static float pairwise_sum(const float* x) {
-    if constexpr (N == 1) return x[0];
-    else return pairwise_sum<N / 2>(x) + pairwise_sum<N - N / 2>(x + N / 2);
   }
   void reset_semantics(Slot s);
   ClassProb best_class(Slot s) const;

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -79,6 +80,38 @@ TEST(VoxelMap, QuantisedSemanticsRoundTripAndFuse) {
   m.reset_semantics(s);
   m.log_probs(s, l);
   EXPECT_NEAR(l[8], -std::log(16.f), 2e-4f);
+}
+
+TEST(ClassFusion, Avx2AndBaselineGiveIdenticalCodesAndMatchTheLogFusion) {
+  // Random posteriors and likelihood products (from one-hot-like to flat, at scales down to 1e-36), fused
+  // by the dispatching kernel (the AVX2 copy where the CPU has it), by the baseline copy, and by
+  // VoxelMap::fuse on log-likelihoods: the two kernels agree to the bit, and with the log form to within
+  // one code step plus fast_log's error.
+  RecordProperty("avx2", class_fusion_uses_avx2() ? "yes" : "no (both calls run the baseline copy)");
+  VoxelMap a, b, c;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  std::uniform_int_distribution<int> code(0, 65535), cls(0, 15), exp10(0, 36);
+  float prod[16], ll[16];
+  int max_diff = 0;
+  for (int i = 0; i < 5000; ++i) {
+    const auto sa = a.find_or_insert({i, 0, 0}), sb = b.find_or_insert({i, 0, 0}), sc = c.find_or_insert({i, 0, 0});
+    auto ka = a.codes(sa), kb = b.codes(sb), kc = c.codes(sc);
+    for (int k = 0; k < 16; ++k) ka[k] = kb[k] = kc[k] = static_cast<std::uint16_t>(code(rng));
+    const float scale = std::pow(10.f, -static_cast<float>(exp10(rng)));
+    for (int k = 0; k < 16; ++k) prod[k] = (i % 3 == 0 ? 1e-4f : u(rng)) * scale;
+    prod[cls(rng)] = scale;
+    for (int k = 0; k < 16; ++k) ll[k] = std::log(std::max(prod[k], 1e-37f));
+    a.fuse_product(sa, prod);
+    fuse_likelihood_product_baseline(kb.data(), prod, a.options().log_prob_floor / 65535.f,  // VoxelMap's code scale
+                                     a.options().log_prob_floor);
+    c.fuse(sc, ll);
+    for (int k = 0; k < 16; ++k) {
+      ASSERT_EQ(ka[k], kb[k]) << "case " << i << " class " << k;
+      max_diff = std::max(max_diff, std::abs(static_cast<int>(ka[k]) - static_cast<int>(kc[k])));
+    }
+  }
+  EXPECT_LE(max_diff, 1);
 }
 
 TEST(VoxelMap, OccupancyClampsAndMissReportsTransition) {

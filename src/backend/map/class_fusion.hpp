@@ -1,0 +1,25 @@
+#pragma once
+// The per-voxel Bayes update of the integration's hot loop, on VoxelMap's 16-bit log-probability codes
+// for the default 16 classes: code ← encode(clamp(l − LSE(l), floor, 0)), l = decode(code) + log(a),
+// where a is the product of the voxel's point likelihoods in this frame (any positive scale).
+//
+// The project builds for baseline x86-64 (SSE2: binaries that run anywhere). There, the code conversions
+// and every select of this loop cost several instructions each; an AVX2 build of the very same code runs
+// ≈ 2.3× faster (docs/map.md), so it is compiled twice and picked at run time. The AVX2 copy does not
+// use FMA (no contraction: the same IEEE single operations in the same order), so both give identical
+// codes; test ClassFusion.Avx2AndBaselineGiveIdenticalCodes.
+#include <cstdint>
+
+namespace edgescene::map {
+
+inline constexpr int kFusedClasses = 16;  ///< the class count with a fixed-size kernel (semantic::kNumClasses)
+
+/// The update for kFusedClasses classes; `code_scale` = log-probability per code unit (negative),
+/// `log_floor` = the map's floor. Dispatches to the AVX2 copy when the CPU has AVX2.
+void fuse_likelihood_product(std::uint16_t* code, const float* a, float code_scale, float log_floor);
+/// The same update, baseline instructions only.
+void fuse_likelihood_product_baseline(std::uint16_t* code, const float* a, float code_scale, float log_floor);
+/// Whether fuse_likelihood_product runs the AVX2 copy on this CPU.
+bool class_fusion_uses_avx2();
+
+}  // namespace edgescene::map
