@@ -46,6 +46,11 @@ template <int N>
 __attribute__((target("avx2"))) void fuse_avx2(std::uint16_t* code, const float* a, float scale, float floor) {
   fuse<kFusedClasses>(code, a, scale, floor);
 }
+__attribute__((target("avx2"))) void fuse_batch_avx2(std::uint16_t* codes, const std::uint32_t* slots, const float* a,
+                                                    std::size_t n, float scale, float floor) {
+  for (std::size_t i = 0; i < n; ++i)
+    fuse<kFusedClasses>(codes + std::size_t{slots[i]} * kFusedClasses, a + i * kFusedClasses, scale, floor);
+}
 #endif
 
 bool detect_avx2() {
@@ -69,6 +74,15 @@ void fuse_likelihood_product(std::uint16_t* code, const float* a, float code_sca
   if (kUseAvx2) return fuse_avx2(code, a, code_scale, log_floor);
 #endif
   fuse<kFusedClasses>(code, a, code_scale, log_floor);
+}
+
+void fuse_likelihood_products(std::uint16_t* codes, const std::uint32_t* slots, const float* a, std::size_t n,
+                              float code_scale, float log_floor) {
+#ifdef EDGESCENE_FUSION_AVX2
+  if (kUseAvx2) return fuse_batch_avx2(codes, slots, a, n, code_scale, log_floor);
+#endif
+  for (std::size_t i = 0; i < n; ++i)
+    fuse<kFusedClasses>(codes + std::size_t{slots[i]} * kFusedClasses, a + i * kFusedClasses, code_scale, log_floor);
 }
 
 bool class_fusion_uses_avx2() { return kUseAvx2; }

@@ -8,6 +8,7 @@
 // ≈ 2.3× faster (docs/map.md), so it is compiled twice and picked at run time. The AVX2 copy does not
 // use FMA (no contraction: the same IEEE single operations in the same order), so both give identical
 // codes; test ClassFusion.Avx2AndBaselineGiveIdenticalCodes.
+#include <cstddef>
 #include <cstdint>
 
 namespace edgescene::map {
@@ -19,6 +20,11 @@ inline constexpr int kFusedClasses = 16;  ///< the class count with a fixed-size
 void fuse_likelihood_product(std::uint16_t* code, const float* a, float code_scale, float log_floor);
 /// The same update, baseline instructions only.
 void fuse_likelihood_product_baseline(std::uint16_t* code, const float* a, float code_scale, float log_floor);
+/// The update for n voxels at once: voxel i has its codes at codes + slots[i]·kFusedClasses and its product
+/// at a + i·kFusedClasses. Consecutive voxels are independent, so the CPU overlaps their dependency
+/// chains (log → max → exp → sum → log), which one call per voxel between other work does not allow.
+void fuse_likelihood_products(std::uint16_t* codes, const std::uint32_t* slots, const float* a, std::size_t n,
+                              float code_scale, float log_floor);
 /// Whether fuse_likelihood_product runs the AVX2 copy on this CPU.
 bool class_fusion_uses_avx2();
 

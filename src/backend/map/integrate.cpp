@@ -195,6 +195,7 @@ IntegrationStats Integrator::run(VoxelMap& map, const SemanticCloud& cloud, cons
         g.s[8] += q.y() * q.z(), g.s[9] += q.z() * q.z();
   }
   float ll[1024];
+  fused_slots_.clear();
   if (n_vox > 0) map.prefetch_key(pack_key(idx_[first_[0]]));
   for (std::size_t r = 0; r < n_vox; ++r) {
     const VoxelIndex v = idx_[first_[r]];
@@ -209,7 +210,9 @@ IntegrationStats Integrator::run(VoxelMap& map, const SemanticCloud& cloud, cons
     st.points_fused += static_cast<std::size_t>(g.s[0]);
     map.state(s).stamp = frame;  // endpoint of this frame: its rays never free it
     if constexpr (N == kFusedClasses) {
-      map.fuse_product(s, a);
+      // Fused in one batch below; the products move down to the front of acc_ (r ≥ the batch count).
+      if (fused_slots_.size() != r) std::copy(a, a + N, acc_.data() + fused_slots_.size() * N);
+      fused_slots_.push_back(s);
     } else {
       for (int c = 0; c < C; ++c) ll[c] = fast_log(std::max(a[c], kTiny));
       map.fuse(s, std::span<const float>(ll, C));
@@ -222,6 +225,7 @@ IntegrationStats Integrator::run(VoxelMap& map, const SemanticCloud& cloud, cons
                               g.s[8] - n * mean.y() * mean.z(), g.s[9] - n * mean.z() * mean.z()};
     map.merge_points(s, static_cast<int>(n), g.corner + mean, scatter);
   }
+  if constexpr (N == kFusedClasses) map.fuse_products(fused_slots_.data(), acc_.data(), fused_slots_.size());
   st.endpoints = endpoints_.size();
 
   // 3. Free space: one ray per unique endpoint voxel. Endpoints of this frame carry stamp == frame and

@@ -81,6 +81,7 @@ class Integrator {
   };
   std::vector<VoxelSums> geo_;
   std::vector<float> acc_;  ///< per voxel: the product of its points' likelihoods (C floats)
+  std::vector<VoxelMap::Slot> fused_slots_;  ///< the stored voxels of the frame, fused in one batch
   std::vector<std::uint64_t> items_, items_tmp_;  ///< (relative voxel key << 32) | valid-point number
   std::vector<std::uint32_t> hist_;  ///< radix sort histograms
   std::vector<std::pair<VoxelKey, std::uint32_t>> wide_;  ///< fallback sort when the key does not fit

@@ -112,6 +112,20 @@ TEST(ClassFusion, Avx2AndBaselineGiveIdenticalCodesAndMatchTheLogFusion) {
     }
   }
   EXPECT_LE(max_diff, 1);
+  // The batched form gives the per-voxel form's codes.
+  VoxelMap d = b;
+  std::vector<VoxelMap::Slot> slots;
+  std::vector<float> prods;
+  for (int i = 0; i < 300; ++i) {
+    slots.push_back(static_cast<VoxelMap::Slot>((i * 37) % 5000));
+    for (int k = 0; k < 16; ++k) prods.push_back(std::pow(10.f, -static_cast<float>(exp10(rng))) * (0.01f + u(rng)));
+  }
+  for (std::size_t i = 0; i < slots.size(); ++i) b.fuse_product(slots[i], prods.data() + i * 16);
+  d.fuse_products(slots.data(), prods.data(), slots.size());
+  for (VoxelMap::Slot s = 0; s < 5000; ++s) {
+    const auto kb = b.codes(s), kd = d.codes(s);
+    ASSERT_TRUE(std::equal(kb.begin(), kb.end(), kd.begin())) << "slot " << s;
+  }
 }
 
 TEST(VoxelMap, OccupancyClampsAndMissReportsTransition) {
