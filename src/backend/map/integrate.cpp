@@ -17,6 +17,8 @@ namespace {
 // is ≥ e^floor (1e-4), and 8 such factors stay above the smallest normal float.
 constexpr int kRescaleEvery = 8;
 constexpr float kTiny = 1e-37f;
+// The dense numbering grid's limit: 4 M cells (16 MB); larger voxel boxes are sorted instead.
+constexpr std::int64_t kMaxGridCells = std::int64_t{1} << 22;
 
 // Sorts the valid points by voxel, stably (cloud order within a voxel): on return the low 32 bits of
 // items[k] are the k-th point number in voxel order, and the high 32 bits are equal exactly when two
@@ -137,17 +139,37 @@ IntegrationStats Integrator::run(VoxelMap& map, const SemanticCloud& cloud, cons
   //    likelihoods (Bayes' rule: the normaliser is a constant, applied once by the fusion), one Bayesian
   //    update, one occupancy hit, one merge of the point statistics. Products are rescaled every few
   //    points so they cannot underflow. Person points only mark their voxel as a ray endpoint.
-  //    The sort only numbers the voxels; the points are then read in cloud order (the probability rows,
-  //    most of the frame's bytes, stream from memory) into per-voxel accumulators, which stay in cache.
-  //    Within a voxel that is the sorted order too (the sort is stable): the products are the same.
-  sort_by_voxel(idx_, lo, hi, items_, items_tmp_, wide_, hist_);
-  const std::size_t n_valid = items_.size();
+  //    First the voxels are numbered: in order of first appearance through a dense grid over the frame's
+  //    voxel box when it is small enough (a 12 × 12 × 6 m box at 10 cm is 0.9 M cells, 3.5 MB; only
+  //    the cells used are reset), else in key order by a stable sort. Then the points are read in cloud
+  //    order (the probability rows, most of the frame's bytes, stream from memory) into per-voxel
+  //    accumulators, which stay in cache. Within a voxel the products are taken in cloud order either way.
+  const std::size_t n_valid = idx_.size();
   rank_.resize(n_valid);
   first_.clear();
-  for (std::size_t k = 0; k < n_valid; ++k) {
-    const std::uint32_t j = static_cast<std::uint32_t>(items_[k]);
-    if (k == 0 || (items_[k] >> 32) != (items_[k - 1] >> 32)) first_.push_back(j);
-    rank_[j] = static_cast<std::uint32_t>(first_.size() - 1);
+  const std::int64_t nx = std::int64_t{hi.x()} - lo.x() + 1, ny = std::int64_t{hi.y()} - lo.y() + 1,
+                     nz = std::int64_t{hi.z()} - lo.z() + 1;
+  if (n_valid > 0 && nx * ny * nz <= kMaxGridCells) {
+    if (grid_.size() < static_cast<std::size_t>(nx * ny * nz)) grid_.resize(static_cast<std::size_t>(nx * ny * nz), 0);
+    const auto cell = [&](const VoxelIndex& v) {
+      return static_cast<std::size_t>((v.x() - lo.x()) + nx * ((v.y() - lo.y()) + ny * (v.z() - lo.z())));
+    };
+    for (std::size_t j = 0; j < n_valid; ++j) {
+      std::uint32_t& g = grid_[cell(idx_[j])];
+      if (g == 0) {
+        first_.push_back(static_cast<std::uint32_t>(j));
+        g = static_cast<std::uint32_t>(first_.size());
+      }
+      rank_[j] = g - 1;
+    }
+    for (const std::uint32_t j : first_) grid_[cell(idx_[j])] = 0;
+  } else {
+    sort_by_voxel(idx_, lo, hi, items_, items_tmp_, wide_, hist_);
+    for (std::size_t k = 0; k < n_valid; ++k) {
+      const std::uint32_t j = static_cast<std::uint32_t>(items_[k]);
+      if (k == 0 || (items_[k] >> 32) != (items_[k - 1] >> 32)) first_.push_back(j);
+      rank_[j] = static_cast<std::uint32_t>(first_.size() - 1);
+    }
   }
   const std::size_t n_vox = first_.size();
   acc_.assign(n_vox * C, 1.f);

@@ -71,7 +71,7 @@ class Integrator {
     std::uint32_t row;  ///< cloud row
   };
   std::vector<ValidPoint> pts_;
-  std::vector<std::uint32_t> rank_;   ///< per valid point: the number of its voxel (in key order)
+  std::vector<std::uint32_t> rank_;   ///< per valid point: the number of its voxel
   std::vector<std::uint32_t> first_;  ///< per voxel: its first valid point
   /// Per voxel of the frame: the point statistics (n, Σq, Σqqᵀ with q relative to the voxel's corner).
   struct VoxelSums {
@@ -84,6 +84,7 @@ class Integrator {
   std::vector<VoxelMap::Slot> fused_slots_;  ///< the stored voxels of the frame, fused in one batch
   std::vector<std::uint64_t> items_, items_tmp_;  ///< (relative voxel key << 32) | valid-point number
   std::vector<std::uint32_t> hist_;  ///< radix sort histograms
+  std::vector<std::uint32_t> grid_;  ///< dense numbering grid over the frame's voxel box (1 + voxel number; 0 free)
   std::vector<std::pair<VoxelKey, std::uint32_t>> wide_;  ///< fallback sort when the key does not fit
   std::vector<VoxelIndex> endpoints_;  ///< unique endpoint voxels of the frame (rays cast to each)
   std::vector<VoxelMap::Slot> to_erase_;
