@@ -434,6 +434,37 @@ TEST(Integrate, AutoWalksWhenTheMapIsLargeOrTheCloudPanoramic) {
   EXPECT_FALSE(integrate(m, around, kSensor, forced).crossing_tests_used);
 }
 
+TEST(Integrate, SortedAndGridNumberingGiveTheSameVoxels) {
+  // Voxels are numbered through a dense grid over the frame's box, or by a sort when the box exceeds
+  // 4 M cells. 2 000 points in a 1 m cube plus two points 15.6 m out on opposite sides (a 180³-cell box:
+  // sorted) must fill the same voxels as the cube alone (grid) followed by the two far points.
+  IntegrateOptions o;
+  o.ray_cast = false;
+  o.max_range = 20.0;
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  SemanticCloud cube, far, all;
+  std::vector<float> row(16);
+  for (int i = 0; i < 2000; ++i) {
+    for (float& p : row) p = u(rng);
+    cube.push_back(Eigen::Vector3f(2.f + u(rng), -0.5f + u(rng), -0.5f + u(rng)), row);
+  }
+  for (float sgn : {-1.f, 1.f}) {
+    for (float& p : row) p = u(rng);
+    far.push_back(Eigen::Vector3f(9.f, 9.f, 9.f) * sgn, row);
+  }
+  all = cube;
+  for (std::size_t i = 0; i < far.size(); ++i)
+    all.push_back(far.points[i], std::vector<float>(far.probs.begin() + i * 16, far.probs.begin() + (i + 1) * 16));
+  VoxelMap sorted, grid;
+  integrate(sorted, all, kSensor, o);
+  integrate(grid, cube, kSensor, o);
+  integrate(grid, far, kSensor, o);
+  std::string why;
+  EXPECT_GT(sorted.size(), 500u);
+  EXPECT_TRUE(same_map(sorted, grid, &why)) << why;
+}
+
 TEST(Integrate, RejectsMismatchedClassCount) {
   VoxelMap m;
   SemanticCloud c;
