@@ -59,9 +59,10 @@ struct FreeSpaceOptions {
   ///   the rays do not fit one central projection (a panoramic cloud).
   enum class Method { kAuto, kCrossings, kWalks };
   Method method = Method::kAuto;
-  /// kAuto's break-even: scanning one stored voxel's state costs about a quarter of a walk step
-  /// (bench map: ≈ 0.8 ns against 3.3 ns per voxel of the floor).
-  double auto_scan_factor = 4.0;
+  /// kAuto's break-even, in map voxels per voxel of summed ray length. Measured: scanning and rejecting a
+  /// stored voxel out of view costs ≈ 7.5 ns (0.75 / 2.87 ms for 100 k / 400 k such voxels), a walk step
+  /// ≈ 3.3 ns (the traversal floor of the bench frame), so the crossing tests pay below ≈ 0.44.
+  double auto_scan_factor = 0.5;
   /// Walks only. false: full traversal of every ray (exact); true: shared prefixes, stop after
   /// max_consecutive already-walked voxels (approximate, faster). Measured in docs/map.md.
   bool shared_prefixes = true;
