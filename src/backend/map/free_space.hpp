@@ -60,9 +60,9 @@ struct FreeSpaceOptions {
   enum class Method { kAuto, kCrossings, kWalks };
   Method method = Method::kAuto;
   /// kAuto's break-even, in map voxels per voxel of summed ray length. Measured: scanning and rejecting a
-  /// stored voxel out of view costs ≈ 7.5 ns (0.75 / 2.87 ms for 100 k / 400 k such voxels), a walk step
-  /// ≈ 3.3 ns (the traversal floor of the bench frame), so the crossing tests pay below ≈ 0.44.
-  double auto_scan_factor = 0.5;
+  /// stored voxel out of reach costs ≈ 3 ns (0.30 / 1.14 ms for 100 k / 400 k such voxels), a walk step
+  /// ≈ 3.3 ns (the traversal floor of the bench frame).
+  double auto_scan_factor = 1.0;
   /// Walks only. false: full traversal of every ray (exact); true: shared prefixes, stop after
   /// max_consecutive already-walked voxels (approximate, faster). Measured in docs/map.md.
   bool shared_prefixes = true;

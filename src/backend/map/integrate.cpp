@@ -274,10 +274,12 @@ IntegrationStats Integrator::run(VoxelMap& map, const SemanticCloud& cloud, cons
       for (VoxelMap::Slot s = 0; s < map.size(); ++s) {
         VoxelState& vs = map.state(s);
         if (vs.stamp == frame || vs.prior()) continue;
+        const VoxelIndex v = map.index(s);
+        if (!bundle_.may_reach(v)) continue;  // out of every ray's reach: the common case in a large map
         ++st.probes;
         int normal = -1;  // unknown / 0 none / 1 in n
         Eigen::Vector3f n;
-        st.visits += bundle_.for_each_crossing(map.index(s), [&](std::uint32_t i) {
+        st.visits += bundle_.for_each_crossing(v, [&](std::uint32_t i) {
           if (options_.grazing_guard) {
             if (normal < 0) normal = map.normal(s, &n) ? 1 : 0;
             if (normal == 1) {

@@ -10,6 +10,7 @@ bool RayBundle::build(const Eigen::Vector3d& origin, std::span<const VoxelIndex>
   cell_start_.clear();
   nu_ = nv_ = 0;
   reach2_ = 0;
+  reach_ = 0;
   cos_min_ = 1;
   if (endpoints.empty() || !origin.allFinite()) return false;
   base_ = VoxelIndex(static_cast<std::int32_t>(floor_to_int(origin.x())), static_cast<std::int32_t>(floor_to_int(origin.y())),
@@ -56,6 +57,7 @@ bool RayBundle::build(const Eigen::Vector3d& origin, std::span<const VoxelIndex>
     cos_min_ = std::min(cos_min_, static_cast<float>(s / n));
   }
   cos_min_ = cos_min_ * 0.999f - 1e-4f;  // a margin for rounding: the cone test may only be conservative
+  reach_ = static_cast<std::int64_t>(std::sqrt(reach2_)) + 3;
   // Grid over the projected directions with about rays_per_cell rays per cell, square cells.
   const float w = std::max(pmax.x() - pmin.x(), 1e-6f), h = std::max(pmax.y() - pmin.y(), 1e-6f);
   const float cells = std::max(1.f, static_cast<float>(endpoints.size()) / std::max(options.rays_per_cell, 0.1f));

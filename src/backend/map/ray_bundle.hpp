@@ -45,6 +45,14 @@ class RayBundle {
   /// The voxel containing the origin: every walk starts there, so it is crossed by every ray not ending in it.
   const VoxelIndex& origin_voxel() const { return base_; }
 
+  /// False when no ray can reach voxel v (farther than the longest ray along some axis): the cheap
+  /// rejection of for_each_crossing, inline, for scans over many voxels out of reach.
+  bool may_reach(const VoxelIndex& v) const {
+    const Eigen::Vector3i rel = v - base_;
+    return !rays_.empty() && std::abs(std::int64_t{rel.x()}) <= reach_ && std::abs(std::int64_t{rel.y()}) <= reach_ &&
+           std::abs(std::int64_t{rel.z()}) <= reach_;
+  }
+
   /// Calls visit(i) with the endpoint number i (into the span given to build) of each ray that crosses
   /// voxel v and does not end in it; stops early when visit returns false. Returns the number of
   /// ray–box tests made (the cost).
@@ -66,18 +74,16 @@ class RayBundle {
   int nu_ = 0, nv_ = 0;
   float reach2_ = 0;  ///< squared length of the longest ray
   float cos_min_ = 1;  ///< smallest cosine between a ray and the axis
+  std::int64_t reach_ = 0;  ///< the longest ray in whole voxels, plus a margin for the box
 };
 
 template <typename Visit>
 std::size_t RayBundle::for_each_crossing(const VoxelIndex& v, Visit&& visit) const {
   if (rays_.empty()) return 0;
-  const Eigen::Vector3i rel = v - base_;
   // Reject by distance first: a voxel farther than the longest ray (in voxel units, with the box's
   // diagonal) is reached by none. Integers first, so that far voxels cannot overflow the floats.
-  const std::int64_t lim = static_cast<std::int64_t>(std::sqrt(reach2_)) + 3;
-  if (std::abs(std::int64_t{rel.x()}) > lim || std::abs(std::int64_t{rel.y()}) > lim ||
-      std::abs(std::int64_t{rel.z()}) > lim)
-    return 0;
+  if (!may_reach(v)) return 0;
+  const Eigen::Vector3i rel = v - base_;
   const Eigen::Vector3f lo = rel.cast<float>() - o_;  // box [lo, lo + 1] relative to the origin
   const Eigen::Vector3f near = lo.cwiseMax(Eigen::Vector3f::Zero()).cwiseMin(lo + Eigen::Vector3f::Ones());
   if (near.squaredNorm() > reach2_) return 0;
