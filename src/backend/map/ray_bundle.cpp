@@ -12,7 +12,8 @@ bool RayBundle::build(const Eigen::Vector3d& origin, std::span<const VoxelIndex>
   reach2_ = 0;
   reach_ = 0;
   cos_min_ = 1;
-  if (endpoints.empty() || !origin.allFinite()) return false;
+  // An origin beyond ±2^30 voxels is far outside the key range (its points would have been dropped).
+  if (endpoints.empty() || !origin.allFinite() || origin.cwiseAbs().maxCoeff() > 1073741824.0) return false;
   base_ = VoxelIndex(static_cast<std::int32_t>(floor_to_int(origin.x())), static_cast<std::int32_t>(floor_to_int(origin.y())),
                      static_cast<std::int32_t>(floor_to_int(origin.z())));
   const Eigen::Vector3d o = origin - base_.cast<double>();

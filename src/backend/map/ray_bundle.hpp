@@ -15,7 +15,9 @@
 // mean direction, and binned in a grid of about `rays_per_cell` rays per cell.
 #include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <span>
 #include <vector>
 
@@ -26,7 +28,7 @@ namespace edgescene::map {
 class RayBundle {
  public:
   struct Options {
-    float rays_per_cell = 2.f;  ///< grid density; 1–4 measured within noise on the bench frame
+    float rays_per_cell = 2.f;  ///< grid density (not tuned)
     /// Every ray must make an angle of at most acos(min_cos) with the bundle's mean direction (the central
     /// projection needs a half-space). 0.1 = 84°: any camera up to 168° field of view.
     float min_cos = 0.1f;
