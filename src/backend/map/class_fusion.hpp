@@ -7,7 +7,7 @@
 // and every select of this loop cost several instructions each; an AVX2 build of the very same code runs
 // ≈ 2.2× faster (docs/map.md), so it is compiled twice and picked at run time. The AVX2 copy does not
 // use FMA (no contraction: the same IEEE single operations in the same order), so both give identical
-// codes; test ClassFusion.Avx2AndBaselineGiveIdenticalCodes.
+// codes; test ClassFusion.Avx2AndBaselineGiveIdenticalCodesAndMatchTheLogFusion.
 #include <cstddef>
 #include <cstdint>
 

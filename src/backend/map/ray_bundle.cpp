@@ -46,8 +46,7 @@ bool RayBundle::build(const Eigen::Vector3d& origin, std::span<const VoxelIndex>
       rays_.clear();
       return false;
     }
-    // The walk visits voxels until it reaches the endpoint voxel, so a ray of zero length has nothing to cross;
-    // its box test below fails by construction (t_out ≥ 1 in its own voxel).
+    // (A ray of zero length, an endpoint centre at the origin, fails this test too: the frame is walked.)
     proj[i] = Eigen::Vector2f(static_cast<float>(d.dot(eu) / s), static_cast<float>(d.dot(ev) / s));
     pmin = pmin.cwiseMin(proj[i]);
     pmax = pmax.cwiseMax(proj[i]);

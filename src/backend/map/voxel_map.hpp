@@ -121,7 +121,7 @@ class VoxelMap {
                             options_.log_prob_floor);
     state_[s].flags |= VoxelState::kLabelled;
   }
-  /// fuse_product for n voxels: slots[i] with the product at a + i·kFusedClasses (faster than n calls).
+  /// fuse_product for n voxels: slots[i] with the product at a + i·kFusedClasses, in one call.
   void fuse_products(const Slot* slots, const float* a, std::size_t n) {
     fuse_likelihood_products(codes_.data(), slots, a, n, code_scale_, options_.log_prob_floor);
     for (std::size_t i = 0; i < n; ++i) state_[slots[i]].flags |= VoxelState::kLabelled;
