@@ -43,9 +43,6 @@ template <int N>
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #define EDGESCENE_FUSION_AVX2 1
-__attribute__((target("avx2"))) void fuse_avx2(std::uint16_t* code, const float* a, float scale, float floor) {
-  fuse<kFusedClasses>(code, a, scale, floor);
-}
 __attribute__((target("avx2"))) void fuse_batch_avx2(std::uint16_t* codes, const std::uint32_t* slots, const float* a,
                                                     std::size_t n, float scale, float floor) {
   for (std::size_t i = 0; i < n; ++i)
@@ -66,13 +63,6 @@ const bool kUseAvx2 = detect_avx2();
 }  // namespace
 
 void fuse_likelihood_product_baseline(std::uint16_t* code, const float* a, float code_scale, float log_floor) {
-  fuse<kFusedClasses>(code, a, code_scale, log_floor);
-}
-
-void fuse_likelihood_product(std::uint16_t* code, const float* a, float code_scale, float log_floor) {
-#ifdef EDGESCENE_FUSION_AVX2
-  if (kUseAvx2) return fuse_avx2(code, a, code_scale, log_floor);
-#endif
   fuse<kFusedClasses>(code, a, code_scale, log_floor);
 }
 

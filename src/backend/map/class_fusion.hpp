@@ -15,17 +15,15 @@ namespace edgescene::map {
 
 inline constexpr int kFusedClasses = 16;  ///< the class count with a fixed-size kernel (semantic::kNumClasses)
 
-/// The update for kFusedClasses classes; `code_scale` = log-probability per code unit (negative),
-/// `log_floor` = the map's floor. Dispatches to the AVX2 copy when the CPU has AVX2.
-void fuse_likelihood_product(std::uint16_t* code, const float* a, float code_scale, float log_floor);
-/// The same update, baseline instructions only.
-void fuse_likelihood_product_baseline(std::uint16_t* code, const float* a, float code_scale, float log_floor);
-/// The update for n voxels at once: voxel i has its codes at codes + slots[i]·kFusedClasses and its product
-/// at a + i·kFusedClasses. Consecutive voxels are independent, so the CPU overlaps their dependency
-/// chains (log → max → exp → sum → log), which one call per voxel between other work does not allow.
+/// The update for n voxels at once, kFusedClasses classes each: voxel i has its codes at
+/// codes + slots[i]·kFusedClasses and its product at a + i·kFusedClasses; `code_scale` = log-probability
+/// per code unit (negative), `log_floor` = the map's floor. Consecutive voxels are independent, so the CPU
+/// overlaps their dependency chains (log → max → exp → sum → log). Runs the AVX2 copy when the CPU has it.
 void fuse_likelihood_products(std::uint16_t* codes, const std::uint32_t* slots, const float* a, std::size_t n,
                               float code_scale, float log_floor);
-/// Whether fuse_likelihood_product runs the AVX2 copy on this CPU.
+/// The update of one voxel's codes, baseline instructions only (the reference the tests compare with).
+void fuse_likelihood_product_baseline(std::uint16_t* code, const float* a, float code_scale, float log_floor);
+/// Whether fuse_likelihood_products runs the AVX2 copy on this CPU.
 bool class_fusion_uses_avx2();
 
 }  // namespace edgescene::map

@@ -27,7 +27,7 @@ constexpr std::int64_t kMaxGridCells = std::int64_t{1} << 22;
 // too large for that falls back to std::stable_sort on the full keys.
 void sort_by_voxel(const std::vector<VoxelIndex>& idx, const VoxelIndex& lo, const VoxelIndex& hi,
                    std::vector<std::uint64_t>& items, std::vector<std::uint64_t>& tmp,
-                   std::vector<std::pair<VoxelKey, std::uint32_t>>& wide, std::vector<std::uint32_t>& hist_) {
+                   std::vector<std::pair<VoxelKey, std::uint32_t>>& wide, std::vector<std::uint32_t>& hist) {
   const std::size_t n = idx.size();
   items.resize(n);
   if (n == 0) return;
@@ -48,17 +48,17 @@ void sort_by_voxel(const std::vector<VoxelIndex>& idx, const VoxelIndex& lo, con
   // Digits of up to 12 bits (a 4096-entry histogram stays in L1): a 12 m frame at 10 cm sorts in 2 passes.
   const int passes = (total + 11) / 12, digit = passes > 0 ? (total + passes - 1) / passes : 1;
   const std::uint64_t mask = (1ull << digit) - 1;
-  hist_.assign(static_cast<std::size_t>(passes) << digit, 0);
+  hist.assign(static_cast<std::size_t>(passes) << digit, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint64_t rel = static_cast<std::uint64_t>(idx[i].x() - lo.x()) |
                               (static_cast<std::uint64_t>(idx[i].y() - lo.y()) << bits[0]) |
                               (static_cast<std::uint64_t>(idx[i].z() - lo.z()) << (bits[0] + bits[1]));
     items[i] = rel << 32 | i;
-    for (int p = 0; p < passes; ++p) ++hist_[(static_cast<std::size_t>(p) << digit) + ((rel >> (digit * p)) & mask)];
+    for (int p = 0; p < passes; ++p) ++hist[(static_cast<std::size_t>(p) << digit) + ((rel >> (digit * p)) & mask)];
   }
   tmp.resize(n);
   for (int p = 0; p < passes; ++p) {
-    std::uint32_t* h = hist_.data() + (static_cast<std::size_t>(p) << digit);
+    std::uint32_t* h = hist.data() + (static_cast<std::size_t>(p) << digit);
     std::uint32_t off = 0;
     for (std::uint64_t b = 0; b <= mask; ++b) off += std::exchange(h[b], off);
     const int shift = 32 + digit * p;
@@ -262,9 +262,12 @@ IntegrationStats Integrator::run(VoxelMap& map, const SemanticCloud& cloud, cons
     const FreeSpaceOptions& fs = options_.free_space;
     bool crossings = fs.method != FreeSpaceOptions::Method::kWalks;
     if (fs.method == FreeSpaceOptions::Method::kAuto) {
-      double length = 0;  // summed ray length in voxels: what the walks would step through
-      for (const VoxelIndex& e : endpoints_) length += (e.cast<double>() + Eigen::Vector3d::Constant(0.5) - origin).norm();
-      crossings = static_cast<double>(map.size()) <= fs.auto_scan_factor * length;
+      // Summed ray length in voxels (what the walks would step through), only as far as the decision needs.
+      const double needed = static_cast<double>(map.size()) / std::max(fs.auto_scan_factor, 1e-9);
+      double length = 0;
+      for (std::size_t i = 0; i < endpoints_.size() && length < needed; ++i)
+        length += (endpoints_[i].cast<double>() + Eigen::Vector3d::Constant(0.5) - origin).norm();
+      crossings = length >= needed;
     }
     if (crossings) crossings = bundle_.build(origin, endpoints_);
     st.crossing_tests_used = crossings;

@@ -36,7 +36,8 @@ bool RayBundle::build(const Eigen::Vector3d& origin, std::span<const VoxelIndex>
   axis_ = axis.cast<float>(), eu_ = eu.cast<float>(), ev_ = ev.cast<float>();
 
   // Project every ray; all must lie within acos(min_cos) of the axis.
-  std::vector<Eigen::Vector2f> proj(endpoints.size());
+  std::vector<Eigen::Vector2f>& proj = proj_;
+  proj.resize(endpoints.size());
   Eigen::Vector2f pmin = Eigen::Vector2f::Constant(1e30f), pmax = Eigen::Vector2f::Constant(-1e30f);
   rays_.resize(endpoints.size());
   for (std::size_t i = 0; i < endpoints.size(); ++i) {
@@ -76,10 +77,10 @@ bool RayBundle::build(const Eigen::Vector3d& origin, std::span<const VoxelIndex>
     ++cell_start_[cell_of_[i] + 1];
   }
   for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
-  std::vector<Ray> sorted(rays_.size());
-  std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-  for (std::size_t i = 0; i < rays_.size(); ++i) sorted[fill[cell_of_[i]]++] = rays_[i];
-  rays_.swap(sorted);
+  sorted_.resize(rays_.size());
+  fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < rays_.size(); ++i) sorted_[fill_[cell_of_[i]]++] = rays_[i];
+  rays_.swap(sorted_);
   return true;
 }
 

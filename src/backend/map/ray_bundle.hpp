@@ -68,7 +68,10 @@ class RayBundle {
   };
   std::vector<Ray> rays_;               ///< sorted by cell
   std::vector<std::uint32_t> cell_start_;  ///< rays of cell c: [cell_start_[c], cell_start_[c + 1])
-  std::vector<std::uint32_t> cell_of_;   ///< scratch of build()
+  // Scratch of build(), kept so that a frame allocates nothing once the sizes have been seen.
+  std::vector<std::uint32_t> cell_of_, fill_;
+  std::vector<Eigen::Vector2f> proj_;
+  std::vector<Ray> sorted_;
   VoxelIndex base_ = VoxelIndex::Zero();  ///< floor(origin): all coordinates below are relative to it
   Eigen::Vector3f o_ = Eigen::Vector3f::Zero();  ///< origin − base_, in [0, 1)³
   Eigen::Vector3f axis_, eu_, ev_;       ///< mean direction and the projection plane's basis

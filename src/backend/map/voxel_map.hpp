@@ -114,14 +114,9 @@ class VoxelMap {
   void set_log_probs(Slot s, std::span<const float> l);
   /// Bayes' rule in log form with the map's floor (core/log_prob.hpp).
   void fuse(Slot s, std::span<const float> log_likelihood);
-  /// fuse() with the product `a` of the frame's point likelihoods instead of their log (any positive
-  /// scale), for num_classes() == kFusedClasses: the integration hot path (class_fusion.hpp).
-  void fuse_product(Slot s, const float* a) {
-    fuse_likelihood_product(codes_.data() + static_cast<std::size_t>(s) * kFusedClasses, a, code_scale_,
-                            options_.log_prob_floor);
-    state_[s].flags |= VoxelState::kLabelled;
-  }
-  /// fuse_product for n voxels: slots[i] with the product at a + i·kFusedClasses, in one call.
+  /// fuse() with the products of the frame's point likelihoods instead of their logs (any positive scale),
+  /// for n voxels at once: slots[i] with its product at a + i·kFusedClasses, num_classes() ==
+  /// kFusedClasses. The integration's hot path (class_fusion.hpp).
   void fuse_products(const Slot* slots, const float* a, std::size_t n) {
     fuse_likelihood_products(codes_.data(), slots, a, n, code_scale_, options_.log_prob_floor);
     for (std::size_t i = 0; i < n; ++i) state_[slots[i]].flags |= VoxelState::kLabelled;

@@ -102,7 +102,7 @@ TEST(ClassFusion, Avx2AndBaselineGiveIdenticalCodesAndMatchTheLogFusion) {
     for (int k = 0; k < 16; ++k) prod[k] = (i % 3 == 0 ? 1e-4f : u(rng)) * scale;
     prod[cls(rng)] = scale;
     for (int k = 0; k < 16; ++k) ll[k] = std::log(std::max(prod[k], 1e-37f));
-    a.fuse_product(sa, prod);
+    a.fuse_products(&sa, prod, 1);
     fuse_likelihood_product_baseline(kb.data(), prod, a.options().log_prob_floor / 65535.f,  // VoxelMap's code scale
                                      a.options().log_prob_floor);
     c.fuse(sc, ll);
@@ -112,7 +112,7 @@ TEST(ClassFusion, Avx2AndBaselineGiveIdenticalCodesAndMatchTheLogFusion) {
     }
   }
   EXPECT_LE(max_diff, 1);
-  // The batched form gives the per-voxel form's codes.
+  // A batch gives the codes of one voxel at a time.
   VoxelMap d = b;
   std::vector<VoxelMap::Slot> slots;
   std::vector<float> prods;
@@ -120,7 +120,7 @@ TEST(ClassFusion, Avx2AndBaselineGiveIdenticalCodesAndMatchTheLogFusion) {
     slots.push_back(static_cast<VoxelMap::Slot>((i * 37) % 5000));
     for (int k = 0; k < 16; ++k) prods.push_back(std::pow(10.f, -static_cast<float>(exp10(rng))) * (0.01f + u(rng)));
   }
-  for (std::size_t i = 0; i < slots.size(); ++i) b.fuse_product(slots[i], prods.data() + i * 16);
+  for (std::size_t i = 0; i < slots.size(); ++i) b.fuse_products(&slots[i], prods.data() + i * 16, 1);
   d.fuse_products(slots.data(), prods.data(), slots.size());
   for (VoxelMap::Slot s = 0; s < 5000; ++s) {
     const auto kb = b.codes(s), kd = d.codes(s);
