@@ -4,9 +4,9 @@
 #include <cmath>
 #include <stdexcept>
 
-#include <Eigen/Core>  // Eigen::half: IEEE float16 conversions (round to nearest even)
 
 #include "messages_generated.h"
+#include "net/quantised_joints.hpp"
 
 namespace edgescene::net {
 
@@ -21,83 +21,6 @@ float f(double v) { return static_cast<float>(v); }
 fb::Box4 box4(const Eigen::Vector4d& b) { return {f(b[0]), f(b[1]), f(b[2]), f(b[3])}; }
 Eigen::Vector4d box4(const fb::Box4* b) {
   return b ? Eigen::Vector4d(b->x0(), b->y0(), b->x1(), b->y1()) : Eigen::Vector4d::Zero();
-}
-
-// ---- encode -------------------------------------------------------------------------------------
-
-// ---- the quantised joint records (Keypoint25DQ, FeedbackJoint25DQ) ----------------------------------
-// Each value is quantised and checked: a person whose values do not fit (pixels beyond ±4096 px, a
-// covariance beyond float16 or no longer positive definite after rounding, depth beyond 65 m, conf
-// outside [0, 1]) is sent with the float record instead, so the compact record never changes a
-// message's meaning beyond its steps (bounds: kPixelStep / 2, float16's 2^-11 relative, 0.5 mm, 0.5/255).
-
-constexpr double kPixelStep = 1.0 / 8;  // px per int16 step
-constexpr double kMmStep = 1e-3;        // m per depth step
-
-std::optional<std::int16_t> q_px(double x) {
-  const double q = std::round(x / kPixelStep);
-  if (!(std::abs(q) <= 32767)) return std::nullopt;  // also NaN
-  return static_cast<std::int16_t>(q);
-}
-std::optional<std::uint16_t> q_half(double x) {
-  const Eigen::half h(static_cast<float>(x));
-  if (!Eigen::numext::isfinite(h)) return std::nullopt;
-  return Eigen::numext::bit_cast<std::uint16_t>(h);
-}
-float from_half(std::uint16_t bits) { return static_cast<float>(Eigen::numext::bit_cast<Eigen::half>(bits)); }
-// 0 stays 0 ("none"); a positive value never rounds to 0.
-std::optional<std::uint16_t> q_mm(double m) {
-  if (m == 0) return std::uint16_t{0};
-  const double q = std::round(m / kMmStep);
-  if (!(q >= 1 && q <= 65535)) return std::nullopt;
-  return static_cast<std::uint16_t>(q);
-}
-// 0 stays 0 ("missing"); any value in (0, 1] sends ≥ 1.
-std::optional<std::uint8_t> q_unit(double p) {
-  if (p == 0) return std::uint8_t{0};
-  if (!(p > 0 && p <= 1)) return std::nullopt;
-  return static_cast<std::uint8_t>(std::max(1L, std::lround(p * 255)));
-}
-bool spd(double xx, double xy, double yy) { return xx > 0 && xx * yy - xy * xy > 0; }
-
-struct HalfCov2 {
-  std::uint16_t xx, xy, yy;
-};
-// The covariance as float16s; nullopt when one does not fit or a positive definite one would stop being so.
-std::optional<HalfCov2> q_cov(const Eigen::Matrix2d& c) {
-  const auto xx = q_half(c(0, 0)), xy = q_half(c(0, 1)), yy = q_half(c(1, 1));
-  if (!xx || !xy || !yy) return std::nullopt;
-  if (spd(c(0, 0), c(0, 1), c(1, 1)) && !spd(from_half(*xx), from_half(*xy), from_half(*yy))) return std::nullopt;
-  return HalfCov2{*xx, *xy, *yy};
-}
-
-std::optional<fb::Keypoint25DQ> quantise(const Keypoint2D& k) {
-  const auto x = q_px(k.px.x()), y = q_px(k.px.y());
-  const auto cov = q_cov(k.cov);
-  const auto d = q_mm(k.depth), ds = q_mm(k.depth_sigma);
-  const auto c = q_unit(k.conf);
-  if (!x || !y || !cov || !d || !ds || !c) return std::nullopt;
-  return fb::Keypoint25DQ(*x, *y, cov->xx, cov->xy, cov->yy, *d, *ds, *c, k.occluded ? 1 : 0);
-}
-
-std::optional<fb::FeedbackJoint25DQ> quantise(const FeedbackJoint& j) {
-  const auto x = q_px(j.px.x()), y = q_px(j.px.y());
-  const auto cov = q_cov(j.cov);
-  const auto s = q_unit(j.score);
-  if (!x || !y || !cov || !s) return std::nullopt;
-  return fb::FeedbackJoint25DQ(*x, *y, cov->xx, cov->xy, cov->yy, *s, j.occluded ? 1 : 0);
-}
-
-// Every joint of a person quantised, or empty when one does not fit (the person goes as floats).
-template <class Q, class J, std::size_t N>
-bool quantise_all(const std::array<J, N>& joints, std::vector<Q>& out) {
-  out.clear();
-  for (const J& j : joints) {
-    const std::optional<Q> q = quantise(j);
-    if (!q) return false;
-    out.push_back(*q);
-  }
-  return true;
 }
 
 // ---- encode -------------------------------------------------------------------------------------
