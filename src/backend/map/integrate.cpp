@@ -7,6 +7,7 @@
 #include <iterator>
 #include <stdexcept>
 
+#include "backend/map/float_vectors.hpp"
 #include "backend/map/ray_traversal.hpp"
 
 namespace edgescene::map {
@@ -25,10 +26,9 @@ constexpr std::int64_t kMaxGridCells = std::int64_t{1} << 22;
 // points share a voxel. The frame's voxel box [lo, hi] is packed into a
 // relative key of ≤ 32 bits (a 12 m frame at 10 cm needs 24) and LSD-radix-sorted ≤ 12 bits per pass; a box
 // too large for that falls back to std::stable_sort on the full keys.
-void sort_by_voxel(const std::vector<VoxelIndex>& idx, const VoxelIndex& lo, const VoxelIndex& hi,
+void sort_by_voxel(const VoxelIndex* idx, std::size_t n, const VoxelIndex& lo, const VoxelIndex& hi,
                    std::vector<std::uint64_t>& items, std::vector<std::uint64_t>& tmp,
                    std::vector<std::pair<VoxelKey, std::uint32_t>>& wide, std::vector<std::uint32_t>& hist) {
-  const std::size_t n = idx.size();
   items.resize(n);
   if (n == 0) return;
   int bits[3];
@@ -67,6 +67,14 @@ void sort_by_voxel(const std::vector<VoxelIndex>& idx, const VoxelIndex& lo, con
   }
 }
 
+// Grows a per-frame scratch array, never shrinks it: a vector trimmed and grown back value-initialises
+// the regrown part, which for the per-point arrays was 0.8 MB of memset per frame (14 % of points-only
+// insertion, measured with perf). Only the first `n` elements are meaningful after a call.
+template <class T>
+void grow(std::vector<T>& v, std::size_t n) {
+  if (v.size() < n) v.resize(n);
+}
+
 }  // namespace
 
 IntegrationStats Integrator::integrate(VoxelMap& map, const SemanticCloud& cloud,
@@ -95,34 +103,35 @@ IntegrationStats Integrator::run(VoxelMap& map, const SemanticCloud& cloud, cons
   const float floor_p = std::exp(map.options().log_prob_floor);
   const double res = map.resolution();
   const int person = options_.person_class < C ? options_.person_class : -1;
-  // Written by index and trimmed after pass 1 (no per-point capacity checks).
-  idx_.resize(cloud.size());
-  pts_.resize(cloud.size());
+  // Written by index (no per-point capacity checks); the first n_pts entries are this frame's.
+  grow(idx_, cloud.size());
+  grow(pts_, cloud.size());
   std::size_t n_pts = 0;
   endpoints_.clear();
   to_erase_.clear();
   VoxelIndex lo = VoxelIndex::Constant(kIndexMax), hi = VoxelIndex::Constant(kIndexMin);
 
   // 1. Per point: range checks and voxel. (The probability rows are read once, in pass 2.)
+  //    A non-finite coordinate makes r² NaN or ∞, which fails the range test: the finite test runs only
+  //    for the points that failed it. When every point in range lands well inside the key range (the
+  //    sensor within ±50 km of the origin), the key range tests are skipped as well.
+  const double key_reach = 0.5 * kIndexMax * res;  // half the key range, in m
+  const bool keys_safe = std::sqrt(max2) + t.cast<double>().norm() < key_reach;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3f& p = cloud.points[i];
-    if (!p.allFinite()) {
-      ++st.nonfinite;
-      continue;
-    }
     const float r2 = p.squaredNorm();
-    if (r2 < min2 || r2 > max2) {
-      ++st.out_of_range;
+    if (!(r2 >= min2 && r2 <= max2)) {
+      ++(p.allFinite() ? st.out_of_range : st.nonfinite);
       continue;
     }
     const Eigen::Vector3f w = R * p + t;
     const double wx = w.x() * inv_res, wy = w.y() * inv_res, wz = w.z() * inv_res;
-    if (!(std::abs(wx) < 2e9 && std::abs(wy) < 2e9 && std::abs(wz) < 2e9)) {  // far beyond any key
+    if (!keys_safe && !(std::abs(wx) < 2e9 && std::abs(wy) < 2e9 && std::abs(wz) < 2e9)) {  // far beyond any key
       ++st.out_of_range;
       continue;
     }
     const std::int64_t fx = floor_to_int(wx), fy = floor_to_int(wy), fz = floor_to_int(wz);
-    if (!index_in_range(fx, fy, fz)) {
+    if (!keys_safe && !index_in_range(fx, fy, fz)) {
       ++st.out_of_range;
       continue;
     }
@@ -132,8 +141,6 @@ IntegrationStats Integrator::run(VoxelMap& map, const SemanticCloud& cloud, cons
     idx_[n_pts] = v;
     pts_[n_pts++] = {w.x(), w.y(), w.z(), static_cast<std::uint32_t>(i)};
   }
-  idx_.resize(n_pts);
-  pts_.resize(n_pts);
 
   // 2. Bin by voxel (sort, no per-point hashing), then per voxel: the product of its points' floored
   //    likelihoods (Bayes' rule: the normaliser is a constant, applied once by the fusion), one Bayesian
@@ -144,8 +151,8 @@ IntegrationStats Integrator::run(VoxelMap& map, const SemanticCloud& cloud, cons
   //    the cells used are reset), else in key order by a stable sort. Then the points are read in cloud
   //    order (the probability rows, most of the frame's bytes, stream from memory) into per-voxel
   //    accumulators, which stay in cache. Within a voxel the products are taken in cloud order either way.
-  const std::size_t n_valid = idx_.size();
-  rank_.resize(n_valid);
+  const std::size_t n_valid = n_pts;
+  grow(rank_, n_valid);
   first_.clear();
   const std::int64_t nx = std::int64_t{hi.x()} - lo.x() + 1, ny = std::int64_t{hi.y()} - lo.y() + 1,
                      nz = std::int64_t{hi.z()} - lo.z() + 1;
@@ -164,7 +171,7 @@ IntegrationStats Integrator::run(VoxelMap& map, const SemanticCloud& cloud, cons
     }
     for (const std::uint32_t j : first_) grid_[cell(idx_[j])] = 0;
   } else {
-    sort_by_voxel(idx_, lo, hi, items_, items_tmp_, wide_, hist_);
+    sort_by_voxel(idx_.data(), n_valid, lo, hi, items_, items_tmp_, wide_, hist_);
     for (std::size_t k = 0; k < n_valid; ++k) {
       const std::uint32_t j = static_cast<std::uint32_t>(items_[k]);
       if (k == 0 || (items_[k] >> 32) != (items_[k - 1] >> 32)) first_.push_back(j);
@@ -179,37 +186,64 @@ IntegrationStats Integrator::run(VoxelMap& map, const SemanticCloud& cloud, cons
     if (j + 8 < n_valid) __builtin_prefetch(acc_.data() + std::size_t{rank_[j + 8]} * C);
     const ValidPoint& vp = pts_[j];
     const float* prob = cloud.probs.data() + std::size_t{vp.row} * C;
-    // The row's sum and maximum (NaN and negatives count as 0), the person rule.
-    float sum = 0, best = 0;
-#pragma omp simd reduction(+ : sum) reduction(max : best)
-    for (int c = 0; c < C; ++c) {
-      const float q = prob[c] > 0.f ? (prob[c] < 1e30f ? prob[c] : 1e30f) : 0.f;
-      sum += q;
-      best = q > best ? q : best;
-    }
-    if (person >= 0 && prob[person] > 0.f && prob[person] >= best) {
-      ++st.person_points;
-      continue;
-    }
     const std::uint32_t r = rank_[j];
     VoxelSums& g = geo_[r];
-    if (sum > 1e-30f && sum < 1e30f) {
-      float* a = acc_.data() + std::size_t{r} * C;
-      const float inv = 1.f / sum;
-      for (int c = 0; c < C; ++c) {
-        const float q = (prob[c] > 0.f ? (prob[c] < 1e30f ? prob[c] : 1e30f) : 0.f) * inv;
-        a[c] *= q > floor_p ? q : floor_p;
+    float* a = acc_.data() + std::size_t{r} * C;
+    // The row's likelihoods clamped to [0, 1e30] (NaN and negatives count as 0), their sum and maximum,
+    // the person rule, then the floored normalised likelihoods into the voxel's product.
+    if constexpr (N == kFusedClasses) {
+      using simd::V4;
+      const V4 zero = simd::splat4(0.f), big = simd::splat4(1e30f);
+      V4 q[4];
+      for (int k = 0; k < 4; ++k) q[k] = simd::min4(simd::max4(simd::load4(prob + 4 * k), zero), big);
+      const float sum = simd::hsum4((q[0] + q[1]) + (q[2] + q[3]));
+      const float best = simd::hmax4(simd::max4(simd::max4(q[0], q[1]), simd::max4(q[2], q[3])));
+      if (person >= 0 && prob[person] > 0.f && prob[person] >= best) {
+        ++st.person_points;
+        continue;
       }
-      if (++g.since_rescale == kRescaleEvery) {
-        float m = 0.f;
-#pragma omp simd reduction(max : m)
-        for (int c = 0; c < C; ++c) m = a[c] > m ? a[c] : m;
-        const float inv_m = 1.f / m;
-        for (int c = 0; c < C; ++c) a[c] *= inv_m;
-        g.since_rescale = 0;
+      if (sum > 1e-30f && sum < 1e30f) {
+        const V4 inv = simd::splat4(1.f / sum), fl = simd::splat4(floor_p);
+        for (int k = 0; k < 4; ++k) simd::store4(a + 4 * k, simd::load4(a + 4 * k) * simd::max4(q[k] * inv, fl));
+        if (++g.since_rescale == kRescaleEvery) {
+          V4 v[4];
+          for (int k = 0; k < 4; ++k) v[k] = simd::load4(a + 4 * k);
+          const V4 inv_m = simd::splat4(1.f / simd::hmax4(simd::max4(simd::max4(v[0], v[1]), simd::max4(v[2], v[3]))));
+          for (int k = 0; k < 4; ++k) simd::store4(a + 4 * k, v[k] * inv_m);
+          g.since_rescale = 0;
+        }
+      } else {
+        ++st.bad_probs;  // uniform likelihood: geometry only
       }
     } else {
-      ++st.bad_probs;  // uniform likelihood: geometry only
+      float sum = 0, best = 0;
+#pragma omp simd reduction(+ : sum) reduction(max : best)
+      for (int c = 0; c < C; ++c) {
+        const float q = prob[c] > 0.f ? (prob[c] < 1e30f ? prob[c] : 1e30f) : 0.f;
+        sum += q;
+        best = q > best ? q : best;
+      }
+      if (person >= 0 && prob[person] > 0.f && prob[person] >= best) {
+        ++st.person_points;
+        continue;
+      }
+      if (sum > 1e-30f && sum < 1e30f) {
+        const float inv = 1.f / sum;
+        for (int c = 0; c < C; ++c) {
+          const float q = (prob[c] > 0.f ? (prob[c] < 1e30f ? prob[c] : 1e30f) : 0.f) * inv;
+          a[c] *= q > floor_p ? q : floor_p;
+        }
+        if (++g.since_rescale == kRescaleEvery) {
+          float m = 0.f;
+#pragma omp simd reduction(max : m)
+          for (int c = 0; c < C; ++c) m = a[c] > m ? a[c] : m;
+          const float inv_m = 1.f / m;
+          for (int c = 0; c < C; ++c) a[c] *= inv_m;
+          g.since_rescale = 0;
+        }
+      } else {
+        ++st.bad_probs;  // uniform likelihood: geometry only
+      }
     }
     const Eigen::Vector3f q = Eigen::Vector3f(vp.x, vp.y, vp.z) - g.corner;
     g.s[0] += 1.f, g.s[1] += q.x(), g.s[2] += q.y(), g.s[3] += q.z();

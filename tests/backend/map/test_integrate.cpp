@@ -91,6 +91,37 @@ TEST(Integrate, NonFiniteAndOutOfRangePointsAreCountedAndSkipped) {
   }
 }
 
+TEST(Integrate, InvalidProbabilityEntriesCountAsZeroOrMakeTheRowUniform) {
+  // NaN and negative entries count as 0: the row fuses exactly like its clean copy, to the code. An
+  // entry of +inf (clamped to 1e30) leaves no finite normaliser: the row is counted and fuses nothing.
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  float dirty[16] = {nan, 0.5f, -0.25f, 0.2f, 0, 0, 0, -1e20f, 0, 0, 0.1f, 0, 0, 0, nan, 0.2f};
+  float clean[16] = {0, 0.5f, 0, 0.2f, 0, 0, 0, 0, 0, 0, 0.1f, 0, 0, 0, 0, 0.2f};
+  float infinite[16] = {0, 0.5f, inf, 0.2f, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  auto fused = [](const float* row, IntegrationStats* st) {
+    VoxelMap m;
+    SemanticCloud c;
+    for (int i = 0; i < 5; ++i) c.push_back({2.0f + 0.01f * i, 0.02f, 0.03f}, std::span<const float>(row, 16));  // 1 voxel
+    IntegrateOptions o;
+    o.ray_cast = false;
+    *st = integrate(m, c, kSensor, o);
+    EXPECT_EQ(m.size(), 1u);
+    const auto k = m.codes(0);
+    return std::vector<std::uint16_t>(k.begin(), k.end());
+  };
+  IntegrationStats sd, sc, si;
+  const std::vector<std::uint16_t> d = fused(dirty, &sd), c = fused(clean, &sc), i = fused(infinite, &si);
+  EXPECT_EQ(d, c);
+  EXPECT_EQ(sd.bad_probs, 0u);
+  EXPECT_EQ(sd.points_fused, 5u);
+  EXPECT_EQ(si.bad_probs, 5u);
+  EXPECT_EQ(si.points_fused, 5u);  // the geometry still counts
+  VoxelMap fresh;  // the codes of a voxel that fused nothing (uniform), to within one code step
+  const auto u = fresh.codes(fresh.find_or_insert({0, 0, 0}));
+  for (int k = 0; k < 16; ++k) EXPECT_LE(std::abs(static_cast<int>(i[k]) - static_cast<int>(u[k])), 1) << k;
+  EXPECT_GT(std::abs(static_cast<int>(c[1]) - static_cast<int>(u[1])), 1000);  // the clean row did fuse
+}
+
 TEST(Integrate, PersonPointsNeverStoredButStillClearSpace) {
   // The visible front of a standing person (x = 2.025) in front of a wall, which is seen beside them.
   SemanticCloud c;
