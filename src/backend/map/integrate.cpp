@@ -67,6 +67,20 @@ void sort_by_voxel(const VoxelIndex* idx, std::size_t n, const VoxelIndex& lo, c
   }
 }
 
+// The voxel of a world point w (float, as transformed from the sensor frame); false when its index
+// would leave the key range. kChecked = false skips those tests, for a caller that knows every point is
+// far inside the range. integrate() and unique_endpoints() share it, so that points on voxel faces
+// (walls of a synthetic room) land in the same voxel in both.
+template <bool kChecked>
+[[gnu::always_inline]] inline bool world_voxel(const Eigen::Vector3f& w, double inv_res, VoxelIndex* v) {
+  const double wx = w.x() * inv_res, wy = w.y() * inv_res, wz = w.z() * inv_res;
+  if (kChecked && !(std::abs(wx) < 2e9 && std::abs(wy) < 2e9 && std::abs(wz) < 2e9)) return false;  // far beyond any key
+  const std::int64_t fx = floor_to_int(wx), fy = floor_to_int(wy), fz = floor_to_int(wz);
+  if (kChecked && !index_in_range(fx, fy, fz)) return false;
+  *v = VoxelIndex(static_cast<std::int32_t>(fx), static_cast<std::int32_t>(fy), static_cast<std::int32_t>(fz));
+  return true;
+}
+
 // Grows a per-frame scratch array, never shrinks it: a vector trimmed and grown back value-initialises
 // the regrown part, which for the per-point arrays was 0.8 MB of memset per frame (14 % of points-only
 // insertion, measured with perf). Only the first `n` elements are meaningful after a call.
@@ -125,17 +139,11 @@ IntegrationStats Integrator::run(VoxelMap& map, const SemanticCloud& cloud, cons
       continue;
     }
     const Eigen::Vector3f w = R * p + t;
-    const double wx = w.x() * inv_res, wy = w.y() * inv_res, wz = w.z() * inv_res;
-    if (!keys_safe && !(std::abs(wx) < 2e9 && std::abs(wy) < 2e9 && std::abs(wz) < 2e9)) {  // far beyond any key
+    VoxelIndex v;
+    if (!(keys_safe ? world_voxel<false>(w, inv_res, &v) : world_voxel<true>(w, inv_res, &v))) {
       ++st.out_of_range;
       continue;
     }
-    const std::int64_t fx = floor_to_int(wx), fy = floor_to_int(wy), fz = floor_to_int(wz);
-    if (!keys_safe && !index_in_range(fx, fy, fz)) {
-      ++st.out_of_range;
-      continue;
-    }
-    const VoxelIndex v(static_cast<std::int32_t>(fx), static_cast<std::int32_t>(fy), static_cast<std::int32_t>(fz));
     lo = lo.cwiseMin(v);
     hi = hi.cwiseMax(v);
     idx_[n_pts] = v;
@@ -399,15 +407,10 @@ std::vector<VoxelIndex> unique_endpoints(const SemanticCloud& cloud, const Eigen
   std::vector<VoxelKey> keys;
   keys.reserve(cloud.size());
   for (const Eigen::Vector3f& p : cloud.points) {
-    if (!p.allFinite()) continue;
-    const float r2 = p.squaredNorm();
-    if (r2 < min2 || r2 > max2) continue;
-    const Eigen::Vector3f w = R * p + t;
-    const double wx = w.x() * inv_res, wy = w.y() * inv_res, wz = w.z() * inv_res;
-    if (!(std::abs(wx) < 2e9 && std::abs(wy) < 2e9 && std::abs(wz) < 2e9)) continue;
-    const std::int64_t fx = floor_to_int(wx), fy = floor_to_int(wy), fz = floor_to_int(wz);
-    if (index_in_range(fx, fy, fz))
-      keys.push_back(pack_key(static_cast<std::int32_t>(fx), static_cast<std::int32_t>(fy), static_cast<std::int32_t>(fz)));
+    const float r2 = p.squaredNorm();  // NaN or ∞ for a non-finite point: out of range
+    if (!(r2 >= min2 && r2 <= max2)) continue;
+    VoxelIndex v;
+    if (world_voxel<true>(R * p + t, inv_res, &v)) keys.push_back(pack_key(v));
   }
   std::sort(keys.begin(), keys.end());
   keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
