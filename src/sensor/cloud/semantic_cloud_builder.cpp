@@ -25,9 +25,8 @@ SemanticCloud build_semantic_cloud(const SemanticCloudInput& in, const SemanticC
   st.invalid_depth = raw.invalid;
   st.points = raw.points.size();
   const auto t1 = clock_type::now();
-  // Single-threaded always: a threaded version (x-cell ranges per thread) measured slower, 4.0–4.4 vs
-  // 2.3–2.9 ms on the bench frame (docs/sensor.md), as every thread must scan all points.
-  std::vector<Eigen::Vector3f> pts = cloud::voxel_filter(raw.points, o.voxel);
+  // On 2 threads the points are split in halves and merged to the single-threaded result (voxel_filter.hpp).
+  std::vector<Eigen::Vector3f> pts = cloud::voxel_filter(raw.points, o.voxel, o.threads);
   st.voxels = pts.size();
   const auto t2 = clock_type::now();
   if (o.remove_outliers) {

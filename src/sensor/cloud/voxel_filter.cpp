@@ -7,9 +7,13 @@
 #include <cstdint>
 #include <type_traits>
 
+#include "sensor/cloud/parallel.hpp"
+
 
 namespace edgescene::sensor::cloud {
 namespace {
+
+constexpr std::size_t kMinPointsPerThread = 1 << 16;  // below, a thread start is not worth it
 
 struct Accum {
   double x = 0, y = 0, z = 0;
@@ -33,6 +37,18 @@ class KeyTable {
         return next_index;
       }
       h = (h + 1) & mask_;
+    }
+  }
+  static constexpr std::uint32_t kNone = 0xffffffffu;
+  void prefetch(Key key) const {
+    const std::size_t h = hash(key);
+    __builtin_prefetch(keys_.data() + h);
+    __builtin_prefetch(vals_.data() + h);
+  }
+  std::uint32_t find(Key key) const {
+    for (std::size_t h = hash(key);; h = (h + 1) & mask_) {
+      if (keys_[h] == key) return vals_[h];
+      if (keys_[h] == 0) return kNone;
     }
   }
 
@@ -91,12 +107,20 @@ void chunk_keys(const Eigen::Vector3f* p, std::size_t n, float inv, float ext, s
   }
 }
 
+// The voxels of points [begin, end): their sums in order of first occurrence, the table from key to
+// voxel number, and (kKeys, for the merge) each voxel's key. Cache-line aligned: two threads fill two of
+// them side by side, and their vector headers sharing a line cost more than the second thread gained.
 template <class Key>
-std::vector<Eigen::Vector3f> voxel_filter_with(std::span<const Eigen::Vector3f> points, float inv, float ext,
-                                               std::int32_t off, int bits) {
+struct alignas(64) Partial {
   std::vector<Accum> acc;
-  acc.reserve(points.size() / 8 + 16);
-  KeyTable<Key> table(points.size() / 8);
+  std::vector<Key> keys;
+  KeyTable<Key> table;
+  explicit Partial(std::size_t expected) : table(expected) { acc.reserve(expected + 16); }
+};
+
+template <bool kKeys, class Key>
+void accumulate(std::span<const Eigen::Vector3f> points, std::size_t begin, std::size_t end, float inv, float ext,
+                std::int32_t off, int bits, Partial<Key>& out) {
   Key last_key = 0;
   std::uint32_t last = 0;
   // The current voxel's sums live in registers while consecutive points share it (written back on a
@@ -104,18 +128,21 @@ std::vector<Eigen::Vector3f> voxel_filter_with(std::span<const Eigen::Vector3f> 
   // dependency through memory per point. Keys are computed a chunk at a time (L1-sized buffer).
   Accum cur;
   std::array<Key, kChunk> keys;
-  for (std::size_t c0 = 0; c0 < points.size(); c0 += kChunk) {
-    const std::size_t m = std::min(kChunk, points.size() - c0);
+  for (std::size_t c0 = begin; c0 < end; c0 += kChunk) {
+    const std::size_t m = std::min(kChunk, end - c0);
     const Eigen::Vector3f* p = points.data() + c0;
     chunk_keys(p, m, inv, ext, off, bits, keys.data());
     for (std::size_t i = 0; i < m; ++i) {
       const Key key = keys[i];
       if (key == 0) continue;  // outside the cube or NaN
       if (key != last_key) {
-        if (last_key != 0) acc[last] = cur;
-        last = table.find_or_insert(key, static_cast<std::uint32_t>(acc.size()));
-        if (last == acc.size()) acc.emplace_back();
-        cur = acc[last];
+        if (last_key != 0) out.acc[last] = cur;
+        last = out.table.find_or_insert(key, static_cast<std::uint32_t>(out.acc.size()));
+        if (last == out.acc.size()) {
+          out.acc.emplace_back();
+          if constexpr (kKeys) out.keys.push_back(key);
+        }
+        cur = out.acc[last];
         last_key = key;
       }
       cur.x += p[i].x();
@@ -124,7 +151,69 @@ std::vector<Eigen::Vector3f> voxel_filter_with(std::span<const Eigen::Vector3f> 
       ++cur.n;
     }
   }
-  if (last_key != 0) acc[last] = cur;
+  if (last_key != 0) out.acc[last] = cur;
+}
+
+// With two threads the points are split in two halves, each summed as above, and then merged so that
+// the result is the single-threaded one to the bit, by construction:
+// - a voxel seen only in the first half has the same sums;
+// - one first seen in the second half starts from zero there, as it does in one pass;
+// - a voxel seen in both halves continues from the first half's sums: its points in the second half are
+//   re-added in order (a short re-scan: such voxels straddle the boundary rows).
+// The order of first occurrence is kept too: the first half's voxels, then the second half's new ones.
+// Points on the boundary's rows are the only ones read twice. (A split by key range, where every
+// thread scans all points, was slower than one thread: docs/sensor.md.)
+template <class Key>
+std::vector<Eigen::Vector3f> voxel_filter_with(std::span<const Eigen::Vector3f> points, float inv, float ext,
+                                               std::int32_t off, int bits, int threads) {
+  const std::size_t n = points.size();
+  std::vector<Accum> acc;
+  if (threads < 2) {
+    Partial<Key> all(n / 8);
+    accumulate<false>(points, 0, n, inv, ext, off, bits, all);
+    acc = std::move(all.acc);
+  } else {
+    const std::size_t h = n / 2 / kChunk * kChunk;
+    Partial<Key> first(h / 8), second((n - h) / 8);
+    run_slices(2, [&](int s) {
+      if (s == 0) accumulate<false>(points, 0, h, inv, ext, off, bits, first);
+      else accumulate<true>(points, h, n, inv, ext, off, bits, second);
+    });
+    acc = std::move(first.acc);
+    acc.reserve(acc.size() + second.acc.size());
+    // The shared voxels' second-half points are re-added below; `pending` counts them down, so the
+    // re-scan stops after the last one. The table lookups are random accesses into ≈ 0.5 MB, so
+    // they are prefetched 16 voxels ahead.
+    std::vector<char> shared(acc.size(), 0);
+    std::size_t pending = 0;
+    for (std::size_t v = 0; v < second.acc.size(); ++v) {
+      if (v + 16 < second.acc.size()) first.table.prefetch(second.keys[v + 16]);
+      const std::uint32_t a = first.table.find(second.keys[v]);
+      if (a == KeyTable<Key>::kNone) {
+        acc.push_back(second.acc[v]);
+      } else {
+        shared[a] = 1;
+        pending += second.acc[v].n;
+      }
+    }
+    std::array<Key, kChunk> keys;
+    for (std::size_t c0 = h; c0 < n && pending > 0; c0 += kChunk) {
+      const std::size_t m = std::min(kChunk, n - c0);
+      const Eigen::Vector3f* p = points.data() + c0;
+      chunk_keys(p, m, inv, ext, off, bits, keys.data());
+      for (std::size_t i = 0; i < m && pending > 0; ++i) {
+        if (keys[i] == 0) continue;
+        const std::uint32_t a = first.table.find(keys[i]);
+        if (a == KeyTable<Key>::kNone || !shared[a]) continue;
+        Accum& s = acc[a];
+        s.x += p[i].x();
+        s.y += p[i].y();
+        s.z += p[i].z();
+        ++s.n;
+        --pending;
+      }
+    }
+  }
   std::vector<Eigen::Vector3f> out;
   out.reserve(acc.size());
   for (const Accum& a : acc)
@@ -134,7 +223,9 @@ std::vector<Eigen::Vector3f> voxel_filter_with(std::span<const Eigen::Vector3f> 
 
 }  // namespace
 
-std::vector<Eigen::Vector3f> voxel_filter(std::span<const Eigen::Vector3f> points, const VoxelFilterOptions& o) {
+std::vector<Eigen::Vector3f> voxel_filter(std::span<const Eigen::Vector3f> points, const VoxelFilterOptions& o,
+                                          int threads) {
+  threads = thread_count(threads, points.size(), kMinPointsPerThread);
   const float inv = static_cast<float>(1.0 / o.voxel);
   const float ext = static_cast<float>(o.half_extent);
   // 32-bit keys when three fields fit (the default ±10 m at 5 cm: 9 bits each), else 21-bit fields in
@@ -142,9 +233,9 @@ std::vector<Eigen::Vector3f> voxel_filter(std::span<const Eigen::Vector3f> point
   const double e = std::ceil(static_cast<double>(ext) * static_cast<double>(inv)) + 2;
   const int bits = std::bit_width(static_cast<std::uint64_t>(2 * e + 2));
   if (3 * bits <= 32) {
-    return voxel_filter_with<std::uint32_t>(points, inv, ext, static_cast<std::int32_t>(e), bits);
+    return voxel_filter_with<std::uint32_t>(points, inv, ext, static_cast<std::int32_t>(e), bits, threads);
   }
-  return voxel_filter_with<std::uint64_t>(points, inv, ext, std::int32_t(1) << 20, 21);
+  return voxel_filter_with<std::uint64_t>(points, inv, ext, std::int32_t(1) << 20, 21, threads);
 }
 
 }  // namespace edgescene::sensor::cloud

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <random>
@@ -50,6 +51,37 @@ TEST(VoxelFilter, OneCentroidPerCellInFirstSeenOrder) {
   EXPECT_NEAR(c[0].y(), 0.02f, 1e-6);
   EXPECT_NEAR(c[1].x(), 0.07f, 1e-6);
   EXPECT_NEAR(c[2].x(), -0.01f, 1e-6);
+}
+
+TEST(VoxelFilter, TwoThreadsGiveTheSingleThreadedCentroidsBitForBit) {
+  // 300 000 points from a noisy "depth image" (rows of a wavy surface), so that voxels straddle the
+  // halves' boundary; plus points of a few voxels that recur at the very start and the very end (the
+  // merge re-adds a shared voxel's second-half points in order), NaN and out-of-cube points, and
+  // coordinates near 0 where double sums round. Bit-identical centroids in the same order.
+  std::mt19937 rng(5);
+  std::normal_distribution<float> noise(0.f, 0.004f);
+  std::vector<Eigen::Vector3f> pts;
+  const Eigen::Vector3f recurring[3] = {{0.013f, -0.021f, 1.502f}, {-1e-7f, 3e-8f, 2.01f}, {4.2f, 1.1f, 3.3f}};
+  for (const auto& r : recurring) pts.push_back(r);
+  for (int v = 0; v < 500; ++v)
+    for (int u = 0; u < 600; ++u) {
+      const float z = 2.f + 0.3f * std::sin(0.01f * u) + 0.2f * std::cos(0.013f * v) + noise(rng);
+      pts.emplace_back((u - 300.f) / 400.f * z, (v - 250.f) / 400.f * z, z);
+      if ((u * 7 + v) % 997 == 0) pts.emplace_back(std::numeric_limits<float>::quiet_NaN(), 0.f, 1.f);
+      if ((u * 3 + v) % 1999 == 0) pts.emplace_back(50.f, 0.f, 1.f);  // outside the ±10 m cube
+    }
+  for (const auto& r : recurring)
+    for (int k = 0; k < 3; ++k) pts.push_back(r + Eigen::Vector3f::Constant(1e-4f * k));
+  const auto one = voxel_filter(pts, {}, 1), two = voxel_filter(pts, {}, 2), any = voxel_filter(pts, {}, 0);
+  ASSERT_GT(one.size(), 3000u);
+  ASSERT_EQ(two.size(), one.size());
+  ASSERT_EQ(any.size(), one.size());
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    ASSERT_EQ(std::memcmp(one[i].data(), two[i].data(), sizeof(float) * 3), 0) << "centroid " << i;
+    ASSERT_EQ(std::memcmp(one[i].data(), any[i].data(), sizeof(float) * 3), 0) << "centroid " << i;
+  }
+  // The recurring voxels come first (first seen at the start) and average all their points.
+  EXPECT_NEAR(one[0].x(), 0.013f + 0.75e-4f, 1e-6);
 }
 
 TEST(VoxelFilter, ManyCellsGrowTheTable) {
