@@ -496,6 +496,39 @@ TEST(Integrate, SortedAndGridNumberingGiveTheSameVoxels) {
   EXPECT_TRUE(same_map(sorted, grid, &why)) << why;
 }
 
+TEST(Integrate, OtherClassCountsFuseThroughTheGenericPath) {
+  // 8 classes (not the 16 of the fixed-size kernels): the same posterior as the 16-class test above
+  // with 7 other classes, and a NaN entry counts as 0 as in the fixed path.
+  VoxelMapOptions mo;
+  mo.num_classes = 8;
+  VoxelMap m(mo);
+  SemanticCloud c;
+  c.num_classes = 8;
+  add_x_plane(c, kSensor, 3.0, -0.475, 0.475, 0.025, 0.975, 3);
+  const auto st = integrate(m, c, kSensor);
+  EXPECT_EQ(st.points_fused, c.size());
+  ASSERT_EQ(m.size(), 100u);
+  for (VoxelMap::Slot s = 0; s < m.size(); ++s) {
+    const ClassProb b = m.best_class(s);
+    EXPECT_EQ(b.cls, 3);
+    EXPECT_NEAR(b.prob, 1.0 / (1.0 + 7 * std::pow((0.2 / 7) / 0.8, 4)), 1e-3);
+  }
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float dirty[8] = {nan, 0.1f, 0.f, 0.7f, -1.f, 0.f, 0.2f, 0.f}, clean[8] = {0, 0.1f, 0, 0.7f, 0, 0, 0.2f, 0};
+  auto codes = [&](const float* row) {
+    VoxelMap one(mo);
+    SemanticCloud d;
+    d.num_classes = 8;
+    for (int i = 0; i < 3; ++i) d.push_back({2.0f + 0.01f * i, 0.02f, 0.03f}, std::span<const float>(row, 8));
+    IntegrateOptions o;
+    o.ray_cast = false;
+    integrate(one, d, kSensor, o);
+    const auto k = one.codes(0);
+    return std::vector<std::uint16_t>(k.begin(), k.end());
+  };
+  EXPECT_EQ(codes(dirty), codes(clean));
+}
+
 TEST(Integrate, RejectsMismatchedClassCount) {
   VoxelMap m;
   SemanticCloud c;
