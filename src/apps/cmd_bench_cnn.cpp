@@ -24,6 +24,7 @@ struct BenchCnnArgs {
   int runs = 15;
   int threads = 2;
   bool spin = false;
+  bool intra_op = false;  // the pose step on one session with intra-op threads instead of split crops
   std::string backend = "auto";
   bool json_out = false;
 };
@@ -78,6 +79,7 @@ void run(const BenchCnnArgs& a) {
   out["cpu"] = cpu_model();
   out["threads"] = a.threads;
   out["spin"] = a.spin;
+  out["pose_parallelism"] = a.intra_op ? "intra_op" : "split_batch";  // MoveNetOptions::split_batch
   out["runs"] = a.runs;
   out["load_avg_start"] = load_average();
   out["models"] = nlohmann::json::array();
@@ -104,6 +106,7 @@ void run(const BenchCnnArgs& a) {
   MoveNetOptions po;
   po.model = model_file(dir, "movenet-lightning", backends.front());
   po.engine = {backends.front(), a.threads, a.spin};
+  po.split_batch = !a.intra_op;
   MoveNetPose pose(po);
   const ImageU8 img = test_image(848, 480);
   std::vector<Eigen::Vector4d> boxes;
@@ -168,7 +171,9 @@ const CommandRegistrar reg([](CLI::App& root) {
   CLI::App* c = bench.add_subcommand("cnn", "Time the sensor's networks per backend and the batched pose step for 1..6 crops");
   c->add_option("--models", a->models, "Directory of the converted networks (default: third_party/models)");
   c->add_option("--runs", a->runs, "Timed runs per figure (median; default 15, after one warm-up)")->check(CLI::PositiveNumber);
-  c->add_option("--threads", a->threads, "Intra-op threads (default 2: this machine's cores)")->check(CLI::PositiveNumber);
+  c->add_option("--threads", a->threads, "Threads per network run (default 2: this machine's cores)")->check(CLI::PositiveNumber);
+  c->add_flag("--intra-op", a->intra_op,
+              "Pose step: one session using all threads inside each layer (default: the crops split over one-thread sessions)");
   c->add_flag("--spin", a->spin, "Let ONNX Runtime's pool threads spin while waiting (default off)");
   c->add_option("--backend", a->backend, "auto (all built in), onnxruntime or opencv")
       ->check(CLI::IsMember({"auto", "onnxruntime", "opencv"}));

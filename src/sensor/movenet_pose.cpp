@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
+#include <iterator>
 #include <stdexcept>
+#include <thread>
 
 #include "sensor/image_tensor.hpp"
 
@@ -18,8 +21,17 @@ Eigen::Vector4d square_crop(const Eigen::Vector4d& box, double factor) {
 }
 
 MoveNetPose::MoveNetPose(MoveNetOptions options) : options_(std::move(options)) {
-  engine_ = make_inference_engine(options_.model, options_.engine);
-  const auto names = engine_->output_names();
+  EngineBackend backend = options_.engine.backend;
+  if (backend == EngineBackend::kAuto) backend = onnxruntime_available() ? EngineBackend::kOnnxRuntime : EngineBackend::kOpenCv;
+  const int threads = std::max(1, options_.engine.threads);
+  if (options_.split_batch && backend == EngineBackend::kOnnxRuntime && threads > 1) {
+    EngineOptions one = options_.engine;
+    one.threads = 1;
+    for (int t = 0; t < threads; ++t) engines_.push_back(make_inference_engine(options_.model, one));
+  } else {
+    engines_.push_back(make_inference_engine(options_.model, options_.engine));
+  }
+  const auto names = engines_.front()->output_names();
   heat_ = output_index(names, "heat", options_.model);
   centre_ = output_index(names, "centre", options_.model);
   regress_ = output_index(names, "regress", options_.model);
@@ -48,6 +60,40 @@ std::vector<JointHeatmaps> MoveNetPose::estimate_one_by_one(const ImageU8& rgb, 
 }
 
 std::vector<JointHeatmaps> MoveNetPose::run_batch(const ImageU8& rgb, const std::vector<Eigen::Vector4d>& boxes) {
+  const std::size_t groups = std::min(boxes.size(), engines_.size());
+  if (groups <= 1) return run_on(*engines_.front(), rgb, boxes);
+  // Contiguous groups of near-equal size, group g on session g: group 0 here, the others on their own
+  // threads (a thread start is ≈ 0.1 ms against ≈ 5 ms per crop). Each crop's result is its session's.
+  std::vector<std::vector<Eigen::Vector4d>> part(groups);
+  for (std::size_t g = 0; g < groups; ++g)
+    part[g].assign(boxes.begin() + long(boxes.size() * g / groups), boxes.begin() + long(boxes.size() * (g + 1) / groups));
+  std::vector<std::vector<JointHeatmaps>> maps(groups);
+  std::vector<std::exception_ptr> errors(groups);
+  std::vector<std::thread> pool;
+  for (std::size_t g = 1; g < groups; ++g)
+    pool.emplace_back([&, g] {
+      try {
+        maps[g] = run_on(*engines_[g], rgb, part[g]);
+      } catch (...) {
+        errors[g] = std::current_exception();
+      }
+    });
+  try {
+    maps[0] = run_on(*engines_[0], rgb, part[0]);
+  } catch (...) {
+    errors[0] = std::current_exception();
+  }
+  for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+  std::vector<JointHeatmaps> out;
+  out.reserve(boxes.size());
+  for (auto& m : maps) std::move(m.begin(), m.end(), std::back_inserter(out));
+  return out;
+}
+
+std::vector<JointHeatmaps> MoveNetPose::run_on(InferenceEngine& engine, const ImageU8& rgb,
+                                               const std::vector<Eigen::Vector4d>& boxes) {
   if (boxes.empty()) return {};
   const int S = options_.input_size;
   const cv::Mat src = as_mat(rgb);
@@ -62,7 +108,7 @@ std::vector<JointHeatmaps> MoveNetPose::run_batch(const ImageU8& rgb, const std:
     crops.push_back(crop);
     squares.push_back(sq);
   }
-  const std::vector<Tensor> out = engine_->run(nhwc_tensor(crops));  // one batched run
+  const std::vector<Tensor> out = engine.run(nhwc_tensor(crops));  // one batched run
   const Tensor& heat = out[std::size_t(heat_)];
   const Tensor& centre = out[std::size_t(centre_)];
   const Tensor& reg = out[std::size_t(regress_)];

@@ -17,6 +17,13 @@ struct MoveNetOptions {
   int input_size = 192;        ///< Lightning's square input (Thunder: 256)
   double crop_factor = 1.25;   ///< original.md §3.3: box enlarged by 1.25 (prev_crop_factor, calc_crop_info)
   int max_batch = 16;          ///< crops per network run (the original's largest engine: 15)
+  /// How one call's crops use the engine's `threads` cores. true (default, ONNX Runtime only): `threads`
+  /// sessions of one thread each, the crops split between them and run side by side (one crop: one
+  /// session). false: one session whose layers use all `threads` (intra-op parallelism). MoveNet's
+  /// layers are too small to split well: 6 crops 17.1–17.5 ms split against 22.5–22.8 ms intra-op on
+  /// this 2-core VM, and one crop 5.8–6.0 on one thread against 6.4–6.6 on two (docs/sensor-inference.md).
+  /// OpenCV DNN sets its thread count process-wide, so it always runs intra-op.
+  bool split_batch = true;
   double centre_distance_bias = 1.8;  ///< MoveNet's own centre weighting 1 / (d + 1.8) (ecosystem.md §2)
 };
 
@@ -35,8 +42,9 @@ class MoveNetPose final : public PoseEstimator {
 
  private:
   std::vector<JointHeatmaps> run_batch(const ImageU8& rgb, const std::vector<Eigen::Vector4d>& boxes);
+  std::vector<JointHeatmaps> run_on(InferenceEngine& engine, const ImageU8& rgb, const std::vector<Eigen::Vector4d>& boxes);
   MoveNetOptions options_;
-  std::unique_ptr<InferenceEngine> engine_;
+  std::vector<std::unique_ptr<InferenceEngine>> engines_;  ///< one, or one per core (split_batch)
   int heat_ = 0, centre_ = 1, regress_ = 2, offsets_ = 3;
 };
 

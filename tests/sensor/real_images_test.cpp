@@ -180,6 +180,32 @@ TEST(RealImages, BatchedCropsEqualOneByOne) {
   }
 }
 
+TEST(RealImages, SplitCropsEqualOneSessionWithIntraOpThreads) {
+  // MoveNetOptions::split_batch: 6 crops over two one-thread sessions give the keypoints of one
+  // two-thread session, crop for crop and in order.
+  ES_REQUIRE_FILE(image_path, kSamples / "messi5.jpg");
+  ES_REQUIRE_FILE(pose_model, test::model_path("movenet-lightning"));
+  const ImageU8 img = to_rgb(cv::imread(image_path.string()));
+  MoveNetOptions so = pose_options(), io = pose_options();
+  so.engine.threads = io.engine.threads = 2;
+  so.split_batch = true;
+  io.split_batch = false;
+  MoveNetPose split(so), intra(io);
+  std::vector<Eigen::Vector4d> boxes;
+  for (int i = 0; i < 6; ++i) boxes.emplace_back(20 + 90 * i, 10 + 15 * i, 150 + 90 * i, 330);
+  const auto a = split.estimate(img, boxes), b = intra.estimate(img, boxes);
+  ASSERT_EQ(a.size(), 6u);
+  ASSERT_EQ(b.size(), 6u);
+  for (std::size_t c = 0; c < 6; ++c) {
+    EXPECT_EQ(a[c].box, boxes[c]);
+    const auto ka = decode_heatmaps(a[c]).keypoints, kb = decode_heatmaps(b[c]).keypoints;
+    for (int k = 0; k < kCocoJoints; ++k) {
+      EXPECT_LT((ka[k].px - kb[k].px).norm(), 1e-3) << "crop " << c << " joint " << k;
+      EXPECT_NEAR(ka[k].conf, kb[k].conf, 1e-4);
+    }
+  }
+}
+
 TEST(RealImages, BadInput) {
   MoveNetOptions missing;
   missing.model = "/nonexistent/movenet.onnx";
