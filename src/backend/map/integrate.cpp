@@ -82,8 +82,8 @@ template <bool kChecked>
 }
 
 // Grows a per-frame scratch array, never shrinks it: a vector trimmed and grown back value-initialises
-// the regrown part, which for the per-point arrays was 0.8 MB of memset per frame (14 % of points-only
-// insertion, measured with perf). Only the first `n` elements are meaningful after a call.
+// the regrown part on every frame (the point records: 0.46 MB on the bench frame; not measurable on its
+// own there). Only the first `n` elements are meaningful after a call.
 template <class T>
 void grow(std::vector<T>& v, std::size_t n) {
   if (v.size() < n) v.resize(n);

@@ -161,8 +161,9 @@ void accumulate(std::span<const Eigen::Vector3f> points, std::size_t begin, std:
 // - a voxel seen in both halves continues from the first half's sums: its points in the second half are
 //   re-added in order (a short re-scan: such voxels straddle the boundary rows).
 // The order of first occurrence is kept too: the first half's voxels, then the second half's new ones.
-// Points on the boundary's rows are the only ones read twice. (A split by key range, where every
-// thread scans all points, was slower than one thread: docs/sensor.md.)
+// The re-scan reads the second half only up to the last point of a shared voxel: for a depth image, the
+// rows at the boundary (768 points on the bench frame). (A split by key range, where every thread scans
+// all points, was slower than one thread: docs/sensor.md.)
 template <class Key>
 std::vector<Eigen::Vector3f> voxel_filter_with(std::span<const Eigen::Vector3f> points, float inv, float ext,
                                                std::int32_t off, int bits, int threads) {
