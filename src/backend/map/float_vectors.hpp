@@ -7,8 +7,7 @@
 
 namespace edgescene::map::simd {
 
-using V8 = float __attribute__((vector_size(32)));
-using V4 = float __attribute__((vector_size(16)));
+using V4 = float __attribute__((vector_size(16)));  // (no 8-wide type: passing one by value is ABI-dependent without AVX)
 
 [[gnu::always_inline]] inline V4 load4(const float* p) {
   V4 v;
@@ -20,8 +19,6 @@ using V4 = float __attribute__((vector_size(16)));
 /// Lane-wise maximum / minimum in the form that maps to one max/min instruction (NaN in a gives b).
 [[gnu::always_inline]] inline V4 max4(V4 a, V4 b) { return a > b ? a : b; }
 [[gnu::always_inline]] inline V4 min4(V4 a, V4 b) { return a < b ? a : b; }
-[[gnu::always_inline]] inline V4 low(V8 v) { return __builtin_shufflevector(v, v, 0, 1, 2, 3); }
-[[gnu::always_inline]] inline V4 high(V8 v) { return __builtin_shufflevector(v, v, 4, 5, 6, 7); }
 
 /// Horizontal reductions of 4 lanes by halving: (v0 ∘ v2) ∘ (v1 ∘ v3).
 [[gnu::always_inline]] inline float hmax4(V4 v) {
@@ -34,20 +31,13 @@ using V4 = float __attribute__((vector_size(16)));
 }
 
 /// Reductions over 16 floats by halving (x[i] ∘ x[i + w], w = 8, 4, 2, 1): the tree is fixed by the
-/// source, not by the vector width.
+/// source, not by the vector width. With x = [a0 a1 a2 a3] in 4-lane blocks, w = 8 is a0 ∘ a2 and
+/// a1 ∘ a3, w = 4 combines those two, and the last two levels are hmax4 / hsum4.
 [[gnu::always_inline]] inline float halving_max16(const float* x) {
-  V8 a, b;  // (no load8 helper: a V8 return value is ABI-dependent without AVX, GCC's -Wpsabi)
-  std::memcpy(&a, x, sizeof a);
-  std::memcpy(&b, x + 8, sizeof b);
-  const V8 m8 = a > b ? a : b;
-  return hmax4(max4(low(m8), high(m8)));
+  return hmax4(max4(max4(load4(x), load4(x + 8)), max4(load4(x + 4), load4(x + 12))));
 }
 [[gnu::always_inline]] inline float halving_sum16(const float* x) {
-  V8 a, b;
-  std::memcpy(&a, x, sizeof a);
-  std::memcpy(&b, x + 8, sizeof b);
-  const V8 s8 = a + b;
-  return hsum4(low(s8) + high(s8));
+  return hsum4((load4(x) + load4(x + 8)) + (load4(x + 4) + load4(x + 12)));
 }
 
 }  // namespace edgescene::map::simd
