@@ -63,7 +63,8 @@ std::vector<JointHeatmaps> MoveNetPose::run_batch(const ImageU8& rgb, const std:
   const std::size_t groups = std::min(boxes.size(), engines_.size());
   if (groups <= 1) return run_on(*engines_.front(), rgb, boxes);
   // Contiguous groups of near-equal size, group g on session g: group 0 here, the others on their own
-  // threads (a thread start is ≈ 0.1 ms against ≈ 5 ms per crop). Each crop's result is its session's.
+  // threads, started per call (bench cnn: 2 crops split take 6.0–6.3 ms against 5.7–5.9 ms for one, so
+  // the start is small against a crop's ≈ 5 ms). Each crop's result is its session's.
   std::vector<std::vector<Eigen::Vector4d>> part(groups);
   for (std::size_t g = 0; g < groups; ++g)
     part[g].assign(boxes.begin() + long(boxes.size() * g / groups), boxes.begin() + long(boxes.size() * (g + 1) / groups));
