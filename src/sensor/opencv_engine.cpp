@@ -41,7 +41,7 @@ std::vector<std::string> onnx_output_names(const std::string& path) {
     while (!s.empty()) {
       std::uint64_t key = 0;
       if (!varint(s, key)) break;
-      Field fl{int(key >> 3), int(key & 7)};
+      Field fl{int(key >> 3), int(key & 7), 0, {}};
       if (fl.wire == 0) {
         if (!varint(s, fl.value)) break;
       } else if (fl.wire == 2) {

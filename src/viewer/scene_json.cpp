@@ -19,7 +19,7 @@ std::string scene_json(const Rig& rig, const FrustumOptions& options) {
   for (const Camera& c : rig.cameras) {
     const double w = c.image_size.x(), h = c.image_size.y();
     json corners = json::array();
-    for (const Eigen::Vector2d px : {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0), Eigen::Vector2d(w, h), Eigen::Vector2d(0, h)})
+    for (const Eigen::Vector2d& px : {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0), Eigen::Vector2d(w, h), Eigen::Vector2d(0, h)})
       corners.push_back(vec(c.back_project(px, options.depth)));  // back_project gives world points
     cams.push_back({{"id", c.id}, {"kind", c.kind == CameraKind::kRgbd ? "rgbd" : "rgb"}, {"center", vec(c.center())},
                     {"corners", corners}});

@@ -66,7 +66,8 @@ bool wait_for_file(const fs::path& f, int seconds) {
 }
 
 fs::path tmp(const std::string& name) { return fs::path(EDGESCENE_BINARY_DIR) / ("test_net_" + std::to_string(getpid()) + "_" + name); }
-std::string endpoint() { return "tcp://127.0.0.1:" + std::to_string(49200 + getpid() % 300 * 2); }
+// Below Linux's ephemeral port range (32768–60999), like test_transport.cpp's ports.
+std::string endpoint() { return "tcp://127.0.0.1:" + std::to_string(23200 + getpid() % 300 * 2); }
 
 TEST(Processes, KilledSensorRestartsAndRejoinsWhileTheBackendRuns) {
   const fs::path be_out = tmp("backend.json"), s1 = tmp("s1.json"), s2 = tmp("s2.json"), other = tmp("other.json"),
@@ -131,7 +132,7 @@ TEST(Processes, ReplayReproducesTheLiveResultsExactly) {
 
 TEST(Processes, BenchLatencyReportsTheDesignKeys) {
   const auto r = test::run_cli("bench latency --sensors 4 --duration 1 --warmup 1 --no-clouds --port " +
-                               std::to_string(49900 + getpid() % 40 * 2) + " --json");
+                               std::to_string(23900 + getpid() % 40 * 2) + " --json");
   ASSERT_EQ(r.rc, 0) << r.err;
   const json j = json::parse(r.out);
   for (const char* k : {"sensors", "p50_ms", "p99_ms", "bandwidth_kBps", "raw_rgbd_kBps", "dropped"}) EXPECT_TRUE(j.contains(k)) << k;

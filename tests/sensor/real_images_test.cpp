@@ -78,7 +78,9 @@ TEST(RealImages, MessiYieldsThePlayerWithAPlausibleSkeleton) {
   EXPECT_LT(std::max(y(kLShoulder), y(kRShoulder)), std::min(y(kLHip), y(kRHip)));
   EXPECT_LT(std::max(y(kLHip), y(kRHip)), std::min(y(kLKnee), y(kRKnee)) + 5);
   for (auto [knee, ankle] : {std::pair{kLKnee, kLAnkle}, {kRKnee, kRAnkle}})
-    if (p.keypoints[ankle].valid()) EXPECT_LT(y(knee), y(ankle)) << joint_name(ankle);
+    if (p.keypoints[ankle].valid()) {
+      EXPECT_LT(y(knee), y(ankle)) << joint_name(ankle);
+    }
   // Limb lengths plausible relative to the torso (shoulder-centre to hip-centre).
   const Eigen::Vector2d sh = 0.5 * (p.keypoints[kLShoulder].px + p.keypoints[kRShoulder].px);
   const Eigen::Vector2d hip = 0.5 * (p.keypoints[kLHip].px + p.keypoints[kRHip].px);

@@ -112,7 +112,9 @@ TEST(SensorNode, SemanticCloudWhenSegmentationComes) {
   for (std::size_t i = 0; i < out.cloud->size(); ++i) {
     const bool is_floor = out.cloud->class_probs(i)[semantic::kFloor] > 0.5f;
     floor += is_floor;
-    if (is_floor) EXPECT_NEAR(out.cloud->points[i].y(), 1.5f, 0.131f);
+    if (is_floor) {
+      EXPECT_NEAR(out.cloud->points[i].y(), 1.5f, 0.131f);
+    }
   }
   EXPECT_GT(floor, static_cast<int>(out.cloud->size()) / 40);
   EXPECT_LT(floor, static_cast<int>(out.cloud->size()) / 8);

@@ -54,7 +54,9 @@ TEST(VirtualNetwork, OutputsPassTheRealSensorNodeAndBackend) {
     for (std::size_t c = 0; c < rig.size(); ++c) {
       const sensor::HeatmapFrame& hf = f.views[c].frame;
       for (const auto& h : hf.persons) ASSERT_TRUE(h.consistent());
-      if (rig.cameras[c].kind == CameraKind::kRgbd) EXPECT_FALSE(hf.depth.empty());
+      if (rig.cameras[c].kind == CameraKind::kRgbd) {
+        EXPECT_FALSE(hf.depth.empty());
+      }
       const sensor::SensorOutput out = nodes[c].process(hf);
       persons += static_cast<int>(out.poses.persons.size());
       if (auto r = backend.push(out.poses)) fused += static_cast<int>(r->fused.persons.size());

@@ -24,9 +24,10 @@ TEST(People, StayInTheHallKeepTheirLimbsAndNeverJump) {
       }
       // Limbs keep (about) their lengths in every activity; blends shorten them a little.
       for (const Bone& b : bone_priors())
-        if (b.a != kREye && b.a != kLEye && b.b != kREye && b.b != kLEye)
+        if (b.a != kREye && b.a != kLEye && b.b != kREye && b.b != kLEye) {
           EXPECT_NEAR((p.joints[b.a].pos - p.joints[b.b].pos).norm(), b.length * people.scale(i), 0.1 * b.length + 0.03)
               << joint_name(b.a) << "-" << joint_name(b.b) << " person " << i << " t " << t;
+        }
       if (people.activity(i, t) == Activity::kSit) {
         ++sat[i];
         EXPECT_NEAR(p.joints[kMidHip].pos.z(), 0.45 + 0.09 * people.scale(i), 1e-6);

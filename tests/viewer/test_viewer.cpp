@@ -97,7 +97,9 @@ TEST(ViewerServer, ServesThePageRefusesEscapesAndReportsItsPort) {
   EXPECT_NE(page.find("edgescene viewer"), std::string::npos);
   EXPECT_NE(http_get(server.port(), "/../CMakeLists.txt").find("404"), std::string::npos);
   EXPECT_NE(http_get(server.port(), "/nothing.js").find("404"), std::string::npos);
-  if (server.has_three()) EXPECT_NE(http_get(server.port(), "/three/three.module.js").find("text/javascript"), std::string::npos);
+  if (server.has_three()) {
+    EXPECT_NE(http_get(server.port(), "/three/three.module.js").find("text/javascript"), std::string::npos);
+  }
   server.broadcast("{\"type\":\"status\"}");  // no clients: nothing to do, must not crash
   server.stop();
 }

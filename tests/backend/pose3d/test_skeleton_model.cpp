@@ -79,7 +79,9 @@ TEST(SkeletonModel, TreeSolverAgreesWithCeres) {
     ASSERT_TRUE(refine_skeleton(b, &prior, tree_opts));
     for (int j = 0; j < kNumJoints; ++j) {
       ASSERT_EQ(a.joints[j].valid(), b.joints[j].valid());
-      if (a.joints[j].valid()) EXPECT_LT((a.joints[j].pos - b.joints[j].pos).norm(), 2e-4) << "trial " << trial << " joint " << j;
+      if (a.joints[j].valid()) {
+        EXPECT_LT((a.joints[j].pos - b.joints[j].pos).norm(), 2e-4) << "trial " << trial << " joint " << j;
+      }
     }
   }
 }

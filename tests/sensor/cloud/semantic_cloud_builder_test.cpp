@@ -128,7 +128,9 @@ TEST(SemanticCloudBuilder, ThreadsGiveTheSingleThreadedCloudBitForBit) {
     o.threads = t;
     SemanticCloudStats st;
     const SemanticCloud many = build_semantic_cloud(in, o, &st);
-    if (t > 0) EXPECT_EQ(st.threads, t);
+    if (t > 0) {
+      EXPECT_EQ(st.threads, t);
+    }
     ASSERT_EQ(many.points.size(), one.points.size());
     EXPECT_TRUE(many.points == one.points) << "threads " << t;
     EXPECT_TRUE(many.probs == one.probs) << "threads " << t;
