@@ -18,6 +18,13 @@ constexpr std::size_t kMinPointsPerThread = 1 << 16;  // below, a thread start i
 struct Accum {
   double x = 0, y = 0, z = 0;
   std::uint32_t n = 0;
+  // One definition for the pass and the merge's re-scan: both must add in the same arithmetic.
+  void add(const Eigen::Vector3f& p) {
+    x += p.x();
+    y += p.y();
+    z += p.z();
+    ++n;
+  }
 };
 
 // Open addressing with linear probing; key 0 is never produced (offset keeps every field ≥ 1).
@@ -145,10 +152,7 @@ void accumulate(std::span<const Eigen::Vector3f> points, std::size_t begin, std:
         cur = out.acc[last];
         last_key = key;
       }
-      cur.x += p[i].x();
-      cur.y += p[i].y();
-      cur.z += p[i].z();
-      ++cur.n;
+      cur.add(p[i]);
     }
   }
   if (last_key != 0) out.acc[last] = cur;
@@ -206,11 +210,7 @@ std::vector<Eigen::Vector3f> voxel_filter_with(std::span<const Eigen::Vector3f> 
         if (keys[i] == 0) continue;
         const std::uint32_t a = first.table.find(keys[i]);
         if (a == KeyTable<Key>::kNone || !shared[a]) continue;
-        Accum& s = acc[a];
-        s.x += p[i].x();
-        s.y += p[i].y();
-        s.z += p[i].z();
-        ++s.n;
+        acc[a].add(p[i]);
         --pending;
       }
     }
