@@ -2,8 +2,10 @@
 // tracked crops, batched MoveNet, decoding, 2.5D keypoints when there is depth) on image files, a
 // video, an RGB-D folder (color/ + depth/, the TUM / ICL-NUIM slambook layout of shared/data/rgbd) or an
 // organised RGB-D cloud (.pcd: colour + z per pixel, intrinsics fitted to its points).
-// Writes the 2.5D poses as JSON and overlay PNGs (boxes, skeletons coloured by joint, occluded joints
-// orange). With --backend tcp://HOST:PORT every output also goes to a backend over the net layer
+// Writes the 2.5D poses as JSON, overlay PNGs (boxes, skeletons coloured by joint, occluded joints
+// orange) and, with depth, the semantic clouds as PLY in the world frame. Extrinsics, in this order: the
+// camera of --rig FILE --id ID; a posed RGB-D folder's poses after the one-time floor calibration
+// (eval/rgbd_floor_calibration); else the floor of the first depth frame by RANSAC (z up, floor z = 0). With --backend tcp://HOST:PORT every output also goes to a backend over the net layer
 // (net/sensor_link: Pose25DList every frame, semantic clouds when due) and the feedback received is
 // applied to the following frames (frames are then stamped with the system clock at capture).
 #include <opencv2/imgcodecs.hpp>
@@ -24,7 +26,11 @@
 #include "core/skeleton.hpp"
 #include "eval/datasets/organised_cloud.hpp"
 #include "eval/datasets/pointcloud_io.hpp"
+#include "eval/datasets/rgbd_floor_calibration.hpp"
 #include "eval/datasets/rgbd_sequence.hpp"
+#include "core/rig_io.hpp"
+#include "core/semantic_classes.hpp"
+#include "sensor/cloud/ground_plane.hpp"
 #include "sensor/centernet_detector.hpp"
 #include "sensor/movenet_pose.hpp"
 #include "sensor/sensor_node.hpp"
@@ -39,17 +45,20 @@ struct SensorArgs {
   std::vector<std::string> inputs;
   std::string out_dir, models, backend_url, engine = "auto";
   int max_frames = 0;  // 0 = all (video: 100)
+  double cloud_period = -1;  // s; < 0: the node's default (1 Hz)
   int skip = 0;        // video frames dropped before the first one processed
   bool json_out = false;
   SimSensorArgs sim;   // --input sim: simulated sensors of the shared scene over ZeroMQ
 };
 
-/// One input frame: colour (BGR, as OpenCV reads it), optional depth (m), its stamp and a label.
+/// One input frame: colour (BGR, as OpenCV reads it), optional depth (m), its stamp and a label, and
+/// the camera pose when the input has one per frame (a posed RGB-D sequence).
 struct InputFrame {
   cv::Mat bgr;
   DepthImage depth;
   Stamp stamp = 0;
   std::string label;
+  std::optional<Eigen::Isometry3d> T_world_camera;
 };
 
 bool is_image(const fs::path& p) {
@@ -69,19 +78,31 @@ std::vector<fs::path> sorted_images(const fs::path& dir) {
   return files;
 }
 
-/// Reads every frame the inputs name (up to max_frames); RGB-D folders also give depth and intrinsics.
-std::vector<InputFrame> read_inputs(const SensorArgs& a, Eigen::Matrix3d* K) {
+/// Reads every frame the inputs name (up to max_frames); RGB-D folders also give depth, intrinsics and,
+/// with pose.txt, per-frame poses in a floor-calibrated world (z up, floor z = 0; *extrinsics says so).
+std::vector<InputFrame> read_inputs(const SensorArgs& a, Eigen::Matrix3d* K, std::string* extrinsics) {
   std::vector<InputFrame> frames;
   const int limit = a.max_frames > 0 ? a.max_frames : 1 << 30;
   constexpr Stamp kSecond = 1'000'000'000;
   for (const std::string& in : a.inputs) {
     const fs::path p(in);
     if (fs::is_directory(p / "color")) {  // RGB-D folder
-      const auto seq = eval::open_rgbd_sequence(p);
-      *K << seq.intrinsics.fx, 0, seq.intrinsics.cx, 0, std::abs(seq.intrinsics.fy), seq.intrinsics.cy, 0, 0, 1;
+      const auto seq = eval::open_rgbd_sequence(p, eval::RgbdPoses::kOptional);
+      const bool posed = !seq.T_world_camera.empty();
+      // With poses the signed fy stays (ICL-NUIM's fy < 0 is part of its pose convention); without,
+      // |fy| keeps the camera frame right-handed with y down, as the RANSAC floor expects.
+      *K << seq.intrinsics.fx, 0, seq.intrinsics.cx, 0, posed ? seq.intrinsics.fy : std::abs(seq.intrinsics.fy), seq.intrinsics.cy, 0, 0, 1;
+      Eigen::Isometry3d align = Eigen::Isometry3d::Identity();
+      if (posed) {
+        const eval::FloorCalibration cal = eval::calibrate_floor(seq);
+        align = cal.align;
+        *extrinsics = cal.refined ? "sequence poses, floor calibrated (" + std::to_string(cal.inliers) + " floor points)"
+                                  : "sequence poses, floor from the height percentile (plane fit failed)";
+      }
       const auto colours = sorted_images(p / "color");
       for (std::size_t i = 0; i < colours.size() && int(frames.size()) < limit; ++i) {
-        InputFrame f{cv::imread(colours[i].string()), {}, Stamp(i) * kSecond / 30, colours[i].string()};
+        InputFrame f{cv::imread(colours[i].string()), {}, Stamp(i) * kSecond / 30, colours[i].string(), std::nullopt};
+        if (posed && i < seq.T_world_camera.size()) f.T_world_camera = align * seq.T_world_camera[i];
         if (i < seq.depth_files.size()) {
           const auto raw = eval::read_depth_image(seq.depth_files[i]);
           f.depth = DepthImage(raw.width, raw.height, 1);
@@ -96,12 +117,13 @@ std::vector<InputFrame> read_inputs(const SensorArgs& a, Eigen::Matrix3d* K) {
                    c.K(0, 0), c.K(1, 1), c.K(0, 2), c.K(1, 2), c.fit_rms_px);
       cv::Mat bgr;
       cv::cvtColor(cv::Mat(c.rgb.height, c.rgb.width, CV_8UC3, const_cast<std::uint8_t*>(c.rgb.data.data())), bgr, cv::COLOR_RGB2BGR);
-      if (int(frames.size()) < limit) frames.push_back({bgr, c.depth, Stamp(frames.size()) * 10 * kSecond, p.string()});
+      if (int(frames.size()) < limit) frames.push_back({bgr, c.depth, Stamp(frames.size()) * 10 * kSecond, p.string(), std::nullopt});
     } else if (fs::is_directory(p)) {
       for (const auto& file : sorted_images(p))
-        if (int(frames.size()) < limit) frames.push_back({cv::imread(file.string()), {}, Stamp(frames.size()) * 10 * kSecond, file.string()});
+        if (int(frames.size()) < limit)
+          frames.push_back({cv::imread(file.string()), {}, Stamp(frames.size()) * 10 * kSecond, file.string(), std::nullopt});
     } else if (is_image(p)) {  // unrelated stills: 10 s apart, so the detector runs on each
-      frames.push_back({cv::imread(p.string()), {}, Stamp(frames.size()) * 10 * kSecond, p.string()});
+      frames.push_back({cv::imread(p.string()), {}, Stamp(frames.size()) * 10 * kSecond, p.string(), std::nullopt});
     } else {
       cv::VideoCapture cap(p.string());
       if (!cap.isOpened()) throw std::runtime_error("cannot open input (not an image, video or RGB-D folder): " + in);
@@ -109,7 +131,7 @@ std::vector<InputFrame> read_inputs(const SensorArgs& a, Eigen::Matrix3d* K) {
       const int video_limit = a.max_frames > 0 ? limit : int(frames.size()) + 100;
       cv::Mat m;
       for (int i = 0; int(frames.size()) < video_limit && cap.read(m); ++i)
-        if (i >= a.skip) frames.push_back({m.clone(), {}, Stamp(i / fps * kSecond), p.string() + "#" + std::to_string(i)});
+        if (i >= a.skip) frames.push_back({m.clone(), {}, Stamp(i / fps * kSecond), p.string() + "#" + std::to_string(i), std::nullopt});
     }
   }
   for (const auto& f : frames)
@@ -171,6 +193,30 @@ nlohmann::json to_json(const PoseView& view) {
   return persons;
 }
 
+struct CloudSummary {
+  std::size_t points = 0, floor = 0;
+};
+
+/// Counts the cloud's floor-labelled points and, when `path` is set, writes it as PLY in the world
+/// frame (colour = argmax class, label, its probability).
+CloudSummary summarise_and_write(const SemanticCloud& c, const Eigen::Isometry3d& T_world_camera, const fs::path& path) {
+  CloudSummary s;
+  eval::PointCloudData ply;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const auto probs = c.class_probs(i);
+    const int cls = int(std::max_element(probs.begin(), probs.end()) - probs.begin());
+    ++s.points, s.floor += cls == semantic::kFloor;
+    if (path.empty()) continue;
+    ply.points.push_back((T_world_camera * c.points[i].cast<double>()).cast<float>());
+    const semantic::Rgb rgb = semantic::class_color(cls);
+    ply.colors.push_back({rgb.r, rgb.g, rgb.b});
+    ply.labels.push_back(cls);
+    ply.probs.push_back(probs[cls]);
+  }
+  if (!path.empty()) eval::write_ply(path, ply);
+  return s;
+}
+
 void run(SensorArgs a) {
   if (a.inputs.size() == 1 && a.inputs[0] == "sim") {
     if (!a.backend_url.empty()) a.sim.backend = a.backend_url;
@@ -178,14 +224,45 @@ void run(SensorArgs a) {
     return run_sim_sensor_command(a.sim);
   }
   Eigen::Matrix3d K = Eigen::Matrix3d::Zero();
-  const std::vector<InputFrame> frames = read_inputs(a, &K);
+  std::string extrinsics = "none";
+  const std::vector<InputFrame> frames = read_inputs(a, &K, &extrinsics);
   if (frames.empty()) throw std::runtime_error("no frames in the input");
   const int w = frames[0].bgr.cols, h = frames[0].bgr.rows;
   if (K(0, 0) == 0) K << w, 0, 0.5 * w, 0, w, 0.5 * h, 0, 0, 1;  // uncalibrated stills: ~53° field of view
   const bool networked = !a.backend_url.empty();
   if (a.sim.ids.size() > 1) throw std::runtime_error("sensor: one --id for a real input");
-  const Camera camera(a.sim.ids.empty() ? "sensor" : a.sim.ids[0], frames[0].depth.empty() ? CameraKind::kRgb : CameraKind::kRgbd, {w, h}, K, {},
-                      Eigen::Isometry3d::Identity());
+  const std::string id = a.sim.ids.empty() ? "sensor" : a.sim.ids[0];
+  Camera camera(id, frames[0].depth.empty() ? CameraKind::kRgb : CameraKind::kRgbd, {w, h}, K, {}, Eigen::Isometry3d::Identity());
+  bool have_pose = frames[0].T_world_camera.has_value();
+  if (a.sim.rig != "sim" && a.sim.rig.rfind("sim:", 0) != 0) {  // a deployment's rig file: this sensor's calibration
+    const Rig rig = load_rig(a.sim.rig);
+    const Camera* c = rig.find(id);
+    if (!c) throw std::runtime_error("sensor: camera '" + id + "' is not in the rig " + a.sim.rig + " (give --id)");
+    if (c->image_size != Eigen::Vector2i(w, h))
+      throw std::runtime_error("sensor: the rig's camera '" + id + "' is " + std::to_string(c->image_size.x()) + "x" +
+                               std::to_string(c->image_size.y()) + ", the input " + std::to_string(w) + "x" + std::to_string(h));
+    camera = Camera(id, camera.kind, c->image_size, c->K(), c->distortion, c->T_world_camera());
+    extrinsics = "rig " + a.sim.rig;
+    have_pose = true;
+  } else if (!have_pose) {
+    // No calibration: the floor of the first depth frame (RANSAC) gives up and height; yaw is arbitrary.
+    for (const InputFrame& f : frames) {
+      if (f.depth.empty()) continue;
+      if (const auto ground = sensor::cloud::floor_from_depth(f.depth, K)) {
+        camera.set_T_world_camera(sensor::cloud::T_world_camera_from_ground(*ground));
+        extrinsics = "RANSAC floor of " + f.label + " (camera " + fmt(ground->d) + " m above it)";
+        have_pose = true;
+      } else {
+        extrinsics = "none (no floor found in " + f.label + ")";
+      }
+      break;
+    }
+  }
+  if (!have_pose && !frames[0].depth.empty())
+    std::fprintf(stderr, "sensor: no extrinsics and no floor in view: the clouds' floor / wall labels are not meaningful\n");
+  const bool per_frame_pose = frames[0].T_world_camera.has_value() && extrinsics.rfind("rig ", 0) != 0;
+  if (per_frame_pose) camera.set_T_world_camera(*frames[0].T_world_camera);
+  std::fprintf(stderr, "sensor: camera '%s', extrinsics from %s\n", id.c_str(), extrinsics.c_str());
 
   const std::string dir = models_dir(a.models);
   sensor::EngineOptions engine;
@@ -201,6 +278,7 @@ void run(SensorArgs a) {
   pose.engine = engine;
   models.pose = std::make_unique<sensor::MoveNetPose>(pose);
   sensor::SensorNodeOptions options;
+  if (a.cloud_period >= 0) options.cloud_period = a.cloud_period;
   sensor::SensorNode node(camera, options, std::move(models));
 
   std::unique_ptr<net::Context> ctx;
@@ -225,9 +303,10 @@ void run(SensorArgs a) {
   if (!a.out_dir.empty()) fs::create_directories(a.out_dir);
   nlohmann::json out_frames = nlohmann::json::array();
   double total_ms = 0;
-  std::size_t total_persons = 0;
+  std::size_t total_persons = 0, clouds = 0, cloud_points = 0, cloud_floor = 0;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     progress("sensor", long(i + 1), long(frames.size()));
+    if (per_frame_pose && frames[i].T_world_camera) node.set_T_world_camera(*frames[i].T_world_camera);
     sensor::SensorFrame f;
     f.camera_id = camera.id;
     f.stamp = networked ? system_ns() : frames[i].stamp;
@@ -246,6 +325,15 @@ void run(SensorArgs a) {
     out_frames.push_back({{"index", i}, {"source", frames[i].label}, {"stamp", f.stamp}, {"ms", ms},
                           {"detect_ms", o.timings.detect_ms}, {"pose_ms", o.timings.pose_ms},
                           {"persons", to_json(o.poses)}});
+    if (o.cloud) {
+      char name[32];
+      std::snprintf(name, sizeof name, "cloud_%05zu.ply", i);
+      const CloudSummary cs = summarise_and_write(*o.cloud, node.camera().T_world_camera(),
+                                                  a.out_dir.empty() ? fs::path() : fs::path(a.out_dir) / name);
+      ++clouds, cloud_points += cs.points, cloud_floor += cs.floor;
+      out_frames.back()["cloud"] = {{"points", cs.points}, {"floor_points", cs.floor}, {"segment_ms", o.timings.segment_ms},
+                                    {"cloud_ms", o.timings.cloud_ms}, {"file", a.out_dir.empty() ? "" : name}};
+    }
     if (!a.out_dir.empty()) {
       cv::Mat overlay = frames[i].bgr.clone();
       draw_overlay(overlay, o.poses);
@@ -255,7 +343,9 @@ void run(SensorArgs a) {
     }
   }
   nlohmann::json result{{"frames", frames.size()}, {"persons", total_persons},
-                        {"ms_per_frame", total_ms / double(frames.size())}, {"poses", out_frames}};
+                        {"ms_per_frame", total_ms / double(frames.size())}, {"extrinsics", extrinsics},
+                        {"clouds", clouds}, {"cloud_points", cloud_points}, {"cloud_floor_points", cloud_floor},
+                        {"poses", out_frames}};
   if (networked) {
     take_feedback(300);  // the last frame's feedback in flight
     const net::SensorLinkStats s = link->stats();
@@ -275,6 +365,10 @@ void run(SensorArgs a) {
   print_table({"frame", "source", "persons", "ms"}, rows);
   std::printf("%zu frames, %zu persons, %.1f ms per frame%s\n", frames.size(), total_persons, total_ms / double(frames.size()),
               a.out_dir.empty() ? "" : (", overlays and poses.json in " + a.out_dir).c_str());
+  if (clouds)
+    std::printf("%zu semantic clouds, %zu points, %.1f %% labelled floor%s; extrinsics: %s\n", clouds, cloud_points,
+                100.0 * double(cloud_floor) / double(std::max<std::size_t>(cloud_points, 1)),
+                a.out_dir.empty() ? "" : " (cloud_NNNNN.ply, world frame)", extrinsics.c_str());
 }
 
 const CommandRegistrar reg([](CLI::App& root) {
@@ -283,13 +377,15 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--input", a->inputs, "sim (simulated sensors over ZeroMQ), image file(s), an image folder, a video, an RGB-D folder (color/, depth/) or an organised RGB-D cloud (.pcd)")->required();
   c->add_option("--out", a->out_dir, "Write overlay PNGs and poses.json here");
   c->add_option("--frames", a->max_frames, "At most this many frames (default: all; a video: 100)");
+  c->add_option("--cloud-period", a->cloud_period, "Seconds between semantic clouds (default 1; 0: every frame with depth)")
+      ->check(CLI::NonNegativeNumber);
   c->add_option("--skip", a->skip, "Video: start at this frame (the ones before are read and dropped)")->check(CLI::NonNegativeNumber);
   c->add_option("--models", a->models, "Directory of the converted networks (default: third_party/models)");
   c->add_option("--engine", a->engine, "Inference backend: auto, onnxruntime or opencv")
       ->check(CLI::IsMember({"auto", "onnxruntime", "opencv"}));
   c->add_option("--backend", a->backend_url, "Backend address tcp://HOST:PORT: publish every output, apply the feedback (any input)");
   c->add_option("--id", a->sim.ids, "--input sim: camera id(s) to run (default: all of the rig); real input: this sensor's rig id (default sensor)");
-  c->add_option("--rig", a->sim.rig, "--input sim: sim or sim:C (the simulated hall with 20 or C cameras)");
+  c->add_option("--rig", a->sim.rig, "--input sim: sim or sim:C (the simulated hall with 20 or C cameras); real input: a rig file whose camera --id gives this sensor's intrinsics and extrinsics");
   c->add_option("--persons", a->sim.persons, "--input sim: people in the simulated scene");
   c->add_option("--seed", a->sim.seed, "--input sim: scene seed (the backend's and all sensors' must agree)");
   c->add_option("--duration", a->sim.duration, "--input sim: seconds to run (0: until SIGINT/SIGTERM)");

@@ -257,6 +257,12 @@ void SensorNode::apply(const Feedback& feedback, Stamp received) {
   impl_->feedback_delay = to_seconds(received - feedback.sensor_stamp);
 }
 
+void SensorNode::set_T_world_camera(const Eigen::Isometry3d& T) {
+  impl_->camera.set_T_world_camera(T);
+  // A composite segmenter (the default one, or one passed in) labels floor and walls from the pose.
+  if (auto* composite = dynamic_cast<CompositeSegmenter*>(impl_->models.segmenter.get())) composite->set_T_world_camera(T);
+}
+
 const Camera& SensorNode::camera() const { return impl_->camera; }
 double SensorNode::feedback_delay() const { return impl_->feedback_delay; }
 const SensorCounters& SensorNode::counters() const { return impl_->counters; }

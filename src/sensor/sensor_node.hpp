@@ -68,6 +68,9 @@ class SensorNode {
   /// sensor's clock when it arrived: the round-trip delay is received − feedback.sensor_stamp.
   void apply(const Feedback& feedback, Stamp received);
 
+  /// A new sensor pose (a moving sensor, or extrinsics calibrated after start-up): the ground plane of
+  /// the following clouds and the default composite segmenter use it.
+  void set_T_world_camera(const Eigen::Isometry3d& T_world_camera);
   const Camera& camera() const;
   /// Last measured feedback round-trip delay (s), −1 before any feedback.
   double feedback_delay() const;

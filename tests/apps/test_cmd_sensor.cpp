@@ -1,10 +1,14 @@
 // CLI tests of the sensor's subcommands (need the converted networks: scripts/fetch_models).
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "core/semantic_classes.hpp"
+#include "eval/datasets/pointcloud_io.hpp"
 #include "sensor/model_files.hpp"
 #include "test_data.hpp"
 
@@ -75,10 +79,37 @@ TEST(CmdSensor, MessiJsonAndOverlay) {
   EXPECT_TRUE(fs::exists(out / "overlay_00000.png"));
 }
 
-TEST(CmdSensor, FivePeoplePcdGivesDepth) {
+// The PLYs a run wrote are in the world frame (z up, floor z = 0), so the points at z ≈ 0 are the floor
+// only if the extrinsics are right, and they must carry the floor label.
+struct PlyFloor {
+  std::size_t files = 0, points = 0, near = 0, near_floor = 0, labelled = 0, labelled_off = 0;
+};
+
+PlyFloor ply_floor(const fs::path& dir) {
+  PlyFloor q;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() != ".ply") continue;
+    const edgescene::eval::PointCloudData c = edgescene::eval::read_point_cloud(e.path());
+    ++q.files;
+    for (std::size_t i = 0; i < c.points.size(); ++i) {
+      const bool floor = c.labels.at(i) == edgescene::semantic::kFloor;
+      const double z = c.points[i].z();
+      ++q.points;
+      if (std::abs(z) < 0.03) ++q.near, q.near_floor += floor;
+      if (floor) ++q.labelled, q.labelled_off += std::abs(z) > 0.10;
+    }
+  }
+  std::printf("[ measured ] %zu PLYs, %zu points: %zu of %zu within 3 cm of z = 0 labelled floor, %zu of %zu floor labels > 10 cm off\n",
+              q.files, q.points, q.near_floor, q.near, q.labelled_off, q.labelled);
+  return q;
+}
+
+TEST(CmdSensor, FivePeoplePcdGivesDepthAndAFloorCalibratedCloud) {
   REQUIRE_MODELS();
   ES_REQUIRE_DATA(pcd, "rgbd/pcl-five-people/five_people.pcd");
-  const auto r = edgescene::test::run_cli("sensor --input " + pcd.string() + " --json");
+  const fs::path out = fs::path(EDGESCENE_BINARY_DIR) / "test_cmd_sensor_five_people";
+  fs::remove_all(out);
+  const auto r = edgescene::test::run_cli("sensor --input " + pcd.string() + " --out " + out.string() + " --json");
   ASSERT_EQ(r.rc, 0) << r.err;
   const json j = json::parse(r.out);
   int with_depth = 0;
@@ -87,12 +118,72 @@ TEST(CmdSensor, FivePeoplePcdGivesDepth) {
   EXPECT_GE(j["persons"].get<int>(), 3);
   EXPECT_GE(with_depth, 15);
   EXPECT_NE(r.err.find("K fitted"), std::string::npos);
+  // No extrinsics in a PCD: the floor of the frame (RANSAC over upward-facing pixels) gives them.
+  EXPECT_EQ(j["extrinsics"].get<std::string>().rfind("RANSAC floor", 0), 0u) << j["extrinsics"];
+  EXPECT_EQ(j["clouds"].get<int>(), 1);
+  EXPECT_TRUE(j["poses"][0]["cloud"].is_object());
+  const PlyFloor q = ply_floor(out);
+  ASSERT_EQ(q.files, 1u);
+  EXPECT_EQ(q.points, j["cloud_points"].get<std::size_t>());
+  EXPECT_EQ(q.labelled, j["cloud_floor_points"].get<std::size_t>());
+  ASSERT_GE(q.near, 500u);  // measured 2163
+  EXPECT_GE(double(q.near_floor) / double(q.near), 0.90);         // measured 100 %
+  EXPECT_LE(double(q.labelled_off) / double(q.labelled), 0.10);   // measured 2.1 %
+}
+
+TEST(CmdSensor, PosedRgbdFolderWritesWorldFrameCloudsWithTheFloorLabelled) {
+  REQUIRE_MODELS();
+  ES_REQUIRE_DATA(dir, "rgbd/icl-nuim-slambook");
+  const fs::path out = fs::path(EDGESCENE_BINARY_DIR) / "test_cmd_sensor_icl";
+  fs::remove_all(out);
+  const auto r = edgescene::test::run_cli("sensor --input " + dir.string() + " --out " + out.string() + " --cloud-period 0 --json");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["extrinsics"].get<std::string>().rfind("sequence poses, floor calibrated", 0), 0u) << j["extrinsics"];
+  EXPECT_EQ(j["clouds"].get<int>(), 5);  // --cloud-period 0: every frame
+  const PlyFloor q = ply_floor(out);
+  EXPECT_EQ(q.files, 5u);
+  ASSERT_GE(q.near, 300u);  // measured 733
+  EXPECT_GE(double(q.near_floor) / double(q.near), 0.90);        // measured 100 %
+  EXPECT_LE(double(q.labelled_off) / double(q.labelled), 0.15);  // measured 8.5 %
 }
 
 TEST(CmdSensor, BadInputFails) {
   const auto r = edgescene::test::run_cli("sensor --input /nonexistent/video.avi --json");
   EXPECT_NE(r.rc, 0);
   EXPECT_NE(r.err.find("/nonexistent/video.avi"), std::string::npos) << r.err;
+}
+
+TEST(CmdSensor, RigFileGivesThisSensorsCalibration) {
+  REQUIRE_MODELS();
+  ES_REQUIRE_DATA(pcd, "rgbd/pcl-five-people/five_people.pcd");
+  // A level Kinect 1.34 m up at (10, 20), looking along world +x.
+  const fs::path rig = fs::path(EDGESCENE_BINARY_DIR) / "test_cmd_sensor_rig.yaml";
+  std::ofstream(rig) << "cameras:\n  - id: kinect\n    kind: rgbd\n    image_size: [640, 480]\n"
+                        "    K: [[525, 0, 319.5], [0, 525, 239.5], [0, 0, 1]]\n"
+                        "    T_world_camera: [[0, 0, 1, 10], [-1, 0, 0, 20], [0, -1, 0, 1.34], [0, 0, 0, 1]]\n";
+  const fs::path out = fs::path(EDGESCENE_BINARY_DIR) / "test_cmd_sensor_rig_out";
+  fs::remove_all(out);
+  const std::string base = "sensor --input " + pcd.string() + " --rig " + rig.string();
+  const auto r = edgescene::test::run_cli(base + " --id kinect --out " + out.string() + " --json");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["extrinsics"].get<std::string>(), "rig " + rig.string());
+  const edgescene::eval::PointCloudData c = edgescene::eval::read_point_cloud(out / "cloud_00000.ply");
+  ASSERT_GT(c.points.size(), 1000u);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : c.points) mean += p.cast<double>();
+  mean /= double(c.points.size());
+  EXPECT_GT(mean.x(), 11.5);  // the room lies 1.8–9.8 m in front of the camera
+  EXPECT_NEAR(mean.y(), 20, 3);
+  // A camera the rig does not have, or of another size than the input: clear errors.
+  auto bad = edgescene::test::run_cli(base + " --id no_such_camera");
+  EXPECT_NE(bad.rc, 0);
+  EXPECT_NE(bad.err.find("no_such_camera"), std::string::npos) << bad.err;
+  ES_REQUIRE_FILE(image, kSamples / "messi5.jpg");
+  bad = edgescene::test::run_cli("sensor --input " + image.string() + " --rig " + rig.string() + " --id kinect");
+  EXPECT_NE(bad.rc, 0);
+  EXPECT_NE(bad.err.find("640x480"), std::string::npos) << bad.err;
 }
 
 }  // namespace

@@ -9,8 +9,9 @@
 
 #include "core/log_prob.hpp"
 #include "core/semantic_classes.hpp"
-#include "eval/datasets/rgbd_labels.hpp"
+#include "eval/datasets/rgbd_floor_calibration.hpp"
 #include "eval/datasets/rgbd_sequence.hpp"
+#include "sensor/cloud/ground_plane.hpp"
 #include "sensor/cloud/semantic_cloud_builder.hpp"
 #include "sensor/composite_segmenter.hpp"
 #include "test_data.hpp"
@@ -48,46 +49,10 @@ Eigen::Vector3d fit_floor(const std::vector<Eigen::Vector3d>& pts, std::size_t* 
   return abc;
 }
 
-// The sensor's extrinsics: the sequence's poses, plus the one-time floor calibration a deployment
-// does (world z up, floor at z = 0): start from the cameras' mean up and the low height percentile
-// (eval/rgbd_labels), then refine a plane through the pooled depth of all frames near that floor.
-Eigen::Isometry3d floor_calibration(const eval::RgbdSequence& seq) {
-  Eigen::Vector3d up = eval::estimate_up(seq).normalized();
-  double h = eval::estimate_floor_height(seq, up);
-  const auto& I = seq.intrinsics;
-  std::vector<Eigen::Vector3d> pts;
-  for (std::size_t f = 0; f < seq.depth_files.size(); ++f) {
-    const eval::DepthImage raw = eval::read_depth_image(seq.depth_files[f]);
-    for (int v = 0; v < raw.height; v += 4)
-      for (int u = 0; u < raw.width; u += 4) {
-        const double z = raw.raw[std::size_t(v) * raw.width + u] * I.depth_scale;
-        if (z > 0.3 && z < 12) pts.push_back(seq.T_world_camera[f] * Eigen::Vector3d((u - I.cx) / I.fx * z, (v - I.cy) / I.fy * z, z));
-      }
-  }
-  for (double band : {0.25, 0.10, 0.05, 0.03, 0.03}) {
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
-    std::size_t n = 0;
-    for (const auto& p : pts)
-      if (std::abs(up.dot(p) - h) < band) mean += p, S += p * p.transpose(), ++n;
-    if (n < 100) break;
-    mean /= double(n);
-    S = S / double(n) - mean * mean.transpose();
-    Eigen::Vector3d normal = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(S).eigenvectors().col(0);
-    if (normal.dot(up) < 0) normal = -normal;
-    if (normal.dot(up) < std::cos(0.5)) break;  // not the floor any more: keep the previous estimate
-    up = normal;
-    h = up.dot(mean);
-  }
-  Eigen::Isometry3d align = Eigen::Isometry3d::Identity();
-  align.linear() = Eigen::Quaterniond::FromTwoVectors(up, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  align.translation() = Eigen::Vector3d(0, 0, -h);
-  return align;
-}
-
 FloorQuality run_sequence(const std::filesystem::path& dir, bool ground_plane, const char* name) {
   const eval::RgbdSequence seq = eval::open_rgbd_sequence(dir);
-  const Eigen::Isometry3d align = floor_calibration(seq);
+  // The sensor's extrinsics: the sequence's poses after the one-time floor calibration (world z up, floor z = 0).
+  const Eigen::Isometry3d align = eval::calibrate_floor(seq).align;
   const auto& I = seq.intrinsics;
   Eigen::Matrix3d K;
   K << I.fx, 0, I.cx, 0, I.fy, I.cy, 0, 0, 1;
@@ -157,6 +122,32 @@ TEST(RgbdFloor, KinectFloorPointsAreLabelledFloor) {
   const FloorQuality alone = run_sequence(dir, false, "Kinect");
   EXPECT_GE(alone.recall(), 0.60);
   EXPECT_LE(alone.false_rate(), 0.10);
+}
+
+TEST(RgbdFloor, OneKinectFrameGivesThePosedSequencesFloor) {
+  // A sensor without extrinsics calibrates from its own floor (floor_from_depth, one frame); the
+  // reference is the floor of the posed sequence (calibrate_floor pools all 5 frames).
+  ES_REQUIRE_DATA(dir, "rgbd/kinect-slambook");
+  const eval::RgbdSequence seq = eval::open_rgbd_sequence(dir);
+  const Eigen::Isometry3d align = eval::calibrate_floor(seq).align;
+  const auto& I = seq.intrinsics;
+  Eigen::Matrix3d K;
+  K << I.fx, 0, I.cx, 0, I.fy, I.cy, 0, 0, 1;
+  double worst_deg = 0, worst_m = 0;
+  for (std::size_t f = 0; f < seq.depth_files.size(); ++f) {
+    const eval::DepthImage raw = eval::read_depth_image(seq.depth_files[f]);
+    DepthImage depth(raw.width, raw.height, 1);
+    for (std::size_t i = 0; i < raw.raw.size(); ++i) depth.data[i] = static_cast<float>(raw.raw[i] * I.depth_scale);
+    const cloud::Plane ref = cloud::ground_from_extrinsics(align * seq.T_world_camera[f]);
+    const auto found = cloud::floor_from_depth(depth, K);
+    ASSERT_TRUE(found) << "frame " << f;
+    worst_deg = std::max(worst_deg, std::acos(std::min(1.0, double(found->n.dot(ref.n)))) * 180 / M_PI);
+    worst_m = std::max(worst_m, double(std::abs(found->d - ref.d)));
+  }
+  std::printf("[ measured ] Kinect, floor of one frame against the posed floor: worst %.2f deg, %.3f m camera height\n", worst_deg,
+              worst_m);
+  EXPECT_LT(worst_deg, 2.5);  // measured 1.8°
+  EXPECT_LT(worst_m, 0.06);   // measured 0.039 m
 }
 
 }  // namespace

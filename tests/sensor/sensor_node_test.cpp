@@ -165,40 +165,90 @@ TEST(SensorNode, DetectorAtItsRateKeypointCropsInBetween) {
   EXPECT_EQ(p->batch_sizes.size(), 32u);
 }
 
-TEST(SensorNode, DefaultCompositeSegmenterGivesAFloorLabelledCloud) {
-  // The rendered room seen by the bench camera: depth only (the RGB is blank), real extrinsics.
-  const sim::RoomScene scene = sim::furnished_room();
-  const sim::DepthFrame r = sim::render_depth(scene, sim::d455_bench_pose());
-  Eigen::Matrix3d K;
-  K << r.camera.fx, 0, r.camera.cx, 0, r.camera.fy, r.camera.cy, 0, 0, 1;
-  SensorModels m;
-  m.detector = std::make_unique<FakeDetector>();
-  m.pose = std::make_unique<FakePose>();
+// Cloud points below 3 cm (true floor) and above 20 cm of the floor, and how many of each are labelled floor.
+struct FloorLabels {
+  int low = 0, low_floor = 0, high = 0, high_floor = 0;
+  double recall() const { return low ? double(low_floor) / low : 0; }
+  double false_rate() const { return high ? double(high_floor) / high : 0; }
+};
+
+FloorLabels floor_labels(const SemanticCloud& c, const Eigen::Isometry3d& T_true, double floor_z) {
+  FloorLabels q;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const double z = (T_true * c.points[i].cast<double>()).z() - floor_z;
+    const bool floor = argmax(c.class_probs(i)) == semantic::kFloor;
+    if (z < 0.03) ++q.low, q.low_floor += floor;
+    if (z > 0.20) ++q.high, q.high_floor += floor;
+  }
+  return q;
+}
+
+// The rendered room seen by the bench camera: depth only (the RGB is blank).
+struct RenderedRoom {
+  sim::RoomScene scene = sim::furnished_room();
+  sim::DepthFrame r = sim::render_depth(scene, sim::d455_bench_pose());
+  Eigen::Matrix3d K() const {
+    Eigen::Matrix3d K;
+    K << r.camera.fx, 0, r.camera.cx, 0, r.camera.fy, r.camera.cy, 0, 0, 1;
+    return K;
+  }
+  SensorFrame frame(Stamp stamp) const {
+    SensorFrame f;
+    f.stamp = stamp;
+    f.rgb = ImageU8(r.width, r.height, 3);
+    f.depth = DepthImage(r.width, r.height, 1);
+    f.depth.data = r.depth;
+    return f;
+  }
+  SensorNode node(const Eigen::Isometry3d& T, const SensorNodeOptions& o) const {
+    SensorModels m;
+    m.detector = std::make_unique<FakeDetector>();
+    m.pose = std::make_unique<FakePose>();
+    return SensorNode(Camera("cam", CameraKind::kRgbd, {r.width, r.height}, K(), {}, T), o, std::move(m));
+  }
+};
+
+SensorNodeOptions segmenter_only_options(const sim::RoomScene& scene) {
   SensorNodeOptions o;
   o.floor_z = scene.room_min.z();
-  o.cloud.floor_band = 0;  // no plane override: the labels below come from the segmenter
-  SensorNode node(Camera("cam", CameraKind::kRgbd, {r.width, r.height}, K, {}, r.T_world_camera), o, std::move(m));
-  SensorFrame f;
-  f.rgb = ImageU8(r.width, r.height, 3);
-  f.depth = DepthImage(r.width, r.height, 1);
-  f.depth.data = r.depth;
-  const SensorOutput out = node.process(f);
+  o.cloud.floor_band = 0;  // no plane override: the labels come from the segmenter
+  return o;
+}
+
+TEST(SensorNode, DefaultCompositeSegmenterGivesAFloorLabelledCloud) {
+  const RenderedRoom room;
+  const SensorNodeOptions o = segmenter_only_options(room.scene);
+  SensorNode node = room.node(room.r.T_world_camera, o);
+  const SensorOutput out = node.process(room.frame(0));
   ASSERT_TRUE(out.cloud.has_value());
   EXPECT_GT(out.timings.segment_ms, 0);
-  int low = 0, low_floor = 0, high = 0, high_floor = 0;
-  for (std::size_t i = 0; i < out.cloud->size(); ++i) {
-    const double z = (r.T_world_camera * out.cloud->points[i].cast<double>()).z() - o.floor_z;
-    const bool floor = argmax(out.cloud->class_probs(i)) == semantic::kFloor;
-    if (z < 0.03) ++low, low_floor += floor;
-    if (z > 0.20) ++high, high_floor += floor;
-  }
+  const FloorLabels q = floor_labels(*out.cloud, room.r.T_world_camera, o.floor_z);
   std::printf("[ measured ] rendered room, segmenter alone: %d of %d points below 3 cm labelled floor, %d of %d above 20 cm\n",
-              low_floor, low, high_floor, high);
-  ASSERT_GT(low, 100);
+              q.low_floor, q.low, q.high_floor, q.high);
+  ASSERT_GT(q.low, 100);
   // Measured 89 %: the misses are floor cells next to furniture edges (normal window crosses the edge).
-  EXPECT_GT(double(low_floor) / low, 0.85);
+  EXPECT_GT(q.recall(), 0.85);
   // Measured 0.2 %: chair/table feet whose bilinear sample mixes the floor cell beside them.
-  EXPECT_LT(double(high_floor) / high, 0.01);
+  EXPECT_LT(q.false_rate(), 0.01);
+}
+
+TEST(SensorNode, NewExtrinsicsMoveTheFloorOfTheFollowingClouds) {
+  // Started with the wrong pose (identity), then given the true one: the next cloud's floor is right.
+  const RenderedRoom room;
+  const SensorNodeOptions o = segmenter_only_options(room.scene);
+  SensorNode node = room.node(Eigen::Isometry3d::Identity(), o);
+  const SensorOutput before = node.process(room.frame(0));
+  ASSERT_TRUE(before.cloud.has_value());
+  const FloorLabels wrong = floor_labels(*before.cloud, room.r.T_world_camera, o.floor_z);
+  node.set_T_world_camera(room.r.T_world_camera);
+  EXPECT_TRUE(node.camera().T_world_camera().isApprox(room.r.T_world_camera));
+  const SensorOutput after = node.process(room.frame(from_seconds(1.0)));
+  ASSERT_TRUE(after.cloud.has_value());
+  const FloorLabels right = floor_labels(*after.cloud, room.r.T_world_camera, o.floor_z);
+  std::printf("[ measured ] floor recall with the identity pose %.3f, after set_T_world_camera %.3f\n", wrong.recall(), right.recall());
+  EXPECT_LT(wrong.recall(), 0.2);
+  EXPECT_GT(right.recall(), 0.85);
+  EXPECT_LT(right.false_rate(), 0.01);
 }
 
 }  // namespace

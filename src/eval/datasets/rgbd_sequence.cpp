@@ -129,7 +129,7 @@ std::vector<Eigen::Isometry3d> read_pose_file(const std::filesystem::path& path)
   return poses;
 }
 
-RgbdSequence open_rgbd_sequence(const std::filesystem::path& dir) {
+RgbdSequence open_rgbd_sequence(const std::filesystem::path& dir, RgbdPoses poses) {
   RgbdSequence s;
   s.dir = dir;
   s.name = dir.filename().empty() ? dir.parent_path().filename().string() : dir.filename().string();
@@ -150,9 +150,11 @@ RgbdSequence open_rgbd_sequence(const std::filesystem::path& dir) {
   std::sort(s.depth_files.begin(), s.depth_files.end(), [&](const auto& a, const auto& b) {
     return num(a) != num(b) ? num(a) < num(b) : a < b;
   });
-  s.T_world_camera = read_pose_file(dir / "pose.txt");
-  if (s.T_world_camera.size() != s.depth_files.size())
-    fail(dir, std::to_string(s.T_world_camera.size()) + " poses for " + std::to_string(s.depth_files.size()) + " depth images");
+  if (poses == RgbdPoses::kRequired || std::filesystem::exists(dir / "pose.txt")) {
+    s.T_world_camera = read_pose_file(dir / "pose.txt");
+    if (s.T_world_camera.size() != s.depth_files.size())
+      fail(dir, std::to_string(s.T_world_camera.size()) + " poses for " + std::to_string(s.depth_files.size()) + " depth images");
+  }
   if (std::ifstream k(dir / "intrinsics.txt"); k) {
     RgbdIntrinsics& K = s.intrinsics;
     if (!(k >> K.fx >> K.fy >> K.cx >> K.cy >> K.depth_scale)) fail(dir / "intrinsics.txt", "want fx fy cx cy depth_scale");

@@ -25,7 +25,7 @@ struct RgbdSequence {
   std::filesystem::path dir;
   RgbdIntrinsics intrinsics;
   std::vector<std::filesystem::path> depth_files;
-  std::vector<Eigen::Isometry3d> T_world_camera;  ///< one per depth file
+  std::vector<Eigen::Isometry3d> T_world_camera;  ///< one per depth file (empty: no pose.txt, RgbdPoses::kOptional)
 };
 
 /// 16-bit grayscale PNG (libpng) or binary PGM (P5, maxval ≤ 65535; 16-bit samples are big-endian).
@@ -38,7 +38,10 @@ std::vector<Eigen::Isometry3d> read_pose_file(const std::filesystem::path& path)
 /// DIR/intrinsics.txt ("fx fy cx cy depth_scale") when present, else from the known data sets
 /// (shared/data/rgbd/README.md): PNG depth = ICL-NUIM (481.2, −480.0, 319.5, 239.5, 1/5000), PGM
 /// depth = the slambook Kinect frames (518, 519, 325.5, 253.5, 1/1000).
-RgbdSequence open_rgbd_sequence(const std::filesystem::path& dir);
+/// With poses = kOptional a folder without pose.txt opens with T_world_camera empty (a static sensor's
+/// recording); with kRequired (the default) that is an error.
+enum class RgbdPoses { kRequired, kOptional };
+RgbdSequence open_rgbd_sequence(const std::filesystem::path& dir, RgbdPoses poses = RgbdPoses::kRequired);
 
 /// The world "up" direction implied by the camera poses: the image's upward direction (−v, flipped when
 /// fy < 0 as in ICL-NUIM) averaged over the frames. Assumes cameras held roughly upright.

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include <filesystem>
+
+#include "eval/datasets/rgbd_floor_calibration.hpp"
 #include "eval/datasets/rgbd_labels.hpp"
 #include "eval/datasets/rgbd_sequence.hpp"
 #include "test_data.hpp"
@@ -102,6 +105,47 @@ TEST(RgbdSequence, GeometricLabelsFindTheFloor) {
   }
   EXPECT_GT(floor, c.size() / 50);  // the living-room floor is in view
   EXPECT_THROW(open_rgbd_sequence(dir / "depth"), std::runtime_error);
+}
+
+TEST(RgbdSequence, WithoutPoseFileOnlyWhenPosesAreOptional) {
+  ES_REQUIRE_DATA(dir, "rgbd/kinect-slambook");
+  // A static sensor's recording: depth frames, no pose.txt.
+  const std::filesystem::path tmp = std::filesystem::path(EDGESCENE_BINARY_DIR) / "test_rgbd_no_poses";
+  std::filesystem::remove_all(tmp);
+  std::filesystem::create_directories(tmp / "depth");
+  std::filesystem::copy_file(dir / "depth" / "1.pgm", tmp / "depth" / "1.pgm");
+  EXPECT_THROW(open_rgbd_sequence(tmp), std::runtime_error);
+  const RgbdSequence s = open_rgbd_sequence(tmp, RgbdPoses::kOptional);
+  EXPECT_EQ(s.depth_files.size(), 1u);
+  EXPECT_TRUE(s.T_world_camera.empty());
+  EXPECT_THROW(calibrate_floor(s), std::invalid_argument);  // the calibration needs the poses
+}
+
+TEST(FloorCalibration, KinectFloorIsLevelAtZero) {
+  ES_REQUIRE_DATA(dir, "rgbd/kinect-slambook");
+  const RgbdSequence s = open_rgbd_sequence(dir);
+  const FloorCalibration cal = calibrate_floor(s);
+  ASSERT_TRUE(cal.refined);
+  EXPECT_GT(cal.inliers, 1000u);
+  EXPECT_NEAR(cal.align.linear().determinant(), 1.0, 1e-9);
+  // Heights of the pooled floor band under the calibration: its median at 0 within 1 cm, and the
+  // cameras (held by a person) above it.
+  std::vector<double> h;
+  for (std::size_t f = 0; f < s.depth_files.size(); ++f) {
+    EXPECT_GT((cal.align * s.T_world_camera[f]).translation().z(), 0.5) << f;
+    const DepthImage d = read_depth_image(s.depth_files[f]);
+    const auto& I = s.intrinsics;
+    for (int v = 0; v < d.height; v += 4)
+      for (int u = 0; u < d.width; u += 4) {
+        const double z = d.raw[std::size_t(v) * d.width + u] * I.depth_scale;
+        if (z <= 0.3 || z >= 12) continue;
+        const double wz = (cal.align * s.T_world_camera[f] * Eigen::Vector3d((u - I.cx) / I.fx * z, (v - I.cy) / I.fy * z, z)).z();
+        if (std::abs(wz) < 0.05) h.push_back(wz);
+      }
+  }
+  ASSERT_GT(h.size(), 1000u);
+  std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
+  EXPECT_NEAR(h[h.size() / 2], 0.0, 0.01);
 }
 
 }  // namespace

@@ -305,6 +305,72 @@ TEST(GroundPlane, RansacFindsTheFloorBelowTheCamera) {
   EXPECT_FALSE(ransac_ground(std::vector<Eigen::Vector3f>{{0, 0, 1}}));
 }
 
+TEST(GroundPlane, FloorFromDepthIsTheLowestPlaneNotTheBiggest) {
+  // A level camera (y down): the floor 1.4 m below, a large table top 0.6 m below it and nearer, a
+  // wall at 5 m. The table holds more upward-facing pixels than the floor.
+  const int W = 640, H = 480;
+  const double f = 300, cx = 319.5, cy = 239.5;
+  DepthImage depth(W, H, 1);
+  int table_px = 0, floor_px = 0;
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const double dx = (u - cx) / f, dy = (v - cy) / f;
+      double z = 5;  // wall
+      int hit = 0;
+      if (dy > 0 && 1.4 / dy < z) z = 1.4 / dy, hit = 1;
+      if (dy > 0 && 0.6 / dy < z && 0.6 / dy > 0.8 && 0.6 / dy < 2 && std::abs(dx * 0.6 / dy) < 0.8) z = 0.6 / dy, hit = 2;
+      depth.at(u, v) = float(z);
+      table_px += hit == 2, floor_px += hit == 1;
+    }
+  ASSERT_GT(table_px, floor_px);  // 56 700 against 43 140
+  const Eigen::Matrix3d K = K_of(f, cx, cy);
+  const auto floor = floor_from_depth(depth, K);
+  ASSERT_TRUE(floor);
+  EXPECT_NEAR(floor->d, 1.4f, 0.01f);
+  EXPECT_NEAR(floor->n.y(), -1.f, 1e-3f);
+  FloorFromDepthOptions biggest;
+  biggest.ransac.min_support_of_best = 1.0;
+  const auto table = floor_from_depth(depth, K, biggest);
+  ASSERT_TRUE(table);
+  EXPECT_NEAR(table->d, 0.6f, 0.01f);
+  // Nothing horizontal in view, or no depth: no floor.
+  EXPECT_FALSE(floor_from_depth(DepthImage(W, H, 1, 3.0f), K));
+  EXPECT_FALSE(floor_from_depth(DepthImage(W, H, 1, std::numeric_limits<float>::quiet_NaN()), K));
+}
+
+TEST(GroundPlane, ExtrinsicsFromTheFloorPutItAtZeroWithTheCameraAbove) {
+  // A camera 2.5 m up, pitched 35° down and rolled 5°: its floor points, found back by RANSAC, give a
+  // pose under which they lie at z = 0, the camera at z = 2.5 and world up is the true up.
+  const Eigen::Matrix3d R_true = (Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
+                                  Eigen::AngleAxisd(-M_PI / 2 - 35 * M_PI / 180, Eigen::Vector3d::UnitX()) *
+                                  Eigen::AngleAxisd(5 * M_PI / 180, Eigen::Vector3d::UnitZ())).toRotationMatrix();
+  Eigen::Isometry3d T_true = Eigen::Isometry3d::Identity();
+  T_true.linear() = R_true;
+  T_true.translation() = Eigen::Vector3d(3, -1, 2.5);
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<Eigen::Vector3d> floor_cam;
+  for (int i = 0; i < 60; ++i)
+    for (int j = 0; j < 60; ++j) {
+      const Eigen::Vector3d pc = T_true.inverse() * Eigen::Vector3d(3 + 0.1 * (i - 30), -1 + 0.1 * j, 0);
+      if (pc.z() > 0.3) floor_cam.push_back(pc), pts.push_back(pc.cast<float>());
+    }
+  ASSERT_GT(pts.size(), 1000u);
+  const auto ground = ransac_ground(pts);
+  ASSERT_TRUE(ground);
+  const Eigen::Isometry3d T = T_world_camera_from_ground(*ground);
+  EXPECT_NEAR(T.linear().determinant(), 1.0, 1e-9);
+  EXPECT_NEAR(T.translation().z(), 2.5, 1e-3);
+  for (std::size_t k = 0; k < floor_cam.size(); k += 97) EXPECT_NEAR((T * floor_cam[k]).z(), 0.0, 1e-3);
+  EXPECT_GT((T.linear().transpose() * Eigen::Vector3d::UnitZ()).dot(R_true.transpose() * Eigen::Vector3d::UnitZ()), 0.99999);
+  // The optical axis points along world +x, level.
+  EXPECT_NEAR((T.linear() * Eigen::Vector3d::UnitZ()).y(), 0.0, 1e-9);
+  EXPECT_GT((T.linear() * Eigen::Vector3d::UnitZ()).x(), 0.5);
+  // And back: the pose's floor is the plane it came from.
+  const Plane back = ground_from_extrinsics(T);
+  EXPECT_NEAR((back.n - ground->n).norm(), 0.f, 1e-5);
+  EXPECT_NEAR(back.d, ground->d, 1e-5);
+}
+
 TEST(EuclideanCluster, StopsAtGaps) {
   std::vector<Eigen::Vector3f> pts;
   for (int i = 0; i < 20; ++i) pts.emplace_back(0.04f * i, 0, 2);        // object, 4 cm spacing
