@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "net/recorder.hpp"
+#include "sensor/model_files.hpp"
 #include "test_data.hpp"
 
 namespace edgescene::net {
@@ -103,6 +104,41 @@ TEST(Processes, KilledSensorRestartsAndRejoinsWhileTheBackendRuns) {
   EXPECT_GT(r["sensors"][0]["feedback"].get<long>(), 0) << r.dump();
   EXPECT_GT(b["fused_frames"].get<long>(), 0);
   for (const auto& f : {be_out, s1, s2, other, ready1, ready2}) fs::remove(f);
+}
+
+TEST(Processes, RealInputSensorWithItsRigCameraFeedsTheBackend) {
+  // `sensor --rig R --id ID --input RGBD_DIR --backend …`: the CNN path on real frames, the rig's
+  // calibration, poses and semantic clouds to a backend running the same rig.
+  ES_REQUIRE_FILE(det_model, test::model_path("centernet"));
+  ES_REQUIRE_FILE(pose_model, test::model_path("movenet-lightning"));
+  ES_REQUIRE_DATA(rgbd, "rgbd/kinect-slambook");
+  const fs::path rig = tmp("rig.yaml"), be_out = tmp("real_backend.json"), se_out = tmp("real_sensor.json");
+  std::ofstream(rig) << "cameras:\n"
+                        "  - {id: kinect, kind: rgbd, image_size: [640, 480], K: [518, 0, 325.5, 0, 519, 253.5, 0, 0, 1],\n"
+                        "     T_world_camera: [0, 0, 1, 0, -1, 0, 0, 0, 0, -1, 0, 1.4, 0, 0, 0, 1]}\n"
+                        "  - {id: other, kind: rgb, image_size: [640, 480], K: [518, 0, 325.5, 0, 519, 253.5, 0, 0, 1],\n"
+                        "     T_world_camera: [0, 0, -1, 6, 1, 0, 0, 0, 0, -1, 0, 1.4, 0, 0, 0, 1]}\n";
+  const pid_t backend = spawn({"backend", "--rig", rig.string(), "--listen", endpoint(), "--viewer-port", "-1", "--json"}, be_out);
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // bound before the sensor publishes (PUB drops before the subscription)
+  const pid_t sensor = spawn({"sensor", "--rig", rig.string(), "--id", "kinect", "--input", rgbd.string(), "--cloud-period", "0",
+                              "--backend", endpoint(), "--json"}, se_out);
+  EXPECT_EQ(wait_for(sensor, 120), 0);
+  kill(backend, SIGTERM);
+  ASSERT_EQ(wait_for(backend, 25), 0);
+  const json b = read_json(be_out), r = read_json(se_out);
+  ASSERT_TRUE(b.is_object());
+  ASSERT_TRUE(r.is_object());
+  EXPECT_EQ(r["extrinsics"].get<std::string>(), "rig " + rig.string());
+  EXPECT_EQ(r["network"]["poses_sent"].get<long>(), 5) << r["network"].dump();
+  EXPECT_EQ(r["network"]["clouds_sent"].get<long>(), 5);
+  EXPECT_EQ(r["network"]["dropped"].get<long>(), 0);
+  EXPECT_EQ(b["sensors"]["kinect"]["poses"].get<long>(), 5) << b.dump();
+  EXPECT_EQ(b["sensors"]["kinect"]["clouds"].get<long>(), 5);
+  EXPECT_EQ(b["bad"].get<long>(), 0);
+  EXPECT_EQ(b["rejected_clouds"].get<long>(), 0);
+  EXPECT_GT(b["clouds_integrated"].get<long>(), 0);
+  EXPECT_GT(b["map_voxels"].get<long>(), 1000);
+  for (const auto& f : {rig, be_out, se_out}) fs::remove(f);
 }
 
 TEST(Processes, ReplayReproducesTheLiveResultsExactly) {
