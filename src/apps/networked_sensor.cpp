@@ -72,6 +72,22 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
   const std::int64_t warm_end = start + static_cast<std::int64_t>(o.warmup_s * 1e9);
   const std::int64_t end = o.duration_s > 0 ? warm_end + static_cast<std::int64_t>(o.duration_s * 1e9) : INT64_MAX;
 
+  std::vector<Stamp> awaiting(links.size());
+  int outstanding = 0;
+  std::vector<int> ready;
+  // Applies every feedback that has arrived (waiting at most timeout_ms for the first). Real sensors
+  // take feedback on arrival on their own CPUs; this thread stands in for 20 of them, so it drains
+  // between the sensors' frames too, and always once per frame, also when the frame is late.
+  const auto drain = [&](int timeout_ms) {
+    if (!net::Subscriber::wait_ready(subs, timeout_ms, ready)) return;
+    for (const int r : ready)
+      while (auto fb = links[r]->poll_feedback(0)) {
+        // Precomputed outputs do not depend on feedback: applying it would only add work on this thread,
+        // which stands in for 20 sensors' own CPUs, between the other sensors' feedback arrivals.
+        if (cache.empty()) nodes[r].apply(*fb, now_ns());  // the sensor's clock at arrival
+        if (awaiting[r] != 0 && fb->sensor_stamp == awaiting[r]) awaiting[r] = 0, --outstanding;
+      }
+  };
   while (!(o.stop && *o.stop) && now_ns() < end) {
     std::this_thread::sleep_until(at(frame_due_ns(world, k)));
     if (!warmed && now_ns() >= warm_end) {
@@ -83,9 +99,9 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
     if (cache.empty()) f = render_frame(world, k);
     std::int64_t t1 = now_ns();
     sim_ms += ms_between(t0, t1);
-    std::vector<Stamp> awaiting(links.size());
     std::vector<std::pair<net::Bytes*, Stamp>> prepared_clouds(links.size(), {nullptr, 0});
-    int outstanding = 0;
+    std::fill(awaiting.begin(), awaiting.end(), Stamp(0));
+    outstanding = 0;
     for (std::size_t i = 0; i < links.size(); ++i) {
       if (!cache.empty()) {
         Cached& c = cache[static_cast<std::size_t>(report.frames) % cache.size()][i];
@@ -95,6 +111,7 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
         if (!c.cloud.empty()) prepared_clouds[i] = {&c.cloud, frame_due_ns(world, k) + c.cloud_offset};
         continue;
       }
+      drain(0);  // feedback that came in while the previous sensors ran is this sensor's to use now
       sensor::SensorOutput out = nodes[i].process(f->views[cams[i]].frame);
       if (out.poses.feedback_delay < 0) out.poses.feedback_delay = links[i]->last_round_trip();
       if (links[i]->send(out.poses)) awaiting[i] = out.poses.stamp, ++outstanding;
@@ -108,7 +125,6 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
     const std::int64_t next_due = frame_due_ns(world, k + 1);
     const std::int64_t cloud_after = now_ns() + 10'000'000;
     bool clouds_done = false;
-    std::vector<int> ready;
     auto send_clouds = [&] {
       for (std::size_t i = 0; i < links.size(); ++i) {
         if (clouds[i]) links[i]->send(*clouds[i]), clouds[i].reset();
@@ -122,16 +138,12 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
         send_clouds();
       }
       const std::int64_t left = next_due - now_ns();
-      if (left <= 0) break;
+      if (left <= 0) {
+        drain(0);  // late: take what has arrived before the next frame, do not wait
+        break;
+      }
       // One poll for all sockets, then every ready one drained (the backend answers all sensors at once).
-      if (!net::Subscriber::wait_ready(subs, static_cast<int>(std::max<std::int64_t>(1, left / 1'000'000)), ready)) continue;
-      for (const int r : ready)
-        while (auto fb = links[r]->poll_feedback(0)) {
-          // Precomputed outputs do not depend on feedback: applying it would only add work on this thread,
-          // which stands in for 20 sensors' own CPUs, between the other sensors' feedback arrivals.
-          if (cache.empty()) nodes[r].apply(*fb, now_ns());  // the sensor's clock at arrival
-          if (awaiting[r] != 0 && fb->sensor_stamp == awaiting[r]) awaiting[r] = 0, --outstanding;
-        }
+      drain(static_cast<int>(std::max<std::int64_t>(1, left / 1'000'000)));
     }
     send_clouds();
     // Skip frames the machine could not render on time (a camera drops frames too): counted, reported.
