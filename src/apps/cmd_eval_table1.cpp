@@ -73,14 +73,16 @@ void run(const Args& a) {
   if (!a.person_trace.empty()) {
     ptrace.reset(std::fopen(a.person_trace.c_str(), "w"));
     if (!ptrace) throw std::runtime_error("eval table1: cannot write " + a.person_trace);
-    std::fprintf(ptrace.get(), "row,frame,gt_id,fused_id,mean_err_mm,worst_joint,worst_err_mm,activity,nearest_m\n");
+    std::fprintf(ptrace.get(), "row,frame,gt_id,fused_id,mean_err_mm,worst_joint,worst_err_mm,activity,nearest_m,x,y,"
+                               "hip_dx_mm,hip_dy_mm,hip_dz_mm,views\n");
     auto frame_trace = std::move(lo.trace);
     lo.trace = [&, frame_trace, f = ptrace.get()](const sim::FrameTrace& t) {
       if (frame_trace) frame_trace(t);
       for (const sim::PersonTrace& p : t.persons)
-        std::fprintf(f, "%s,%d,%d,%d,%.1f,%d,%.1f,%d,%.3f\n", lo.rows[t.row].name.c_str(), t.frame, p.gt_id, p.fused_id,
-                     p.mean_err_m < 0 ? -1.0 : 1000 * p.mean_err_m, p.worst_joint, 1000 * p.worst_err_m, p.activity,
-                     p.nearest_m);
+        std::fprintf(f, "%s,%d,%d,%d,%.1f,%d,%.1f,%d,%.3f,%.3f,%.3f,%.1f,%.1f,%.1f,%d\n", lo.rows[t.row].name.c_str(), t.frame,
+                     p.gt_id, p.fused_id, p.mean_err_m < 0 ? -1.0 : 1000 * p.mean_err_m, p.worst_joint, 1000 * p.worst_err_m,
+                     p.activity, p.nearest_m, p.mid_hip.x(), p.mid_hip.y(), 1000 * p.mid_hip_error.x(), 1000 * p.mid_hip_error.y(),
+                     1000 * p.mid_hip_error.z(), p.views);
     };
   }
   std::fprintf(stderr, "eval table1: %zu cameras, %d persons, %d frames, seed %llu\n", rig.size(), a.persons, a.frames,

@@ -154,6 +154,7 @@ ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOpti
     for (std::size_t g = 0; g < idf.gt.size(); ++g) {
       tr.persons[g].gt_id = idf.gt[g].id;
       tr.persons[g].nearest_m = nearest[g];
+      tr.persons[g].mid_hip = idf.gt[g].joints.col(kMidHip);
       tr.persons[g].activity = static_cast<int>(net.people().activity(static_cast<int>(g), t));
     }
     if (!idf.pred.empty() && !idf.gt.empty()) {
@@ -181,6 +182,8 @@ ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOpti
         PersonTrace& pt = tr.persons[g];
         pt.fused_id = fused.id;
         pt.mean_err_m = cost(static_cast<Eigen::Index>(g), a[g]);
+        pt.views = fused.views;
+        if (fused.joints[kMidHip].valid()) pt.mid_hip_error = fused.joints[kMidHip].pos - pt.mid_hip;
         for (int k = 0; k < kNumCocoJoints; ++k)
           if (fused.joints[k].valid()) {
             const double e = (fused.joints[k].pos - idf.gt[g].joints.col(k)).norm();

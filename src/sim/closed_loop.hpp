@@ -41,6 +41,9 @@ struct PersonTrace {
   double worst_err_m = 0;
   int activity = 0;               ///< sim::Activity as int
   double nearest_m = 0;           ///< ground-plane distance to the nearest other true person
+  Eigen::Vector3d mid_hip = Eigen::Vector3d::Zero();        ///< the true mid-hip (world, m)
+  Eigen::Vector3d mid_hip_error = Eigen::Vector3d::Zero();  ///< fused − true mid-hip of the match (0 = unmatched or invalid)
+  int views = 0;                  ///< cameras that formed the matched estimate
 };
 
 /// One fused frame of one row, for diagnosing the metrics over time (`eval table1 --trace`).
