@@ -1,4 +1,4 @@
-// `edgescene backend --rig R [--prior-map M] [--listen tcp://*:5555] [--viewer-port 8080] [--snapshot DIR]
+// `edgescene backend --rig R [--prior-map M] [--listen tcp://*:5555] [--viewer-port 8080] [--snapshot DIR [--snapshot-period S]]
 // [--record FILE] [--out FILE] [--duration S] [--curve-key FILE --authorised FILE…] [--json]`:
 // the central backend process. Sensors connect to --listen; feedback, persons and map go out on the
 // listen port + 1. Runs until SIGINT/SIGTERM or --duration; then prints its summary.
@@ -21,7 +21,7 @@ struct BackendArgs {
   std::string rig, prior_map, listen = "tcp://*:5555", snapshot, record, out, curve_key;
   std::vector<std::string> authorised;
   int viewer_port = 8080;
-  double duration = 0;
+  double duration = 0, snapshot_period = 0;
   bool json_out = false;
 };
 
@@ -31,6 +31,12 @@ void run(const BackendArgs& a) {
   o.service.listen = a.listen;
   o.viewer_port = a.viewer_port;
   o.record = a.record;
+  if (a.snapshot_period > 0) {
+    if (a.snapshot.empty()) throw std::runtime_error("backend: --snapshot-period needs --snapshot DIR");
+    std::filesystem::create_directories(a.snapshot);
+    o.snapshot = (std::filesystem::path(a.snapshot) / "map.esmap").string();
+    o.snapshot_period_s = a.snapshot_period;
+  }
   if (!a.curve_key.empty()) {
     o.service.sockets.curve = net::CurveOptions{net::CurveOptions::Role::kServer, net::load_curve_keys(a.curve_key), ""};
     for (const auto& f : a.authorised) o.authorised_keys.push_back(net::load_curve_keys(f).public_key);
@@ -55,7 +61,7 @@ void run(const BackendArgs& a) {
   auto save = [&] {
     if (a.snapshot.empty()) return;
     std::filesystem::create_directories(a.snapshot);
-    // The map belongs to the backend thread: the snapshot is taken once it has stopped (at exit).
+    // The map belongs to the backend thread: the final snapshot is taken once it has stopped (at exit).
     map::save_snapshot(backend.node().map(), std::filesystem::path(a.snapshot) / "map.esmap");
   };
   while (!stop_requested()) {
@@ -100,7 +106,9 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->add_option("--prior-map", a->prior_map, "Prior map snapshot (backend/map/snapshot) to start from");
   cmd->add_option("--listen", a->listen, "Endpoint the sensors connect to (outputs on its port + 1)");
   cmd->add_option("--viewer-port", a->viewer_port, "HTTP + WebSocket port of the viewer (-1: no viewer)");
-  cmd->add_option("--snapshot", a->snapshot, "Folder to write the map snapshot to at exit");
+  cmd->add_option("--snapshot", a->snapshot, "Folder to write the map snapshot (map.esmap) to at exit");
+  cmd->add_option("--snapshot-period", a->snapshot_period, "Also write it every S seconds while running (0: only at exit)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--record", a->record, "Record every incoming message to this file (edgescene replay)");
   cmd->add_option("--out", a->out, "Write the fused 3D persons, one JSON line per frame set");
   cmd->add_option("--duration", a->duration, "Seconds to run (0: until SIGINT/SIGTERM)");

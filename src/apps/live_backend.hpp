@@ -26,6 +26,10 @@ struct LiveBackendOptions {
   std::vector<std::string> authorised_keys;  ///< CURVE on when service.sockets.curve is set
   double viewer_map_period_s = 3;  ///< full map to the viewer (≈ 2 MB of JSON for a furnished hall; display only)
   double persons_hz = 15;      ///< skeleton updates to the viewer (display only; the browser needs no 30 Hz)
+  /// Map snapshot written every snapshot_period_s while running, on the backend thread between frame
+  /// sets (atomic rename: a reader never sees a torn file). Empty path or period ≤ 0: none while running.
+  std::string snapshot;
+  double snapshot_period_s = 0;
 };
 
 class LiveBackend {
@@ -59,7 +63,11 @@ class LiveBackend {
   mutable std::mutex mutex_;
   viewer::Status status_;
   nlohmann::json summary_;
-  std::int64_t started_ns_ = 0, last_status_ns_ = 0, last_persons_ns_ = 0, last_map_ns_ = 0;
+  void save_periodic_snapshot();
+  std::int64_t started_ns_ = 0, last_status_ns_ = 0, last_persons_ns_ = 0, last_map_ns_ = 0, last_snapshot_ns_ = 0;
+  std::thread snapshot_writer_;  ///< writes the encoded map to disk off the backend thread
+  std::atomic<long> snapshots_{0}, snapshot_errors_{0};
+  double snapshot_ms_max_ = 0;   ///< the backend thread's pause: encoding the map
   long last_fused_ = 0;
   std::map<std::string, std::pair<long, long>> last_counts_;
   std::map<std::string, std::uint64_t> last_bytes_;

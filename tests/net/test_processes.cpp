@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "backend/map/snapshot.hpp"
 #include "net/recorder.hpp"
 #include "sensor/model_files.hpp"
 #include "test_data.hpp"
@@ -139,6 +140,39 @@ TEST(Processes, RealInputSensorWithItsRigCameraFeedsTheBackend) {
   EXPECT_GT(b["clouds_integrated"].get<long>(), 0);
   EXPECT_GT(b["map_voxels"].get<long>(), 1000);
   for (const auto& f : {rig, be_out, se_out}) fs::remove(f);
+}
+
+TEST(Processes, BackendWritesMapSnapshotsWhileRunning) {
+  const fs::path dir = tmp("snapshots"), be_out = tmp("snap_backend.json"), se_out = tmp("snap_sensor.json");
+  fs::remove_all(dir);
+  const pid_t backend = spawn({"backend", "--rig", "sim:4", "--listen", endpoint(), "--viewer-port", "-1", "--snapshot", dir.string(),
+                               "--snapshot-period", "0.5", "--json"}, be_out);
+  const pid_t sensors = spawn({"sensor", "--input", "sim", "--rig", "sim:4", "--backend", endpoint(), "--json"}, se_out);
+  // A snapshot with mapped voxels appears while both still run (the RGB-D sensors' clouds at 1 Hz).
+  std::size_t voxels = 0;
+  for (int i = 0; i < 600 && voxels == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (!fs::exists(dir / "map.esmap")) continue;
+    map::VoxelMap m;
+    ASSERT_NO_THROW(map::load_snapshot(dir / "map.esmap", &m));  // never torn: written to .tmp, renamed
+    voxels = m.size();
+  }
+  EXPECT_GT(voxels, 0u) << "no snapshot with voxels while running";
+  EXPECT_EQ(waitpid(backend, nullptr, WNOHANG), 0) << "the backend must still be running";
+  kill(sensors, SIGTERM);
+  EXPECT_EQ(wait_for(sensors, 20), 0);
+  kill(backend, SIGTERM);
+  ASSERT_EQ(wait_for(backend, 25), 0);
+  const json b = read_json(be_out);
+  ASSERT_TRUE(b.is_object());
+  EXPECT_GE(b["snapshots"].get<long>(), 1) << b.dump();
+  EXPECT_EQ(b["snapshot_errors"].get<long>(), 0);
+  map::VoxelMap final_map;
+  map::load_snapshot(dir / "map.esmap", &final_map);  // the one at exit
+  EXPECT_EQ(final_map.size(), b["map_voxels"].get<std::size_t>());
+  EXPECT_NE(test::run_cli("backend --rig sim:4 --snapshot-period 1 --duration 0.1").rc, 0);  // a period needs --snapshot
+  fs::remove_all(dir);
+  for (const auto& f : {be_out, se_out}) fs::remove(f);
 }
 
 TEST(Processes, ReplayReproducesTheLiveResultsExactly) {

@@ -138,8 +138,9 @@ VoxelMap decode_snapshot(std::span<const std::uint8_t> bytes) {
   return map;
 }
 
-void save_snapshot(const VoxelMap& map, const std::filesystem::path& path) {
-  const std::vector<std::uint8_t> bytes = encode_snapshot(map);
+void save_snapshot(const VoxelMap& map, const std::filesystem::path& path) { write_snapshot(encode_snapshot(map), path); }
+
+void write_snapshot(std::span<const std::uint8_t> bytes, const std::filesystem::path& path) {
   const std::filesystem::path tmp = path.string() + ".tmp";
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);

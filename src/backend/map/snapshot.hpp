@@ -24,6 +24,9 @@ VoxelMap decode_snapshot(std::span<const std::uint8_t> bytes);
 /// File adapters. save writes to a temporary next to `path` and renames it (no torn files);
 /// load replaces `*map` only after the whole file decoded.
 void save_snapshot(const VoxelMap& map, const std::filesystem::path& path);
+/// The file half of save_snapshot, for bytes from encode_snapshot (a writer thread may do it while the
+/// map goes on changing).
+void write_snapshot(std::span<const std::uint8_t> bytes, const std::filesystem::path& path);
 void load_snapshot(const std::filesystem::path& path, VoxelMap* map);
 
 }  // namespace edgescene::map
