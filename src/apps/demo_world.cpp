@@ -44,6 +44,7 @@ DemoWorld make_demo_world(const DemoWorldOptions& o) {
   n.thermal = false;  // nothing downstream of the SensorNode uses the thermal images yet
   n.people.persons = o.persons;
   n.people.seed = o.seed;
+  n.people.duration_s = o.script_s;
   if (!o.clouds) n.cloud_period_s = 1e6;  // not due again within a run (and never sent: run_sim_sensors)
   w.network = std::make_unique<sim::VirtualSensorNetwork>(sim::make_default_network(n, rig_options(o)));
   w.rig = w.network->rig();

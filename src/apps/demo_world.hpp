@@ -4,7 +4,7 @@
 // per-camera network outputs (HeatmapFrame) that each simulated sensor's real SensorNode processes.
 // Shared by `demo`, `bench latency` and `sensor --input sim`, so that separate processes simulate the
 // same scene: frame k is a function of (cameras, persons, seed, k) only, k counts frames of the wall
-// clock since the last UTC midnight, and the people's scripts loop every `PeopleOptions::duration_s`.
+// clock since the last UTC midnight, and the people's scripts loop every `DemoWorldOptions::script_s`.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -22,6 +22,9 @@ struct DemoWorldOptions {
   std::uint64_t seed = 1;
   double rate = 30;         ///< Hz; DESIGN: 2.5D poses at 30 Hz
   bool clouds = true;       ///< segmentation + semantic clouds at ~1 Hz (RGB-D sensors)
+  /// s the people's scripts cover before the scene repeats (people jump back to their starts then).
+  /// An hour: planning it takes ≈ 0.3 s at start-up (120 s took 15 ms but made everyone jump every 2 min).
+  double script_s = 3600;
 };
 
 struct DemoWorld {
