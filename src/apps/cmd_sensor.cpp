@@ -1,7 +1,8 @@
 // `edgescene sensor --input …`: one smart edge sensor (SensorNode: CenterNet at ~1 Hz + keypoint-
 // tracked crops, batched MoveNet, decoding, 2.5D keypoints when there is depth) on image files, a
-// video, an RGB-D folder (color/ + depth/, the TUM / ICL-NUIM slambook layout of shared/data/rgbd) or an
-// organised RGB-D cloud (.pcd: colour + z per pixel, intrinsics fitted to its points).
+// video, an RGB-D folder (the slambook layout of shared/data/rgbd: color/, depth/, pose.txt; or the TUM
+// RGB-D benchmark layout: rgb.txt, depth.txt, groundtruth.txt) or an organised RGB-D cloud (.pcd:
+// colour + z per pixel, intrinsics fitted to its points).
 // Writes the 2.5D poses as JSON, overlay PNGs (boxes, skeletons coloured by joint, occluded joints
 // orange) and, with depth, the semantic clouds as PLY in the world frame. Extrinsics, in this order: the
 // camera of --rig FILE --id ID; a posed RGB-D folder's poses after the one-time floor calibration
@@ -14,6 +15,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -28,6 +30,7 @@
 #include "eval/datasets/pointcloud_io.hpp"
 #include "eval/datasets/rgbd_floor_calibration.hpp"
 #include "eval/datasets/rgbd_sequence.hpp"
+#include "eval/datasets/tum_rgbd.hpp"
 #include "core/rig_io.hpp"
 #include "core/semantic_classes.hpp"
 #include "sensor/cloud/ground_plane.hpp"
@@ -78,36 +81,56 @@ std::vector<fs::path> sorted_images(const fs::path& dir) {
   return files;
 }
 
+DepthImage load_depth(const fs::path& file, double depth_scale) {
+  const auto raw = eval::read_depth_image(file);
+  DepthImage d(raw.width, raw.height, 1);
+  for (std::size_t k = 0; k < raw.raw.size(); ++k) d.data[k] = float(raw.raw[k] * depth_scale);
+  return d;
+}
+
+/// A posed sequence's K and floor alignment. With poses the signed fy stays (ICL-NUIM's fy < 0 is part
+/// of its pose convention); without, |fy| keeps the camera frame right-handed with y down, as the
+/// RANSAC floor expects.
+Eigen::Isometry3d sequence_calibration(const eval::RgbdSequence& seq, Eigen::Matrix3d* K, std::string* extrinsics) {
+  const bool posed = !seq.T_world_camera.empty();
+  const auto& I = seq.intrinsics;
+  *K << I.fx, 0, I.cx, 0, posed ? I.fy : std::abs(I.fy), I.cy, 0, 0, 1;
+  if (!posed) return Eigen::Isometry3d::Identity();
+  const eval::FloorCalibration cal = eval::calibrate_floor(seq);
+  *extrinsics = cal.refined ? "sequence poses, floor calibrated (" + std::to_string(cal.inliers) + " floor points)"
+                            : "sequence poses, floor from the height percentile (plane fit failed)";
+  return cal.align;
+}
+
 /// Reads every frame the inputs name (up to max_frames); RGB-D folders also give depth, intrinsics and,
-/// with pose.txt, per-frame poses in a floor-calibrated world (z up, floor z = 0; *extrinsics says so).
+/// with poses, per-frame poses in a floor-calibrated world (z up, floor z = 0; *extrinsics says so).
 std::vector<InputFrame> read_inputs(const SensorArgs& a, Eigen::Matrix3d* K, std::string* extrinsics) {
   std::vector<InputFrame> frames;
   const int limit = a.max_frames > 0 ? a.max_frames : 1 << 30;
   constexpr Stamp kSecond = 1'000'000'000;
   for (const std::string& in : a.inputs) {
     const fs::path p(in);
-    if (fs::is_directory(p / "color")) {  // RGB-D folder
-      const auto seq = eval::open_rgbd_sequence(p, eval::RgbdPoses::kOptional);
-      const bool posed = !seq.T_world_camera.empty();
-      // With poses the signed fy stays (ICL-NUIM's fy < 0 is part of its pose convention); without,
-      // |fy| keeps the camera frame right-handed with y down, as the RANSAC floor expects.
-      *K << seq.intrinsics.fx, 0, seq.intrinsics.cx, 0, posed ? seq.intrinsics.fy : std::abs(seq.intrinsics.fy), seq.intrinsics.cy, 0, 0, 1;
-      Eigen::Isometry3d align = Eigen::Isometry3d::Identity();
-      if (posed) {
-        const eval::FloorCalibration cal = eval::calibrate_floor(seq);
-        align = cal.align;
-        *extrinsics = cal.refined ? "sequence poses, floor calibrated (" + std::to_string(cal.inliers) + " floor points)"
-                                  : "sequence poses, floor from the height percentile (plane fit failed)";
+    if (eval::is_tum_rgbd(p)) {  // TUM RGB-D benchmark layout: rgb.txt, depth.txt, groundtruth.txt
+      const eval::TumSequence tum = eval::open_tum_rgbd(p);
+      if (tum.frames.empty()) throw std::runtime_error(in + ": no colour image has a depth image within 20 ms");
+      if (tum.unmatched_rgb) std::fprintf(stderr, "%s: %zu colour images without depth skipped\n", in.c_str(), tum.unmatched_rgb);
+      const eval::RgbdSequence seq = eval::as_rgbd_sequence(tum);
+      const Eigen::Isometry3d align = sequence_calibration(seq, K, extrinsics);
+      for (std::size_t i = 0; i < tum.frames.size() && int(frames.size()) < limit; ++i) {
+        const eval::TumFrame& t = tum.frames[i];
+        InputFrame f{cv::imread(t.rgb.string()), load_depth(t.depth, tum.intrinsics.depth_scale), Stamp(std::llround(t.stamp * 1e9)),
+                     t.rgb.string(), std::nullopt};
+        if (!seq.T_world_camera.empty()) f.T_world_camera = align * seq.T_world_camera[i];
+        frames.push_back(std::move(f));
       }
+    } else if (fs::is_directory(p / "color")) {  // RGB-D folder, slambook layout: color/, depth/, pose.txt
+      const auto seq = eval::open_rgbd_sequence(p, eval::RgbdPoses::kOptional);
+      const Eigen::Isometry3d align = sequence_calibration(seq, K, extrinsics);
       const auto colours = sorted_images(p / "color");
       for (std::size_t i = 0; i < colours.size() && int(frames.size()) < limit; ++i) {
         InputFrame f{cv::imread(colours[i].string()), {}, Stamp(i) * kSecond / 30, colours[i].string(), std::nullopt};
-        if (posed && i < seq.T_world_camera.size()) f.T_world_camera = align * seq.T_world_camera[i];
-        if (i < seq.depth_files.size()) {
-          const auto raw = eval::read_depth_image(seq.depth_files[i]);
-          f.depth = DepthImage(raw.width, raw.height, 1);
-          for (std::size_t k = 0; k < raw.raw.size(); ++k) f.depth.data[k] = float(raw.raw[k] * seq.intrinsics.depth_scale);
-        }
+        if (i < seq.T_world_camera.size()) f.T_world_camera = align * seq.T_world_camera[i];
+        if (i < seq.depth_files.size()) f.depth = load_depth(seq.depth_files[i], seq.intrinsics.depth_scale);
         frames.push_back(std::move(f));
       }
     } else if (p.extension() == ".pcd" || p.extension() == ".PCD") {  // organised RGB-D cloud: colour + z, K fitted

@@ -148,6 +148,53 @@ TEST(CmdSensor, PosedRgbdFolderWritesWorldFrameCloudsWithTheFloorLabelled) {
   EXPECT_LE(double(q.labelled_off) / double(q.labelled), 0.15);  // measured 8.5 %
 }
 
+TEST(CmdSensor, TumLayoutGivesTheSameCloudsAsTheSlambookLayout) {
+  // The ICL-NUIM frames rewritten in the TUM RGB-D benchmark layout (rgb.txt, depth.txt with stamps
+  // 5 ms off the colour ones, groundtruth.txt, intrinsics.txt): the same poses and depth, so the same
+  // extrinsics and clouds as the slambook layout.
+  REQUIRE_MODELS();
+  ES_REQUIRE_DATA(dir, "rgbd/icl-nuim-slambook");
+  const fs::path tum = fs::path(EDGESCENE_BINARY_DIR) / "test_cmd_sensor_tum";
+  fs::remove_all(tum);
+  fs::create_directories(tum / "rgb");
+  fs::create_directories(tum / "depth");
+  std::ofstream rgb(tum / "rgb.txt"), depth(tum / "depth.txt"), gt(tum / "groundtruth.txt");
+  rgb << "# color images\n";
+  std::ifstream poses(dir / "pose.txt");
+  std::string pose;
+  for (int i = 1; i <= 5 && std::getline(poses, pose); ++i) {
+    const double t = 1305031102.0 + 0.1 * i;
+    char stamp[32], dstamp[32];
+    std::snprintf(stamp, sizeof stamp, "%.6f", t);
+    std::snprintf(dstamp, sizeof dstamp, "%.6f", t + 0.005);
+    fs::copy_file(dir / "color" / (std::to_string(i) + ".png"), tum / "rgb" / (std::string(stamp) + ".png"));
+    fs::copy_file(dir / "depth" / (std::to_string(i) + ".png"), tum / "depth" / (std::string(dstamp) + ".png"));
+    rgb << stamp << " rgb/" << stamp << ".png\n";
+    depth << dstamp << " depth/" << dstamp << ".png\n";
+    gt << stamp << " " << pose << "\n";
+  }
+  rgb.close(), depth.close(), gt.close();
+  std::ofstream(tum / "intrinsics.txt") << "481.2 -480.0 319.5 239.5 0.0002\n";
+  const fs::path out_tum = fs::path(EDGESCENE_BINARY_DIR) / "test_cmd_sensor_tum_out";
+  const fs::path out_sb = fs::path(EDGESCENE_BINARY_DIR) / "test_cmd_sensor_slambook_out";
+  fs::remove_all(out_tum);
+  fs::remove_all(out_sb);
+  const auto a = edgescene::test::run_cli("sensor --input " + tum.string() + " --out " + out_tum.string() + " --cloud-period 0 --json");
+  const auto b = edgescene::test::run_cli("sensor --input " + dir.string() + " --out " + out_sb.string() + " --cloud-period 0 --json");
+  ASSERT_EQ(a.rc, 0) << a.err;
+  ASSERT_EQ(b.rc, 0) << b.err;
+  const json ja = json::parse(a.out), jb = json::parse(b.out);
+  EXPECT_EQ(ja["frames"].get<int>(), 5);
+  EXPECT_EQ(ja["extrinsics"], jb["extrinsics"]);
+  EXPECT_EQ(ja["clouds"].get<int>(), 5);
+  EXPECT_EQ(ja["cloud_points"], jb["cloud_points"]);
+  EXPECT_EQ(ja["cloud_floor_points"], jb["cloud_floor_points"]);
+  EXPECT_EQ(ja["poses"][1]["stamp"].get<long long>(), 1305031102200000000LL);  // the colour image's own stamp
+  const PlyFloor q = ply_floor(out_tum);
+  EXPECT_EQ(q.files, 5u);
+  EXPECT_GE(double(q.near_floor) / double(q.near), 0.90);
+}
+
 TEST(CmdSensor, BadInputFails) {
   const auto r = edgescene::test::run_cli("sensor --input /nonexistent/video.avi --json");
   EXPECT_NE(r.rc, 0);
