@@ -6,9 +6,10 @@
 // Writes the 2.5D poses as JSON, overlay PNGs (boxes, skeletons coloured by joint, occluded joints
 // orange) and, with depth, the semantic clouds as PLY in the world frame. Extrinsics, in this order: the
 // camera of --rig FILE --id ID; a posed RGB-D folder's poses after the one-time floor calibration
-// (eval/rgbd_floor_calibration); else the floor of the first depth frame by RANSAC (z up, floor z = 0). With --backend tcp://HOST:PORT every output also goes to a backend over the net layer
-// (net/sensor_link: Pose25DList every frame, semantic clouds when due) and the feedback received is
-// applied to the following frames (frames are then stamped with the system clock at capture).
+// (eval/rgbd_floor_calibration); else the floor of the first depth frame by RANSAC (z up, floor z = 0).
+// With --backend tcp://HOST:PORT every output also goes to a backend over the net layer (net/sensor_link:
+// Pose25DList every frame, semantic clouds when due) and the feedback received is applied to the
+// following frames (frames are then stamped with the system clock at capture).
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -21,20 +22,20 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/command.hpp"
-#include "apps/sim_sensor_command.hpp"
-#include "net/sensor_link.hpp"
 #include "apps/models_dir.hpp"
 #include "apps/output.hpp"
+#include "apps/sim_sensor_command.hpp"
+#include "core/rig_io.hpp"
+#include "core/semantic_classes.hpp"
 #include "core/skeleton.hpp"
 #include "eval/datasets/organised_cloud.hpp"
 #include "eval/datasets/pointcloud_io.hpp"
 #include "eval/datasets/rgbd_floor_calibration.hpp"
 #include "eval/datasets/rgbd_sequence.hpp"
 #include "eval/datasets/tum_rgbd.hpp"
-#include "core/rig_io.hpp"
-#include "core/semantic_classes.hpp"
-#include "sensor/cloud/ground_plane.hpp"
+#include "net/sensor_link.hpp"
 #include "sensor/centernet_detector.hpp"
+#include "sensor/cloud/ground_plane.hpp"
 #include "sensor/movenet_pose.hpp"
 #include "sensor/sensor_node.hpp"
 #include "sensor/sensor_node_options.hpp"
@@ -55,13 +56,16 @@ struct SensorArgs {
 };
 
 /// One input frame: colour (BGR, as OpenCV reads it), optional depth (m), its stamp and a label, and
-/// the camera pose when the input has one per frame (a posed RGB-D sequence).
+/// the camera pose when the input has one per frame (a posed RGB-D sequence). RGB-D folders' frames are
+/// read when processed and released after (a TUM sequence has thousands: ≈ 2 MB each in memory).
 struct InputFrame {
   cv::Mat bgr;
   DepthImage depth;
   Stamp stamp = 0;
   std::string label;
   std::optional<Eigen::Isometry3d> T_world_camera;
+  fs::path rgb_file, depth_file;  ///< set: read lazily by load()
+  double depth_scale = 0;
 };
 
 bool is_image(const fs::path& p) {
@@ -86,6 +90,20 @@ DepthImage load_depth(const fs::path& file, double depth_scale) {
   DepthImage d(raw.width, raw.height, 1);
   for (std::size_t k = 0; k < raw.raw.size(); ++k) d.data[k] = float(raw.raw[k] * depth_scale);
   return d;
+}
+
+void load(InputFrame& f) {
+  if (!f.rgb_file.empty() && f.bgr.empty()) {
+    f.bgr = cv::imread(f.rgb_file.string());
+    if (!f.depth_file.empty()) f.depth = load_depth(f.depth_file, f.depth_scale);
+  }
+  if (f.bgr.empty()) throw std::runtime_error("cannot read image: " + f.label);
+}
+
+void unload(InputFrame& f) {
+  if (f.rgb_file.empty()) return;
+  f.bgr.release();
+  f.depth = DepthImage();
 }
 
 /// A posed sequence's K and floor alignment. With poses the signed fy stays (ICL-NUIM's fy < 0 is part
@@ -118,8 +136,7 @@ std::vector<InputFrame> read_inputs(const SensorArgs& a, Eigen::Matrix3d* K, std
       const Eigen::Isometry3d align = sequence_calibration(seq, K, extrinsics);
       for (std::size_t i = 0; i < tum.frames.size() && int(frames.size()) < limit; ++i) {
         const eval::TumFrame& t = tum.frames[i];
-        InputFrame f{cv::imread(t.rgb.string()), load_depth(t.depth, tum.intrinsics.depth_scale), Stamp(std::llround(t.stamp * 1e9)),
-                     t.rgb.string(), std::nullopt};
+        InputFrame f{{}, {}, Stamp(std::llround(t.stamp * 1e9)), t.rgb.string(), std::nullopt, t.rgb, t.depth, tum.intrinsics.depth_scale};
         if (!seq.T_world_camera.empty()) f.T_world_camera = align * seq.T_world_camera[i];
         frames.push_back(std::move(f));
       }
@@ -128,9 +145,9 @@ std::vector<InputFrame> read_inputs(const SensorArgs& a, Eigen::Matrix3d* K, std
       const Eigen::Isometry3d align = sequence_calibration(seq, K, extrinsics);
       const auto colours = sorted_images(p / "color");
       for (std::size_t i = 0; i < colours.size() && int(frames.size()) < limit; ++i) {
-        InputFrame f{cv::imread(colours[i].string()), {}, Stamp(i) * kSecond / 30, colours[i].string(), std::nullopt};
+        InputFrame f{{}, {}, Stamp(i) * kSecond / 30, colours[i].string(), std::nullopt, colours[i], {}, seq.intrinsics.depth_scale};
         if (i < seq.T_world_camera.size()) f.T_world_camera = align * seq.T_world_camera[i];
-        if (i < seq.depth_files.size()) f.depth = load_depth(seq.depth_files[i], seq.intrinsics.depth_scale);
+        if (i < seq.depth_files.size()) f.depth_file = seq.depth_files[i];
         frames.push_back(std::move(f));
       }
     } else if (p.extension() == ".pcd" || p.extension() == ".PCD") {  // organised RGB-D cloud: colour + z, K fitted
@@ -158,7 +175,7 @@ std::vector<InputFrame> read_inputs(const SensorArgs& a, Eigen::Matrix3d* K, std
     }
   }
   for (const auto& f : frames)
-    if (f.bgr.empty()) throw std::runtime_error("cannot read image: " + f.label);
+    if (f.bgr.empty() && f.rgb_file.empty()) throw std::runtime_error("cannot read image: " + f.label);
   return frames;
 }
 
@@ -248,8 +265,9 @@ void run(SensorArgs a) {
   }
   Eigen::Matrix3d K = Eigen::Matrix3d::Zero();
   std::string extrinsics = "none";
-  const std::vector<InputFrame> frames = read_inputs(a, &K, &extrinsics);
+  std::vector<InputFrame> frames = read_inputs(a, &K, &extrinsics);
   if (frames.empty()) throw std::runtime_error("no frames in the input");
+  load(frames.front());  // its size and depth define the camera
   const int w = frames[0].bgr.cols, h = frames[0].bgr.rows;
   if (K(0, 0) == 0) K << w, 0, 0.5 * w, 0, w, 0.5 * h, 0, 0, 1;  // uncalibrated stills: ~53° field of view
   const bool networked = !a.backend_url.empty();
@@ -269,7 +287,8 @@ void run(SensorArgs a) {
     have_pose = true;
   } else if (!have_pose) {
     // No calibration: the floor of the first depth frame (RANSAC) gives up and height; yaw is arbitrary.
-    for (const InputFrame& f : frames) {
+    for (InputFrame& f : frames) {
+      load(f);
       if (f.depth.empty()) continue;
       if (const auto ground = sensor::cloud::floor_from_depth(f.depth, K)) {
         camera.set_T_world_camera(sensor::cloud::T_world_camera_from_ground(*ground));
@@ -329,6 +348,7 @@ void run(SensorArgs a) {
   std::size_t total_persons = 0, clouds = 0, cloud_points = 0, cloud_floor = 0;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     progress("sensor", long(i + 1), long(frames.size()));
+    load(frames[i]);
     if (per_frame_pose && frames[i].T_world_camera) node.set_T_world_camera(*frames[i].T_world_camera);
     sensor::SensorFrame f;
     f.camera_id = camera.id;
@@ -364,6 +384,7 @@ void run(SensorArgs a) {
       std::snprintf(name, sizeof name, "overlay_%05zu.png", i);
       cv::imwrite((fs::path(a.out_dir) / name).string(), overlay);
     }
+    unload(frames[i]);
   }
   nlohmann::json result{{"frames", frames.size()}, {"persons", total_persons},
                         {"ms_per_frame", total_ms / double(frames.size())}, {"extrinsics", extrinsics},

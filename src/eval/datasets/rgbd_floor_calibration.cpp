@@ -9,9 +9,19 @@
 
 namespace edgescene::eval {
 
-FloorCalibration calibrate_floor(const RgbdSequence& seq) {
-  if (seq.T_world_camera.size() != seq.depth_files.size())
-    throw std::invalid_argument("calibrate_floor: " + seq.dir.string() + " has no camera pose per depth image (pose.txt)");
+FloorCalibration calibrate_floor(const RgbdSequence& all, std::size_t max_frames) {
+  if (all.T_world_camera.size() != all.depth_files.size() || all.depth_files.empty())
+    throw std::invalid_argument("calibrate_floor: " + all.dir.string() + " has no camera pose per depth image (pose.txt)");
+  RgbdSequence seq = all;
+  if (max_frames > 0 && all.depth_files.size() > max_frames) {
+    seq.depth_files.clear();
+    seq.T_world_camera.clear();
+    for (std::size_t k = 0; k < max_frames; ++k) {
+      const std::size_t i = k * (all.depth_files.size() - 1) / (max_frames - 1 > 0 ? max_frames - 1 : 1);
+      seq.depth_files.push_back(all.depth_files[i]);
+      seq.T_world_camera.push_back(all.T_world_camera[i]);
+    }
+  }
   Eigen::Vector3d up = estimate_up(seq).normalized();
   double h = estimate_floor_height(seq, up);
   const RgbdIntrinsics& I = seq.intrinsics;

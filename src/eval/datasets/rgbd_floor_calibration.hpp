@@ -17,7 +17,8 @@ struct FloorCalibration {
 /// Starts from the cameras' mean image-up direction and the low height percentile (rgbd_labels),
 /// then refits a plane through the pooled depth of all frames (every 4th pixel) within shrinking bands
 /// (25 → 3 cm) of that floor; it stops refining when the normal leaves 0.5 rad of the previous one
-/// (the band has caught a wall). Reads every depth image of the sequence. Needs the sequence's poses.
-FloorCalibration calibrate_floor(const RgbdSequence& seq);
+/// (the band has caught a wall). Reads at most `max_frames` depth images, evenly spaced over the
+/// sequence (a TUM sequence has thousands; the floor does not need them). Needs the sequence's poses.
+FloorCalibration calibrate_floor(const RgbdSequence& seq, std::size_t max_frames = 30);
 
 }  // namespace edgescene::eval

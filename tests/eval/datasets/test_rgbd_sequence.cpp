@@ -148,5 +148,25 @@ TEST(FloorCalibration, KinectFloorIsLevelAtZero) {
   EXPECT_NEAR(h[h.size() / 2], 0.0, 0.01);
 }
 
+TEST(FloorCalibration, ReadsAtMostMaxFramesEvenlySpaced) {
+  ES_REQUIRE_DATA(dir, "rgbd/kinect-slambook");
+  RgbdSequence s = open_rgbd_sequence(dir);
+  const FloorCalibration all = calibrate_floor(s);
+  // The middle frames cannot be read: with 2 frames (the first and the last) they are never opened.
+  for (std::size_t i = 1; i + 1 < s.depth_files.size(); ++i) s.depth_files[i] = dir / "no_such_depth.png";
+  EXPECT_THROW(calibrate_floor(s, 5), std::runtime_error);
+  const FloorCalibration two = calibrate_floor(s, 2);
+  ASSERT_TRUE(two.refined);
+  const Eigen::Vector3d up_all = all.align.linear().transpose() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d up_two = two.align.linear().transpose() * Eigen::Vector3d::UnitZ();
+  EXPECT_GT(up_all.dot(up_two), std::cos(2.0 * M_PI / 180));  // the same floor within 2°
+  // Each camera's height above the floor is about the same: fewer frames are a coarser estimate of the
+  // same floor (measured 2.8–5.3 cm apart from the 5-frame one), not another plane.
+  for (std::size_t i = 0; i < s.T_world_camera.size(); ++i) {
+    const double h_all = (all.align * s.T_world_camera[i]).translation().z(), h_two = (two.align * s.T_world_camera[i]).translation().z();
+    EXPECT_NEAR(h_all, h_two, 0.08) << i;
+  }
+}
+
 }  // namespace
 }  // namespace edgescene::eval
