@@ -23,6 +23,18 @@ const fs::path kSamples = "/usr/share/doc/opencv-doc/examples/data";
   ES_REQUIRE_FILE(det_model, edgescene::test::model_path("centernet"));              \
   ES_REQUIRE_FILE(pose_model, edgescene::test::model_path("movenet-lightning"))
 
+// `sensor --input INPUT --out <build>/OUT_NAME EXTRA --json` in a fresh output folder.
+struct SensorRun {
+  fs::path out;
+  edgescene::test::CliResult cli;
+};
+SensorRun run_sensor(const fs::path& input, const std::string& out_name, const std::string& extra = "") {
+  SensorRun r{fs::path(EDGESCENE_BINARY_DIR) / out_name, {}};
+  fs::remove_all(r.out);
+  r.cli = edgescene::test::run_cli("sensor --input " + input.string() + " --out " + r.out.string() + " " + extra + " --json");
+  return r;
+}
+
 TEST(CmdBenchCnn, JsonHasTheDesignKeys) {
   REQUIRE_MODELS();
   const auto r = edgescene::test::run_cli("bench cnn --runs 1 --json");
@@ -56,9 +68,7 @@ TEST(CmdBenchCnn, BadOptionsFail) {
 TEST(CmdSensor, MessiJsonAndOverlay) {
   REQUIRE_MODELS();
   ES_REQUIRE_FILE(image, kSamples / "messi5.jpg");
-  const fs::path out = fs::path(EDGESCENE_BINARY_DIR) / "test_cmd_sensor_messi";
-  fs::remove_all(out);
-  const auto r = edgescene::test::run_cli("sensor --input " + image.string() + " --out " + out.string() + " --json");
+  const auto [out, r] = run_sensor(image, "test_cmd_sensor_messi");
   ASSERT_EQ(r.rc, 0) << r.err;
   const json j = json::parse(r.out);
   EXPECT_EQ(j["frames"].get<int>(), 1);
@@ -107,9 +117,7 @@ PlyFloor ply_floor(const fs::path& dir) {
 TEST(CmdSensor, FivePeoplePcdGivesDepthAndAFloorCalibratedCloud) {
   REQUIRE_MODELS();
   ES_REQUIRE_DATA(pcd, "rgbd/pcl-five-people/five_people.pcd");
-  const fs::path out = fs::path(EDGESCENE_BINARY_DIR) / "test_cmd_sensor_five_people";
-  fs::remove_all(out);
-  const auto r = edgescene::test::run_cli("sensor --input " + pcd.string() + " --out " + out.string() + " --json");
+  const auto [out, r] = run_sensor(pcd, "test_cmd_sensor_five_people");
   ASSERT_EQ(r.rc, 0) << r.err;
   const json j = json::parse(r.out);
   int with_depth = 0;
@@ -134,9 +142,7 @@ TEST(CmdSensor, FivePeoplePcdGivesDepthAndAFloorCalibratedCloud) {
 TEST(CmdSensor, PosedRgbdFolderWritesWorldFrameCloudsWithTheFloorLabelled) {
   REQUIRE_MODELS();
   ES_REQUIRE_DATA(dir, "rgbd/icl-nuim-slambook");
-  const fs::path out = fs::path(EDGESCENE_BINARY_DIR) / "test_cmd_sensor_icl";
-  fs::remove_all(out);
-  const auto r = edgescene::test::run_cli("sensor --input " + dir.string() + " --out " + out.string() + " --cloud-period 0 --json");
+  const auto [out, r] = run_sensor(dir, "test_cmd_sensor_icl", "--cloud-period 0");
   ASSERT_EQ(r.rc, 0) << r.err;
   const json j = json::parse(r.out);
   EXPECT_EQ(j["extrinsics"].get<std::string>().rfind("sequence poses, floor calibrated", 0), 0u) << j["extrinsics"];
@@ -175,12 +181,8 @@ TEST(CmdSensor, TumLayoutGivesTheSameCloudsAsTheSlambookLayout) {
   }
   rgb.close(), depth.close(), gt.close();
   std::ofstream(tum / "intrinsics.txt") << "481.2 -480.0 319.5 239.5 0.0002\n";
-  const fs::path out_tum = fs::path(EDGESCENE_BINARY_DIR) / "test_cmd_sensor_tum_out";
-  const fs::path out_sb = fs::path(EDGESCENE_BINARY_DIR) / "test_cmd_sensor_slambook_out";
-  fs::remove_all(out_tum);
-  fs::remove_all(out_sb);
-  const auto a = edgescene::test::run_cli("sensor --input " + tum.string() + " --out " + out_tum.string() + " --cloud-period 0 --json");
-  const auto b = edgescene::test::run_cli("sensor --input " + dir.string() + " --out " + out_sb.string() + " --cloud-period 0 --json");
+  const auto [out_tum, a] = run_sensor(tum, "test_cmd_sensor_tum_out", "--cloud-period 0");
+  const auto [out_sb, b] = run_sensor(dir, "test_cmd_sensor_slambook_out", "--cloud-period 0");
   ASSERT_EQ(a.rc, 0) << a.err;
   ASSERT_EQ(b.rc, 0) << b.err;
   const json ja = json::parse(a.out), jb = json::parse(b.out);
@@ -209,11 +211,9 @@ TEST(CmdSensor, RigFileGivesThisSensorsCalibration) {
   std::ofstream(rig) << "cameras:\n  - id: kinect\n    kind: rgbd\n    image_size: [640, 480]\n"
                         "    K: [[525, 0, 319.5], [0, 525, 239.5], [0, 0, 1]]\n"
                         "    T_world_camera: [[0, 0, 1, 10], [-1, 0, 0, 20], [0, -1, 0, 1.34], [0, 0, 0, 1]]\n";
-  const fs::path out = fs::path(EDGESCENE_BINARY_DIR) / "test_cmd_sensor_rig_out";
-  fs::remove_all(out);
-  const std::string base = "sensor --input " + pcd.string() + " --rig " + rig.string();
-  const auto r = edgescene::test::run_cli(base + " --id kinect --out " + out.string() + " --json");
+  const auto [out, r] = run_sensor(pcd, "test_cmd_sensor_rig_out", "--rig " + rig.string() + " --id kinect");
   ASSERT_EQ(r.rc, 0) << r.err;
+  const std::string base = "sensor --input " + pcd.string() + " --rig " + rig.string();
   const json j = json::parse(r.out);
   EXPECT_EQ(j["extrinsics"].get<std::string>(), "rig " + rig.string());
   const edgescene::eval::PointCloudData c = edgescene::eval::read_point_cloud(out / "cloud_00000.ply");

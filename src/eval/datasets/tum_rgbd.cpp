@@ -14,9 +14,18 @@ namespace {
   throw std::runtime_error(p.string() + (line > 0 ? ":" + std::to_string(line) : "") + ": " + why);
 }
 
-bool skip_line(const std::string& line) {
-  const auto i = line.find_first_not_of(" \t\r");
-  return i == std::string::npos || line[i] == '#';
+// Calls parse(stream of the line, line number) for every line that is not blank or a '#' comment.
+template <typename Parse>
+void for_each_line(const std::filesystem::path& path, Parse parse) {
+  std::ifstream f(path);
+  if (!f) fail(path, 0, "cannot open");
+  std::string line;
+  for (int n = 1; std::getline(f, line); ++n) {
+    const auto i = line.find_first_not_of(" \t\r");
+    if (i == std::string::npos || line[i] == '#') continue;
+    std::istringstream ls(line);
+    parse(ls, n);
+  }
 }
 
 struct Stamped {
@@ -26,19 +35,14 @@ struct Stamped {
 
 std::vector<Stamped> read_list(const std::filesystem::path& dir, const char* name) {
   const std::filesystem::path path = dir / name;
-  std::ifstream f(path);
-  if (!f) fail(path, 0, "cannot open");
   std::vector<Stamped> out;
-  std::string line;
-  for (int n = 1; std::getline(f, line); ++n) {
-    if (skip_line(line)) continue;
-    std::istringstream ls(line);
+  for_each_line(path, [&](std::istringstream& ls, int n) {
     Stamped s;
     std::string file;
     if (!(ls >> s.t >> file) || !std::isfinite(s.t)) fail(path, n, "want \"timestamp file\"");
     s.file = dir / file;
     out.push_back(s);
-  }
+  });
   std::stable_sort(out.begin(), out.end(), [](const Stamped& a, const Stamped& b) { return a.t < b.t; });
   return out;
 }
@@ -50,20 +54,15 @@ struct PoseSample {
 };
 
 std::vector<PoseSample> read_groundtruth(const std::filesystem::path& path) {
-  std::ifstream f(path);
-  if (!f) fail(path, 0, "cannot open");
   std::vector<PoseSample> out;
-  std::string line;
-  for (int n = 1; std::getline(f, line); ++n) {
-    if (skip_line(line)) continue;
-    std::istringstream ls(line);
+  for_each_line(path, [&](std::istringstream& ls, int n) {
     double t, tx, ty, tz, qx, qy, qz, qw;
     if (!(ls >> t >> tx >> ty >> tz >> qx >> qy >> qz >> qw)) fail(path, n, "want \"timestamp tx ty tz qx qy qz qw\"");
     const Eigen::Quaterniond q(qw, qx, qy, qz);
     if (!std::isfinite(t) || !std::isfinite(q.norm()) || std::abs(q.norm() - 1.0) > 1e-3)
       fail(path, n, "not a finite timestamp and unit quaternion");
     out.push_back({t, Eigen::Vector3d(tx, ty, tz), q.normalized()});
-  }
+  });
   std::stable_sort(out.begin(), out.end(), [](const PoseSample& a, const PoseSample& b) { return a.t < b.t; });
   return out;
 }
