@@ -64,7 +64,7 @@ struct InputFrame {
   Stamp stamp = 0;
   std::string label;
   std::optional<Eigen::Isometry3d> T_world_camera;
-  fs::path rgb_file, depth_file;  ///< set: read lazily by load()
+  fs::path rgb_file{}, depth_file{};  ///< set: read lazily by load()
   double depth_scale = 0;
 };
 
