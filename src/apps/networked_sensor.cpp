@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <future>
 #include <memory>
 #include <thread>
 
@@ -88,17 +89,41 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
         if (awaiting[r] != 0 && fb->sensor_stamp == awaiting[r]) awaiting[r] = 0, --outstanding;
       }
   };
+  // Live rendering runs one frame ahead on its own thread, beside this frame's SensorNodes (the
+  // simulation stands in for the cameras, which capture while the sensors compute): a frame then costs
+  // max(render, sensors) instead of their sum. Only this thread's render task touches the network.
+  struct Rendered {
+    sim::SimFrame frame;
+    double ms = 0;
+  };
+  std::future<Rendered> ahead;
+  int ahead_k = -1;
+  const auto render_async = [&world](int kk) {
+    return std::async(std::launch::async, [&world, kk] {
+      const std::int64_t r0 = now_ns();
+      sim::SimFrame fr = render_frame(world, kk);
+      return Rendered{std::move(fr), ms_between(r0, now_ns())};
+    });
+  };
   while (!(o.stop && *o.stop) && now_ns() < end) {
     std::this_thread::sleep_until(at(frame_due_ns(world, k)));
     if (!warmed && now_ns() >= warm_end) {
       for (auto& l : links) l->clear_round_trips();
       warmed = true;
     }
-    std::int64_t t0 = now_ns();
     std::optional<sim::SimFrame> f;
-    if (cache.empty()) f = render_frame(world, k);
-    std::int64_t t1 = now_ns();
-    sim_ms += ms_between(t0, t1);
+    if (cache.empty()) {
+      if (!ahead.valid() || ahead_k != k) {  // first frame, or the loop skipped past the frame rendered ahead
+        if (ahead.valid()) ahead.get();
+        ahead = render_async(k);
+      }
+      Rendered r = ahead.get();
+      f = std::move(r.frame);
+      sim_ms += r.ms;
+      ahead_k = k + 1;
+      ahead = render_async(ahead_k);
+    }
+    const std::int64_t t1 = now_ns();
     std::vector<std::pair<net::Bytes*, Stamp>> prepared_clouds(links.size(), {nullptr, 0});
     std::fill(awaiting.begin(), awaiting.end(), Stamp(0));
     outstanding = 0;
@@ -147,10 +172,13 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
     }
     send_clouds();
     // Skip frames the machine could not render on time (a camera drops frames too): counted, reported.
+    // One frame late, the frame rendered ahead is still taken (it is stamped for when it was due).
     const int due = current_frame(world);
-    if (due > k + 1) report.late_ticks += due - k - 1;
-    k = std::max(k + 1, due);
+    const int next = due == k + 2 && ahead_k == k + 1 ? k + 1 : std::max(k + 1, due);
+    if (next > k + 1) report.late_ticks += next - k - 1;
+    k = next;
   }
+  if (ahead.valid()) ahead.get();
   report.elapsed_s = to_seconds(now_ns() - std::max(start, warm_end));
   report.total_s = to_seconds(now_ns() - start);
   report.sim_ms = report.frames ? sim_ms / report.frames : 0;
