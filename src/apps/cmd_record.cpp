@@ -3,6 +3,8 @@
 // (`edgescene backend --record FILE` records while it runs.) `edgescene replay FILE --rig R [--speed
 // recorded|max] [--out FILE] [--json]`: runs the backend over a recording, at the recorded pace or as
 // fast as it goes; with --out, the fused persons per frame set as `backend --out` writes them.
+// `replay FILE --to tcp://HOST:PORT [--speed …]` republishes the recording to a running backend instead
+// (each message's topic and exact bytes, in order, from one publisher), as if its sensors were there.
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -40,12 +42,43 @@ void record(const RecordArgs& a) {
 }
 
 struct ReplayArgs {
-  std::string file, rig, out, speed = "max";
+  std::string file, rig, out, speed = "max", to;
+  double connect_wait = 1.0;
   bool json_out = false;
 };
 
+void republish(const ReplayArgs& a) {
+  net::Context ctx;
+  net::SocketOptions so;
+  so.linger_ms = 5000;  // close only once the queued messages went out (the default drops them)
+  net::Publisher pub(ctx, a.to, false, so);
+  // A PUB socket drops what it sends before the backend's subscription has arrived.
+  std::this_thread::sleep_for(std::chrono::duration<double>(a.connect_wait));
+  net::RecordReader reader(a.file);
+  const auto t0 = std::chrono::steady_clock::now();
+  long records = 0, dropped = 0;
+  while (auto r = reader.next()) {
+    if (a.speed == "recorded") std::this_thread::sleep_until(t0 + std::chrono::nanoseconds(r->t));
+    // At the queue limit, wait for the backend rather than drop (up to 5 s per message, then counted).
+    bool sent = pub.send(r->message.topic, r->message.payload);
+    for (int i = 0; !sent && i < 5000; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      sent = pub.send(r->message.topic, r->message.payload);
+    }
+    dropped += !sent;
+    ++records;
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const nlohmann::json j{{"records", records}, {"sent", records - dropped}, {"dropped", dropped}, {"to", a.to},
+                         {"torn_tail", reader.torn()}, {"replay_s", s}};
+  if (a.json_out) print_json(j);
+  else std::cout << j.dump(2) << '\n';
+}
+
 void replay(const ReplayArgs& a) {
   if (a.speed != "max" && a.speed != "recorded") throw std::runtime_error("replay: --speed must be max or recorded");
+  if (!a.to.empty()) return republish(a);
+  if (a.rig.empty()) throw std::runtime_error("replay: --rig is needed (or --to tcp://HOST:PORT to republish)");
   BackendNode node(load_rig_arg(a.rig));
   net::BackendService service(node, nullptr);
   std::ofstream out;
@@ -86,9 +119,12 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->callback([a] { record(*a); });
 
   auto b = std::make_shared<ReplayArgs>();
-  CLI::App* rep = root.add_subcommand("replay", "Run the backend over a recording");
+  CLI::App* rep = root.add_subcommand("replay", "Run the backend over a recording, or republish it to a running one");
   rep->add_option("file", b->file, "Recording (record / backend --record)")->required();
-  rep->add_option("--rig", b->rig, "Rig file, or sim[:C]")->required();
+  rep->add_option("--rig", b->rig, "Rig file, or sim[:C] (the in-process backend)");
+  rep->add_option("--to", b->to, "Republish to the backend listening at tcp://HOST:PORT instead");
+  rep->add_option("--connect-wait", b->connect_wait, "--to: seconds to wait for the backend's subscription before sending")
+      ->check(CLI::NonNegativeNumber);
   rep->add_option("--speed", b->speed, "max or recorded");
   rep->add_option("--out", b->out, "Write the fused 3D persons, one JSON line per frame set");
   rep->add_flag("--json", b->json_out, "Print one JSON object on stdout");

@@ -197,7 +197,22 @@ TEST(Processes, ReplayReproducesTheLiveResultsExactly) {
   const std::string a = slurp(live), b = slurp(replay);
   EXPECT_GT(std::count(a.begin(), a.end(), '\n'), 10) << "the live run fused too few frame sets";
   EXPECT_EQ(a, b) << "replay differs from the live run";
-  for (const auto& f : {rec, live, replay, be, se}) fs::remove(f);
+  // Republished at full speed to a second running backend, as if the sensors were there: the same.
+  const fs::path remote = tmp("remote.jsonl"), be2 = tmp("be2.json");
+  const std::string ep2 = "tcp://127.0.0.1:" + std::to_string(24100 + getpid() % 300 * 2);
+  const pid_t backend2 = spawn({"backend", "--rig", "sim:6", "--listen", ep2, "--viewer-port", "-1", "--out", remote.string(), "--json"}, be2);
+  const auto rp = test::run_cli("replay " + rec.string() + " --to " + ep2 + " --connect-wait 1.5 --json");
+  ASSERT_EQ(rp.rc, 0) << rp.err;
+  const json jp = json::parse(rp.out);
+  EXPECT_EQ(jp["sent"].get<long>(), j["records"].get<long>());
+  EXPECT_EQ(jp["dropped"].get<long>(), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the last messages in flight
+  kill(backend2, SIGTERM);
+  ASSERT_EQ(wait_for(backend2, 25), 0);
+  const json b2 = read_json(be2);
+  EXPECT_EQ(b2["received"].get<long>(), j["records"].get<long>()) << b2.dump();
+  EXPECT_EQ(slurp(remote), a) << "the republished run differs from the live run";
+  for (const auto& f : {rec, live, replay, be, se, remote, be2}) fs::remove(f);
 }
 
 TEST(Processes, BenchLatencyReportsTheDesignKeys) {
