@@ -275,7 +275,8 @@ void run(SensorArgs a) {
   const std::string id = a.sim.ids.empty() ? "sensor" : a.sim.ids[0];
   Camera camera(id, frames[0].depth.empty() ? CameraKind::kRgb : CameraKind::kRgbd, {w, h}, K, {}, Eigen::Isometry3d::Identity());
   bool have_pose = frames[0].T_world_camera.has_value();
-  if (a.sim.rig != "sim" && a.sim.rig.rfind("sim:", 0) != 0) {  // a deployment's rig file: this sensor's calibration
+  const bool from_rig = a.sim.rig != "sim" && a.sim.rig.rfind("sim:", 0) != 0;
+  if (from_rig) {  // a deployment's rig file: this sensor's calibration
     const Rig rig = load_rig(a.sim.rig);
     const Camera* c = rig.find(id);
     if (!c) throw std::runtime_error("sensor: camera '" + id + "' is not in the rig " + a.sim.rig + " (give --id)");
@@ -302,7 +303,7 @@ void run(SensorArgs a) {
   }
   if (!have_pose && !frames[0].depth.empty())
     std::fprintf(stderr, "sensor: no extrinsics and no floor in view: the clouds' floor / wall labels are not meaningful\n");
-  const bool per_frame_pose = frames[0].T_world_camera.has_value() && extrinsics.rfind("rig ", 0) != 0;
+  const bool per_frame_pose = frames[0].T_world_camera.has_value() && !from_rig;  // the rig's mounting wins
   if (per_frame_pose) camera.set_T_world_camera(*frames[0].T_world_camera);
   std::fprintf(stderr, "sensor: camera '%s', extrinsics from %s\n", id.c_str(), extrinsics.c_str());
 

@@ -129,6 +129,14 @@ std::vector<Eigen::Isometry3d> read_pose_file(const std::filesystem::path& path)
   return poses;
 }
 
+std::optional<RgbdIntrinsics> read_intrinsics_file(const std::filesystem::path& dir) {
+  std::ifstream k(dir / "intrinsics.txt");
+  if (!k) return std::nullopt;
+  RgbdIntrinsics K;
+  if (!(k >> K.fx >> K.fy >> K.cx >> K.cy >> K.depth_scale)) fail(dir / "intrinsics.txt", "want fx fy cx cy depth_scale");
+  return K;
+}
+
 RgbdSequence open_rgbd_sequence(const std::filesystem::path& dir, RgbdPoses poses) {
   RgbdSequence s;
   s.dir = dir;
@@ -155,9 +163,8 @@ RgbdSequence open_rgbd_sequence(const std::filesystem::path& dir, RgbdPoses pose
     if (s.T_world_camera.size() != s.depth_files.size())
       fail(dir, std::to_string(s.T_world_camera.size()) + " poses for " + std::to_string(s.depth_files.size()) + " depth images");
   }
-  if (std::ifstream k(dir / "intrinsics.txt"); k) {
-    RgbdIntrinsics& K = s.intrinsics;
-    if (!(k >> K.fx >> K.fy >> K.cx >> K.cy >> K.depth_scale)) fail(dir / "intrinsics.txt", "want fx fy cx cy depth_scale");
+  if (const auto K = read_intrinsics_file(dir)) {
+    s.intrinsics = *K;
   } else if (s.depth_files.front().extension() == ".png") {
     s.intrinsics = {481.2, -480.0, 319.5, 239.5, 1.0 / 5000.0};  // ICL-NUIM (slambook2 ch12)
   } else {

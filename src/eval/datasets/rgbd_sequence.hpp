@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,8 @@ std::vector<Eigen::Isometry3d> read_pose_file(const std::filesystem::path& path)
 /// DIR/intrinsics.txt ("fx fy cx cy depth_scale") when present, else from the known data sets
 /// (shared/data/rgbd/README.md): PNG depth = ICL-NUIM (481.2, −480.0, 319.5, 239.5, 1/5000), PGM
 /// depth = the slambook Kinect frames (518, 519, 325.5, 253.5, 1/1000).
+/// DIR/intrinsics.txt ("fx fy cx cy depth_scale"), nullopt when the file is absent; throws when malformed.
+std::optional<RgbdIntrinsics> read_intrinsics_file(const std::filesystem::path& dir);
 /// With poses = kOptional a folder without pose.txt opens with T_world_camera empty (a static sensor's
 /// recording); with kRequired (the default) that is an error.
 enum class RgbdPoses { kRequired, kOptional };

@@ -96,11 +96,8 @@ bool is_tum_rgbd(const std::filesystem::path& dir) {
 TumSequence open_tum_rgbd(const std::filesystem::path& dir, const TumOptions& o) {
   TumSequence s;
   s.dir = dir;
-  s.intrinsics = {525.0, 525.0, 319.5, 239.5, 1.0 / 5000.0};  // TUM's documented default ("ROS default")
-  if (std::ifstream k(dir / "intrinsics.txt"); k) {
-    RgbdIntrinsics& K = s.intrinsics;
-    if (!(k >> K.fx >> K.fy >> K.cx >> K.cy >> K.depth_scale)) fail(dir / "intrinsics.txt", 0, "want fx fy cx cy depth_scale");
-  }
+  // TUM's documented default calibration ("ROS default") unless the folder has intrinsics.txt.
+  s.intrinsics = read_intrinsics_file(dir).value_or(RgbdIntrinsics{525.0, 525.0, 319.5, 239.5, 1.0 / 5000.0});
   const std::vector<Stamped> rgb = read_list(dir, "rgb.txt"), depth = read_list(dir, "depth.txt");
   if (rgb.empty()) fail(dir / "rgb.txt", 0, "no frames");
   std::vector<PoseSample> gt;
