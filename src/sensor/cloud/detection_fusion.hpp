@@ -20,6 +20,10 @@ struct DetectionFusionOptions {
   double min_tolerance = 0.05;    ///< m; cluster tolerance floor (original.md §3.9)
   double person_factor = 2.5;     ///< cluster tolerance factor for persons (original.md §3.9)
   double object_factor = 1.5;     ///< … and for objects (original.md §3.9)
+  /// Threads (1: one; ≤ 0: the hardware's count): the point-to-box pass runs in bands of points and the
+  /// boxes' clusters on separate threads. Every point belongs to one box, so the results are the
+  /// single-threaded ones for every value.
+  int threads = 1;
 };
 
 struct DetectionFusionInput {

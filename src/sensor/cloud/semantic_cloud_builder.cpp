@@ -2,7 +2,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
+
+#include "sensor/cloud/parallel.hpp"
 
 namespace edgescene::sensor {
 namespace {
@@ -19,8 +22,16 @@ SemanticCloud build_semantic_cloud(const SemanticCloudInput& in, const SemanticC
     throw std::invalid_argument("build_semantic_cloud: empty or malformed depth image");
   SemanticCloudStats st;
   const int C = o.num_classes;
+  // One pool of helper threads for every stage of this call (parallel.hpp: a thread start per stage
+  // cost more than some stages' second half).
+  const int threads = cloud::thread_count(o.threads, std::size_t(1) << 20);
+  std::unique_ptr<cloud::SlicePool> pool;
+  if (threads > 1) pool = std::make_unique<cloud::SlicePool>(threads - 1);
+  const cloud::SlicePool::Scope scope(pool.get());
   const auto t0 = clock_type::now();
-  cloud::DepthPoints raw = cloud::depth_to_points(*in.depth, in.K, o.depth);
+  cloud::DepthPointsOptions dopt = o.depth;
+  dopt.threads = o.threads;
+  cloud::DepthPoints raw = cloud::depth_to_points(*in.depth, in.K, dopt);
   st.pixels = in.depth->data.size();
   st.invalid_depth = raw.invalid;
   st.points = raw.points.size();
@@ -81,7 +92,9 @@ SemanticCloud build_semantic_cloud(const SemanticCloudInput& in, const SemanticC
     fi.fixed = fixed;
     fi.rad_per_px = 1.0 / std::abs(in.K(1, 1));
     fi.person_class = semantic::kPerson;
-    const auto fs = cloud::fuse_detections(fi, *in.detections, C, probs, o.fusion);
+    cloud::DetectionFusionOptions fo = o.fusion;
+    fo.threads = o.threads;
+    const auto fs = cloud::fuse_detections(fi, *in.detections, C, probs, fo);
     st.fused = fs.fused;
     st.cleared = fs.cleared;
   }

@@ -30,7 +30,8 @@ struct SemanticCloudOptions {
   float floor_confidence = 0.99f;  ///< floor points: 0.99 on floor (original: one-hot, which gives log 0, §9 bug 6)
   cloud::DetectionFusionOptions fusion;
   int num_classes = semantic::kNumClasses;
-  /// Threads for the per-point stages (voxel filter, outlier kNN queries, logit projection); overrides
+  /// Threads for the per-point stages (back-projection, voxel filter, outlier kNN queries, logit
+  /// projection, detection fusion), one pool of helpers for the whole call; overrides
   /// the stages' own `threads`. 1 (default) = single-threaded: the node's cloud runs beside the CNNs at 1 Hz.
   /// ≤ 0 = the hardware's thread count. Results are bit-identical for every value.
   int threads = 1;

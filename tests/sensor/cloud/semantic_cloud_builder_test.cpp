@@ -109,10 +109,17 @@ TEST(SemanticCloudBuilder, ThreadsGiveTheSingleThreadedCloudBitForBit) {
   L.data.assign(std::size_t(L.num_classes) * L.width * L.height, 0.f);
   for (std::size_t i = 0; i < r.frame.label.size(); ++i)
     if (r.frame.label[i] >= 0) L.plane(r.frame.label[i])[i] = 4.f;
-  Detections boxes(1);
+  // Three boxes, so that the fusion's boxes spread over the threads too.
+  Detections boxes(3);
   boxes[0].box = Eigen::Vector4d(300, 100, 500, 400);
   boxes[0].score = 0.8;
   boxes[0].cls = semantic::kChair;
+  boxes[1].box = Eigen::Vector4d(50, 150, 250, 450);
+  boxes[1].score = 0.7;
+  boxes[1].cls = semantic::kTable;
+  boxes[2].box = Eigen::Vector4d(350, 150, 450, 300);
+  boxes[2].score = 0.9;
+  boxes[2].cls = semantic::kComputer;
   SemanticCloudInput in;
   in.depth = &r.depth;
   in.K = r.K;
