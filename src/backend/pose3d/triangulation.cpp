@@ -52,37 +52,67 @@ double reprojection_error(const std::vector<JointObservation>& obs, const std::v
   return wsum > 0 ? sum / wsum : 1e9;
 }
 
-// Gauss–Newton on Σ (π(X) − x)ᵀ Σ⁻¹ (π(X) − x): `iterations` steps from X. Returns the information
-// matrix at the last linearisation point (one step away from the solution, which changes the
-// covariance negligibly and saves a pass over the views).
-Eigen::Matrix3d refine(const std::vector<JointObservation>& obs, const std::vector<char>& use, Eigen::Vector3d* X,
-                       int iterations) {
-  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-  for (int it = 0; it < std::max(1, iterations); ++it) {
-    H.setZero();
-    Eigen::Vector3d g = Eigen::Vector3d::Zero();
-    for (std::size_t i = 0; i < obs.size(); ++i) {
-      if (!use[i]) continue;
-      const Camera& cam = *obs[i].camera;
-      const Eigen::Vector3d Xc = cam.to_camera(*X);
-      if (Xc.z() < 1e-6) continue;
-      const double iz = 1.0 / Xc.z();
-      const Eigen::Vector2d r = Xc.head<2>() * iz - obs[i].xn;
-      Eigen::Matrix<double, 2, 3> J;
-      J << iz, 0, -Xc.x() * iz * iz, 0, iz, -Xc.y() * iz * iz;
-      J = J * cam.R_camera_world();
-      const Eigen::Matrix<double, 3, 2> JtW = J.transpose() * obs[i].info;
-      H.noalias() += JtW * J;
-      g.noalias() += JtW * r;
+// The Gauss–Newton system of Σ ρ((π(X) − x)ᵀ Σ⁻¹ (π(X) − x)) at X: without a robust scale (inv_c2 = 0)
+// ρ(s) = s, least squares (the original). With one, c = 1 / √inv_c2, the Cauchy loss
+// ρ(s) = c² log(1 + s / c²), linearised as iteratively reweighted least squares: a view's weight
+// 1 / (1 + s / c²) falls with its squared Mahalanobis residual s under its own covariance, so a view
+// whose joint collapsed onto an occluder or another person pulls the point far less, also when the
+// leave-one-out pruning kept it (its threshold is the original's 21 px). `err`, when given, receives
+// the conf-weighted mean reprojection error at X (the pruning's criterion), from the same pass.
+struct NormalEquations {
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();  // Σ w Jᵀ Σ⁻¹ J
+  Eigen::Vector3d g = Eigen::Vector3d::Zero();  // Σ w Jᵀ Σ⁻¹ r
+};
+NormalEquations normal_equations(const std::vector<JointObservation>& obs, const std::vector<char>& use,
+                                 const Eigen::Vector3d& X, double inv_c2, double* err) {
+  NormalEquations ne;
+  double sum = 0, wsum = 0;
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    if (!use[i]) continue;
+    const Camera& cam = *obs[i].camera;
+    const Eigen::Vector3d Xc = cam.to_camera(X);
+    wsum += obs[i].conf;
+    if (Xc.z() <= 1e-6) {
+      sum += obs[i].conf;  // error 1 behind the camera, as the pruning counts it
+      continue;
     }
-    if (iterations == 0) break;
-    const Eigen::Vector3d dx = -(H.inverse() * g);
+    const double iz = 1.0 / Xc.z();
+    const Eigen::Vector2d n = Xc.head<2>() * iz;
+    const Eigen::Vector2d r = n - obs[i].xn;
+    if (err) sum += obs[i].conf * r.norm();
+    // ∂π/∂X = (1/z) [R₀ − n_x R₂; R₁ − n_y R₂] (rows of R_camera_world).
+    const Eigen::Matrix3d& R = cam.R_camera_world();
+    Eigen::Matrix<double, 2, 3> J;
+    J.row(0) = iz * (R.row(0) - n.x() * R.row(2));
+    J.row(1) = iz * (R.row(1) - n.y() * R.row(2));
+    Eigen::Matrix<double, 3, 2> JtW = J.transpose() * obs[i].info;
+    if (inv_c2 > 0) JtW *= 1.0 / (1.0 + r.dot(obs[i].info * r) * inv_c2);
+    ne.H.noalias() += JtW * J;
+    ne.g.noalias() += JtW * r;
+  }
+  if (err) *err = wsum > 0 ? sum / wsum : 1e9;
+  return ne;
+}
+
+// Gauss–Newton steps from X, starting from the system `ne` at X: o.refine_iterations of least squares,
+// or o.robust_iterations reweighted ones with a robust scale. Returns the covariance H⁻¹ of the system
+// at the last linearisation point (one step from the solution, which changes it negligibly and saves
+// a pass over the views). Reweighted, H⁻¹ is conservative (by ≈ 1 / w on clean views): it is larger
+// where views were discounted, which tells the skeleton model which joints to trust less. The
+// M-estimator's sandwich H⁻¹ (Σ w² Jᵀ Σ⁻¹ J) H⁻¹ was tried and made every Table 1 row 0.4–1.2 mm worse.
+Eigen::Matrix3d refine(const std::vector<JointObservation>& obs, const std::vector<char>& use, Eigen::Vector3d* X,
+                       NormalEquations ne, const TriangulationOptions& o) {
+  const double inv_c2 = o.robust_scale > 0 ? 1.0 / (o.robust_scale * o.robust_scale) : 0.0;
+  const int steps = inv_c2 > 0 ? o.robust_iterations : o.refine_iterations;
+  for (int it = 0; it < steps; ++it) {
+    if (it > 0) ne = normal_equations(obs, use, *X, inv_c2, nullptr);
+    const Eigen::Vector3d dx = -(ne.H.inverse() * ne.g);
     // A step longer than 0.5 m means a degenerate geometry: keep the DLT point.
     if (!dx.allFinite() || dx.norm() > 0.5) break;
     *X += dx;
     if (dx.norm() < 1e-7) break;
   }
-  return H;
+  return ne.H.inverse();
 }
 
 }  // namespace
@@ -93,7 +123,9 @@ JointEstimate triangulate_joint(const std::vector<JointObservation>& obs, const 
   std::vector<char> use(obs.size(), 1);
   Eigen::Vector3d X;
   if (!dlt(obs, use, &X)) return out;
-  double err = reprojection_error(obs, use, X);
+  const double inv_c2 = o.robust_scale > 0 ? 1.0 / (o.robust_scale * o.robust_scale) : 0.0;
+  double err = 0;
+  NormalEquations ne = normal_equations(obs, use, X, inv_c2, &err);  // the first step's system, and the error
   int n = static_cast<int>(obs.size());
   // Leave-one-out pruning while the error is too large and ≥ 3 views remain. Only the views with the
   // largest residuals are tried (an outlier view is almost always among them): O(views) per step
@@ -131,10 +163,10 @@ JointEstimate triangulate_joint(const std::vector<JointObservation>& obs, const 
     --n;
     X = best_X;
     err = best_err;
+    ne = normal_equations(obs, use, X, inv_c2, nullptr);
   }
   // err stays the DLT point's error (the original's criterion): it decided the pruning above.
-  const Eigen::Matrix3d H = refine(obs, use, &X, o.refine_iterations);
-  Eigen::Matrix3d cov = H.inverse();
+  Eigen::Matrix3d cov = refine(obs, use, &X, ne, o);
   if (!cov.allFinite() || cov.diagonal().minCoeff() <= 0) cov = Eigen::Matrix3d::Identity() * 0.01;
   double conf = 0;
   for (std::size_t i = 0; i < obs.size(); ++i)

@@ -1,8 +1,8 @@
 #pragma once
 // Multi-view triangulation of associated detections (original.md §4.1, without its bugs):
-// confidence-weighted linear DLT per joint in normalised coordinates, a Gauss–Newton refinement of the
-// reprojection error, outlier-view removal by leave-one-out, a 3D covariance per joint, and the
-// per-person sanity checks and duplicate merge.
+// confidence-weighted linear DLT per joint in normalised coordinates, outlier-view removal by
+// leave-one-out, a robust (Cauchy-weighted) Gauss–Newton refinement of the reprojection error, a 3D
+// covariance per joint, and the per-person sanity checks and duplicate merge.
 #include <vector>
 
 #include "backend/pose3d/association.hpp"
@@ -16,9 +16,19 @@ struct TriangulationOptions {
   double loo_improvement = 0.9;     ///< a leave-one-out subset is taken if its error < 0.9× (original)
   int loo_candidates = 3;           ///< views tried per pruning step: those with the largest residuals (ours)
   int refine_iterations = 1;        ///< Gauss–Newton steps after the DLT (0 = pure DLT as the original)
+  /// Robust refinement (ours, not the original's; docs/pose.md "Robust triangulation"): instead of the
+  /// least-squares steps above, `robust_iterations` steps of iteratively reweighted least squares on
+  /// the Cauchy loss of each view's squared Mahalanobis residual s (its weight: 1 / (1 + s / c²)).
+  /// c = 2.385 is the Cauchy loss's textbook constant (95 % efficiency under Gaussian noise, Holland &
+  /// Welsch 1977), not a value fitted to our results; 0 = least squares only.
+  double robust_scale = 2.385;
+  int robust_iterations = 2;  ///< measured on Table 1: 2, 3, 5 and 10 steps agree within the loop's run-to-run spread
   double max_root_distance = 2.0;   ///< m: joints farther from the root are dropped (original)
   double ankle_z_min = -0.5;        ///< m: mean ankle height window in the world frame (original)
-  double ankle_z_max = 0.95;
+  /// Original: 0.95 m, which rejects a person sitting cross-legged on a table: the Pose2Sim demo's
+  /// participant at 0.9 m (triangulated ankles 0.93–0.99 m) lost 9–12 of 100 frames to it. 1.2 m admits
+  /// ankles up to 0.45 m above a 0.75 m table top (docs/pose.md "Robust triangulation").
+  double ankle_z_max = 1.2;
   int min_valid_joints = 10;        ///< publish persons with ≥ 10 joints (intent of the original's "> 9")
   double merge_distance = 0.20;     ///< m: persons closer on average are merged (original)
   double limb_penalty = 0.075;      ///< m: covariance inflation scale for bone-length violations (original)

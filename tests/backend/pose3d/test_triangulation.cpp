@@ -35,11 +35,41 @@ TEST(Triangulation, OutlierViewIsRemoved) {
   obs[3].xn += Eigen::Vector2d(0.25, -0.1);  // ~200 px off: a wrong detection
   TriangulationOptions plain;
   plain.max_reprojection = 1e9;  // no pruning
+  plain.robust_scale = 0;        // and least squares
   const JointEstimate bad = triangulate_joint(obs, plain);
   const JointEstimate good = triangulate_joint(obs);
   EXPECT_EQ(good.views, 4);
   EXPECT_LT((good.pos - X).norm(), 0.02);
   EXPECT_GT((bad.pos - X).norm(), 3 * (good.pos - X).norm());
+}
+
+TEST(Triangulation, CollapsedViewsBelowThePruningThresholdPullTheRobustPointLess) {
+  // 12 views with 1.5 mm-equivalent noise; 3 of them see the joint "collapsed" 6 cm to one side (an
+  // occluder's edge): about 10 px, below the leave-one-out threshold (0.05 ≈ 21 px), so only the
+  // robust refinement can discount them. Over 200 draws the Cauchy-weighted point is ≥ 3× closer to the
+  // truth than least squares, and on clean data it stays within 10 % of least squares' error.
+  const Rig rig = test::ring_rig(12);
+  std::mt19937 rng(5);
+  const Eigen::Vector3d X(0.2, -0.1, 1.2);
+  TriangulationOptions ls;
+  ls.robust_scale = 0;
+  double robust_err = 0, ls_err = 0, robust_clean = 0, ls_clean = 0;
+  for (int k = 0; k < 200; ++k) {
+    auto obs = observe(rig, X, 0.001, rng);
+    robust_clean += (triangulate_joint(obs).pos - X).norm();
+    ls_clean += (triangulate_joint(obs, ls).pos - X).norm();
+    for (int v : {1, 2, 3}) {
+      const Eigen::Vector3d Xc = rig.cameras[v].to_camera(X + Eigen::Vector3d(0.06, 0, 0));
+      obs[v].xn = Xc.head<2>() / Xc.z();
+    }
+    const JointEstimate r = triangulate_joint(obs), l = triangulate_joint(obs, ls);
+    ASSERT_EQ(r.views, 12);  // nothing pruned: the bias is below the threshold
+    ASSERT_EQ(l.views, 12);
+    robust_err += (r.pos - X).norm();
+    ls_err += (l.pos - X).norm();
+  }
+  EXPECT_LT(robust_err * 3, ls_err) << robust_err / 200 << " vs " << ls_err / 200 << " m";
+  EXPECT_LT(robust_clean, 1.1 * ls_clean) << robust_clean / 200 << " vs " << ls_clean / 200 << " m";
 }
 
 TEST(Triangulation, CovarianceMatchesEmpiricalScatter) {
