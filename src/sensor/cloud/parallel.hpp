@@ -90,7 +90,10 @@ class SlicePool {
   }
 
  private:
-  static constexpr int kSpin = 2000;  // yields (≈ 0.1–0.3 ms) before sleeping: stages are ms apart
+  // Yields before sleeping: 200 take ≈ 0.25 ms on this VM (1.25 µs each, measured), longer than the
+  // serial steps between the chain's stages (the ground band: 0.05–0.07 ms in bench cloud) and short
+  // enough not to hold a core that CNNs could use. 2000 gave the same chain times.
+  static constexpr int kSpin = 200;
 
   void record(std::exception_ptr e) {
     std::lock_guard lock(m_);
