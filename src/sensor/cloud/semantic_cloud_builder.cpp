@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 
 #include "sensor/cloud/parallel.hpp"
@@ -22,13 +23,14 @@ SemanticCloud build_semantic_cloud(const SemanticCloudInput& in, const SemanticC
     throw std::invalid_argument("build_semantic_cloud: empty or malformed depth image");
   SemanticCloudStats st;
   const int C = o.num_classes;
+  const auto t0 = clock_type::now();
   // One pool of helper threads for every stage of this call (parallel.hpp: a thread start per stage
-  // cost more than some stages' second half).
+  // cost more than some stages' second half). Its start is timed with the first stage and its join
+  // with the total.
   const int threads = cloud::thread_count(o.threads, std::size_t(1) << 20);
   std::unique_ptr<cloud::SlicePool> pool;
   if (threads > 1) pool = std::make_unique<cloud::SlicePool>(threads - 1);
-  const cloud::SlicePool::Scope scope(pool.get());
-  const auto t0 = clock_type::now();
+  std::optional<cloud::SlicePool::Scope> scope(std::in_place, pool.get());
   cloud::DepthPointsOptions dopt = o.depth;
   dopt.threads = o.threads;
   cloud::DepthPoints raw = cloud::depth_to_points(*in.depth, in.K, dopt);
@@ -99,6 +101,9 @@ SemanticCloud build_semantic_cloud(const SemanticCloudInput& in, const SemanticC
     st.cleared = fs.cleared;
   }
   const auto t6 = clock_type::now();
+  scope.reset();
+  pool.reset();  // joins the helpers
+  const auto t7 = clock_type::now();
   SemanticCloud cloud;
   cloud.num_classes = C;
   cloud.points = std::move(pts);
@@ -109,7 +114,7 @@ SemanticCloud build_semantic_cloud(const SemanticCloudInput& in, const SemanticC
   st.project_ms = ms_between(t3, t4);
   st.ground_ms = ms_between(t4, t5);
   st.fusion_ms = ms_between(t5, t6);
-  st.total_ms = ms_between(t0, t6);
+  st.total_ms = ms_between(t0, t7);
   if (out_stats) *out_stats = st;
   return cloud;
 }
