@@ -20,11 +20,16 @@ std::vector<int> associate_feedback(const std::vector<Eigen::Vector4d>& boxes, c
   return out;
 }
 
-std::vector<float> render_feedback_heatmaps(const FeedbackPerson& p, const JointHeatmaps& g, const FeedbackFusionOptions& o) {
+namespace {
+
+// Calls fn(plane offset + pixel index, value) for every pixel of each valid feedback joint's window
+// (3σ around its mean, clipped to the grid): the only pixels where its Gaussian is written; everywhere
+// else the feedback heatmap is 0.
+template <class Fn>
+void for_each_feedback_pixel(const FeedbackPerson& p, const JointHeatmaps& g, const FeedbackFusionOptions& o, Fn&& fn) {
   const int W = g.width, H = g.height;
-  std::vector<float> F(std::size_t(kCocoJoints) * W * H, 0.f);
   const Eigen::Matrix2d A = g.grid_to_image.leftCols<2>();
-  if (std::abs(A.determinant()) < 1e-12) return F;
+  if (std::abs(A.determinant()) < 1e-12) return;
   const Eigen::Matrix2d Ai = A.inverse();
   const Eigen::Vector2d t = g.grid_to_image.col(2);
   for (int k = 0; k < kCocoJoints; ++k) {
@@ -38,20 +43,32 @@ std::vector<float> render_feedback_heatmaps(const FeedbackPerson& p, const Joint
     const int r = static_cast<int>(std::ceil(3 * smax));
     const Eigen::Matrix2d Si = S.inverse();
     const int cx = static_cast<int>(std::lround(mu.x())), cy = static_cast<int>(std::lround(mu.y()));
-    float* plane = F.data() + std::size_t(k) * W * H;
+    const std::size_t plane = std::size_t(k) * W * H;
     for (int y = std::max(0, cy - r); y <= std::min(H - 1, cy + r); ++y)
       for (int x = std::max(0, cx - r); x <= std::min(W - 1, cx + r); ++x) {
         const Eigen::Vector2d d(x - mu.x(), y - mu.y());
-        plane[std::size_t(y) * W + x] = static_cast<float>(peak * std::exp(-0.5 * d.dot(Si * d)));
+        fn(plane + std::size_t(y) * W + x, static_cast<float>(peak * std::exp(-0.5 * d.dot(Si * d))));
       }
   }
+}
+
+}  // namespace
+
+std::vector<float> render_feedback_heatmaps(const FeedbackPerson& p, const JointHeatmaps& g, const FeedbackFusionOptions& o) {
+  std::vector<float> F(std::size_t(kCocoJoints) * g.width * g.height, 0.f);
+  for_each_feedback_pixel(p, g, o, [&F](std::size_t i, float v) { F[i] = v; });
   return F;
 }
 
 void fuse_feedback(JointHeatmaps& hm, const FeedbackPerson& p, const FeedbackFusionOptions& o) {
-  const std::vector<float> F = render_feedback_heatmaps(p, hm, o);
+  // In place over the feedback's windows only: outside them F = 0 and H + a·0 + b·H·0 = H, so the
+  // result is the one of fusing the whole rendered F (render_feedback_heatmaps), bit for bit, without
+  // allocating, clearing and sweeping 17 planes per person (measured: docs/sensor.md).
   const float a = static_cast<float>(o.a()), b = static_cast<float>(o.b());
-  for (std::size_t i = 0; i < hm.heat.size() && i < F.size(); ++i) hm.heat[i] += a * F[i] + b * hm.heat[i] * F[i];
+  const std::size_t n = std::min(hm.heat.size(), std::size_t(kCocoJoints) * hm.width * hm.height);
+  for_each_feedback_pixel(p, hm, o, [&](std::size_t i, float f) {
+    if (i < n) hm.heat[i] += a * f + b * hm.heat[i] * f;
+  });
   hm.track_id = p.track_id;
 }
 

@@ -76,6 +76,30 @@ TEST(FeedbackFusion, FeedbackJointMovesAWrongDetection) {
   EXPECT_LT((after.keypoints[kNose].px - before.keypoints[kNose].px).norm(), 1.0);
 }
 
+TEST(FeedbackFusion, InPlaceFusionEqualsFusingTheRenderedPlanesBitForBit) {
+  // fuse_feedback touches only the joints' 3σ windows; the paper's H + a·F + b·H⊙F over the whole
+  // rendered F (zero elsewhere) must give the same floats everywhere, with joints near the crop edge
+  // (clipped windows), a wide one and one without feedback.
+  const Eigen::Vector4d box(200, 100, 300, 400);
+  JointHeatmaps h = test::person_heatmaps(box);
+  Person2D ref = decode_heatmaps(h);
+  FeedbackPerson f = feedback_for(ref, 3);
+  f.joints[kNose].px = Eigen::Vector2d(box[0] - 20, box[1]);  // partly outside the crop
+  f.joints[kLWrist].cov = Eigen::Matrix2d::Identity() * 900;  // 30 px σ
+  f.joints[kRAnkle].score = 0;                                // no feedback for this joint
+  const std::vector<float> F = render_feedback_heatmaps(f, h);
+  ASSERT_EQ(F.size(), h.heat.size());
+  const FeedbackFusionOptions o;
+  const float a = static_cast<float>(o.a()), b = static_cast<float>(o.b());
+  std::vector<float> expected = h.heat;
+  for (std::size_t i = 0; i < expected.size(); ++i) expected[i] += a * F[i] + b * expected[i] * F[i];
+  fuse_feedback(h, f, o);
+  std::size_t touched = 0;
+  for (float v : F) touched += v != 0;
+  EXPECT_GT(touched, 1000u);
+  EXPECT_TRUE(h.heat == expected);
+}
+
 Camera cam() {
   Eigen::Matrix3d K;
   K << 400, 0, 319.5, 0, 400, 239.5, 0, 0, 1;
