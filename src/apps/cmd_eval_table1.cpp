@@ -27,6 +27,7 @@ struct Args {
   double delay = 0.1;
   std::string scene, rig, save_rig, trace, person_trace, only_row;
   bool no_ground_contact = false;
+  bool no_person_mask = false, own_localisation = false;
   bool json_out = false;
   double separation = 0.6;
 };
@@ -54,6 +55,8 @@ void run(const Args& a) {
   lo.feedback_delay_s = a.delay;
   lo.progress = [](int done, int total) { progress("eval table1", done, total); };
   lo.backend.pose.skeleton.ground_contact = !a.no_ground_contact;
+  if (a.no_person_mask) lo.backend.person_mask.radius = 0;
+  lo.sensor.feedback.localise_on_own_heatmap = a.own_localisation;
   if (!a.only_row.empty()) {
     std::erase_if(lo.rows, [&](const sim::LoopRow& r) { return r.name != a.only_row; });
     if (lo.rows.empty()) throw std::runtime_error("eval table1: unknown --row '" + a.only_row + "'");
@@ -191,6 +194,8 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--trace", args->trace, "Write a CSV line per row and fused frame (MPJPE, ID switches, closest persons)");
   c->add_option("--person-trace", args->person_trace, "Write a CSV line per row, fused frame and true person (match, error, worst joint, activity)");
   c->add_flag("--no-ground-contact", args->no_ground_contact, "Disable the skeleton model's ankle height factor (ablation)");
+  c->add_flag("--no-person-mask", args->no_person_mask, "Keep cloud points inside the fused persons' bodies unless their class is person (ablation; backend/person_mask.hpp)");
+  c->add_flag("--own-localisation", args->own_localisation, "Sensors take feedback joints' positions from their own heatmap, the fused peak only picks the mode (docs/simulation.md)");
   c->add_option("--row", args->only_row, "Run only this row (no_feedback, feedback, feedback_occlusion, feedback_occlusion_depth)");
   c->add_option("--separation", args->separation, "People keep their mid-hips this far apart (m; 0 = scripts alone, as before the spacing pass)")->capture_default_str();
   c->add_flag("--json", args->json_out, "Print one JSON object with the results on stdout");

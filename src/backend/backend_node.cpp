@@ -2,6 +2,8 @@
 #include "backend/backend_node.hpp"
 
 #include <chrono>
+#include <cmath>
+#include <deque>
 
 namespace edgescene {
 
@@ -18,6 +20,24 @@ struct BackendNode::Impl {
   map::MapPublisher publisher;
   Rig rig;
   long rejected_clouds = 0;
+  /// Fused persons of the recent frame sets (stamp order, ≤ person_mask.max_stamp_offset behind the
+  /// newest), for the person mask of clouds that arrive after their stamp's poses.
+  std::deque<std::pair<Stamp, std::vector<Person3D>>> recent;
+  void remember(const pose3d::PoseFrameResult& r) {
+    if (options.person_mask.radius <= 0) return;
+    recent.emplace_back(r.stamp, r.fused.persons);
+    while (!recent.empty() && to_seconds(r.stamp - recent.front().first) > options.person_mask.max_stamp_offset)
+      recent.pop_front();
+  }
+  const std::vector<Person3D>* persons_at(Stamp stamp) const {
+    const std::vector<Person3D>* best = nullptr;
+    double best_dt = options.person_mask.max_stamp_offset;
+    for (const auto& [s, persons] : recent) {
+      const double dt = std::abs(to_seconds(s - stamp));
+      if (dt <= best_dt) best_dt = dt, best = &persons;
+    }
+    return best;
+  }
 };
 
 BackendNode::BackendNode(Rig rig, const BackendNodeOptions& options, const map::VoxelMap* prior)
@@ -26,9 +46,17 @@ BackendNode::~BackendNode() = default;
 BackendNode::BackendNode(BackendNode&&) noexcept = default;
 BackendNode& BackendNode::operator=(BackendNode&&) noexcept = default;
 
-std::optional<pose3d::PoseFrameResult> BackendNode::push(const PoseView& view) { return impl_->pose.push(view); }
+std::optional<pose3d::PoseFrameResult> BackendNode::push(const PoseView& view) {
+  std::optional<pose3d::PoseFrameResult> r = impl_->pose.push(view);
+  if (r) impl_->remember(*r);
+  return r;
+}
 
-pose3d::PoseFrameResult BackendNode::process(const pose3d::FrameSet& frames) { return impl_->pose.process(frames); }
+pose3d::PoseFrameResult BackendNode::process(const pose3d::FrameSet& frames) {
+  pose3d::PoseFrameResult r = impl_->pose.process(frames);
+  impl_->remember(r);
+  return r;
+}
 
 CloudResult BackendNode::push(const SemanticCloud& cloud) {
   CloudResult r;
@@ -38,7 +66,15 @@ CloudResult BackendNode::push(const SemanticCloud& cloud) {
     return r;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  r.stats = impl_->integrator.integrate(impl_->voxels, cloud, camera->T_world_camera());
+  const std::vector<Person3D>* persons = impl_->persons_at(cloud.stamp);
+  if (persons && !persons->empty()) {
+    SemanticCloud masked = cloud;
+    r.masked_points = mask_person_points(masked, camera->T_world_camera(), *persons,
+                                         impl_->options.integrate.person_class, impl_->options.person_mask);
+    r.stats = impl_->integrator.integrate(impl_->voxels, r.masked_points ? masked : cloud, camera->T_world_camera());
+  } else {
+    r.stats = impl_->integrator.integrate(impl_->voxels, cloud, camera->T_world_camera());
+  }
   r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   r.accepted = true;
   return r;

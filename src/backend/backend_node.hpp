@@ -11,6 +11,7 @@
 #include "backend/map/occlusion_query.hpp"
 #include "backend/map/voxel_map.hpp"
 #include "backend/pose3d/pose_pipeline.hpp"
+#include "backend/person_mask.hpp"
 #include "backend/pose3d/pose_pipeline_options.hpp"
 #include "core/person.hpp"
 #include "core/rig.hpp"
@@ -25,11 +26,14 @@ struct BackendNodeOptions {
   map::OcclusionOptions occlusion;   ///< k = 2 voxels
   map::MapOutputOptions output;      ///< ≤ 1 Hz map output
   bool occlusion_flags = true;       ///< paper Table 1 row 3: feedback joints carry map occlusion flags
+  /// Cloud points inside the fused persons nearest the cloud's stamp are person points (person_mask.hpp).
+  PersonMaskOptions person_mask;
 };
 
 struct CloudResult {
   bool accepted = false;        ///< false: unknown sensor id or class-count mismatch (counted)
   map::IntegrationStats stats;
+  std::size_t masked_points = 0;  ///< points inside a fused person's body, integrated as person points
   double ms = 0;
 };
 

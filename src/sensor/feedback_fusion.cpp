@@ -72,6 +72,33 @@ void fuse_feedback(JointHeatmaps& hm, const FeedbackPerson& p, const FeedbackFus
   hm.track_id = p.track_id;
 }
 
+int localise_on_own_heatmaps(Person2D& person, const JointHeatmaps& own, const HeatmapDecoderOptions& decoder) {
+  if (own.width <= 0 || own.height <= 0 || !own.consistent()) return 0;
+  const Eigen::Matrix2d A = own.grid_to_image.leftCols<2>();
+  if (std::abs(A.determinant()) < 1e-12) return 0;
+  const Eigen::Matrix2d Ai = A.inverse();
+  const Eigen::Vector2d t = own.grid_to_image.col(2);
+  const std::size_t plane = std::size_t(own.width) * own.height;
+  int moved = 0;
+  for (int k = 0; k < kCocoJoints; ++k) {
+    Keypoint2D& kp = person.keypoints[k];
+    if (!kp.valid() || !kp.px.allFinite()) continue;
+    const Eigen::Vector2d fused = Ai * (kp.px - t);  // grid cells
+    const float* oy = own.offsets.empty() ? nullptr : own.offsets.data() + (2 * k) * plane;
+    const float* ox = own.offsets.empty() ? nullptr : own.offsets.data() + (2 * k + 1) * plane;
+    // The own peak nearest the fused one (the decoder's distance-weighted argmax around it).
+    const GridPeak g = decode_plane(own.joint(k), own.width, own.height, fused.cast<float>(), oy, ox, decoder);
+    if (!(g.conf > decoder.min_confidence) || !g.pos.allFinite()) continue;
+    const int cx = static_cast<int>(std::lround(fused.x())), cy = static_cast<int>(std::lround(fused.y()));
+    if (cx < 0 || cy < 0 || cx >= own.width || cy >= own.height) continue;
+    if (own.joint(k)[std::size_t(cy) * own.width + cx] < 0.5 * g.conf) continue;  // not on that blob
+    kp.px = own.grid_to_image * g.pos.homogeneous();
+    kp.cov = A * g.cov * A.transpose();
+    ++moved;
+  }
+  return moved;
+}
+
 int apply_occlusion(Person2D& person, const FeedbackPerson& fb) {
   int n = 0;
   for (int k = 0; k < kCocoJoints; ++k) {

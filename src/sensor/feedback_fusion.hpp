@@ -8,6 +8,7 @@
 
 #include "core/feedback.hpp"
 #include "core/person.hpp"
+#include "sensor/heatmap_decoder.hpp"
 #include "sensor/joint_heatmaps.hpp"
 
 namespace edgescene::sensor {
@@ -20,6 +21,11 @@ struct FeedbackFusionOptions {
   double w_add = 0.056256;               ///< /wfb_add (original.md §3.5)
   double w_mul = 0.876241;               ///< /wfb_mul (original.md §3.5)
   double occluded_person_fraction = 0.5; ///< unassigned feedback with n_occ/n_valid above is re-added (original.md §3.5)
+  /// Ours, off by default (the paper decodes the fused heatmap): the fused peak picks the joint's mode,
+  /// the network's own heatmap gives its position and covariance (localise_on_own_heatmaps). Measured
+  /// in docs/simulation.md (session 9): MPJPE −0.9 to −4.5 mm on three seeds, but more ID switches and a higher
+  /// reprojection error, so it is an option.
+  bool localise_on_own_heatmap = false;
   double a() const { return w_add / (1 - w_add - w_mul); }  ///< ≈ 0.833
   double b() const { return w_mul / (1 - w_add - w_mul); }  ///< ≈ 12.98
 };
@@ -36,6 +42,14 @@ std::vector<float> render_feedback_heatmaps(const FeedbackPerson& person, const 
 
 /// H ← H + a·F + b·H⊙F, per joint channel that has feedback; sets track_id.
 void fuse_feedback(JointHeatmaps& heatmaps, const FeedbackPerson& person, const FeedbackFusionOptions& options = {});
+
+/// After decoding the fused heatmaps into `person`: every valid joint whose fused peak lies on the
+/// network's own blob of that joint (own heat there ≥ half of the own peak found around it) takes
+/// the own heatmap's sub-cell peak and covariance; its fused confidence stays. The feedback then
+/// chooses between modes (a collapsed estimate and the true joint) without pulling the position of
+/// every view towards the same prediction, which would make the views' errors correlated. Returns
+/// how many joints moved. `own` is the crop's heatmaps before fusion (same grid).
+int localise_on_own_heatmaps(Person2D& person, const JointHeatmaps& own, const HeatmapDecoderOptions& decoder = {});
 
 /// Joints the feedback flags occluded take its pixel and covariance and the occluded flag (they keep
 /// the feedback score as confidence for display; occluded joints are never triangulated). Returns

@@ -74,7 +74,7 @@ struct SensorNode::Impl {
     const int H = f.image_height > 0 ? f.image_height : camera.image_size.y();
     auto t0 = clock_type::now();
     // Feedback association and heatmap fusion.
-    std::vector<JointHeatmaps> hms;
+    std::vector<JointHeatmaps> hms, own;  // own: before fusion, when localise_on_own_heatmap
     hms.reserve(f.persons.size());
     for (const auto& h : f.persons) {
       if (h.consistent() && h.width > 0 && h.height > 0) hms.push_back(h);
@@ -86,13 +86,18 @@ struct SensorNode::Impl {
       std::vector<Eigen::Vector4d> boxes;
       for (const auto& h : hms) boxes.push_back(h.box);
       assign = associate_feedback(boxes, *fb, options.feedback);
-      for (std::size_t i = 0; i < hms.size(); ++i)
-        if (assign[i] >= 0) fuse_feedback(hms[i], fb->persons[assign[i]], options.feedback);
+      if (options.feedback.localise_on_own_heatmap) own.resize(hms.size());
+      for (std::size_t i = 0; i < hms.size(); ++i) {
+        if (assign[i] < 0) continue;
+        if (options.feedback.localise_on_own_heatmap) own[i] = hms[i];
+        fuse_feedback(hms[i], fb->persons[assign[i]], options.feedback);
+      }
     }
     // Decode, occlusion replacement, human NMS.
     std::vector<Person2D> persons;
     for (std::size_t i = 0; i < hms.size(); ++i) {
       Person2D p = decode_heatmaps(hms[i], options.decoder);
+      if (i < own.size() && assign[i] >= 0) localise_on_own_heatmaps(p, own[i], options.decoder);
       for (auto& k : p.keypoints) k.conf = std::min(1.0, k.conf);  // fused heat may exceed 1
       if (assign[i] >= 0) {
         p.track_id = fb->persons[assign[i]].track_id;

@@ -76,6 +76,44 @@ TEST(FeedbackFusion, FeedbackJointMovesAWrongDetection) {
   EXPECT_LT((after.keypoints[kNose].px - before.keypoints[kNose].px).norm(), 1.0);
 }
 
+TEST(FeedbackFusion, OwnHeatmapLocalisesWhileTheFeedbackPicksTheMode) {
+  const Eigen::Vector4d box(200, 100, 300, 400);
+  JointHeatmaps h = test::person_heatmaps(box);
+  const Eigen::Vector2d truth(245, 250), wrong(285, 180);
+  std::fill(h.joint(kLWrist), h.joint(kLWrist) + 48 * 48, 0.f);
+  test::add_blob(h, kLWrist, wrong, 0.6);
+  test::add_blob(h, kLWrist, truth, 0.35);
+  // The network put the right ankle only onto the left one's place (collapsed), not where it is.
+  std::fill(h.joint(kRAnkle), h.joint(kRAnkle) + 48 * 48, 0.f);
+  test::add_blob(h, kRAnkle, Eigen::Vector2d(220, 390), 0.5);
+  const JointHeatmaps own = h;
+  const Person2D mine = decode_heatmaps(own);
+  Person2D ref = mine;
+  ref.keypoints[kLWrist].px = truth;
+  FeedbackPerson f = feedback_for(ref, 7);
+  f.joints[kNose].px += Eigen::Vector2d(12, 0);                   // the prediction is 1.5 cells off
+  f.joints[kNose].cov = Eigen::Matrix2d::Identity() * 400;
+  f.joints[kRAnkle].px = Eigen::Vector2d(260, 390);
+  fuse_feedback(h, f);
+  Person2D p = decode_heatmaps(h);
+  const double pulled = (p.keypoints[kNose].px - mine.keypoints[kNose].px).norm();
+  ASSERT_GT(pulled, 0.5) << "the fused peak leans towards the prediction";
+  ASSERT_LT((p.keypoints[kLWrist].px - truth).norm(), 4.0) << "the feedback picked the true mode";
+  const Eigen::Vector2d ankle = p.keypoints[kRAnkle].px;
+  ASSERT_GT(p.keypoints[kRAnkle].conf, 0.3) << "the feedback alone makes a peak";
+  const double nose_conf = p.keypoints[kNose].conf;
+  const int moved = localise_on_own_heatmaps(p, own);
+  EXPECT_GE(moved, 15);
+  EXPECT_LT((p.keypoints[kNose].px - mine.keypoints[kNose].px).norm(), 0.05) << "was " << pulled << " px off";
+  EXPECT_LT((p.keypoints[kNose].cov - mine.keypoints[kNose].cov).norm(), 1e-6 * mine.keypoints[kNose].cov.norm());
+  EXPECT_EQ(p.keypoints[kNose].conf, nose_conf) << "the fused confidence stays";
+  // The wrist stays on the true mode, now at the own blob's peak there, not on the distractor.
+  EXPECT_LT((p.keypoints[kLWrist].px - truth).norm(), 1.0);
+  // No own blob under the ankle's fused peak: it keeps what the fusion gave, not the collapsed blob.
+  EXPECT_EQ(p.keypoints[kRAnkle].px, ankle);
+  EXPECT_GT((ankle - Eigen::Vector2d(220, 390)).norm(), 30.0);
+}
+
 TEST(FeedbackFusion, InPlaceFusionEqualsFusingTheRenderedPlanesBitForBit) {
   // fuse_feedback touches only the joints' 3σ windows; the paper's H + a·F + b·H⊙F over the whole
   // rendered F (zero elsewhere) must give the same floats everywhere, with joints near the crop edge
