@@ -99,21 +99,36 @@ std::vector<Person3D> Tracker::update(const std::vector<Person3D>& dets, const s
   tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
                                [&](const Track& t) { return to_seconds(stamp - t.stamp) > o_.timeout; }),
                 tracks_.end());
-  // Merge duplicates seen now: the younger track is absorbed by the older (lower id).
+  // Merge duplicates: the merged track has the older (lower) id. Both seen now (the original's rule):
+  // the older keeps its state. One seen now and one not (ours, merge_unseen): the unseen track's
+  // prediction coincides with a person just measured, so the two are one person; the seen track's
+  // state goes on under the older id. Otherwise the unseen duplicate lives on until its timeout and
+  // takes the next measurement whenever it happens to be the cheaper match, switching ids back and forth.
   for (std::size_t a = 0; a < tracks_.size(); ++a)
     for (std::size_t b = a + 1; b < tracks_.size();) {
-      if (tracks_[a].stamp == stamp && tracks_[b].stamp == stamp &&
-          tracks_[a].person.mean_distance(tracks_[b].person) < o_.merge_distance) {
-        const bool keep_a = tracks_[a].id < tracks_[b].id;
-        Track& keep = keep_a ? tracks_[a] : tracks_[b];
-        const Track& gone = keep_a ? tracks_[b] : tracks_[a];
-        keep.confirmed = keep.confirmed || gone.confirmed;
-        keep.observations = std::max(keep.observations, gone.observations);
-        if (!keep_a) tracks_[a] = keep;
-        tracks_.erase(tracks_.begin() + static_cast<long>(b));
-      } else {
-        ++b;
+      const bool a_now = tracks_[a].stamp == stamp, b_now = tracks_[b].stamp == stamp;
+      bool duplicate = false;
+      if (a_now && b_now) {
+        duplicate = tracks_[a].person.mean_distance(tracks_[b].person) < o_.merge_distance;
+      } else if (o_.merge_unseen && (a_now || b_now)) {
+        const Track& seen = a_now ? tracks_[a] : tracks_[b];
+        const Track& unseen = a_now ? tracks_[b] : tracks_[a];
+        duplicate = seen.person.mean_distance(unseen.predict(stamp, 0)) < o_.merge_distance;
       }
+      if (!duplicate) {
+        ++b;
+        continue;
+      }
+      const bool older_a = tracks_[a].id < tracks_[b].id;
+      const bool state_a = a_now && b_now ? older_a : a_now;
+      Track merged = state_a ? tracks_[a] : tracks_[b];
+      const Track& other = state_a ? tracks_[b] : tracks_[a];
+      merged.id = std::min(tracks_[a].id, tracks_[b].id);
+      merged.person.id = merged.id;
+      merged.confirmed = merged.confirmed || other.confirmed;
+      merged.observations = std::max(merged.observations, other.observations);
+      tracks_[a] = std::move(merged);
+      tracks_.erase(tracks_.begin() + static_cast<long>(b));
     }
   std::vector<Person3D> out;
   for (const Track& t : tracks_)

@@ -17,6 +17,9 @@ struct TrackerOptions {
   double min_dt = 0.3;             ///< s: floor of the time scale in the cost (original)
   double timeout = 1.0;            ///< s: a track unseen this long dies (original)
   double merge_distance = 0.20;    ///< m: tracks closer on average are merged (original)
+  /// Also merge a track not seen now whose prediction lies within merge_distance of one seen now
+  /// (ours; the original merges only tracks seen in the same frame). tracker.cpp says why.
+  bool merge_unseen = true;
   int confirm_observations = 3;    ///< observations before a track is published (original: > 10 at 30 Hz)
   int instant_confirm_joints = 15; ///< … or at once with this many joints triangulated
   int instant_confirm_views = 3;   ///< … from at least this many cameras (two false detections in two

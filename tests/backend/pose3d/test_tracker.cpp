@@ -62,6 +62,48 @@ TEST(Tracker, PoorlySupportedNewTrackNeedsConfirmation) {
   }
 }
 
+Person3D shifted(const Person3D& p, const Eigen::Vector3d& d) {
+  Person3D q = p;
+  for (auto& j : q.joints) j.pos += d;
+  return q;
+}
+
+TEST(Tracker, AnUnseenDuplicateIsAbsorbedIntoTheOlderId) {
+  // One person split into two estimates 0.21 m apart on average (above the 0.2 m merge distance)
+  // makes a second track; when the next single estimate lies between them, the two are one person.
+  for (bool merge_unseen : {true, false}) {
+    TrackerOptions o;
+    o.merge_unseen = merge_unseen;
+    Tracker tracker(o);
+    auto step = [&](int f, std::vector<Person3D> d) { return tracker.update(d, tracker.assign(d, from_seconds(f / 30.0)), from_seconds(f / 30.0)); };
+    ASSERT_EQ(step(0, {at(0, 0)}).size(), 1u);
+    ASSERT_EQ(step(1, {at(0, 0), shifted(at(0, 0), {0.21, 0, 0})}).size(), 2u);
+    const auto out = step(2, {shifted(at(0, 0), {0.105, 0, 0})});
+    ASSERT_EQ(out.size(), 1u);
+    if (merge_unseen) {
+      EXPECT_EQ(tracker.tracks().size(), 1u);
+      EXPECT_EQ(out[0].id, 0) << "the older id goes on";
+      EXPECT_NEAR(out[0].joints[kMidHip].pos.x(), 0.105, 1e-9) << "with the state just measured";
+      EXPECT_EQ(tracker.births(), 2);
+    } else {
+      EXPECT_EQ(tracker.tracks().size(), 2u) << "the original keeps the unseen duplicate until its timeout";
+    }
+  }
+}
+
+TEST(Tracker, AnUnseenPersonBesideAnotherIsNotMerged) {
+  Tracker tracker;
+  auto step = [&](int f, std::vector<Person3D> d) { return tracker.update(d, tracker.assign(d, from_seconds(f / 30.0)), from_seconds(f / 30.0)); };
+  const auto first = step(0, {at(0, 0), at(0, 1.0)});
+  ASSERT_EQ(first.size(), 2u);
+  for (int f = 1; f < 10; ++f) step(f, {at(0, 0)});  // the second person is hidden for 0.3 s
+  EXPECT_EQ(tracker.tracks().size(), 2u);
+  const auto back = step(10, {at(0, 0), at(0, 1.0)});
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[0].id, first[0].id);
+  EXPECT_EQ(back[1].id, first[1].id);
+}
+
 TEST(Tracker, VelocityPredictsConstantMotion) {
   Tracker tracker;
   for (int f = 0; f < 10; ++f) {
