@@ -4,6 +4,7 @@
 
 #include "backend/pose3d/epipolar_geometry.hpp"
 #include "backend/pose3d/pose_pipeline_options.hpp"
+#include "backend/pose3d/view_support.hpp"
 
 namespace edgescene::pose3d {
 
@@ -70,7 +71,19 @@ PoseFrameResult PosePipeline::Impl::process(const FrameSet& frames) {
   std::vector<Person3D> persons = triangulate_all(hyps, views, rig, options.triangulation);
   result.timings.triangulate_ms = ms_since(t);
 
-  const std::vector<int> assignment = tracker.assign(persons, frames.stamp);
+  std::vector<int> assignment = tracker.assign(persons, frames.stamp);
+  if (options.min_birth_support > 0) {
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < persons.size(); ++i) {
+      const bool ghost = assignment[i] < 0 &&
+                         persons[i].views < options.min_birth_support * cameras_in_view(persons[i], rig);
+      if (ghost) continue;
+      persons[kept] = std::move(persons[i]);
+      assignment[kept++] = assignment[i];
+    }
+    persons.resize(kept);
+    assignment.resize(kept);
+  }
   result.timings.track_ms = ms_since(t);
   for (std::size_t i = 0; i < persons.size(); ++i) {
     if (assignment[i] >= 0) {

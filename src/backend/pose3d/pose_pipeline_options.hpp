@@ -20,6 +20,10 @@ struct PosePipelineOptions {
   TrackerOptions tracker;
   PredictorOptions predictor;
   FeedbackOptions feedback;
+  /// A person no track claims starts a track only when it was seen by at least this share of the
+  /// cameras whose image it falls in (ours, view_support.hpp; 0 = off). Tracked persons are never
+  /// dropped by it: an occluded person keeps its track.
+  double min_birth_support = 0.4;
 };
 
 }  // namespace edgescene::pose3d
