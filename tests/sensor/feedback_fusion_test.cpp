@@ -56,14 +56,19 @@ TEST(FeedbackFusion, RenderedPeakSitsAtTheFeedbackPixel) {
   EXPECT_EQ(*std::max_element(F.begin() + 48 * 48, F.begin() + 2 * 48 * 48), 0.f);
 }
 
-TEST(FeedbackFusion, FeedbackJointMovesAWrongDetection) {
-  const Eigen::Vector4d box(200, 100, 300, 400);
-  JointHeatmaps h = test::person_heatmaps(box);
-  // The network puts the left wrist on a distractor (0.6) and only weakly at the true place (0.35).
-  const Eigen::Vector2d truth(245, 250), wrong(285, 180);
+// A person whose left wrist the network puts on a distractor (0.6) and only weakly at the true place (0.35).
+const Eigen::Vector2d kWristTruth(245, 250), kWristDistractor(285, 180);
+JointHeatmaps wrist_on_a_distractor() {
+  JointHeatmaps h = test::person_heatmaps(Eigen::Vector4d(200, 100, 300, 400));
   std::fill(h.joint(kLWrist), h.joint(kLWrist) + 48 * 48, 0.f);
-  test::add_blob(h, kLWrist, wrong, 0.6);
-  test::add_blob(h, kLWrist, truth, 0.35);
+  test::add_blob(h, kLWrist, kWristDistractor, 0.6);
+  test::add_blob(h, kLWrist, kWristTruth, 0.35);
+  return h;
+}
+
+TEST(FeedbackFusion, FeedbackJointMovesAWrongDetection) {
+  JointHeatmaps h = wrist_on_a_distractor();
+  const Eigen::Vector2d truth = kWristTruth, wrong = kWristDistractor;
   const Person2D before = decode_heatmaps(h);
   ASSERT_LT((before.keypoints[kLWrist].px - wrong).norm(), 4.0);
   Person2D ref = before;
@@ -77,12 +82,8 @@ TEST(FeedbackFusion, FeedbackJointMovesAWrongDetection) {
 }
 
 TEST(FeedbackFusion, OwnHeatmapLocalisesWhileTheFeedbackPicksTheMode) {
-  const Eigen::Vector4d box(200, 100, 300, 400);
-  JointHeatmaps h = test::person_heatmaps(box);
-  const Eigen::Vector2d truth(245, 250), wrong(285, 180);
-  std::fill(h.joint(kLWrist), h.joint(kLWrist) + 48 * 48, 0.f);
-  test::add_blob(h, kLWrist, wrong, 0.6);
-  test::add_blob(h, kLWrist, truth, 0.35);
+  JointHeatmaps h = wrist_on_a_distractor();
+  const Eigen::Vector2d truth = kWristTruth;
   // The network put the right ankle only onto the left one's place (collapsed), not where it is.
   std::fill(h.joint(kRAnkle), h.joint(kRAnkle) + 48 * 48, 0.f);
   test::add_blob(h, kRAnkle, Eigen::Vector2d(220, 390), 0.5);
