@@ -10,7 +10,11 @@
 namespace edgescene::pose3d {
 
 /// Cameras of `rig` in whose image the person's centre (mid-hip, else the mean of its valid joints)
-/// projects, at least `min_depth` m in front of the camera. 0 for a person without valid joints.
-int cameras_in_view(const Person3D& person, const Rig& rig, double min_depth = 0.1);
+/// projects, at least 0.1 m in front, and near enough that a 1.7 m person would be ≥ `min_height_px`
+/// tall there (f_y · 1.7 / z). The last condition keeps cameras a detector cannot see the person from
+/// out of the count: in a 60 m long factory hall the cameras at the far end still have the person in
+/// their image, but at 12 px. 20 px: CenterNet's smallest person boxes (sim/perception_model.hpp).
+/// 0 for a person without valid joints.
+int cameras_in_view(const Person3D& person, const Rig& rig, double min_height_px = 20);
 
 }  // namespace edgescene::pose3d

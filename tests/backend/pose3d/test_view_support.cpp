@@ -22,7 +22,8 @@ TEST(ViewSupport, CountsTheCamerasWhoseImageThePersonFallsIn) {
   cam0.cameras = {rig.cameras[0]};
   cam4.cameras = {rig.cameras[4]};
   EXPECT_EQ(cameras_in_view(far, cam0), 0);
-  EXPECT_EQ(cameras_in_view(far, cam4), 1);
+  EXPECT_EQ(cameras_in_view(far, cam4), 1);  // 34 m away at f = 800 px: 40 px tall
+  EXPECT_EQ(cameras_in_view(far, cam4, 45), 0) << "too small there for a detector to find";
   Person3D none = p;
   for (auto& j : none.joints) j.conf = 0;
   EXPECT_EQ(cameras_in_view(none, rig), 0);
