@@ -159,6 +159,7 @@ void LiveBackend::make_status() {  // backend thread
                      {"clouds_integrated", service_->clouds_integrated()},
                      {"clouds_dropped", service_->clouds_dropped()},
                      {"integrate_ms_total", service_->integrate_ms_total()},
+                     {"cloud_points_masked", service_->masked_points()},
                      {"integrate_ms_max", service_->integrate_ms_max()},
                      {"map_updates", service_->map_updates()},
                      {"map_update_ms_max", service_->map_update_ms_max()},

@@ -20,13 +20,13 @@ struct BackendNode::Impl {
   map::MapPublisher publisher;
   Rig rig;
   long rejected_clouds = 0;
-  /// Fused persons of the recent frame sets (stamp order, ≤ person_mask.max_stamp_offset behind the
-  /// newest), for the person mask of clouds that arrive after their stamp's poses.
+  /// Fused persons of the recent frame sets (stamp order, ≤ person_mask.history behind the newest),
+  /// for the person mask of clouds that are integrated after their stamp's poses.
   std::deque<std::pair<Stamp, std::vector<Person3D>>> recent;
   void remember(const pose3d::PoseFrameResult& r) {
     if (options.person_mask.radius <= 0) return;
     recent.emplace_back(r.stamp, r.fused.persons);
-    while (!recent.empty() && to_seconds(r.stamp - recent.front().first) > options.person_mask.max_stamp_offset)
+    while (!recent.empty() && to_seconds(r.stamp - recent.front().first) > options.person_mask.history)
       recent.pop_front();
   }
   const std::vector<Person3D>* persons_at(Stamp stamp) const {

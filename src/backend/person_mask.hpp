@@ -24,6 +24,9 @@ struct PersonMaskOptions {
   double radius = 0.25;
   /// s: poses further than this from the cloud's stamp are not used (the people have moved on).
   double max_stamp_offset = 0.2;
+  /// s of fused frame sets kept for clouds that reach the map late: the networked backend integrates
+  /// clouds in slices between frame sets, so a slice may go in ~0.5 s after its stamp.
+  double history = 2.0;
 };
 
 /// Sets the class row of every point of `cloud` (sensor frame, at pose T_world_sensor) that lies within

@@ -140,6 +140,7 @@ void BackendService::integrate_slice(std::size_t max_points) {
       r = node_.push(slice);
     }
     integrate_ms_ += r.ms;
+    masked_points_ += static_cast<long>(r.masked_points);
     integrate_ms_max_ = std::max(integrate_ms_max_, r.ms);
     pending_offset_ += n;
     max_points -= std::min(max_points, std::max<std::size_t>(n, 1));

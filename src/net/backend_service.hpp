@@ -76,6 +76,8 @@ class BackendService {
   long clouds_integrated() const { return clouds_integrated_; }
   long clouds_dropped() const { return clouds_dropped_; }
   double integrate_ms_total() const { return integrate_ms_; }
+  /// Cloud points inside tracked persons' bodies, integrated as person points (backend/person_mask.hpp).
+  long masked_points() const { return masked_points_; }
   double integrate_ms_max() const { return integrate_ms_max_; }
   /// Integrates every pending cloud now (end of a run / replay).
   void flush_clouds();
@@ -111,6 +113,7 @@ class BackendService {
   std::size_t pending_offset_ = 0;  // points of the front cloud already integrated
   long clouds_integrated_ = 0, clouds_dropped_ = 0;
   double integrate_ms_ = 0, integrate_ms_max_ = 0;
+  long masked_points_ = 0;
   long map_updates_ = 0;
   double map_update_ms_max_ = 0;
   // Tracing only: each sensor's recent pose lists (stamp → off the socket, decoded), and the traces.

@@ -103,8 +103,16 @@ TEST(BackendNode, CloudPointsOnATrackedPersonAreNotStoredButTheRoomIs) {
       EXPECT_EQ(r.masked_points, 1u);
       EXPECT_FALSE(chest_stored) << "a remnant on the tracked person must not enter the map";
       EXPECT_EQ(r.stats.person_points, 1u);
+      // A cloud integrated late (the networked backend works in slices) still finds its stamp's poses.
+      for (int f = 5; f < 35; ++f) {
+        pose3d::FrameSet set;
+        set.stamp = from_seconds(f / 30.0);
+        for (const auto& cam : rig.cameras) set.views.push_back(test::project_view(cam, {truth}, set.stamp));
+        node.process(set);
+      }
+      EXPECT_EQ(node.push(cloud_at(last + from_seconds(0.02))).masked_points, 1u) << "1 s of frame sets later";
       // Poses too far from the cloud's stamp are not used: the person may have left.
-      const CloudResult late = node.push(cloud_at(last + from_seconds(1.0)));
+      const CloudResult late = node.push(cloud_at(from_seconds(34 / 30.0) + from_seconds(1.0)));
       EXPECT_EQ(late.masked_points, 0u);
       EXPECT_TRUE(node.map().occupied(node.map().index_of(chest)));
     } else {
