@@ -72,10 +72,12 @@ PoseFrameResult PosePipeline::Impl::process(const FrameSet& frames) {
   result.timings.triangulate_ms = ms_since(t);
 
   std::vector<int> assignment = tracker.assign(persons, frames.stamp);
-  if (options.min_birth_support > 0) {
+  {
+    // Drop duplicates of persons a track claims, and births too few of the cameras in view support.
     std::size_t kept = 0;
     for (std::size_t i = 0; i < persons.size(); ++i) {
-      const bool ghost = assignment[i] < 0 &&
+      if (assignment[i] == Tracker::kDuplicate) continue;
+      const bool ghost = assignment[i] < 0 && options.min_birth_support > 0 &&
                          persons[i].views < options.min_birth_support * cameras_in_view(persons[i], rig);
       if (ghost) continue;
       persons[kept] = std::move(persons[i]);

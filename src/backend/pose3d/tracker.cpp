@@ -37,7 +37,24 @@ std::vector<int> Tracker::assign(const std::vector<Person3D>& dets, Stamp stamp)
       if (n) C(d, t) = sum / n;
     }
   }
-  return solve_assignment(C, o_.max_cost);
+  std::vector<int> a = solve_assignment(C, o_.max_cost);
+  if (o_.min_separation <= 0) return a;
+  // Pelvis gating: the cost compares all joints, so an estimate with a few wild limbs misses its own
+  // track and would open a second one beside it; the two then take turns (an id switch each time).
+  auto hip = [](const Person3D& p) -> const Joint3D& { return p.joints[kMidHip]; };
+  std::vector<bool> claimed(T, false);
+  for (int t : a)
+    if (t >= 0) claimed[t] = true;
+  for (int d = 0; d < D; ++d) {
+    if (a[d] >= 0 || !hip(dets[d]).valid()) continue;
+    const Eigen::Vector2d h = hip(dets[d]).pos.head<2>();
+    auto near = [&](const Joint3D& j) { return j.valid() && (j.pos.head<2>() - h).norm() < o_.min_separation; };
+    for (int e = 0; e < D && a[d] == -1; ++e)
+      if (e != d && a[e] >= 0 && near(hip(dets[e]))) a[d] = kDuplicate;
+    for (int t = 0; t < T && a[d] == -1; ++t)
+      if (!claimed[t] && near(hip(tracks_[t].predict(stamp, 0)))) a[d] = t, claimed[t] = true;
+  }
+  return a;
 }
 
 SkeletonPrior Tracker::prior(int index, Stamp stamp) const {
@@ -53,6 +70,7 @@ std::vector<Person3D> Tracker::update(const std::vector<Person3D>& dets, const s
   for (std::size_t d = 0; d < dets.size(); ++d) {
     const Person3D& det = dets[d];
     const int ti = assignment[d];
+    if (ti == kDuplicate) continue;
     if (ti < 0) {
       Track tr;
       tr.id = next_id_++;

@@ -20,6 +20,10 @@ struct TrackerOptions {
   /// Also merge a track not seen now whose prediction lies within merge_distance of one seen now
   /// (ours; the original merges only tracks seen in the same frame). tracker.cpp says why.
   bool merge_unseen = true;
+  /// m on the floor plane (ours; 0 = off): two people's pelvises are never this close. A detection the
+  /// cost leaves unassigned whose mid-hip lies this near a track's prediction belongs to that track
+  /// when no other detection claims it, and is a duplicate (kDuplicate) of the detection that does.
+  double min_separation = 0.3;
   int confirm_observations = 3;    ///< observations before a track is published (original: > 10 at 30 Hz)
   int instant_confirm_joints = 15; ///< … or at once with this many joints triangulated
   int instant_confirm_views = 3;   ///< … from at least this many cameras (two false detections in two
@@ -49,7 +53,9 @@ class Tracker {
  public:
   explicit Tracker(TrackerOptions options = {}) : o_(options) {}
 
-  /// For each detection the index of its track in tracks(), or -1 (new).
+  static constexpr int kDuplicate = -2;
+  /// For each detection the index of its track in tracks(), -1 (new), or kDuplicate: within
+  /// min_separation of a detection a track claims (the caller drops it; update() ignores it).
   std::vector<int> assign(const std::vector<Person3D>& detections, Stamp stamp) const;
   /// Warm start and temporal prior of the skeleton model for a matched track.
   SkeletonPrior prior(int track_index, Stamp stamp) const;

@@ -70,10 +70,12 @@ Person3D shifted(const Person3D& p, const Eigen::Vector3d& d) {
 
 TEST(Tracker, AnUnseenDuplicateIsAbsorbedIntoTheOlderId) {
   // One person split into two estimates 0.21 m apart on average (above the 0.2 m merge distance)
-  // makes a second track; when the next single estimate lies between them, the two are one person.
+  // makes a second track (without the pelvis gate); when the next single estimate lies between
+  // them, the two are one person.
   for (bool merge_unseen : {true, false}) {
     TrackerOptions o;
     o.merge_unseen = merge_unseen;
+    o.min_separation = 0;  // the pelvis gate would mark the second estimate a duplicate at once
     Tracker tracker(o);
     auto step = [&](int f, std::vector<Person3D> d) { return tracker.update(d, tracker.assign(d, from_seconds(f / 30.0)), from_seconds(f / 30.0)); };
     ASSERT_EQ(step(0, {at(0, 0)}).size(), 1u);
@@ -102,6 +104,57 @@ TEST(Tracker, AnUnseenPersonBesideAnotherIsNotMerged) {
   ASSERT_EQ(back.size(), 2u);
   EXPECT_EQ(back[0].id, first[0].id);
   EXPECT_EQ(back[1].id, first[1].id);
+}
+
+// The same pelvis, but every joint except the hips 1.5 m off: too far for the joint cost (> 1).
+Person3D wild_limbs(const Person3D& p) {
+  Person3D q = p;
+  for (int j = 0; j < kNumJoints; ++j)
+    if (j != kLHip && j != kRHip && j != kMidHip) q.joints[j].pos.x() += 1.5;
+  return q;
+}
+
+TEST(Tracker, AnEstimateWithWildLimbsKeepsItsTrackByThePelvis) {
+  for (double separation : {0.3, 0.0}) {
+    TrackerOptions o;
+    o.min_separation = separation;
+    Tracker tracker(o);
+    for (int f = 0; f < 3; ++f) {
+      const std::vector<Person3D> d = {at(0, 0)};
+      tracker.update(d, tracker.assign(d, from_seconds(f / 30.0)), from_seconds(f / 30.0));
+    }
+    const std::vector<Person3D> d = {wild_limbs(at(0.05, 0))};
+    const auto a = tracker.assign(d, from_seconds(3 / 30.0));
+    ASSERT_EQ(a.size(), 1u);
+    if (separation > 0) {
+      EXPECT_EQ(a[0], 0) << "the pelvis 5 cm from the track's: that person";
+      tracker.update(d, a, from_seconds(3 / 30.0));
+      EXPECT_EQ(tracker.births(), 1);
+    } else {
+      EXPECT_EQ(a[0], -1) << "the original: a new track beside the old one";
+    }
+  }
+}
+
+TEST(Tracker, ADuplicateBesideAClaimedDetectionIsMarkedAndIgnored) {
+  Tracker tracker;
+  for (int f = 0; f < 3; ++f) {
+    const std::vector<Person3D> d = {at(0, 0), at(0, 2)};
+    tracker.update(d, tracker.assign(d, from_seconds(f / 30.0)), from_seconds(f / 30.0));
+  }
+  // Frame 3: both persons, plus a second estimate of the first with its pelvis 0.1 m off.
+  const std::vector<Person3D> d = {at(0, 0), wild_limbs(at(0.1, 0)), at(0, 2)};
+  const auto a = tracker.assign(d, from_seconds(3 / 30.0));
+  ASSERT_EQ(a.size(), 3u);
+  EXPECT_GE(a[0], 0);
+  EXPECT_EQ(a[1], Tracker::kDuplicate);
+  EXPECT_GE(a[2], 0);
+  const auto out = tracker.update(d, a, from_seconds(3 / 30.0));
+  EXPECT_EQ(out.size(), 2u);
+  EXPECT_EQ(tracker.births(), 2) << "a duplicate opens no track";
+  // Two real people 0.5 m apart are not duplicates.
+  const std::vector<Person3D> close = {at(0, 0), wild_limbs(at(0, 0.5)), at(0, 2)};
+  for (int k : tracker.assign(close, from_seconds(4 / 30.0))) EXPECT_NE(k, Tracker::kDuplicate);
 }
 
 TEST(Tracker, VelocityPredictsConstantMotion) {
