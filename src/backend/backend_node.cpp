@@ -66,15 +66,13 @@ CloudResult BackendNode::push(const SemanticCloud& cloud) {
     return r;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<Person3D>* persons = impl_->persons_at(cloud.stamp);
-  if (persons && !persons->empty()) {
-    SemanticCloud masked = cloud;
+  SemanticCloud masked;
+  if (const std::vector<Person3D>* persons = impl_->persons_at(cloud.stamp); persons && !persons->empty()) {
+    masked = cloud;
     r.masked_points = mask_person_points(masked, camera->T_world_camera(), *persons,
                                          impl_->options.integrate.person_class, impl_->options.person_mask);
-    r.stats = impl_->integrator.integrate(impl_->voxels, r.masked_points ? masked : cloud, camera->T_world_camera());
-  } else {
-    r.stats = impl_->integrator.integrate(impl_->voxels, cloud, camera->T_world_camera());
   }
+  r.stats = impl_->integrator.integrate(impl_->voxels, r.masked_points ? masked : cloud, camera->T_world_camera());
   r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   r.accepted = true;
   return r;

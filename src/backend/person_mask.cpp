@@ -22,8 +22,7 @@ Eigen::AlignedBox3d body_box(const Person3D& person, double radius) {
   return box;
 }
 
-}  // namespace
-
+/// True when point `p` (world frame) is within `radius` of a valid joint or bone of `person`.
 bool inside_person(const Person3D& person, const Eigen::Vector3d& p, double radius) {
   const double r2 = radius * radius;
   for (const Joint3D& j : person.joints)
@@ -35,6 +34,8 @@ bool inside_person(const Person3D& person, const Eigen::Vector3d& p, double radi
   }
   return false;
 }
+
+}  // namespace
 
 std::size_t mask_person_points(SemanticCloud& cloud, const Eigen::Isometry3d& T_world_sensor,
                                const std::vector<Person3D>& persons, int person_class,

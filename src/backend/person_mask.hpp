@@ -36,7 +36,4 @@ std::size_t mask_person_points(SemanticCloud& cloud, const Eigen::Isometry3d& T_
                                const std::vector<Person3D>& persons, int person_class,
                                const PersonMaskOptions& options = {});
 
-/// True when point `p` (world frame) is within `radius` of a valid joint or bone of `person`.
-bool inside_person(const Person3D& person, const Eigen::Vector3d& p, double radius);
-
 }  // namespace edgescene

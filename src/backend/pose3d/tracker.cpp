@@ -22,10 +22,12 @@ std::vector<int> Tracker::assign(const std::vector<Person3D>& dets, Stamp stamp)
   const int T = static_cast<int>(tracks_.size()), D = static_cast<int>(dets.size());
   if (T == 0 || D == 0) return std::vector<int>(D, -1);
   Eigen::MatrixXd C = Eigen::MatrixXd::Constant(D, T, 1e6);
+  std::vector<Joint3D> predicted_hip(T);  // for the pelvis gate below
   for (int t = 0; t < T; ++t) {
     const Track& tr = tracks_[t];
     const double dt = std::max(o_.min_dt, to_seconds(stamp - tr.stamp));
     const Person3D pred = tr.predict(stamp, 0);
+    predicted_hip[t] = pred.joints[kMidHip];
     for (int d = 0; d < D; ++d) {
       double sum = 0;
       int n = 0;
@@ -52,7 +54,7 @@ std::vector<int> Tracker::assign(const std::vector<Person3D>& dets, Stamp stamp)
     for (int e = 0; e < D && a[d] == -1; ++e)
       if (e != d && a[e] >= 0 && near(hip(dets[e]))) a[d] = kDuplicate;
     for (int t = 0; t < T && a[d] == -1; ++t)
-      if (!claimed[t] && near(hip(tracks_[t].predict(stamp, 0)))) a[d] = t, claimed[t] = true;
+      if (!claimed[t] && near(predicted_hip[t])) a[d] = t, claimed[t] = true;
   }
   return a;
 }
