@@ -115,6 +115,7 @@ void run(const Args& a) {
                     {"seated_share", r.seated_share},
                     {"joints_over_100mm", r.joints_over_100mm},
                     {"moved_object_residual", r.moved_object_residual},
+                    {"moved_object_voxels_before", r.moved_object_voxels_before},
                     {"reproj_px", reproj},
                     {"mpjpe_mm", r.mpjpe_mm},
                     {"id_switches", r.id_switches},
@@ -172,7 +173,8 @@ void run(const Args& a) {
   std::printf("map class accuracy (occupied voxels): %.1f %% (observed only: %.1f %%, %ld voxels, %ld phantom)\n",
               last.map.accuracy(), last.map.observed_accuracy(), last.map.voxels, last.map.phantom);
   if (!res.moved_object.empty())
-    std::printf("moved object %s: gone from its old place after %s map updates\n", res.moved_object.c_str(),
+    std::printf("moved object %s (%ld voxels): gone from its old place after %s map updates that saw the move\n",
+                res.moved_object.c_str(), last.moved_object_voxels_before,
                 last.moved_object_updates_to_clear >= 0 ? std::to_string(last.moved_object_updates_to_clear).c_str()
                                                         : "(not within the run)");
   std::vector<std::vector<std::string>> times;

@@ -51,6 +51,7 @@ struct RowState {
   double seated_sum = 0, other_sum = 0;
   long seated_n = 0, other_n = 0;
   int updates_after_move = 0;
+  bool move_observed = false;  ///< a cloud captured at or after the move has been integrated
   bool cleared = false;
   int index = 0;
   std::map<int, int> last_pid;  ///< true person → fused id at its last match (for the trace)
@@ -233,21 +234,32 @@ ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOpti
           for (const auto& kp : p.keypoints) s.result.occluded_joints_reported += kp.occluded;
         views[c] = so.poses;
         if (auto res = s.backend->push(so.poses)) handle(s, *res, k);
-        if (so.cloud) s.sum.map_ms += s.backend->push(*so.cloud).ms;
+        if (so.cloud) {
+          s.sum.map_ms += s.backend->push(*so.cloud).ms;
+          s.move_observed |= move && f.time_s >= move->at_s;
+        }
       }
       s.views.erase(s.views.begin(), s.views.lower_bound(k - 15));
-      // The moved object: map outputs after the move until its old place holds none of its class.
-      if (auto update = s.backend->map_update(f.stamp); update && move && f.time_s >= move->at_s && !s.cleared) {
-        ++s.updates_after_move;
+      // The moved object: map outputs after the move until its old place holds none of its class. An
+      // output made before any cloud of the moved scene reached the map cannot show the move (with the
+      // 1 Hz output in phase with the move at t = 10 s, one is published at the very frame of the move),
+      // so the count starts with the first output that holds such a cloud.
+      auto update = s.backend->map_update(f.stamp);
+      if (update && move && !s.cleared) {
         long residual = 0;
         for (const auto& v : update->voxels) {
           const Eigen::Vector3d p = v.position.cast<double>();
           residual += v.cls == moved_class && inside(old_place, p, 0.05) && !inside(new_place, p, 0.05);
         }
-        s.result.moved_object_residual.push_back(residual);
-        if (residual == 0) {
-          s.cleared = true;
-          s.result.moved_object_updates_to_clear = s.updates_after_move;
+        if (!s.move_observed) {
+          s.result.moved_object_voxels_before = residual;
+        } else {
+          ++s.updates_after_move;
+          s.result.moved_object_residual.push_back(residual);
+          if (residual == 0) {
+            s.cleared = true;
+            s.result.moved_object_updates_to_clear = s.updates_after_move;
+          }
         }
       }
     }

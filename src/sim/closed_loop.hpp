@@ -95,9 +95,11 @@ struct RowResult {
   long readded = 0, feedback_used = 0, occluded_joints_reported = 0;
   ComponentTimes ms_per_frame;
   /// Map updates (1 Hz outputs) after the move until no voxel of the moved object's class stays in its
-  /// old place (−1: never within the run, or no move in the run).
+  /// old place (−1: never within the run, or no move in the run). Counted from the first output that
+  /// holds a cloud captured after the move; outputs before it cannot show the move.
   int moved_object_updates_to_clear = -1;
   std::vector<long> moved_object_residual;  ///< voxels of its class left in the old place, per update after the move
+  long moved_object_voxels_before = -1;     ///< the same count in the last output before the move was seen
   std::array<double, 8> mpjpe_class_mm{};  ///< MPJPE per JointClass (kOther unused: COCO-17 only)
   double median_joint_error_mm = 0;          ///< median over all matched joints
   double joints_over_100mm = 0;              ///< share of matched joints more than 10 cm off

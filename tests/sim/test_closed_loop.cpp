@@ -4,6 +4,7 @@
 #include "sensor/sensor_node.hpp"
 #include "sensor/sensor_node_options.hpp"
 #include "sim/closed_loop.hpp"
+#include "sim/hall_rig.hpp"
 
 namespace edgescene::sim {
 namespace {
@@ -101,6 +102,36 @@ TEST(ClosedLoop, SameSeedSameTable) {
   }
   EXPECT_GT(a.rows[1].feedback_used, 0);
   EXPECT_EQ(a.rows[0].feedback_used, 0);
+}
+
+// The hall's chair carried away at t = 2 s, in phase with the 1 Hz map output: the output published at
+// the very frame of the move holds no cloud of the moved scene and is not counted; the chair, mapped
+// before, is gone from its old place within the 3 updates issue 5 allows.
+TEST(ClosedLoop, MovedChairIsCountedFromTheFirstOutputThatSawTheMove) {
+  HallScene scene = default_hall();
+  ASSERT_FALSE(scene.moves.empty());
+  scene.moves.resize(1);
+  scene.moves[0].at_s = 2.0;
+  RigExtras extras;
+  Rig rig = make_hall_rig(scene, {}, &extras);  // the paper's 20 cameras, 4 RGB-D
+  VirtualNetworkOptions no;
+  no.seed = no.people.seed = 2;
+  no.people.persons = 3;
+  no.thermal = false;
+  VirtualSensorNetwork net(std::move(scene), std::move(rig), std::move(extras), no);
+  ClosedLoopOptions o;
+  o.frames = 30 * 7;
+  o.rows = {table1_rows().back()};
+  const ClosedLoopResult res = run_closed_loop(net, o);
+  const RowResult& r = res.rows.at(0);
+  EXPECT_GE(r.moved_object_voxels_before, 20) << "the chair was mapped before the move";
+  ASSERT_FALSE(r.moved_object_residual.empty());
+  EXPECT_LT(r.moved_object_residual.front(), r.moved_object_voxels_before)
+      << "the first counted output already holds a cloud of the moved scene";
+  EXPECT_GE(r.moved_object_updates_to_clear, 1);
+  EXPECT_LE(r.moved_object_updates_to_clear, 3);
+  EXPECT_EQ(static_cast<int>(r.moved_object_residual.size()), r.moved_object_updates_to_clear);
+  EXPECT_EQ(r.moved_object_residual.back(), 0);
 }
 
 }  // namespace
