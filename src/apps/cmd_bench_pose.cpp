@@ -54,6 +54,7 @@ struct BenchPoseArgs {
   double miss_probability = sim::DetectionOptions{}.miss_probability;
   double false_positive_rate = sim::DetectionOptions{}.false_positive_rate;
   bool no_pin = false;
+  bool no_motion_filter = false;
   bool json_out = false;
 };
 
@@ -204,7 +205,9 @@ json run_point(const BenchPoseArgs& a, const Setup& setup, int cameras, int pers
   so.detection.miss_probability = a.miss_probability;
   so.detection.false_positive_rate = a.false_positive_rate;
   const sim::PoseScene scene(rig, area, setup.clips, so);
-  pose3d::PosePipeline pipeline(rig);
+  pose3d::PosePipelineOptions po;
+  po.tracker.motion_filter = !a.no_motion_filter;
+  pose3d::PosePipeline pipeline(rig, po);
 
   std::vector<double> ms;
   ms.reserve(static_cast<std::size_t>(a.frames));
@@ -418,6 +421,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--miss", a->miss_probability, "Probability that a visible joint is not reported (default 0.05)");
   c->add_option("--false-positives", a->false_positive_rate, "False persons per view and frame (default 0.02)");
   c->add_flag("--no-pin", a->no_pin, "Do not pin the process to one core");
+  c->add_flag("--no-motion-filter", a->no_motion_filter, "The tracker's joint velocities as the original's (TrackerOptions::motion_filter off)");
   c->add_flag("--json", a->json_out, "Print one JSON object with the results on stdout");
   c->callback([a] { run(*a); });
 });

@@ -27,7 +27,8 @@ struct Args {
   double delay = 0.1;
   std::string scene, rig, save_rig, trace, person_trace, only_row;
   bool no_ground_contact = false;
-  bool no_person_mask = false, own_localisation = false, no_birth_support = false, no_pelvis_gate = false, no_merge_unseen = false;
+  bool no_person_mask = false, own_localisation = false, no_birth_support = false, no_pelvis_gate = false, no_merge_unseen = false,
+       no_motion_filter = false;
   bool json_out = false;
   double separation = 0.6;
 };
@@ -59,6 +60,7 @@ void run(const Args& a) {
   if (a.no_birth_support) lo.backend.pose.min_birth_support = 0;
   if (a.no_pelvis_gate) lo.backend.pose.tracker.min_separation = 0;
   if (a.no_merge_unseen) lo.backend.pose.tracker.merge_unseen = false;
+  if (a.no_motion_filter) lo.backend.pose.tracker.motion_filter = false;
   lo.sensor.feedback.localise_on_own_heatmap = a.own_localisation;
   if (!a.only_row.empty()) {
     std::erase_if(lo.rows, [&](const sim::LoopRow& r) { return r.name != a.only_row; });
@@ -201,6 +203,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_flag("--no-ground-contact", args->no_ground_contact, "Disable the skeleton model's ankle height factor (ablation)");
   c->add_flag("--no-person-mask", args->no_person_mask, "Keep cloud points inside the fused persons' bodies unless their class is person (ablation; backend/person_mask.hpp)");
   c->add_flag("--no-birth-support", args->no_birth_support, "New tracks need no share of the cameras in view to have seen them (ablation; backend/pose3d/view_support.hpp)");
+  c->add_flag("--no-motion-filter", args->no_motion_filter, "Joint velocities from the last 3 differences and a fixed temporal sigma, as the original (ablation; TrackerOptions::motion_filter)");
   c->add_flag("--no-merge-unseen", args->no_merge_unseen, "The tracker merges only duplicates seen in the same frame, as the original (ablation; TrackerOptions::merge_unseen)");
   c->add_flag("--no-pelvis-gate", args->no_pelvis_gate, "The tracker assigns by the joint cost alone, as the original (ablation; TrackerOptions::min_separation)");
   c->add_flag("--own-localisation", args->own_localisation, "Sensors take feedback joints' positions from their own heatmap, the fused peak only picks the mode (docs/simulation.md)");

@@ -152,7 +152,8 @@ bool refine_skeleton(Person3D& person, const SkeletonPrior* prior, const Skeleto
       X[j] = m.pos;
       active[j] = true;
       F[j].add(m.pos, m.cov);
-      if (o.temporal && recent) F[j].add(prior->predicted.joints[j].pos, temporal_cov);
+      if (o.temporal && recent)
+        F[j].add(prior->predicted.joints[j].pos, prior->motion_covariance ? prior->predicted.joints[j].cov : temporal_cov);
     } else if (recent) {
       X[j] = prior->predicted.joints[j].pos;
       active[j] = carried[j] = true;

@@ -23,7 +23,7 @@ struct SkeletonModelOptions {
   SkeletonSolver solver = SkeletonSolver::kTreeGaussNewton;
   double bone_loss_scale = 2.0;      ///< Cauchy scale on normalised bone residuals (robust: outlier joints)
   bool temporal = true;              ///< temporal factor towards the prediction (measured: helps on Shelf)
-  double temporal_sigma = 0.08;      ///< m: σ of the temporal factor per joint
+  double temporal_sigma = 0.08;      ///< m: σ of the temporal factor per joint (when the prior has no motion covariance)
   double carry_max_age = 0.5;        ///< s: carry a missing joint from the track for at most this long
   double carry_sigma = 0.10;         ///< m: σ of a carried joint's prior (original's fallback σ)
   double carried_conf = 0.05;        ///< confidence of carried joints (< any measured one)
@@ -44,6 +44,9 @@ struct SkeletonModelOptions {
 struct SkeletonPrior {
   Person3D predicted;  ///< track's prediction at the current stamp
   std::array<double, kNumJoints> age{};  ///< s since each joint was last measured
+  /// predicted's joint covariances come from the track's motion filter (tracker.hpp): the temporal
+  /// factor takes them instead of temporal_sigma.
+  bool motion_covariance = false;
 };
 
 /// Refines `measured` in place. Returns false (leaving it unchanged) if the solver fails.

@@ -59,11 +59,46 @@ std::vector<int> Tracker::assign(const std::vector<Person3D>& dets, Stamp stamp)
   return a;
 }
 
+void Tracker::update_motion(Track& tr, const Person3D& det, Stamp stamp) const {
+  const double dt = std::max(0.0, to_seconds(stamp - tr.stamp));
+  for (int j = 0; j < kNumJoints; ++j) {
+    const Joint3D& m = det.joints[j];
+    if (!tr.person.joints[j].valid()) {  // (re)appearing joint: velocity unknown
+      tr.velocity[j].setZero();
+      tr.motion[j] = initial_motion(m.cov, o_.initial_velocity_sigma);
+      if (m.valid()) tr.joint_stamp[j] = stamp;
+      continue;
+    }
+    Matrix6d P = propagate_motion(tr.motion[j], dt, o_.acceleration_noise[j]);
+    if (m.valid() && !m.carried) {
+      // The refined position is the posterior given the prediction; its covariance that of the
+      // measurement fused with the prediction (the bone factors' information is left out: conservative).
+      const Eigen::Vector3d predicted = tr.person.joints[j].pos + tr.velocity[j] * dt;
+      const Eigen::Matrix3d post = fused_position_covariance(P.topLeftCorner<3, 3>(), m.cov);
+      if (post.allFinite()) {
+        condition_on_position(predicted, tr.velocity[j], P, m.pos, post);
+      } else {  // a degenerate measurement covariance: restart the joint
+        tr.velocity[j].setZero();
+        P = initial_motion(P.topLeftCorner<3, 3>(), o_.initial_velocity_sigma);
+      }
+      tr.joint_stamp[j] = stamp;
+    }
+    tr.motion[j] = P;  // carried or missing: the prediction goes on (a missing joint restarts when it returns)
+  }
+}
+
 SkeletonPrior Tracker::prior(int index, Stamp stamp) const {
   const Track& tr = tracks_[index];
   SkeletonPrior p;
   p.predicted = tr.predict(stamp, 0);
   for (int j = 0; j < kNumJoints; ++j) p.age[j] = to_seconds(stamp - tr.joint_stamp[j]);
+  if (o_.motion_filter) {
+    const double dt = std::max(0.0, to_seconds(stamp - tr.stamp));
+    for (int j = 0; j < kNumJoints; ++j)
+      if (p.predicted.joints[j].valid())
+        p.predicted.joints[j].cov = propagate_motion(tr.motion[j], dt, o_.acceleration_noise[j]).topLeftCorner<3, 3>();
+    p.motion_covariance = true;
+  }
   return p;
 }
 
@@ -82,6 +117,7 @@ std::vector<Person3D> Tracker::update(const std::vector<Person3D>& dets, const s
       for (int j = 0; j < kNumJoints; ++j) {
         tr.velocity[j].setZero();
         tr.joint_stamp[j] = det.joints[j].valid() ? stamp : 0;
+        tr.motion[j] = initial_motion(det.joints[j].cov, o_.initial_velocity_sigma);
       }
       tr.confirmed = o_.confirm_observations <= 1 ||
                      (det.num_valid() >= o_.instant_confirm_joints && det.views >= o_.instant_confirm_views);
@@ -90,7 +126,8 @@ std::vector<Person3D> Tracker::update(const std::vector<Person3D>& dets, const s
     }
     Track& tr = tracks_[ti];
     const double dt = to_seconds(stamp - tr.stamp);
-    for (int j = 0; j < kNumJoints; ++j) {
+    if (o_.motion_filter) update_motion(tr, det, stamp);
+    for (int j = 0; j < kNumJoints && !o_.motion_filter; ++j) {
       const bool now = det.joints[j].valid() && !det.joints[j].carried;
       if (!now) continue;  // keep the velocity: carried joints move on with it
       const bool measured_last = tr.joint_stamp[j] == tr.stamp && tr.person.joints[j].valid();

@@ -7,6 +7,7 @@
 #include <array>
 #include <vector>
 
+#include "backend/pose3d/joint_motion.hpp"
 #include "backend/pose3d/skeleton_model.hpp"
 #include "core/person.hpp"
 
@@ -28,10 +29,19 @@ struct TrackerOptions {
   int instant_confirm_joints = 15; ///< … or at once with this many joints triangulated
   int instant_confirm_views = 3;   ///< … from at least this many cameras (two false detections in two
                                    ///< views can look like one person; a third view rarely agrees)
-  int velocity_window = 3;         ///< frames averaged for the velocity (original)
+  int velocity_window = 3;         ///< frames averaged for the velocity (original; without motion_filter)
   double min_conf = 0.10;          ///< joints below are ignored in the cost (original)
   /// m/s per joint (original: torso 1, elbows/knees/head 2, wrists/ankles 3).
   std::array<double, kNumJoints> velocity_sigma = {2, 2, 2, 2, 2, 1, 1, 2, 2, 3, 3, 1, 1, 2, 2, 3, 3, 1, 1};
+  /// A Kalman filter per joint (joint_motion.hpp; ours): the velocity, and the covariance of the skeleton
+  /// model's temporal prior, from a constant-velocity model with white-noise acceleration. false = the
+  /// original's mean of the last velocity_window differences and the skeleton model's fixed temporal σ.
+  bool motion_filter = true;
+  /// m/s^1.5 per joint, 2 s^-½ × velocity_sigma: within a second the torso's velocity can change by
+  /// ≈ 2 m/s (starting or stopping a walk), an ankle's or a wrist's by ≈ 6 m/s (a swing peaks near
+  /// 4 m/s within 0.4 s). Chosen from these magnitudes, not fitted (docs/pose.md "Motion filter").
+  std::array<double, kNumJoints> acceleration_noise = {4, 4, 4, 4, 4, 2, 2, 4, 4, 6, 6, 2, 2, 4, 4, 6, 6, 2, 2};
+  double initial_velocity_sigma = 1.5;  ///< m/s: a new joint's velocity is unknown up to a brisk walk
 };
 
 struct Track {
@@ -44,6 +54,7 @@ struct Track {
   std::array<Eigen::Vector3d, kNumJoints> velocity{};  ///< mean of the last velocity_window velocities
   std::array<std::array<Eigen::Vector3d, 4>, kNumJoints> vel_history{};
   std::array<int, kNumJoints> vel_count{};
+  std::array<Matrix6d, kNumJoints> motion{};  ///< (position, velocity) covariance at `stamp` (motion_filter)
 
   /// Constant-velocity extrapolation to `t` (covariances grown by `q` m/s · Δt).
   Person3D predict(Stamp t, double q) const;
@@ -68,6 +79,9 @@ class Tracker {
   long births() const { return next_id_; }
 
  private:
+  /// motion_filter: propagates every joint's state to `stamp` and conditions the measured ones on `det`.
+  void update_motion(Track& track, const Person3D& det, Stamp stamp) const;
+
   TrackerOptions o_;
   std::vector<Track> tracks_;
   int next_id_ = 0;

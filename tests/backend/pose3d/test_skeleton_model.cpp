@@ -151,5 +151,31 @@ TEST(SkeletonModel, GroundContactLeavesARaisedPersonAlone) {
   for (int j = 0; j < kNumJoints; ++j) EXPECT_EQ(a.joints[j].pos, b.joints[j].pos) << j;
 }
 
+// With the track's motion covariance the temporal factor is anisotropic: a joint poorly measured
+// along x follows the prediction in x and its own measurement in y and z.
+TEST(SkeletonModel, TemporalFactorTakesTheTracksMotionCovariance) {
+  Person3D truth = test::standing_person(0, 0);
+  Person3D measured = truth;
+  for (auto& j : measured.joints) j.cov = Eigen::Matrix3d::Identity() * 1e-4;
+  Eigen::Matrix3d R = Eigen::Matrix3d::Zero();
+  R.diagonal() << 0.3 * 0.3, 0.01 * 0.01, 0.01 * 0.01;
+  measured.joints[kLWrist].pos += Eigen::Vector3d(0.25, 0.0, 0.0);
+  measured.joints[kLWrist].cov = R;
+  SkeletonPrior prior;
+  prior.predicted = truth;
+  prior.predicted.joints[kLWrist].pos += Eigen::Vector3d(0.0, 0.05, 0.0);  // the prediction is off in y
+  for (auto& j : prior.predicted.joints) j.cov = Eigen::Matrix3d::Identity() * 0.02 * 0.02;
+  prior.age.fill(1 / 30.0);
+  Person3D fixed = measured, motion = measured;
+  ASSERT_TRUE(refine_skeleton(fixed, &prior));
+  prior.motion_covariance = true;
+  ASSERT_TRUE(refine_skeleton(motion, &prior));
+  const Eigen::Vector3d e_fixed = fixed.joints[kLWrist].pos - truth.joints[kLWrist].pos;
+  const Eigen::Vector3d e_motion = motion.joints[kLWrist].pos - truth.joints[kLWrist].pos;
+  EXPECT_LT(std::abs(e_motion.x()), 0.03) << "x from the prediction (σ 2 cm against 30 cm)";
+  EXPECT_LT(std::abs(e_motion.x()), 0.5 * std::abs(e_fixed.x())) << "the fixed 8 cm σ pulls less";
+  EXPECT_LT(std::abs(e_motion.y()), 0.015) << "y from the measurement (σ 1 cm against 2 cm)";
+}
+
 }  // namespace
 }  // namespace edgescene::pose3d

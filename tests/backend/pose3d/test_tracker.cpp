@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "backend/pose3d/tracker.hpp"
 #include "fixtures.hpp"
 
@@ -158,13 +160,60 @@ TEST(Tracker, ADuplicateBesideAClaimedDetectionIsMarkedAndIgnored) {
 }
 
 TEST(Tracker, VelocityPredictsConstantMotion) {
-  Tracker tracker;
+  TrackerOptions o;
+  o.motion_filter = false;  // the original's mean of the last 3 differences: exact on exact data
+  Tracker tracker(o);
   for (int f = 0; f < 10; ++f) {
     std::vector<Person3D> d = {at(0.05 * f, 0)};  // 1.5 m/s at 30 Hz
     tracker.update(d, tracker.assign(d, from_seconds(f / 30.0)), from_seconds(f / 30.0));
   }
   const Person3D pred = tracker.tracks()[0].predict(from_seconds(9 / 30.0 + 0.1), 0);
   EXPECT_NEAR(pred.joints[kMidHip].pos.x(), 0.45 + 0.15, 1e-6);
+}
+
+// The motion filter on noisy measurements of a walk at 1.2 m/s: its velocity is closer to the truth
+// than the original's mean of 3 differences, and its prior covariance follows the measurement's shape.
+TEST(Tracker, MotionFilterEstimatesVelocityAndKeepsTheMeasurementShape) {
+  std::mt19937 rng(21);
+  std::normal_distribution<double> g;
+  const double sx = 0.15, syz = 0.02;  // seen along x (a far viewing direction): 15 cm, across it 2 cm
+  Eigen::Matrix3d R = Eigen::Matrix3d::Zero();
+  R.diagonal() << sx * sx, syz * syz, syz * syz;
+  TrackerOptions off;
+  off.motion_filter = false;
+  Tracker filtered, differenced(off);
+  double err_f = 0, err_d = 0, mean_vx = 0;
+  int n = 0;
+  for (int f = 0; f < 90; ++f) {
+    const Stamp t = from_seconds(f / 30.0);
+    Person3D p = at(1.2 * f / 30.0, 0);
+    for (auto& j : p.joints) {
+      j.pos += Eigen::Vector3d(sx * g(rng), syz * g(rng), syz * g(rng));
+      j.cov = R;
+    }
+    const std::vector<Person3D> d = {p};
+    filtered.update(d, filtered.assign(d, t), t);
+    differenced.update(d, differenced.assign(d, t), t);
+    if (f >= 30) {
+      err_f += (filtered.tracks()[0].velocity[kMidHip] - Eigen::Vector3d(1.2, 0, 0)).squaredNorm();
+      err_d += (differenced.tracks()[0].velocity[kMidHip] - Eigen::Vector3d(1.2, 0, 0)).squaredNorm();
+      mean_vx += filtered.tracks()[0].velocity[kMidHip].x();
+      ++n;
+    }
+  }
+  ASSERT_EQ(filtered.tracks().size(), 1u);
+  ASSERT_EQ(differenced.tracks().size(), 1u);
+  const double rms_f = std::sqrt(err_f / n), rms_d = std::sqrt(err_d / n);
+  // Measured: 0.99 against 1.76 m/s (the 15 cm noise along x dominates both).
+  EXPECT_LT(rms_f, 0.75 * rms_d) << "filter " << rms_f << " m/s, differences " << rms_d << " m/s";
+  EXPECT_NEAR(mean_vx / n, 1.2, 0.3) << "no bias over 2 s";
+  const SkeletonPrior prior = filtered.prior(0, from_seconds(90 / 30.0));
+  EXPECT_TRUE(prior.motion_covariance);
+  EXPECT_FALSE(differenced.prior(0, from_seconds(90 / 30.0)).motion_covariance);
+  const Eigen::Matrix3d C = prior.predicted.joints[kMidHip].cov;
+  EXPECT_GT(C(0, 0), 4 * C(1, 1)) << "uncertain mostly along the poorly seen axis";
+  EXPECT_LT(C(0, 0), sx * sx) << "the track knows more than one measurement";
+  EXPECT_GT(C(1, 1), 0.0);
 }
 
 }  // namespace
