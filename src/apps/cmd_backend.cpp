@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "apps/command.hpp"
+#include "apps/realtime.hpp"
 #include "apps/live_backend.hpp"
 #include "apps/output.hpp"
 #include "apps/run_results.hpp"
@@ -22,13 +23,20 @@ struct BackendArgs {
   std::vector<std::string> authorised;
   int viewer_port = 8080;
   double duration = 0, snapshot_period = 0;
+  int realtime = 0;  // SCHED_FIFO priority, 0 = off
+  bool deferred_occlusion = false;
   bool json_out = false;
 };
 
 void run(const BackendArgs& a) {
+  if (a.realtime != 0) {
+    std::string error;
+    if (!set_realtime_scheduling(a.realtime, &error)) throw std::runtime_error("backend: --realtime: " + error);
+  }
   install_stop_signals();
   LiveBackendOptions o;
   o.service.listen = a.listen;
+  o.node.pose.deferred_occlusion = a.deferred_occlusion;
   o.viewer_port = a.viewer_port;
   o.record = a.record;
   if (a.snapshot_period > 0) {
@@ -111,6 +119,8 @@ const CommandRegistrar reg([](CLI::App& root) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--record", a->record, "Record every incoming message to this file (edgescene replay)");
   cmd->add_option("--out", a->out, "Write the fused 3D persons, one JSON line per frame set");
+  cmd->add_flag("--deferred-occlusion", a->deferred_occlusion, "Occlusion flags computed after each frame set's feedback went out, for the next one: the ray casts leave the loop's critical path, the flags are one frame set old (PosePipelineOptions::deferred_occlusion)");
+  cmd->add_option("--realtime", a->realtime, "SCHED_FIFO at this priority (1-99) for the process's threads, ZeroMQ's included (docs/network.md \"Real-time scheduling\"; needs root or CAP_SYS_NICE; 0: off)");
   cmd->add_option("--duration", a->duration, "Seconds to run (0: until SIGINT/SIGTERM)");
   cmd->add_option("--curve-key", a->curve_key, "Server CURVE key file (turns CURVE on)");
   cmd->add_option("--authorised", a->authorised, "Public key files of the sensors allowed in");

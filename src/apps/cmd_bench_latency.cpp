@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "apps/command.hpp"
+#include "apps/realtime.hpp"
 #include "apps/live_backend.hpp"
 #include "apps/loop_metrics.hpp"
 #include "apps/output.hpp"
@@ -21,7 +22,8 @@ struct LatencyArgs {
   int sensors = 0, persons = 8, port = 5655;
   int precompute = 90;  // frames of sensor output prepared before the run (3 s at 30 Hz); 0 = live
   double duration = 10, warmup = 2;
-  bool json_out = false, no_clouds = false;
+  int realtime = 0;  // SCHED_FIFO priority, 0 = off
+  bool json_out = false, no_clouds = false, deferred_occlusion = false;
 };
 
 nlohmann::json run_one(const LatencyArgs& a, int n) {
@@ -32,6 +34,7 @@ nlohmann::json run_one(const LatencyArgs& a, int n) {
   std::cerr << "bench latency: " << n << " sensors, preparing the scene…\n";
   DemoWorld world = make_demo_world(wo);
   LiveBackendOptions bo;
+  bo.node.pose.deferred_occlusion = a.deferred_occlusion;
   bo.service.listen = "tcp://127.0.0.1:" + std::to_string(a.port);
   bo.service.trace_loops = 1 << 18;  // every loop of a run (≈ 30 Hz × N × (warm-up + duration)) for the stage breakdown
   LiveBackend backend(world.rig, bo);
@@ -71,12 +74,18 @@ nlohmann::json run_one(const LatencyArgs& a, int n) {
     ps[name] = {{"p50_ms", percentile(v, 0.5)}, {"p99_ms", percentile(v, 0.99)}};
   }
   j["stages"]["fusion_parts"] = ps;
+  j["realtime_priority"] = a.realtime;
+  j["deferred_occlusion"] = a.deferred_occlusion;  // 0 = the default time-sharing scheduler
   j["target_p99_ms"] = kTargetP99Ms;
   j["target_raw_pct"] = kTargetRawPct;
   return j;
 }
 
 void run(const LatencyArgs& a) {
+  if (a.realtime != 0) {
+    std::string error;
+    if (!set_realtime_scheduling(a.realtime, &error)) throw std::runtime_error("bench latency: --realtime: " + error);
+  }
   std::vector<int> ns = a.sensors > 0 ? std::vector<int>{a.sensors} : std::vector<int>{4, 20, 50};
   nlohmann::json runs = nlohmann::json::array();
   for (int n : ns) runs.push_back(run_one(a, n));
@@ -114,6 +123,8 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->add_option("--port", a->port, "Backend port on loopback");
   cmd->add_flag("--no-clouds", a->no_clouds, "Poses only (no semantic clouds, no map integration)");
   cmd->add_option("--precompute", a->precompute, "Frames of sensor output prepared before the run and sent cyclically (0: render and run the sensors live)")->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--deferred-occlusion", a->deferred_occlusion, "Occlusion flags computed after each frame set's feedback went out, for the next one: the ray casts leave the loop's critical path, the flags are one frame set old (PosePipelineOptions::deferred_occlusion)");
+  cmd->add_option("--realtime", a->realtime, "SCHED_FIFO at this priority (1-99) for the process's threads, ZeroMQ's included (docs/network.md \"Real-time scheduling\"; needs root or CAP_SYS_NICE; 0: off)");
   cmd->add_flag("--json", a->json_out, "Print one JSON object on stdout");
   cmd->callback([a] { run(*a); });
 });

@@ -28,7 +28,7 @@ struct Args {
   std::string scene, rig, save_rig, trace, person_trace, only_row;
   bool no_ground_contact = false;
   bool no_person_mask = false, own_localisation = false, no_birth_support = false, no_pelvis_gate = false, no_merge_unseen = false,
-       no_motion_filter = false;
+       no_motion_filter = false, deferred_occlusion = false;
   bool json_out = false;
   double separation = 0.6;
 };
@@ -61,6 +61,7 @@ void run(const Args& a) {
   if (a.no_pelvis_gate) lo.backend.pose.tracker.min_separation = 0;
   if (a.no_merge_unseen) lo.backend.pose.tracker.merge_unseen = false;
   if (a.no_motion_filter) lo.backend.pose.tracker.motion_filter = false;
+  if (a.deferred_occlusion) lo.backend.pose.deferred_occlusion = true;
   lo.sensor.feedback.localise_on_own_heatmap = a.own_localisation;
   if (!a.only_row.empty()) {
     std::erase_if(lo.rows, [&](const sim::LoopRow& r) { return r.name != a.only_row; });
@@ -203,6 +204,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_flag("--no-ground-contact", args->no_ground_contact, "Disable the skeleton model's ankle height factor (ablation)");
   c->add_flag("--no-person-mask", args->no_person_mask, "Keep cloud points inside the fused persons' bodies unless their class is person (ablation; backend/person_mask.hpp)");
   c->add_flag("--no-birth-support", args->no_birth_support, "New tracks need no share of the cameras in view to have seen them (ablation; backend/pose3d/view_support.hpp)");
+  c->add_flag("--deferred-occlusion", args->deferred_occlusion, "Occlusion flags computed after each frame set's feedback, for the next one, as the live backend does (PosePipelineOptions::deferred_occlusion)");
   c->add_flag("--no-motion-filter", args->no_motion_filter, "Joint velocities from the last 3 differences and a fixed temporal sigma, as the original (ablation; TrackerOptions::motion_filter)");
   c->add_flag("--no-merge-unseen", args->no_merge_unseen, "The tracker merges only duplicates seen in the same frame, as the original (ablation; TrackerOptions::merge_unseen)");
   c->add_flag("--no-pelvis-gate", args->no_pelvis_gate, "The tracker assigns by the joint cost alone, as the original (ablation; TrackerOptions::min_separation)");

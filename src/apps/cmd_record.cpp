@@ -45,6 +45,7 @@ struct ReplayArgs {
   std::string file, rig, out, speed = "max", to;
   double connect_wait = 1.0;
   bool json_out = false;
+  bool deferred_occlusion = false;  // as the recorded backend ran (backend --deferred-occlusion)
 };
 
 void republish(const ReplayArgs& a) {
@@ -79,7 +80,9 @@ void replay(const ReplayArgs& a) {
   if (a.speed != "max" && a.speed != "recorded") throw std::runtime_error("replay: --speed must be max or recorded");
   if (!a.to.empty()) return republish(a);
   if (a.rig.empty()) throw std::runtime_error("replay: --rig is needed (or --to tcp://HOST:PORT to republish)");
-  BackendNode node(load_rig_arg(a.rig));
+  BackendNodeOptions no;
+  no.pose.deferred_occlusion = a.deferred_occlusion;
+  BackendNode node(load_rig_arg(a.rig), no);
   net::BackendService service(node, nullptr);
   std::ofstream out;
   if (!a.out.empty()) {
@@ -127,6 +130,7 @@ const CommandRegistrar reg([](CLI::App& root) {
       ->check(CLI::NonNegativeNumber);
   rep->add_option("--speed", b->speed, "max or recorded");
   rep->add_option("--out", b->out, "Write the fused 3D persons, one JSON line per frame set");
+  rep->add_flag("--deferred-occlusion", b->deferred_occlusion, "As a backend run with --deferred-occlusion (to reproduce its results)");
   rep->add_flag("--json", b->json_out, "Print one JSON object on stdout");
   rep->callback([b] { replay(*b); });
 });

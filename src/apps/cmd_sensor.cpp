@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/command.hpp"
+#include "apps/realtime.hpp"
 #include "apps/models_dir.hpp"
 #include "apps/output.hpp"
 #include "apps/sim_sensor_command.hpp"
@@ -51,6 +52,7 @@ struct SensorArgs {
   int max_frames = 0;  // 0 = all (video: 100)
   double cloud_period = -1;  // s; < 0: the node's default (1 Hz)
   int skip = 0;        // video frames dropped before the first one processed
+  int realtime = 0;    // SCHED_FIFO priority, 0 = off
   bool json_out = false;
   SimSensorArgs sim;   // --input sim: simulated sensors of the shared scene over ZeroMQ
 };
@@ -258,6 +260,10 @@ CloudSummary summarise_and_write(const SemanticCloud& c, const Eigen::Isometry3d
 }
 
 void run(SensorArgs a) {
+  if (a.realtime != 0) {
+    std::string error;
+    if (!set_realtime_scheduling(a.realtime, &error)) throw std::runtime_error("sensor: --realtime: " + error);
+  }
   if (a.inputs.size() == 1 && a.inputs[0] == "sim") {
     if (!a.backend_url.empty()) a.sim.backend = a.backend_url;
     a.sim.json_out = a.json_out;
@@ -437,6 +443,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--curve-key", a->sim.curve_key, "With --backend: this sensor's CURVE key file");
   c->add_option("--ready-file", a->sim.ready_file, "--input sim: create this file once the first pose lists are published");
   c->add_option("--server-key", a->sim.server_key, "With --backend: the backend's public key file");
+  c->add_option("--realtime", a->realtime, "SCHED_FIFO at this priority (1-99) for the process's threads, ZeroMQ's included (docs/network.md \"Real-time scheduling\"; needs root or CAP_SYS_NICE; 0: off)");
   c->add_flag("--json", a->json_out, "Print one JSON object with the results on stdout");
   c->callback([a] { run(*a); });
 });

@@ -163,6 +163,8 @@ void LiveBackend::make_status() {  // backend thread
                      {"integrate_ms_max", service_->integrate_ms_max()},
                      {"map_updates", service_->map_updates()},
                      {"map_update_ms_max", service_->map_update_ms_max()},
+                     {"deferred_occlusion_ms_total", service_->occlusion_ms_total()},
+                     {"deferred_occlusion_ms_max", service_->occlusion_ms_max()},
                      {"map_voxels", node_.map().size()},
                      {"rejected_views", node_.rejected_views()},
                      {"rejected_clouds", node_.rejected_clouds()},

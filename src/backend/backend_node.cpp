@@ -78,6 +78,8 @@ CloudResult BackendNode::push(const SemanticCloud& cloud) {
   return r;
 }
 
+double BackendNode::refresh_occlusion() { return impl_->pose.refresh_occlusion(); }
+
 std::optional<map::MapUpdate> BackendNode::map_update(Stamp now) { return impl_->publisher.update(impl_->voxels, now); }
 
 const Rig& BackendNode::rig() const { return impl_->rig; }

@@ -51,6 +51,9 @@ class BackendNode {
   pose3d::PoseFrameResult process(const pose3d::FrameSet& frames);
   /// One sensor's semantic cloud (sensor frame), integrated with the rig's pose of that sensor.
   CloudResult push(const SemanticCloud& cloud);
+  /// With pose.deferred_occlusion: the occlusion flags for the next frame set's feedback (call it after
+  /// a frame set's feedback went out; PosePipeline::refresh_occlusion). Returns ms; 0 when off.
+  double refresh_occlusion();
   /// The next map output for clients when one is due at `now`.
   std::optional<map::MapUpdate> map_update(Stamp now);
 

@@ -86,6 +86,9 @@ void BackendService::process(Incoming in) {
       sender_->send(kPersonsTopic, result->fused, sent);
     }
     if (on_result) on_result(*result);
+    const double occlusion_ms = node_.refresh_occlusion();  // 0 unless deferred_occlusion
+    occlusion_ms_max_ = std::max(occlusion_ms_max_, occlusion_ms);
+    occlusion_ms_total_ += occlusion_ms;
     if (!pending_clouds_.empty()) integrate_slice(static_cast<std::size_t>(options_.cloud_points_per_gap));
     publish_map_update();
   } else if (auto* cloud = std::get_if<SemanticCloud>(&in.message.body)) {

@@ -90,6 +90,9 @@ class BackendService {
   /// Map outputs built (each at most once per MapOutputOptions::min_period_s of sensor time).
   long map_updates() const { return map_updates_; }
   double map_update_ms_max() const { return map_update_ms_max_; }
+  /// Deferred occlusion flags (pose.deferred_occlusion): time after each frame set's feedback.
+  double occlusion_ms_max() const { return occlusion_ms_max_; }
+  double occlusion_ms_total() const { return occlusion_ms_total_; }
   BackendNode& node() { return node_; }
 
  private:
@@ -116,6 +119,7 @@ class BackendService {
   long masked_points_ = 0;
   long map_updates_ = 0;
   double map_update_ms_max_ = 0;
+  double occlusion_ms_max_ = 0, occlusion_ms_total_ = 0;
   // Tracing only: each sensor's recent pose lists (stamp → off the socket, decoded), and the traces.
   std::map<std::string, std::deque<std::tuple<Stamp, std::int64_t, std::int64_t>>> arrivals_;
   std::deque<LoopTrace> traces_;

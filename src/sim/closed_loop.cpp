@@ -233,7 +233,10 @@ ClosedLoopResult run_closed_loop(VirtualSensorNetwork& net, const ClosedLoopOpti
         for (const auto& p : so.poses.persons)
           for (const auto& kp : p.keypoints) s.result.occluded_joints_reported += kp.occluded;
         views[c] = so.poses;
-        if (auto res = s.backend->push(so.poses)) handle(s, *res, k);
+        if (auto res = s.backend->push(so.poses)) {
+          handle(s, *res, k);
+          s.sum.pose_ms += s.backend->refresh_occlusion();  // 0 unless pose.deferred_occlusion (the live backend's place)
+        }
         if (so.cloud) {
           s.sum.map_ms += s.backend->push(*so.cloud).ms;
           s.move_observed |= move && f.time_s >= move->at_s;

@@ -197,10 +197,14 @@ TEST(Processes, ReplayReproducesTheLiveResultsExactly) {
   const std::string a = slurp(live), b = slurp(replay);
   EXPECT_GT(std::count(a.begin(), a.end(), '\n'), 10) << "the live run fused too few frame sets";
   EXPECT_EQ(a, b) << "replay differs from the live run";
-  // Republished at full speed to a second running backend, as if the sensors were there: the same.
-  const fs::path remote = tmp("remote.jsonl"), be2 = tmp("be2.json");
+  // Republished at full speed to a second running backend, as if the sensors were there, with the
+  // deferred occlusion flags: the same as the local replay with them.
+  const fs::path remote = tmp("remote.jsonl"), be2 = tmp("be2.json"), replay_deferred = tmp("replay_deferred.jsonl");
+  const auto rd = test::run_cli("replay " + rec.string() + " --rig sim:6 --deferred-occlusion --out " + replay_deferred.string());
+  ASSERT_EQ(rd.rc, 0) << rd.err;
   const std::string ep2 = "tcp://127.0.0.1:" + std::to_string(24100 + getpid() % 300 * 2);
-  const pid_t backend2 = spawn({"backend", "--rig", "sim:6", "--listen", ep2, "--viewer-port", "-1", "--out", remote.string(), "--json"}, be2);
+  const pid_t backend2 = spawn({"backend", "--rig", "sim:6", "--listen", ep2, "--viewer-port", "-1", "--deferred-occlusion",
+                                "--out", remote.string(), "--json"}, be2);
   const auto rp = test::run_cli("replay " + rec.string() + " --to " + ep2 + " --connect-wait 1.5 --json");
   ASSERT_EQ(rp.rc, 0) << rp.err;
   const json jp = json::parse(rp.out);
@@ -211,8 +215,9 @@ TEST(Processes, ReplayReproducesTheLiveResultsExactly) {
   ASSERT_EQ(wait_for(backend2, 25), 0);
   const json b2 = read_json(be2);
   EXPECT_EQ(b2["received"].get<long>(), j["records"].get<long>()) << b2.dump();
-  EXPECT_EQ(slurp(remote), a) << "the republished run differs from the live run";
-  for (const auto& f : {rec, live, replay, be, se, remote, be2}) fs::remove(f);
+  EXPECT_EQ(slurp(remote), slurp(replay_deferred)) << "the republished run differs from the replay";
+  EXPECT_GT(std::count(a.begin(), a.end(), '\n'), 10);
+  for (const auto& f : {rec, live, replay, be, se, remote, be2, replay_deferred}) fs::remove(f);
 }
 
 TEST(Processes, BenchLatencyReportsTheDesignKeys) {

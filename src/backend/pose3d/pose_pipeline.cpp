@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "backend/pose3d/deferred_occlusion.hpp"
 #include "backend/pose3d/epipolar_geometry.hpp"
 #include "backend/pose3d/pose_pipeline_options.hpp"
 #include "backend/pose3d/view_support.hpp"
@@ -34,6 +35,11 @@ struct PosePipeline::Impl {
   Tracker tracker;
   DelayEstimator delays;
   OcclusionQuery occlusion;
+  DeferredOcclusion deferred;
+  std::vector<Person3D> last_predicted;               ///< for refresh_occlusion (deferred_occlusion)
+  std::vector<std::vector<Person3D>> last_own;        ///< per camera with its own delay, else empty
+  bool refreshed = true;                              ///< refresh_occlusion() ran since the last frame set
+  void refresh();
   long rejected = 0;
   double pending_sync_ms = 0;
 
@@ -108,14 +114,28 @@ PoseFrameResult PosePipeline::Impl::process(const FrameSet& frames) {
   result.timings.predict_ms = ms_since(t);
 
   result.feedback.reserve(rig.size());
+  const bool defer = options.deferred_occlusion && occlusion;
+  // A caller that never calls refresh_occlusion() still gets flags, one frame set old, at this cost here.
+  if (defer && !refreshed) refresh();
+  refreshed = !defer;
+  if (defer) {
+    last_predicted = result.predicted.persons;
+    last_own.assign(rig.size(), {});
+  }
   for (std::size_t c = 0; c < rig.size(); ++c) {
     const double d = delays.delay(static_cast<int>(c));
     // Per-camera prediction only when this camera's delay differs from the shared one.
     const bool own = std::abs(d - delays.mean_delay()) > 1e-4;
-    const std::vector<Person3D> pred =
-        own ? predict_persons(result.fused.persons, tracker, frames.stamp, d, options.predictor)
-            : result.predicted.persons;
-    result.feedback.push_back(build_feedback(pred, rig.cameras[c], stamps[c], d, occlusion, options.feedback));
+    std::vector<Person3D> own_pred;  // a reference to the shared prediction otherwise: no copy per camera
+    if (own) own_pred = predict_persons(result.fused.persons, tracker, frames.stamp, d, options.predictor);
+    const std::vector<Person3D>& pred = own ? own_pred : result.predicted.persons;
+    if (!defer) {
+      result.feedback.push_back(build_feedback(pred, rig.cameras[c], stamps[c], d, occlusion, options.feedback));
+      continue;
+    }
+    result.feedback.push_back(build_feedback(pred, rig.cameras[c], stamps[c], d, {}, options.feedback));
+    deferred.apply(static_cast<int>(c), result.feedback.back());
+    if (own) last_own[c] = pred;
   }
   result.timings.feedback_ms = ms_since(t);
   return result;
@@ -144,6 +164,20 @@ std::optional<PoseFrameResult> PosePipeline::push(const PoseView& view) {
 
 PoseFrameResult PosePipeline::process(const FrameSet& frames) { return impl_->process(frames); }
 void PosePipeline::set_occlusion_query(OcclusionQuery query) { impl_->occlusion = std::move(query); }
+void PosePipeline::Impl::refresh() {
+  for (std::size_t c = 0; c < rig.size(); ++c) {
+    const bool own = c < last_own.size() && !last_own[c].empty();
+    deferred.refresh(static_cast<int>(c), rig.cameras[c], own ? last_own[c] : last_predicted, occlusion, options.feedback);
+  }
+  refreshed = true;
+}
+
+double PosePipeline::refresh_occlusion() {
+  if (!impl_->options.deferred_occlusion || !impl_->occlusion || impl_->refreshed) return 0;
+  auto t = Clock::now();
+  impl_->refresh();
+  return ms_since(t);
+}
 const Rig& PosePipeline::rig() const { return impl_->rig; }
 long PosePipeline::rejected_views() const { return impl_->rejected; }
 long PosePipeline::tracks_born() const { return impl_->tracker.births(); }

@@ -48,6 +48,9 @@ class PosePipeline {
   PoseFrameResult process(const FrameSet& frames);
 
   void set_occlusion_query(OcclusionQuery query);
+  /// With deferred_occlusion: the occlusion flags of the last frame set's predictions, for the next
+  /// frame set's feedback. Call it after that feedback went out. Returns its time (ms); 0 when off.
+  double refresh_occlusion();
   const Rig& rig() const;
   long rejected_views() const;
   /// Track births so far (ID switches are measured against ground truth in eval).

@@ -24,6 +24,10 @@ struct PosePipelineOptions {
   /// cameras whose image it falls in (ours, view_support.hpp; 0 = off). Tracked persons are never
   /// dropped by it: an occluded person keeps its track.
   double min_birth_support = 0.4;
+  /// The feedback takes occlusion flags computed by refresh_occlusion() after the previous frame set's
+  /// feedback went out (deferred_occlusion.hpp): the ray casts leave the loop's critical path and the
+  /// flags are one frame set old. Off: computed in process(), for this frame set's prediction.
+  bool deferred_occlusion = false;
 };
 
 }  // namespace edgescene::pose3d

@@ -36,6 +36,8 @@ struct TrackerOptions {
   /// A Kalman filter per joint (joint_motion.hpp; ours): the velocity, and the covariance of the skeleton
   /// model's temporal prior, from a constant-velocity model with white-noise acceleration. false = the
   /// original's mean of the last velocity_window differences and the skeleton model's fixed temporal σ.
+  /// update() takes each refined joint as the position's posterior, which it is when the skeleton
+  /// model's temporal factor is on (the default); without it the filter is somewhat over-confident.
   bool motion_filter = true;
   /// m/s^1.5 per joint, 2 s^-½ × velocity_sigma: within a second the torso's velocity can change by
   /// ≈ 2 m/s (starting or stopping a walk), an ankle's or a wrist's by ≈ 6 m/s (a swing peaks near

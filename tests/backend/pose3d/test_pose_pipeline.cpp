@@ -77,5 +77,65 @@ TEST(PosePipeline, PredictionUsesReportedDelay) {
   EXPECT_NEAR(pipeline.camera_delays()[0], 0.2, 1e-12);
 }
 
+// Deferred occlusion: the flags come from refresh_occlusion() after the previous frame set, one frame
+// set old; a standing person gets the same flags as with the synchronous query, and nothing is flagged
+// before the first refresh.
+TEST(PosePipeline, DeferredOcclusionFlagsEqualTheSynchronousOnesOneFrameLater) {
+  const Rig rig = test::ring_rig(4);
+  PosePipelineOptions deferred_options;
+  deferred_options.deferred_occlusion = true;
+  PosePipeline sync(rig), deferred(rig, deferred_options);
+  int queries = 0;
+  // "Occluded": everything below the knees' height, as a table would hide it.
+  const OcclusionQuery below_knees = [&](const Eigen::Vector3d&, const Eigen::Vector3d& j) {
+    ++queries;
+    return j.z() < 0.4;
+  };
+  sync.set_occlusion_query(below_knees);
+  deferred.set_occlusion_query(below_knees);
+  EXPECT_EQ(PosePipeline(rig).refresh_occlusion(), 0.0) << "off by default";
+  int compared = 0;
+  for (int f = 0; f < 12; ++f) {
+    FrameSet set;
+    set.stamp = from_seconds(f / 30.0);
+    for (const auto& cam : rig.cameras) set.views.push_back(test::project_view(cam, {test::standing_person(0, 0)}, set.stamp));
+    const PoseFrameResult a = sync.process(set);
+    const int before = queries;
+    const PoseFrameResult b = deferred.process(set);
+    EXPECT_EQ(queries, before) << "no ray casts on the deferred pipeline's critical path";
+    ASSERT_EQ(a.feedback.size(), b.feedback.size());
+    for (std::size_t c = 0; c < a.feedback.size(); ++c) {
+      ASSERT_EQ(a.feedback[c].persons.size(), b.feedback[c].persons.size());
+      for (std::size_t p = 0; p < a.feedback[c].persons.size(); ++p)
+        for (int j = 0; j < kNumJoints; ++j) {
+          const FeedbackJoint &x = a.feedback[c].persons[p].joints[j], &y = b.feedback[c].persons[p].joints[j];
+          ASSERT_EQ(x.valid(), y.valid());
+          if (!x.valid()) continue;
+          if (f == 0 || a.feedback[c].persons.empty()) {
+            EXPECT_FALSE(y.occluded) << "nothing known before the first refresh";
+          } else {
+            EXPECT_EQ(x.occluded, y.occluded) << "camera " << c << " joint " << j << " frame " << f;
+            compared += x.occluded;
+          }
+        }
+    }
+    deferred.refresh_occlusion();
+    EXPECT_GT(queries, before) << "the refresh casts the rays";
+  }
+  EXPECT_GT(compared, 20) << "ankles flagged in the later frames";
+  // A caller that never calls refresh_occlusion() still gets the flags, one frame set old.
+  PosePipeline forgetful(rig, deferred_options);
+  forgetful.set_occlusion_query(below_knees);
+  int flagged = 0;
+  for (int f = 0; f < 3; ++f) {
+    FrameSet set;
+    set.stamp = from_seconds(f / 30.0);
+    for (const auto& cam : rig.cameras) set.views.push_back(test::project_view(cam, {test::standing_person(0, 0)}, set.stamp));
+    for (const Feedback& fb : forgetful.process(set).feedback)
+      for (const FeedbackPerson& p : fb.persons) (f == 0 ? compared : flagged) += p.num_occluded();
+  }
+  EXPECT_GT(flagged, 8);
+}
+
 }  // namespace
 }  // namespace edgescene::pose3d
