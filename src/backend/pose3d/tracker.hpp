@@ -3,7 +3,8 @@
 // velocity-normalised joint distance, birth of unmatched persons, death after a timeout, merge of
 // duplicate tracks. A track is published once confirmed: after a few observations, or at once when the
 // first estimate is already well supported (many joints from ≥ 3 views) — so real persons appear from their first
-// frame while two-view ghosts must persist to be shown.
+// frame while two-view ghosts must persist to be shown. Each joint's velocity and uncertainty come from a
+// Kalman filter (joint_motion.hpp; ours), which also gives the skeleton model its temporal prior.
 #include <array>
 #include <vector>
 
@@ -53,7 +54,7 @@ struct Track {
   int observations = 0;
   bool confirmed = false;
   std::array<Stamp, kNumJoints> joint_stamp{};       ///< when each joint was last measured
-  std::array<Eigen::Vector3d, kNumJoints> velocity{};  ///< mean of the last velocity_window velocities
+  std::array<Eigen::Vector3d, kNumJoints> velocity{};  ///< the motion filter's (or the mean of the last velocity_window differences)
   std::array<std::array<Eigen::Vector3d, 4>, kNumJoints> vel_history{};
   std::array<int, kNumJoints> vel_count{};
   std::array<Matrix6d, kNumJoints> motion{};  ///< (position, velocity) covariance at `stamp` (motion_filter)
