@@ -74,8 +74,8 @@ nlohmann::json run_one(const LatencyArgs& a, int n) {
     ps[name] = {{"p50_ms", percentile(v, 0.5)}, {"p99_ms", percentile(v, 0.99)}};
   }
   j["stages"]["fusion_parts"] = ps;
-  j["realtime_priority"] = a.realtime;
-  j["deferred_occlusion"] = a.deferred_occlusion;  // 0 = the default time-sharing scheduler
+  j["realtime_priority"] = a.realtime;  // 0 = the default time-sharing scheduler
+  j["deferred_occlusion"] = a.deferred_occlusion;
   j["target_p99_ms"] = kTargetP99Ms;
   j["target_raw_pct"] = kTargetRawPct;
   return j;

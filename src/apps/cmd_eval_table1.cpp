@@ -204,7 +204,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_flag("--no-ground-contact", args->no_ground_contact, "Disable the skeleton model's ankle height factor (ablation)");
   c->add_flag("--no-person-mask", args->no_person_mask, "Keep cloud points inside the fused persons' bodies unless their class is person (ablation; backend/person_mask.hpp)");
   c->add_flag("--no-birth-support", args->no_birth_support, "New tracks need no share of the cameras in view to have seen them (ablation; backend/pose3d/view_support.hpp)");
-  c->add_flag("--deferred-occlusion", args->deferred_occlusion, "Occlusion flags computed after each frame set's feedback, for the next one, as the live backend does (PosePipelineOptions::deferred_occlusion)");
+  c->add_flag("--deferred-occlusion", args->deferred_occlusion, "Occlusion flags computed after each frame set's feedback, for the next one, as backend --deferred-occlusion does (PosePipelineOptions::deferred_occlusion)");
   c->add_flag("--no-motion-filter", args->no_motion_filter, "Joint velocities from the last 3 differences and a fixed temporal sigma, as the original (ablation; TrackerOptions::motion_filter)");
   c->add_flag("--no-merge-unseen", args->no_merge_unseen, "The tracker merges only duplicates seen in the same frame, as the original (ablation; TrackerOptions::merge_unseen)");
   c->add_flag("--no-pelvis-gate", args->no_pelvis_gate, "The tracker assigns by the joint cost alone, as the original (ablation; TrackerOptions::min_separation)");
