@@ -29,10 +29,7 @@ struct BackendArgs {
 };
 
 void run(const BackendArgs& a) {
-  if (a.realtime != 0) {
-    std::string error;
-    if (!set_realtime_scheduling(a.realtime, &error)) throw std::runtime_error("backend: --realtime: " + error);
-  }
+  apply_realtime_option(a.realtime, "backend");
   install_stop_signals();
   LiveBackendOptions o;
   o.service.listen = a.listen;
@@ -119,8 +116,8 @@ const CommandRegistrar reg([](CLI::App& root) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--record", a->record, "Record every incoming message to this file (edgescene replay)");
   cmd->add_option("--out", a->out, "Write the fused 3D persons, one JSON line per frame set");
-  cmd->add_flag("--deferred-occlusion", a->deferred_occlusion, "Occlusion flags computed after each frame set's feedback went out, for the next one: the ray casts leave the loop's critical path, the flags are one frame set old (PosePipelineOptions::deferred_occlusion)");
-  cmd->add_option("--realtime", a->realtime, "SCHED_FIFO at this priority (1-99) for the process's threads, ZeroMQ's included (docs/network.md \"Real-time scheduling\"; needs root or CAP_SYS_NICE; 0: off)");
+  cmd->add_flag("--deferred-occlusion", a->deferred_occlusion, kDeferredOcclusionHelp);
+  cmd->add_option("--realtime", a->realtime, kRealtimeHelp);
   cmd->add_option("--duration", a->duration, "Seconds to run (0: until SIGINT/SIGTERM)");
   cmd->add_option("--curve-key", a->curve_key, "Server CURVE key file (turns CURVE on)");
   cmd->add_option("--authorised", a->authorised, "Public key files of the sensors allowed in");

@@ -82,10 +82,7 @@ nlohmann::json run_one(const LatencyArgs& a, int n) {
 }
 
 void run(const LatencyArgs& a) {
-  if (a.realtime != 0) {
-    std::string error;
-    if (!set_realtime_scheduling(a.realtime, &error)) throw std::runtime_error("bench latency: --realtime: " + error);
-  }
+  apply_realtime_option(a.realtime, "bench latency");
   std::vector<int> ns = a.sensors > 0 ? std::vector<int>{a.sensors} : std::vector<int>{4, 20, 50};
   nlohmann::json runs = nlohmann::json::array();
   for (int n : ns) runs.push_back(run_one(a, n));
@@ -123,8 +120,8 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->add_option("--port", a->port, "Backend port on loopback");
   cmd->add_flag("--no-clouds", a->no_clouds, "Poses only (no semantic clouds, no map integration)");
   cmd->add_option("--precompute", a->precompute, "Frames of sensor output prepared before the run and sent cyclically (0: render and run the sensors live)")->check(CLI::NonNegativeNumber);
-  cmd->add_flag("--deferred-occlusion", a->deferred_occlusion, "Occlusion flags computed after each frame set's feedback went out, for the next one: the ray casts leave the loop's critical path, the flags are one frame set old (PosePipelineOptions::deferred_occlusion)");
-  cmd->add_option("--realtime", a->realtime, "SCHED_FIFO at this priority (1-99) for the process's threads, ZeroMQ's included (docs/network.md \"Real-time scheduling\"; needs root or CAP_SYS_NICE; 0: off)");
+  cmd->add_flag("--deferred-occlusion", a->deferred_occlusion, kDeferredOcclusionHelp);
+  cmd->add_option("--realtime", a->realtime, kRealtimeHelp);
   cmd->add_flag("--json", a->json_out, "Print one JSON object on stdout");
   cmd->callback([a] { run(*a); });
 });

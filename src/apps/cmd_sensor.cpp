@@ -260,10 +260,7 @@ CloudSummary summarise_and_write(const SemanticCloud& c, const Eigen::Isometry3d
 }
 
 void run(SensorArgs a) {
-  if (a.realtime != 0) {
-    std::string error;
-    if (!set_realtime_scheduling(a.realtime, &error)) throw std::runtime_error("sensor: --realtime: " + error);
-  }
+  apply_realtime_option(a.realtime, "sensor");
   if (a.inputs.size() == 1 && a.inputs[0] == "sim") {
     if (!a.backend_url.empty()) a.sim.backend = a.backend_url;
     a.sim.json_out = a.json_out;
@@ -443,7 +440,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--curve-key", a->sim.curve_key, "With --backend: this sensor's CURVE key file");
   c->add_option("--ready-file", a->sim.ready_file, "--input sim: create this file once the first pose lists are published");
   c->add_option("--server-key", a->sim.server_key, "With --backend: the backend's public key file");
-  c->add_option("--realtime", a->realtime, "SCHED_FIFO at this priority (1-99) for the process's threads, ZeroMQ's included (docs/network.md \"Real-time scheduling\"; needs root or CAP_SYS_NICE; 0: off)");
+  c->add_option("--realtime", a->realtime, kRealtimeHelp);
   c->add_flag("--json", a->json_out, "Print one JSON object with the results on stdout");
   c->callback([a] { run(*a); });
 });

@@ -32,6 +32,11 @@ struct LiveBackendOptions {
   double snapshot_period_s = 0;
 };
 
+/// The help text of `--deferred-occlusion` (backend, bench latency): PosePipelineOptions::deferred_occlusion.
+inline constexpr const char* kDeferredOcclusionHelp =
+    "Occlusion flags computed after each frame set's feedback went out, for the next one: the ray casts leave "
+    "the loop's critical path, the flags are one frame set old (PosePipelineOptions::deferred_occlusion)";
+
 class LiveBackend {
  public:
   LiveBackend(Rig rig, const LiveBackendOptions& options, const map::VoxelMap* prior = nullptr);

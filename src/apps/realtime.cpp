@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <stdexcept>
 
 namespace edgescene::apps {
 
@@ -24,6 +25,12 @@ bool set_realtime_scheduling(int priority, std::string* error) {
     return false;
   }
   return true;
+}
+
+void apply_realtime_option(int priority, const std::string& command) {
+  if (priority == 0) return;
+  std::string error;
+  if (!set_realtime_scheduling(priority, &error)) throw std::runtime_error(command + ": --realtime: " + error);
 }
 
 }  // namespace edgescene::apps

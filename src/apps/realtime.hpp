@@ -14,4 +14,13 @@ namespace edgescene::apps {
 /// CAP_SYS_NICE or an RLIMIT_RTPRIO ≥ priority. Returns false and says why otherwise.
 bool set_realtime_scheduling(int priority, std::string* error);
 
+/// A command's `--realtime P`: nothing for 0, else set_realtime_scheduling or a runtime_error
+/// "<command>: --realtime: <why>".
+void apply_realtime_option(int priority, const std::string& command);
+
+/// The help text of `--realtime` (backend, sensor, bench latency).
+inline constexpr const char* kRealtimeHelp =
+    "SCHED_FIFO at this priority (1-99) for the process's threads, ZeroMQ's included (docs/network.md "
+    "\"Real-time scheduling\"; needs root or CAP_SYS_NICE; 0: off)";
+
 }  // namespace edgescene::apps

@@ -9,17 +9,10 @@ void DeferredOcclusion::refresh(int index, const Camera& camera, const std::vect
   auto& flags = flags_[static_cast<std::size_t>(index)];
   flags.clear();
   if (!query) return;
-  const Eigen::Vector3d center = camera.center();
-  for (const Person3D& p : predicted) {
-    std::array<bool, kNumJoints>& f = flags[p.id];
-    f.fill(false);
-    for (int j = 0; j < kNumJoints; ++j) {
-      const Joint3D& J = p.joints[j];
-      if (!J.valid()) continue;
-      const Eigen::Vector3d Xc = camera.to_camera(J.pos);
-      if (Xc.z() < o.min_depth || !camera.in_image(camera.project_camera(Xc), o.image_margin)) continue;
-      f[j] = query(center, J.pos);
-    }
+  // The very feedback this camera would get, flags included: the same joints are queried.
+  for (const FeedbackPerson& p : build_feedback(predicted, camera, 0, 0, query, o).persons) {
+    std::array<bool, kNumJoints>& f = flags[p.track_id];
+    for (int j = 0; j < kNumJoints; ++j) f[j] = p.joints[j].occluded;
   }
 }
 

@@ -16,8 +16,8 @@ namespace edgescene::pose3d {
 
 class DeferredOcclusion {
  public:
-  /// Flags of camera `index` for every predicted joint its feedback would carry (in front of the camera
-  /// and inside its image, as build_feedback decides), replacing what that camera had.
+  /// Flags of camera `index` for every predicted joint its feedback carries (build_feedback with the
+  /// query), replacing what that camera had.
   void refresh(int index, const Camera& camera, const std::vector<Person3D>& predicted, const OcclusionQuery& query,
                const FeedbackOptions& options);
   /// Sets the flags known for fb's persons (by track id and joint). Joints of a track the last

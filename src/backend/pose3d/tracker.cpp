@@ -87,6 +87,28 @@ void Tracker::update_motion(Track& tr, const Person3D& det, Stamp stamp) const {
   }
 }
 
+void Tracker::update_differences(Track& tr, const Person3D& det, Stamp stamp) const {
+  const double dt = to_seconds(stamp - tr.stamp);
+  for (int j = 0; j < kNumJoints; ++j) {
+    const bool now = det.joints[j].valid() && !det.joints[j].carried;
+    if (!now) continue;  // keep the velocity: carried joints move on with it
+    const bool measured_last = tr.joint_stamp[j] == tr.stamp && tr.person.joints[j].valid();
+    if (measured_last && dt > 1e-6) {
+      auto& h = tr.vel_history[j];
+      std::rotate(h.rbegin(), h.rbegin() + 1, h.rend());
+      h[0] = (det.joints[j].pos - tr.person.joints[j].pos) / dt;
+      tr.vel_count[j] = std::min(tr.vel_count[j] + 1, o_.velocity_window);
+      Eigen::Vector3d v = Eigen::Vector3d::Zero();
+      for (int k = 0; k < tr.vel_count[j]; ++k) v += h[k];
+      tr.velocity[j] = v / tr.vel_count[j];
+    } else {
+      tr.vel_count[j] = 0;
+      tr.velocity[j].setZero();
+    }
+    tr.joint_stamp[j] = stamp;
+  }
+}
+
 SkeletonPrior Tracker::prior(int index, Stamp stamp) const {
   const Track& tr = tracks_[index];
   SkeletonPrior p;
@@ -125,26 +147,8 @@ std::vector<Person3D> Tracker::update(const std::vector<Person3D>& dets, const s
       continue;
     }
     Track& tr = tracks_[ti];
-    const double dt = to_seconds(stamp - tr.stamp);
     if (o_.motion_filter) update_motion(tr, det, stamp);
-    for (int j = 0; j < kNumJoints && !o_.motion_filter; ++j) {
-      const bool now = det.joints[j].valid() && !det.joints[j].carried;
-      if (!now) continue;  // keep the velocity: carried joints move on with it
-      const bool measured_last = tr.joint_stamp[j] == tr.stamp && tr.person.joints[j].valid();
-      if (measured_last && dt > 1e-6) {
-        auto& h = tr.vel_history[j];
-        std::rotate(h.rbegin(), h.rbegin() + 1, h.rend());
-        h[0] = (det.joints[j].pos - tr.person.joints[j].pos) / dt;
-        tr.vel_count[j] = std::min(tr.vel_count[j] + 1, o_.velocity_window);
-        Eigen::Vector3d v = Eigen::Vector3d::Zero();
-        for (int k = 0; k < tr.vel_count[j]; ++k) v += h[k];
-        tr.velocity[j] = v / tr.vel_count[j];
-      } else {
-        tr.vel_count[j] = 0;
-        tr.velocity[j].setZero();
-      }
-      tr.joint_stamp[j] = stamp;
-    }
+    else update_differences(tr, det, stamp);
     const int id = tr.id;
     tr.person = det;
     tr.person.id = id;

@@ -84,6 +84,8 @@ class Tracker {
  private:
   /// motion_filter: propagates every joint's state to `stamp` and conditions the measured ones on `det`.
   void update_motion(Track& track, const Person3D& det, Stamp stamp) const;
+  /// Without it: the original's velocity, the mean of the last velocity_window differences.
+  void update_differences(Track& track, const Person3D& det, Stamp stamp) const;
 
   TrackerOptions o_;
   std::vector<Track> tracks_;
