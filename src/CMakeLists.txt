@@ -62,11 +62,13 @@ target_link_libraries(edgescene_eval PRIVATE PNG::PNG)
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/apps/*.cpp)
 add_executable(edgescene ${app_srcs})
 target_include_directories(edgescene PRIVATE ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(edgescene PRIVATE edgescene_net edgescene_viewer edgescene_backend edgescene_sensor edgescene_sim edgescene_eval edgescene_core CLI11::CLI11
+target_link_libraries(edgescene PRIVATE edgescene_runtime edgescene_net edgescene_viewer edgescene_backend edgescene_sensor edgescene_sim edgescene_eval edgescene_core CLI11::CLI11
                       nlohmann_json::nlohmann_json Threads::Threads)
 # OpenCV image/video I/O and drawing: `edgescene sensor` (apps/cmd_sensor.cpp).
 target_link_libraries(edgescene PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
-target_compile_definitions(edgescene PRIVATE EDGESCENE_DEFAULT_MODELS="${CMAKE_SOURCE_DIR}/third_party/models")
+# Only models_dir.cpp knows the source tree, so the other apps files compile the same in any checkout (ccache).
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/apps/models_dir.cpp PROPERTIES COMPILE_DEFINITIONS
+                            "EDGESCENE_DEFAULT_MODELS=\"${CMAKE_SOURCE_DIR}/third_party/models\"")
 # OctoMap: only the `bench map` baseline uses it (apps/cmd_bench_map.cpp).
 find_package(octomap REQUIRED)
 target_include_directories(edgescene SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
@@ -103,7 +105,13 @@ target_link_libraries(edgescene_net PUBLIC edgescene_backend edgescene_core Thre
 # viewer: the embedded HTTP + WebSocket server (websocketpp + asio, header-only) and the three.js page (web/).
 edgescene_layer(edgescene_viewer viewer)
 target_link_libraries(edgescene_viewer PUBLIC edgescene_backend edgescene_core Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
-target_compile_definitions(edgescene_viewer PRIVATE ASIO_STANDALONE _WEBSOCKETPP_CPP11_STL_
-                           EDGESCENE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_compile_definitions(edgescene_viewer PRIVATE ASIO_STANDALONE _WEBSOCKETPP_CPP11_STL_)
 # websocketpp 0.8.2 (Debian 12) does not compile as C++20 (template-ids on constructors): its one TU is C++17.
-set_source_files_properties(${CMAKE_SOURCE_DIR}/src/viewer/viewer_server.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/viewer/viewer_server.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17"
+                            COMPILE_DEFINITIONS "EDGESCENE_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\"")
+
+# runtime: the running system as a library (live backend, networked sensor loop, loop metrics, demo
+# world, offline runner, real-time scheduling), linked by apps and by its own test binary.
+edgescene_layer(edgescene_runtime runtime)
+target_link_libraries(edgescene_runtime PUBLIC edgescene_net edgescene_viewer edgescene_backend edgescene_sensor
+                      edgescene_sim edgescene_eval edgescene_core Threads::Threads PRIVATE nlohmann_json::nlohmann_json)

@@ -1,13 +1,16 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Only test_data.cpp knows the source and build trees: every other test file compiles the same in any
+# checkout, so ccache shares them.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/test_data.cpp PROPERTIES COMPILE_DEFINITIONS
+                            "EDGESCENE_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";EDGESCENE_BINARY_DIR=\"${CMAKE_BINARY_DIR}\"")
+
 # One test binary per layer keeps link time low on two cores.
 function(edgescene_test name dir)
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
   add_executable(${name} ${srcs} ${CMAKE_CURRENT_SOURCE_DIR}/test_data.cpp)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/src)
-  target_compile_definitions(${name} PRIVATE EDGESCENE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-                             EDGESCENE_BINARY_DIR="${CMAKE_BINARY_DIR}")
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()

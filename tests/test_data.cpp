@@ -10,9 +10,12 @@
 
 namespace edgescene::test {
 
+std::filesystem::path source_dir() { return EDGESCENE_SOURCE_DIR; }
+std::filesystem::path binary_dir() { return EDGESCENE_BINARY_DIR; }
+
 std::filesystem::path data_root() {
   if (const char* env = std::getenv("EDGESCENE_DATA"); env && *env) return env;
-  return std::filesystem::path(EDGESCENE_SOURCE_DIR).parent_path() / "shared" / "data";
+  return source_dir().parent_path() / "shared" / "data";
 }
 
 bool in_ci() {
@@ -20,7 +23,7 @@ bool in_ci() {
   return ci && std::string(ci) == "true";
 }
 
-std::filesystem::path cli_binary() { return std::filesystem::path(EDGESCENE_BINARY_DIR) / "src" / "edgescene"; }
+std::filesystem::path cli_binary() { return binary_dir() / "src" / "edgescene"; }
 
 CliResult run_cli(const std::string& args) {
   const std::filesystem::path err =

@@ -13,6 +13,11 @@ namespace edgescene::test {
 /// Root of the shared data sets (EDGESCENE_DATA, else <source>/../shared/data).
 std::filesystem::path data_root();
 
+/// The source tree and the build tree (one definition here keeps every other test file's compile
+/// command the same across checkouts, so ccache shares them).
+std::filesystem::path source_dir();
+std::filesystem::path binary_dir();
+
 /// True under CI=true: missing data must fail there, not skip.
 bool in_ci();
 

@@ -9,13 +9,14 @@
 #include <thread>
 
 #include "apps/command.hpp"
-#include "apps/realtime.hpp"
-#include "apps/live_backend.hpp"
+#include "runtime/realtime.hpp"
+#include "runtime/live_backend.hpp"
 #include "apps/output.hpp"
-#include "apps/run_results.hpp"
+#include "runtime/run_results.hpp"
 #include "backend/map/snapshot.hpp"
 
 namespace edgescene::apps {
+using namespace edgescene::runtime;
 namespace {
 
 struct BackendArgs {

@@ -7,12 +7,13 @@
 #include <thread>
 
 #include "apps/command.hpp"
-#include "apps/realtime.hpp"
-#include "apps/live_backend.hpp"
-#include "apps/loop_metrics.hpp"
+#include "runtime/realtime.hpp"
+#include "runtime/live_backend.hpp"
+#include "runtime/loop_metrics.hpp"
 #include "apps/output.hpp"
 
 namespace edgescene::apps {
+using namespace edgescene::runtime;
 namespace {
 
 constexpr double kTargetP99Ms = 3.0;    // issue 6 acceptance at 20 sensors × 30 Hz

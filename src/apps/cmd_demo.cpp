@@ -10,13 +10,14 @@
 #include <thread>
 
 #include "apps/command.hpp"
-#include "apps/live_backend.hpp"
-#include "apps/loop_metrics.hpp"
-#include "apps/networked_sensor.hpp"
+#include "runtime/live_backend.hpp"
+#include "runtime/loop_metrics.hpp"
+#include "runtime/networked_sensor.hpp"
 #include "apps/output.hpp"
 #include "sim/closed_loop.hpp"
 
 namespace edgescene::apps {
+using namespace edgescene::runtime;
 namespace {
 
 struct DemoArgs {

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/command.hpp"
-#include "apps/offline_runner.hpp"
+#include "runtime/offline_runner.hpp"
 #include "apps/output.hpp"
 #include "backend/pose3d/pose_pipeline.hpp"
 #include "core/calibration_import.hpp"
@@ -16,6 +16,7 @@
 #include "eval/metrics/reprojection.hpp"
 
 namespace edgescene::apps {
+using namespace edgescene::runtime;
 namespace {
 
 namespace fs = std::filesystem;

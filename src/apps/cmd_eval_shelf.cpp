@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/command.hpp"
-#include "apps/offline_runner.hpp"
+#include "runtime/offline_runner.hpp"
 #include "apps/output.hpp"
 #include "backend/pose3d/pose_pipeline.hpp"
 #include "backend/pose3d/pose_pipeline_options.hpp"
@@ -19,6 +19,7 @@
 #include "eval/metrics/shelf_pcp.hpp"
 
 namespace edgescene::apps {
+using namespace edgescene::runtime;
 namespace {
 
 namespace fs = std::filesystem;

@@ -11,12 +11,13 @@
 #include <thread>
 
 #include "apps/command.hpp"
-#include "apps/live_backend.hpp"
+#include "runtime/live_backend.hpp"
 #include "apps/output.hpp"
-#include "apps/run_results.hpp"
+#include "runtime/run_results.hpp"
 #include "net/recorder.hpp"
 
 namespace edgescene::apps {
+using namespace edgescene::runtime;
 namespace {
 
 struct RecordArgs {

@@ -22,7 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/command.hpp"
-#include "apps/realtime.hpp"
+#include "runtime/realtime.hpp"
 #include "apps/models_dir.hpp"
 #include "apps/output.hpp"
 #include "apps/sim_sensor_command.hpp"
@@ -42,6 +42,7 @@
 #include "sensor/sensor_node_options.hpp"
 
 namespace edgescene::apps {
+using namespace edgescene::runtime;
 namespace {
 
 namespace fs = std::filesystem;

@@ -6,11 +6,12 @@
 
 #include <iostream>
 
-#include "apps/live_backend.hpp"
-#include "apps/networked_sensor.hpp"
+#include "runtime/live_backend.hpp"
+#include "runtime/networked_sensor.hpp"
 #include "apps/output.hpp"
 
 namespace edgescene::apps {
+using namespace edgescene::runtime;
 
 void run_sim_sensor_command(const SimSensorArgs& a) {
   install_stop_signals();

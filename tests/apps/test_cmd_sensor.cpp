@@ -29,7 +29,7 @@ struct SensorRun {
   edgescene::test::CliResult cli;
 };
 SensorRun run_sensor(const fs::path& input, const std::string& out_name, const std::string& extra = "") {
-  SensorRun r{fs::path(EDGESCENE_BINARY_DIR) / out_name, {}};
+  SensorRun r{::edgescene::test::binary_dir() / out_name, {}};
   fs::remove_all(r.out);
   r.cli = edgescene::test::run_cli("sensor --input " + input.string() + " --out " + r.out.string() + " " + extra + " --json");
   return r;
@@ -160,7 +160,7 @@ TEST(CmdSensor, TumLayoutGivesTheSameCloudsAsTheSlambookLayout) {
   // extrinsics and clouds as the slambook layout.
   REQUIRE_MODELS();
   ES_REQUIRE_DATA(dir, "rgbd/icl-nuim-slambook");
-  const fs::path tum = fs::path(EDGESCENE_BINARY_DIR) / "test_cmd_sensor_tum";
+  const fs::path tum = ::edgescene::test::binary_dir() / "test_cmd_sensor_tum";
   fs::remove_all(tum);
   fs::create_directories(tum / "rgb");
   fs::create_directories(tum / "depth");
@@ -207,7 +207,7 @@ TEST(CmdSensor, RigFileGivesThisSensorsCalibration) {
   REQUIRE_MODELS();
   ES_REQUIRE_DATA(pcd, "rgbd/pcl-five-people/five_people.pcd");
   // A level Kinect 1.34 m up at (10, 20), looking along world +x.
-  const fs::path rig = fs::path(EDGESCENE_BINARY_DIR) / "test_cmd_sensor_rig.yaml";
+  const fs::path rig = ::edgescene::test::binary_dir() / "test_cmd_sensor_rig.yaml";
   std::ofstream(rig) << "cameras:\n  - id: kinect\n    kind: rgbd\n    image_size: [640, 480]\n"
                         "    K: [[525, 0, 319.5], [0, 525, 239.5], [0, 0, 1]]\n"
                         "    T_world_camera: [[0, 0, 1, 10], [-1, 0, 0, 20], [0, -1, 0, 1.34], [0, 0, 0, 1]]\n";

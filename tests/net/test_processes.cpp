@@ -67,7 +67,7 @@ bool wait_for_file(const fs::path& f, int seconds) {
   return false;
 }
 
-fs::path tmp(const std::string& name) { return fs::path(EDGESCENE_BINARY_DIR) / ("test_net_" + std::to_string(getpid()) + "_" + name); }
+fs::path tmp(const std::string& name) { return ::edgescene::test::binary_dir() / ("test_net_" + std::to_string(getpid()) + "_" + name); }
 // Below Linux's ephemeral port range (32768–60999), like test_transport.cpp's ports.
 std::string endpoint() { return "tcp://127.0.0.1:" + std::to_string(23200 + getpid() % 300 * 2); }
 

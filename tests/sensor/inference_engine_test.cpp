@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "model_files.hpp"
+#include "test_data.hpp"
 
 namespace edgescene::sensor {
 namespace {
@@ -164,7 +165,7 @@ TEST(InferenceEngine, InputShapeMismatchThrows) {
 
 TEST(InferenceEngine, ModelFilePicksTheOrtVariantOnlyForOnnxRuntime) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::path(EDGESCENE_BINARY_DIR) / "model_file_test";
+  const fs::path dir = ::edgescene::test::binary_dir() / "model_file_test";
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream(dir / "net.onnx") << "x";

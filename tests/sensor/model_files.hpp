@@ -8,7 +8,7 @@
 
 namespace edgescene::test {
 
-inline std::filesystem::path third_party_dir() { return std::filesystem::path(EDGESCENE_SOURCE_DIR) / "third_party"; }
+inline std::filesystem::path third_party_dir() { return ::edgescene::test::source_dir() / "third_party"; }
 inline std::filesystem::path model_path(const std::string& name) { return third_party_dir() / "models" / (name + ".onnx"); }
 
 }  // namespace edgescene::test

@@ -124,7 +124,7 @@ Png read_png(const fs::path& file) {
 bool have(const char* tool) { return std::system((std::string("command -v ") + tool + " >/dev/null 2>&1").c_str()) == 0; }
 
 TEST(ViewerScreenshot, DemoPageShowsSkeletonsAndVoxelColours) {
-  const fs::path src = EDGESCENE_SOURCE_DIR;
+  const fs::path src = ::edgescene::test::source_dir();
   const bool ready = have("chromium") && have("node") && fs::exists(src / "third_party/three/package/build/three.module.js");
   if (!ready) {
     if (test::in_ci()) FAIL() << "chromium, node or three.js missing under CI (scripts/setup installs them)";
@@ -140,7 +140,7 @@ TEST(ViewerScreenshot, DemoPageShowsSkeletonsAndVoxelColours) {
           std::to_string(viewer).c_str(), "--json", static_cast<char*>(nullptr));
     _exit(127);
   }
-  const fs::path shot = fs::path(EDGESCENE_BINARY_DIR) / "viewer_screenshot.png";
+  const fs::path shot = ::edgescene::test::binary_dir() / "viewer_screenshot.png";
   fs::remove(shot);
   std::this_thread::sleep_for(std::chrono::seconds(3));  // world + backend + first map
   const std::string cmd = "timeout 90 node --no-warnings " + (src / "tests/viewer/screenshot.mjs").string() +

@@ -110,7 +110,7 @@ TEST(RgbdSequence, GeometricLabelsFindTheFloor) {
 TEST(RgbdSequence, WithoutPoseFileOnlyWhenPosesAreOptional) {
   ES_REQUIRE_DATA(dir, "rgbd/kinect-slambook");
   // A static sensor's recording: depth frames, no pose.txt.
-  const std::filesystem::path tmp = std::filesystem::path(EDGESCENE_BINARY_DIR) / "test_rgbd_no_poses";
+  const std::filesystem::path tmp = ::edgescene::test::binary_dir() / "test_rgbd_no_poses";
   std::filesystem::remove_all(tmp);
   std::filesystem::create_directories(tmp / "depth");
   std::filesystem::copy_file(dir / "depth" / "1.pgm", tmp / "depth" / "1.pgm");

@@ -1,4 +1,5 @@
 #include "eval/datasets/tum_rgbd.hpp"
+#include "test_data.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +13,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path make_dir(const std::string& name) {
-  const fs::path d = fs::path(EDGESCENE_BINARY_DIR) / name;
+  const fs::path d = ::edgescene::test::binary_dir() / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

@@ -1,4 +1,4 @@
-#include "apps/networked_sensor.hpp"
+#include "runtime/networked_sensor.hpp"
 
 #include <chrono>
 #include <fstream>
@@ -9,7 +9,7 @@
 #include "sensor/sensor_node.hpp"
 #include "sensor/sensor_node_options.hpp"
 
-namespace edgescene::apps {
+namespace edgescene::runtime {
 
 namespace {
 using Clock = std::chrono::system_clock;
@@ -197,4 +197,4 @@ SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& o) 
   return report;
 }
 
-}  // namespace edgescene::apps
+}  // namespace edgescene::runtime

@@ -7,7 +7,7 @@
 // scheduling": bench latency --sensors 20, p99 6.9 → 3.9 ms).
 #include <string>
 
-namespace edgescene::apps {
+namespace edgescene::runtime {
 
 /// SCHED_FIFO at `priority` (1..99) for the calling thread. Threads it creates afterwards inherit the
 /// policy (ZeroMQ's I/O threads too, if their context is made later), so call it first. Needs root,
@@ -23,4 +23,4 @@ inline constexpr const char* kRealtimeHelp =
     "SCHED_FIFO at this priority (1-99) for the process's threads, ZeroMQ's included (docs/network.md "
     "\"Real-time scheduling\"; needs root or CAP_SYS_NICE; 0: off)";
 
-}  // namespace edgescene::apps
+}  // namespace edgescene::runtime

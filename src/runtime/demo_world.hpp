@@ -13,7 +13,7 @@
 #include "core/rig.hpp"
 #include "sim/virtual_network.hpp"
 
-namespace edgescene::apps {
+namespace edgescene::runtime {
 
 struct DemoWorldOptions {
   int cameras = 20;         ///< issue 6 / paper §4: the 20-sensor simulated hall
@@ -51,4 +51,4 @@ sim::SimFrame render_frame(DemoWorld& world, int k);
 /// The people's true poses at a wall-clock stamp (thread-safe: pure function of the scripts).
 Persons3D truth_at(const DemoWorld& world, Stamp stamp);
 
-}  // namespace edgescene::apps
+}  // namespace edgescene::runtime

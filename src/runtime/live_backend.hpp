@@ -16,7 +16,7 @@
 #include "net/backend_service.hpp"
 #include "viewer/scene_json.hpp"
 
-namespace edgescene::apps {
+namespace edgescene::runtime {
 
 struct LiveBackendOptions {
   net::BackendServiceOptions service;
@@ -83,4 +83,4 @@ class LiveBackend {
 const std::atomic<bool>& stop_requested();
 void install_stop_signals();
 
-}  // namespace edgescene::apps
+}  // namespace edgescene::runtime

@@ -1,4 +1,4 @@
-#include "apps/loop_metrics.hpp"
+#include "runtime/loop_metrics.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <limits>
 #include <map>
 
-namespace edgescene::apps {
+namespace edgescene::runtime {
 
 double percentile(std::vector<double> v, double q) {  // nearest rank
   if (v.empty()) return std::nan("");
@@ -145,4 +145,4 @@ nlohmann::json TruthMetrics::json() const {
           {"frames", frames_}};
 }
 
-}  // namespace edgescene::apps
+}  // namespace edgescene::runtime

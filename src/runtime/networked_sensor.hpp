@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "apps/demo_world.hpp"
+#include "runtime/demo_world.hpp"
 #include "net/sensor_link.hpp"
 #include "sensor/sensor_node_options.hpp"
 
-namespace edgescene::apps {
+namespace edgescene::runtime {
 
 struct SimSensorRunOptions {
   std::vector<int> cameras;    ///< rig indices to simulate; empty = all
@@ -50,4 +50,4 @@ struct SimSensorReport {
 
 SimSensorReport run_sim_sensors(DemoWorld& world, const SimSensorRunOptions& options);
 
-}  // namespace edgescene::apps
+}  // namespace edgescene::runtime

@@ -6,12 +6,12 @@
 
 #include <deque>
 
-#include "apps/networked_sensor.hpp"
+#include "runtime/networked_sensor.hpp"
 #include "net/backend_service.hpp"
 #include "backend/pose3d/pose_pipeline.hpp"
-#include "apps/demo_world.hpp"
+#include "runtime/demo_world.hpp"
 
-namespace edgescene::apps {
+namespace edgescene::runtime {
 
 /// kB/s of a raw 848×480 RGB-D stream at 30 Hz: 3 bytes RGB + 2 bytes depth per pixel (D455, DESIGN).
 constexpr double kRawRgbdKBps = 848.0 * 480.0 * 5.0 * 30.0 / 1e3;
@@ -48,4 +48,4 @@ class TruthMetrics {
   long joints_ = 0, reproj_n_ = 0, matched_ = 0, truth_ = 0, frames_ = 0;
 };
 
-}  // namespace edgescene::apps
+}  // namespace edgescene::runtime

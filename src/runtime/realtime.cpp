@@ -1,4 +1,4 @@
-#include "apps/realtime.hpp"
+#include "runtime/realtime.hpp"
 
 #include <sched.h>
 
@@ -6,7 +6,7 @@
 #include <cstring>
 #include <stdexcept>
 
-namespace edgescene::apps {
+namespace edgescene::runtime {
 
 bool set_realtime_scheduling(int priority, std::string* error) {
   const int lo = sched_get_priority_min(SCHED_FIFO), hi = sched_get_priority_max(SCHED_FIFO);
@@ -33,4 +33,4 @@ void apply_realtime_option(int priority, const std::string& command) {
   if (!set_realtime_scheduling(priority, &error)) throw std::runtime_error(command + ": --realtime: " + error);
 }
 
-}  // namespace edgescene::apps
+}  // namespace edgescene::runtime

@@ -1,9 +1,9 @@
-#include "apps/run_results.hpp"
+#include "runtime/run_results.hpp"
 
-#include "apps/demo_world.hpp"
+#include "runtime/demo_world.hpp"
 #include "core/rig_io.hpp"
 
-namespace edgescene::apps {
+namespace edgescene::runtime {
 
 Rig load_rig_arg(const std::string& arg) {
   if (arg == "sim" || arg.rfind("sim:", 0) == 0) return make_demo_rig(demo_world_options(arg));
@@ -28,4 +28,4 @@ nlohmann::json result_line(const pose3d::PoseFrameResult& r) {
   return {{"stamp", r.stamp}, {"persons", persons}, {"feedback", feedback}};
 }
 
-}  // namespace edgescene::apps
+}  // namespace edgescene::runtime

@@ -1,10 +1,10 @@
-#include "apps/offline_runner.hpp"
+#include "runtime/offline_runner.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <numeric>
 
-namespace edgescene::apps {
+namespace edgescene::runtime {
 
 pose3d::PoseFrameResult OfflineRunner::process(const std::vector<PoseView>& views) {
   pose3d::FrameSet set;
@@ -27,4 +27,4 @@ double OfflineRunner::median_ms() const {
   return s[s.size() / 2];
 }
 
-}  // namespace edgescene::apps
+}  // namespace edgescene::runtime

@@ -1,10 +1,10 @@
-#include "apps/demo_world.hpp"
+#include "runtime/demo_world.hpp"
 
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
 
-namespace edgescene::apps {
+namespace edgescene::runtime {
 
 namespace {
 
@@ -81,4 +81,4 @@ Persons3D truth_at(const DemoWorld& w, Stamp stamp) {
   return p;
 }
 
-}  // namespace edgescene::apps
+}  // namespace edgescene::runtime

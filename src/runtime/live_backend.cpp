@@ -1,4 +1,4 @@
-#include "apps/live_backend.hpp"
+#include "runtime/live_backend.hpp"
 
 #include <csignal>
 #include <iostream>
@@ -7,7 +7,7 @@
 #include "net/recorder.hpp"
 #include "viewer/viewer_server.hpp"
 
-namespace edgescene::apps {
+namespace edgescene::runtime {
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -187,4 +187,4 @@ nlohmann::json LiveBackend::summary() const {
   return summary_;
 }
 
-}  // namespace edgescene::apps
+}  // namespace edgescene::runtime

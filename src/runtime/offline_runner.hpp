@@ -4,7 +4,7 @@
 
 #include "backend/pose3d/pose_pipeline.hpp"
 
-namespace edgescene::apps {
+namespace edgescene::runtime {
 
 class OfflineRunner {
  public:
@@ -21,4 +21,4 @@ class OfflineRunner {
   std::vector<double> ms_;
 };
 
-}  // namespace edgescene::apps
+}  // namespace edgescene::runtime

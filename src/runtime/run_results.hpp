@@ -9,7 +9,7 @@
 #include "backend/pose3d/pose_pipeline.hpp"
 #include "core/rig.hpp"
 
-namespace edgescene::apps {
+namespace edgescene::runtime {
 
 /// "sim" or "sim:C" → the demo world's ring rig of C cameras (default 20); else a rig file (core/rig_io).
 Rig load_rig_arg(const std::string& arg);
@@ -17,4 +17,4 @@ Rig load_rig_arg(const std::string& arg);
 /// {"stamp", "persons":[{"id","views","joints":[[x,y,z]|null…]}], "feedback":[{"camera","persons","occluded"}]}
 nlohmann::json result_line(const pose3d::PoseFrameResult& r);
 
-}  // namespace edgescene::apps
+}  // namespace edgescene::runtime
