@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 project(edgescene VERSION 0.1.0 LANGUAGES CXX)
 
 # 3D semantic scene perception with distributed smart edge sensors.
-# One static library per layer of DESIGN.md, one CLI binary, one test binary per layer.
+# One static library per layer (docs/architecture.md), one CLI binary, one test binary per layer.
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -33,6 +33,6 @@ objects:
   - {name: bin_1, class: trashbin, min: [11.2, 0.4, 0.0], max: [11.55, 0.75, 0.6]}
   - {name: boxes_1, class: box, min: [0.5, 20.9, 0.0], max: [1.0, 21.4, 0.5]}
   - {name: lamp_1, class: lamp, min: [11.3, 21.3, 0.0], max: [11.6, 21.6, 1.7]}
-# One chair is carried away during the run; the map must clear its old place (issue 5).
+# One chair is carried away during the run; the map must clear its old place.
 moves:
   - {object: t3_chair_0, at_s: 10.0, by: [-0.9, -1.3, 0.0]}

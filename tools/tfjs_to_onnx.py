@@ -15,7 +15,7 @@ tensors to the Placeholder and rebuilt in NCHW (weights transposed by constructi
   * batch-1 plumbing (Unpack / ExpandDims / Squeeze on axis 0, float Cast, Identity) -> identity: the
     sequences in these graphs compose to identity, which keeps the batch dimension free.
 
-Recipe: ../shared/reference/ecosystem.md section 2. Example:
+Recipe: docs/reference/peers.md §2. Example:
   tfjs_to_onnx.py movenet-lightning.json movenet.onnx --outputs StatefulPartitionedCall/Sigmoid:heat ...
 """
 import argparse

@@ -16,8 +16,8 @@ namespace edgescene::apps {
 using namespace edgescene::runtime;
 namespace {
 
-constexpr double kTargetP99Ms = 3.0;    // issue 6 acceptance at 20 sensors × 30 Hz
-constexpr double kTargetRawPct = 1.0;   // issue 6: ≤ 1 % of the raw RGB-D stream
+constexpr double kTargetP99Ms = 3.0;    // the loop-latency target at 20 sensors × 30 Hz
+constexpr double kTargetRawPct = 1.0;   // the bandwidth target: ≤ 1 % of the raw RGB-D stream
 
 struct LatencyArgs {
   int sensors = 0, persons = 8, port = 5655;

@@ -214,7 +214,7 @@ void run_bench(int reps, const std::string& rgbd_root, bool json) {
   map::IntegrateOptions eo, wo;
   eo.free_space.method = wo.free_space.method = map::FreeSpaceOptions::Method::kWalks;
   eo.free_space.shared_prefixes = false;  // full traversal of every ray (exact)
-  map::Integrator integ_e(eo), integ_w(wo);  // walks with shared prefixes: the default before round 5
+  map::Integrator integ_e(eo), integ_w(wo);  // walks with shared prefixes: the baseline the exact crossing tests are compared with
   integ_e.integrate(me, cloud, T);
   integ_w.integrate(mw, cloud, T);
   map::IntegrateOptions po;

@@ -1,7 +1,7 @@
-// `edgescene map build`: a semantic voxel map from a posed RGB-D sequence (shared/data/rgbd layout),
+// `edgescene map build`: a semantic voxel map from a posed RGB-D sequence (the slambook layout, docs/evaluation.md),
 // optionally on top of a prior map, exported as a class-coloured PLY and optionally as a snapshot.
 //
-// No segmentation CNN exists yet (issue 4), so points are labelled geometrically: floor from height and
+// No segmentation network is shipped (docs/reference/peers.md §2), so points are labelled geometrically: floor from height and
 // surface normal, everything else "other" with low confidence (eval/datasets/rgbd_labels.hpp).
 #include <chrono>
 #include <map>
@@ -107,7 +107,7 @@ const CommandRegistrar kRegistrar([](CLI::App& root) {
   CLI::App& grp = group(root, "map", "the allocentric semantic voxel map");
   auto* cmd = grp.add_subcommand("build", "build a semantic map from a posed RGB-D sequence and export it as PLY");
   auto a = std::make_shared<BuildArgs>();
-  cmd->add_option("--rgbd", a->rgbd, "RGB-D folder: depth/<i>.png|pgm + pose.txt (shared/data/rgbd layout)")->required();
+  cmd->add_option("--rgbd", a->rgbd, "RGB-D folder: depth/<i>.png|pgm + pose.txt (the slambook layout, docs/evaluation.md)")->required();
   cmd->add_option("--prior", a->prior, "prior map (.ply or .pcd, world frame, optional label field)");
   cmd->add_option("--out", a->out, "output PLY: occupied voxels coloured by class")->required();
   cmd->add_option("--snapshot", a->snapshot, "also save the whole map as a checksummed snapshot");

@@ -5,7 +5,7 @@
 // class, so a cloud carries some of each person's own points labelled floor, chair or wall. Stored in
 // the map, those remnants stand where people walk, and the feedback's occlusion test (≥ 2 occupied
 // voxels between camera and joint) then flags visible joints as occluded. Measured in the simulated
-// hall (docs/simulation.md, session 9): 72 % of all flags were on visible joints. The backend knows
+// hall (docs/decisions.md): 72 % of all flags were on visible joints. The backend knows
 // where the people are, as skeletons, so it marks every point inside a tracked person's body as a
 // person point before integration: it still casts its free-space ray but is never stored.
 #include <Eigen/Geometry>

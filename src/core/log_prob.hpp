@@ -3,7 +3,7 @@
 //
 // A class distribution is a vector of C log-probabilities. Fusion adds the log-likelihood of a new
 // observation and renormalises with log-sum-exp. Every log-probability is floored, so a one-hot or
-// all-zero input can never produce −∞ or NaN (the authors' bug, original.md §9 item 6), and a voxel can
+// all-zero input can never produce −∞ or NaN (the authors' bug, docs/reference/original-system.md §9 item 6), and a voxel can
 // always be convinced by new evidence.
 #include <bit>
 #include <cstdint>

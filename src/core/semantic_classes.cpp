@@ -7,7 +7,7 @@ constexpr std::array<const char*, kNumClasses> kNames = {
     "background", "wall",   "floor", "ceiling", "window",   "door",     "stairs", "table",
     "chair",      "lamp",   "person", "bike",   "box",      "trashbin", "computer", "other"};
 
-// original.md §5, colormap RGB.
+// docs/reference/original-system.md §5, colormap RGB.
 constexpr std::array<Rgb, kNumClasses> kColors = {{{0, 0, 0},       {217, 83, 25},   {158, 158, 158},
                                                    {0, 114, 189},   {128, 64, 0},    {255, 255, 64},
                                                    {162, 20, 47},   {222, 184, 135}, {126, 47, 142},
@@ -15,14 +15,14 @@ constexpr std::array<Rgb, kNumClasses> kColors = {{{0, 0, 0},       {217, 83, 25
                                                    {127, 255, 0},   {0, 128, 128},   {255, 0, 255},
                                                    {230, 230, 250}}};
 
-// original.md §5: 32 segmentation outputs merged into the 16 output classes.
+// docs/reference/original-system.md §5: 32 segmentation outputs merged into the 16 output classes.
 constexpr std::array<int, 32> kSeg32 = {
     kBackground, kWall,  kFloor, kCeiling, kWindow, kDoor,  kWall,     kStairs,   // 0-7
     kTable,      kChair, kChair, kTable,   kTable,  kLamp,  kPerson,   kOther,    // 8-15
     kOther,      kBike,  kOther, kBox,     kOther,  kOther, kOther,    kOther,    // 16-23
     kOther,      kTrashbin, kComputer, kComputer, kComputer, kOther, kOther, kOther};  // 24-31
 
-// original.md §5: detector label → segmentation label.
+// docs/reference/original-system.md §5: detector label → segmentation label.
 constexpr std::array<int, 14> kDet13ToSeg32 = {0, 14, 17, 16, 15, 9, 10, 8, 27, 26, 24, 24, 22, 20};
 }  // namespace
 

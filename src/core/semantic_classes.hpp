@@ -1,5 +1,5 @@
 #pragma once
-// The 16-class semantic taxonomy of the map (paper §3.3; original.md §5): names, display colours and
+// The 16-class semantic taxonomy of the map (paper §3.3; docs/reference/original-system.md §5): names, display colours and
 // the maps from detector / segmentation label spaces into it.
 //
 // The class count C is configurable where probabilities are stored (SemanticCloud::num_classes, the
@@ -10,7 +10,7 @@
 
 namespace edgescene::semantic {
 
-/// Class indices of the 16-class taxonomy (the authors' merged colormap, original.md §5).
+/// Class indices of the 16-class taxonomy (the authors' merged colormap, docs/reference/original-system.md §5).
 enum ClassId : int {
   kBackground = 0,
   kWall,      ///< + column
@@ -40,7 +40,7 @@ struct Rgb {
 const char* class_name(int c);
 /// Class of a name (as class_name() writes it); −1 when unknown.
 int class_from_name(std::string_view name);
-/// Display colour (original.md §5 colormap); grey (128,128,128) outside the taxonomy.
+/// Display colour (docs/reference/original-system.md §5 colormap); grey (128,128,128) outside the taxonomy.
 Rgb class_color(int c);
 
 /// COCO detector label (the 80 contiguous indices 0..79 of COCO-trained detectors, 0 = person) → class.
@@ -49,7 +49,7 @@ int from_coco(int coco_index);
 /// The authors' 13-class detector (1 person, 2 cycle, 3 vehicle, 4 animal, 5 chair, 6 couch, 7 table,
 /// 8 tv, 9 laptop, 10 microwave, 11 oven, 12 fridge, 13 book; 0 = NONE → kBackground) → class.
 int from_detector13(int label);
-/// The authors' 32-class ADE20K-indoor segmentation output (original.md §5) → class (−1 outside).
+/// The authors' 32-class ADE20K-indoor segmentation output (docs/reference/original-system.md §5) → class (−1 outside).
 int from_segmentation32(int label);
 
 }  // namespace edgescene::semantic

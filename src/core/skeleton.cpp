@@ -9,7 +9,7 @@ constexpr std::array<const char*, kNumJoints> kNames = {
     "r_knee",    "l_ankle",  "r_ankle", "neck",    "mid_hip"};
 constexpr std::array<int, kNumJoints> kMirror = {0, 2, 1, 4, 3, 6, 5, 8, 7, 10, 9, 12, 11, 14, 13, 16, 15, 17, 18};
 
-// original.md §4.2 (RangeFactor table, absolute mode).
+// docs/reference/original-system.md §4.2 (RangeFactor table, absolute mode).
 constexpr std::array<Bone, 18> kBones = {{
     {kMidHip, kRHip, 0.134, 0.033},   {kMidHip, kLHip, 0.134, 0.033},
     {kRHip, kRKnee, 0.449, 0.051},    {kLHip, kLKnee, 0.449, 0.051},

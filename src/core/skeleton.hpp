@@ -26,7 +26,7 @@ struct Bone {
   int a, b;
   double length, sigma;
 };
-/// Bone-length priors of the authors' skeleton model (original.md §4.2, absolute mode).
+/// Bone-length priors of the authors' skeleton model (docs/reference/original-system.md §4.2, absolute mode).
 std::span<const Bone> bone_priors();
 
 /// OpenPose BODY_25 index → Joint (or -1 for feet joints we do not keep).

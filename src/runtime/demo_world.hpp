@@ -16,9 +16,9 @@
 namespace edgescene::runtime {
 
 struct DemoWorldOptions {
-  int cameras = 20;         ///< issue 6 / paper §4: the 20-sensor simulated hall
+  int cameras = 20;         ///< paper §V: the 20-sensor hall
   int rgbd = -1;            ///< RGB-D (+ thermal) sensors; −1: one in five (paper §4: 4 of 20), at least 1
-  int persons = 8;          ///< issue 6 / paper §4: with 8 people
+  int persons = 8;          ///< paper §V: with 8 people
   std::uint64_t seed = 1;
   double rate = 30;         ///< Hz; DESIGN: 2.5D poses at 30 Hz
   bool clouds = true;       ///< segmentation + semantic clouds at ~1 Hz (RGB-D sensors)

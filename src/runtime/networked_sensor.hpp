@@ -23,7 +23,7 @@ struct SimSensorRunOptions {
   sensor::SensorNodeOptions sensor;  ///< every simulated sensor's node (defaults: sensor_node_options.hpp)
   /// > 0: render and process this many frames before the run and publish their outputs cyclically (stamps
   /// moved to the current frame). `bench latency` uses it to measure the loop without the simulation's
-  /// rendering and the sensors' own compute in the way (issue 6: latency "excluding CNN time").
+  /// rendering and the sensors' own compute in the way (the loop latency is measured without CNN time).
   int precompute_frames = 0;
   /// Non-empty: this file is created once every sensor has published its first pose list (readiness for
   /// orchestration and tests: "the sensor is live").

@@ -44,7 +44,7 @@ Detections CenterNetDetector::detect(const ImageU8& image) {
   const cv::Mat src = as_mat(image);
   cv::Mat canvas(S, S, CV_8UC3, cv::Scalar::all(0));
   cv::resize(src, canvas(cv::Rect(ox, oy, rw, rh)), cv::Size(rw, rh), 0, 0, cv::INTER_LINEAR);
-  Tensor input = nhwc_tensor({canvas});  // 0..255 RGB floats (ecosystem.md: CenterNet wants 0..255)
+  Tensor input = nhwc_tensor({canvas});  // 0..255 RGB floats (docs/reference/peers.md §2: CenterNet wants 0..255)
 
   const std::vector<Tensor> out = engine_->run(input);
   const Tensor& heat = out[std::size_t(heat_index_)];

@@ -20,8 +20,8 @@ struct CenterNetOptions {
   /// 5.3 vs 4.4: 0.3 adds ~1 real (often half-hidden) pedestrian per frame, the gate drops the false
   /// positives it brings (cones, rocks). messi5.jpg: 10 persons at 0.3 (spectators), 1 at 0.5.
   double score_threshold = 0.3;
-  double nms_iou = 0.40;       ///< original.md §3.1 nms_threshold
-  int top_k_persons = 15;      ///< original.md §3.1 top_k (launch value)
+  double nms_iou = 0.40;       ///< docs/reference/original-system.md §3.1 nms_threshold
+  int top_k_persons = 15;      ///< docs/reference/original-system.md §3.1 top_k (launch value)
   int top_k_objects = 15;      ///< same
   int max_peaks = 100;         ///< the graph's own TopK k (100 detections)
 };

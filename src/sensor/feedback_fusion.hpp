@@ -1,5 +1,5 @@
 #pragma once
-// Semantic feedback on the sensor (paper §3.1, original.md §3.5–3.6): the backend's reprojected
+// Semantic feedback on the sensor (paper §3.1, docs/reference/original-system.md §3.5–3.6): the backend's reprojected
 // skeletons are associated with the current person crops, rendered as heatmaps in each crop's grid and
 // fused with the network's heatmaps, H' = H + a·F + b·H⊙F; joints the backend flags occluded replace
 // the detection and are flagged; feedback persons that are mostly occluded are re-added.
@@ -14,16 +14,16 @@
 namespace edgescene::sensor {
 
 struct FeedbackFusionOptions {
-  double min_iou = 0.40;                 ///< reject pairs below (original.md §3.5 fb_min_iou)
-  double max_delay = 1.0;                ///< s; feedback valid when 0 ≤ stamp − fb stamp < 1.0 (original.md §3.5)
-  double sigma0 = 1.5;                   ///< grid cells; added isotropic σ and peak scale (original.md §3.5)
-  double sigma_max = 10;                 ///< grid cells; peak = σ0 / min(σ_max, √λ_max) (original.md §3.5)
-  double w_add = 0.056256;               ///< /wfb_add (original.md §3.5)
-  double w_mul = 0.876241;               ///< /wfb_mul (original.md §3.5)
-  double occluded_person_fraction = 0.5; ///< unassigned feedback with n_occ/n_valid above is re-added (original.md §3.5)
+  double min_iou = 0.40;                 ///< reject pairs below (docs/reference/original-system.md §3.5 fb_min_iou)
+  double max_delay = 1.0;                ///< s; feedback valid when 0 ≤ stamp − fb stamp < 1.0 (docs/reference/original-system.md §3.5)
+  double sigma0 = 1.5;                   ///< grid cells; added isotropic σ and peak scale (docs/reference/original-system.md §3.5)
+  double sigma_max = 10;                 ///< grid cells; peak = σ0 / min(σ_max, √λ_max) (docs/reference/original-system.md §3.5)
+  double w_add = 0.056256;               ///< /wfb_add (docs/reference/original-system.md §3.5)
+  double w_mul = 0.876241;               ///< /wfb_mul (docs/reference/original-system.md §3.5)
+  double occluded_person_fraction = 0.5; ///< unassigned feedback with n_occ/n_valid above is re-added (docs/reference/original-system.md §3.5)
   /// Ours, off by default (the paper decodes the fused heatmap): the fused peak picks the joint's mode,
   /// the network's own heatmap gives its position and covariance (localise_on_own_heatmaps). Measured
-  /// in docs/simulation.md (session 9): MPJPE −0.9 to −4.5 mm on three seeds, but more ID switches and a higher
+  /// in the simulated hall (docs/decisions.md): MPJPE −0.9 to −4.5 mm on three seeds, but more ID switches and a higher
   /// reprojection error, so it is an option.
   bool localise_on_own_heatmap = false;
   double a() const { return w_add / (1 - w_add - w_mul); }  ///< ≈ 0.833

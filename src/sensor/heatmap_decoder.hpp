@@ -8,18 +8,18 @@
 namespace edgescene::sensor {
 
 struct HeatmapDecoderOptions {
-  /// A joint whose peak heat is ≤ this is missing (conf 0). original.md §3.4: part threshold 0.30.
+  /// A joint whose peak heat is ≤ this is missing (conf 0). docs/reference/original-system.md §3.4: part threshold 0.30.
   double min_confidence = 0.30;
-  /// Heat below this is ignored in the covariance moments. original.md §3.1: hm_cov_thresh 0.05.
+  /// Heat below this is ignored in the covariance moments. docs/reference/original-system.md §3.1: hm_cov_thresh 0.05.
   double cov_threshold = 0.05;
-  /// Half size (cells) of the square window of the covariance moments. original.md uses 15 on its
+  /// Half size (cells) of the square window of the covariance moments. docs/reference/original-system.md uses 15 on its
   /// 64×48 SimpleBaselines maps; MoveNet's 48×48 blobs are a few cells wide, and a smaller window
   /// keeps a neighbour's blob out (chosen, not measured).
   int cov_window = 5;
   /// Floor on each principal σ of the covariance, in grid cells (chosen: a quarter cell, the
   /// resolution of the original's ±0.25 refinement).
   double min_sigma_cells = 0.25;
-  /// MoveNet's distance weighting heat / (d + 1.8) around the coarse location (ecosystem.md §2).
+  /// MoveNet's distance weighting heat / (d + 1.8) around the coarse location (docs/reference/peers.md §2).
   double coarse_distance_bias = 1.8;
 };
 

@@ -1,5 +1,5 @@
 #pragma once
-// Person crops between detector runs and duplicate suppression (original.md §3.3, §3.8): human NMS on
+// Person crops between detector runs and duplicate suppression (docs/reference/original-system.md §3.3, §3.8): human NMS on
 // keypoint boxes, and the next frame's crop boxes from this frame's keypoints.
 #include <Eigen/Core>
 #include <vector>
@@ -10,9 +10,9 @@
 namespace edgescene::sensor {
 
 struct HumanTrackingOptions {
-  double nms_iou = 0.40;            ///< suppress a later (less confident) person above (original.md §3.8)
+  double nms_iou = 0.40;            ///< suppress a later (less confident) person above (docs/reference/original-system.md §3.8)
   /// Humans kept / tracked above this mean valid-joint confidence. The original's det_thresh 0.5
-  /// (original.md §3.1) is on its SimpleBaselines peaks; MoveNet Lightning's peaks on small people are
+  /// (docs/reference/original-system.md §3.1) is on its SimpleBaselines peaks; MoveNet Lightning's peaks on small people are
   /// lower. Measured (vtest.avi, 32 frames, every 25th): real pedestrians score 0.37–0.77, and 0.5
   /// dropped 30–50 % of them, which left 2–3 persons per frame through the SensorNode.
   double min_person_score = 0.35;
@@ -20,7 +20,7 @@ struct HumanTrackingOptions {
   /// job). Measured on the same frames: pedestrians have 9–17 valid joints (5 when half hidden behind
   /// a sign), the detector's false positives at score 0.3 (cones, rocks, a bin) 0–3.
   int min_valid_joints = 5;
-  double prev_crop_factor = 1.25;   ///< keypoint box enlarged ×1.25 (12.5 % per side) (original.md §3.3)
+  double prev_crop_factor = 1.25;   ///< keypoint box enlarged ×1.25 (12.5 % per side) (docs/reference/original-system.md §3.3)
 };
 
 /// Indices of the persons kept by NMS, in descending score order (score = Person2D::score).

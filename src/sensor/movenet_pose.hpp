@@ -15,7 +15,7 @@ struct MoveNetOptions {
   std::string model = "third_party/models/movenet-lightning.onnx";  ///< scripts/fetch_models
   EngineOptions engine{};
   int input_size = 192;        ///< Lightning's square input (Thunder: 256)
-  double crop_factor = 1.25;   ///< original.md §3.3: box enlarged by 1.25 (prev_crop_factor, calc_crop_info)
+  double crop_factor = 1.25;   ///< docs/reference/original-system.md §3.3: box enlarged by 1.25 (prev_crop_factor, calc_crop_info)
   int max_batch = 16;          ///< crops per network run (the original's largest engine: 15)
   /// How one call's crops use the engine's `threads` cores. true (default, ONNX Runtime only): `threads`
   /// sessions of one thread each, the crops split between them and run side by side (one crop: one
@@ -24,7 +24,7 @@ struct MoveNetOptions {
   /// this 2-core VM, and one crop 5.8–6.0 on one thread against 6.4–6.6 on two (docs/sensor-inference.md).
   /// OpenCV DNN sets its thread count process-wide, so it always runs intra-op.
   bool split_batch = true;
-  double centre_distance_bias = 1.8;  ///< MoveNet's own centre weighting 1 / (d + 1.8) (ecosystem.md §2)
+  double centre_distance_bias = 1.8;  ///< MoveNet's own centre weighting 1 / (d + 1.8) (docs/reference/peers.md §2)
 };
 
 /// The square crop MoveNetPose cuts for `box` (x0 y0 x1 y1 px): same centre, side = factor · max side.

@@ -14,7 +14,7 @@ namespace edgescene::sensor {
 struct OnnxSegmenterOptions {
   std::string model;                        ///< the .onnx file (required)
   EngineOptions engine{};
-  int input_width = 513, input_height = 513;  ///< network input; the frame is resized to it (DeepLab: 513², original.md §3.8)
+  int input_width = 513, input_height = 513;  ///< network input; the frame is resized to it (DeepLab: 513², docs/reference/original-system.md §3.8)
   bool input_nchw = true;                   ///< input layout N C H W (PyTorch / most exports); false: N H W C (TF)
   bool output_nchw = true;                  ///< logits layout N C H W; false: N H W C
   int output_index = 0;                     ///< which output holds the logits

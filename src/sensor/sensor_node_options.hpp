@@ -13,12 +13,12 @@
 namespace edgescene::sensor {
 
 struct SensorNodeOptions {
-  double detector_period = 1.0;  ///< s; the detector reruns after delta_t_det (original.md §3.1 launch value)
-  double cloud_period = 1.0;     ///< s; segmentation + semantic cloud at ~1 Hz (original.md §3.8)
-  int top_k = 15;                ///< persons and objects kept per detector frame (original.md §3.1 launch)
+  double detector_period = 1.0;  ///< s; the detector reruns after delta_t_det (docs/reference/original-system.md §3.1 launch value)
+  double cloud_period = 1.0;     ///< s; segmentation + semantic cloud at ~1 Hz (docs/reference/original-system.md §3.8)
+  int top_k = 15;                ///< persons and objects kept per detector frame (docs/reference/original-system.md §3.1 launch)
   HeatmapDecoderOptions decoder;
   HumanTrackingOptions tracking;
-  bool use_feedback = true;      ///< feedback_type "skel" (original.md §3.1)
+  bool use_feedback = true;      ///< feedback_type "skel" (docs/reference/original-system.md §3.1)
   FeedbackFusionOptions feedback;
   KeypointDepthOptions depth;
   SemanticCloudOptions cloud;
@@ -33,7 +33,7 @@ struct SensorNodeOptions {
   std::optional<ThermalCamera> thermal;
   ThermalDetectorOptions thermal_detector;
   ThermalProjectionOptions thermal_projection;
-  double thermal_max_iou = 0.1;  ///< a thermal box is added when its IoU with every RGB person box is below (original.md §3.2)
+  double thermal_max_iou = 0.1;  ///< a thermal box is added when its IoU with every RGB person box is below (docs/reference/original-system.md §3.2)
 };
 
 }  // namespace edgescene::sensor

@@ -1,7 +1,7 @@
 #pragma once
 // Persons in an 8-bit thermal image (paper §3.1: the optional FLIR Lepton): people are warm blobs.
 // Threshold, connected components (OpenCV), size filter; boxes in thermal pixels, and their projection
-// into the colour image through the colour-aligned depth (original.md §3.8: box-centre median depth).
+// into the colour image through the colour-aligned depth (docs/reference/original-system.md §3.8: box-centre median depth).
 #include <Eigen/Geometry>
 #include <optional>
 
@@ -12,7 +12,7 @@
 namespace edgescene::sensor {
 
 struct ThermalDetectorOptions {
-  int threshold = 128;           ///< 8-bit level; 0–60 °C mapped linearly (original.md §3.8) → 128 ≈ 30 °C, skin/clothes
+  int threshold = 128;           ///< 8-bit level; 0–60 °C mapped linearly (docs/reference/original-system.md §3.8) → 128 ≈ 30 °C, skin/clothes
   int min_area = 20;             ///< px of a 160×120 Lepton image; smaller blobs are noise (chosen)
   double max_area_fraction = 0.5;///< blobs above half the image are a warm background, not a person (chosen)
   double min_aspect = 0.3;       ///< height / width below this is not an upright or sitting person (chosen)
@@ -36,9 +36,9 @@ struct ThermalCamera {
 };
 
 struct ThermalProjectionOptions {
-  int window_radius = 5;     ///< 11×11 median window at the box centre (original.md §3.8)
-  double min_depth = 0.3;    ///< m (original.md §3.1)
-  double max_depth = 10.0;   ///< m (original.md §3.1)
+  int window_radius = 5;     ///< 11×11 median window at the box centre (docs/reference/original-system.md §3.8)
+  double min_depth = 0.3;    ///< m (docs/reference/original-system.md §3.1)
+  double max_depth = 10.0;   ///< m (docs/reference/original-system.md §3.1)
   double initial_depth = 3;  ///< m; first guess to find the centre in the colour-aligned depth (chosen: mid-room)
 };
 

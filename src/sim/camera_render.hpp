@@ -19,7 +19,7 @@ struct DepthNoiseOptions {
   double baseline = 0.095;     ///< m; D455 stereo baseline
   double focal_px = 424;       ///< px; D455 depth at 848×480
   double min_depth = 0.4;      ///< m; D455 minimum range at 848×480 (datasheet ≈ 0.4 m)
-  double max_depth = 12.0;     ///< m; beyond, no depth (original.md §3.9 keeps ≤ 12 m)
+  double max_depth = 12.0;     ///< m; beyond, no depth (docs/reference/original-system.md §3.9 keeps ≤ 12 m)
   double sigma(double z) const { return z * z * subpixel / (focal_px * baseline); }
 };
 
@@ -27,7 +27,7 @@ struct ThermalOptions {
   double body_celsius = 31;        ///< clothed body surface (skin ≈ 34 °C, clothes a few degrees less)
   double ambient_celsius = 21;     ///< indoor surfaces
   double screen_celsius = 30;      ///< powered screens are warm
-  double range_celsius = 60;       ///< original.md §3.8: Lepton 16-bit mapped linearly over 0–60 °C
+  double range_celsius = 60;       ///< docs/reference/original-system.md §3.8: Lepton 16-bit mapped linearly over 0–60 °C
 };
 
 /// Unit ray directions (world frame) of every pixel centre, and depth per unit of ray length.

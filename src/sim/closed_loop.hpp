@@ -63,8 +63,8 @@ struct FrameTrace {
 };
 
 struct ClosedLoopOptions {
-  int frames = 1000;                   ///< issue 5: ≥ 1000 frames
-  double feedback_delay_s = 0.1;       ///< backend → sensor pipeline delay (predictor default, original.md §4.2)
+  int frames = 1000;                   ///< Table 1 is scored over ≥ 1000 frames
+  double feedback_delay_s = 0.1;       ///< backend → sensor pipeline delay (predictor default, docs/reference/original-system.md §4.2)
   std::vector<LoopRow> rows = table1_rows();
   sensor::SensorNodeOptions sensor;    ///< use_feedback is set per row
   BackendNodeOptions backend;          ///< occlusion_flags and association.use_depth set per row

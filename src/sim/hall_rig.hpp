@@ -13,7 +13,7 @@ namespace edgescene::sim {
 struct HallRigOptions {
   int cameras = 20;                       ///< paper §4: 20 smart edge sensors
   int rgbd = 4;                           ///< paper §4: 4 Jetson NX nodes with D455 (+ thermal); the rest RGB
-  Eigen::Vector2i image_size{848, 480};   ///< D455 colour at 848×480 (original.md §3.8 code comments)
+  Eigen::Vector2i image_size{848, 480};   ///< D455 colour at 848×480 (docs/reference/original-system.md §3.8 code comments)
   double focal_px = 424;                  ///< D455 colour HFOV ≈ 90° at 848 px
   Distortion distortion{-0.04, 0.012, 0.0004, -0.0003, 0};  ///< mild barrel lens (as sim/ring_rig.hpp)
   double mount_below_ceiling = 0.4;       ///< m; ceiling mounts

@@ -22,7 +22,7 @@
 namespace edgescene::sim {
 
 struct PerceptionOptions {
-  // ---- person detector / crops (CenterNet ~1 Hz with keypoint-tracked crops between, original.md §3.2–3.3)
+  // ---- person detector / crops (CenterNet ~1 Hz with keypoint-tracked crops between, docs/reference/original-system.md §3.2–3.3)
   double min_visible_fraction = 0.15;   ///< fewer of the 17 joints visible: never cropped (assumed)
   double full_visible_fraction = 0.45;  ///< from here on the detection probability is 1 − miss (assumed)
   double miss_probability = 0.02;       ///< per person and frame when well visible (assumed; tracked crops bridge misses)
@@ -31,7 +31,7 @@ struct PerceptionOptions {
   double box_jitter = 0.03;             ///< σ of every box edge, as a share of the box height (assumed)
   double false_positive_rate = 0.01;    ///< expected false person crops per view and frame (Poisson, assumed)
   int grid = 48;                        ///< heatmap grid (JointHeatmaps: MoveNet Lightning 48 × 48)
-  double crop_scale = 1.25;             ///< square crop = 1.25 × the box's longer side (original.md §3.3)
+  double crop_scale = 1.25;             ///< square crop = 1.25 × the box's longer side (docs/reference/original-system.md §3.3)
   // ---- visible joints
   double rel_sigma = 0.01;              ///< localisation σ = 1 % of the person's pixel height (top-down nets, assumed)
   double sigma_px_per_m = 0.15;         ///< + 0.15 px per metre of distance (less detail far away, assumed)
@@ -50,7 +50,7 @@ struct PerceptionOptions {
   double occluded_sigma_factor = 1.5;   ///< their peaks are wider
   // ---- object detections (for the semantic cloud's box fusion)
   double object_score_min = 0.5, object_score_max = 0.9;  ///< CenterNet scores of furniture (assumed)
-  // ---- segmentation (DeepLab, ~1 Hz, original.md §3.8)
+  // ---- segmentation (DeepLab, ~1 Hz, docs/reference/original-system.md §3.8)
   int logits_downsample = 1;            ///< logits grid = label image (the depth resolution, colour / 2) / this
   double logit_margin = 10;             ///< true-class logit above the others (confident pixels, assumed)
   double logit_margin_sigma = 2;        ///< its spread per cell

@@ -1,6 +1,6 @@
 #pragma once
 // Synthetic camera rigs: wall-mounted cameras just below the ceiling around a room, all looking down
-// at its centre, as in the paper's lab (20 smart edge sensors around a room, original.md §1).
+// at its centre, as in the paper's lab (20 smart edge sensors around a room, docs/reference/original-system.md §1).
 #include <cstdint>
 
 #include "core/look_at.hpp"

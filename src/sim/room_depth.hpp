@@ -1,7 +1,7 @@
 #pragma once
 // A furnished room rendered as a depth camera sees it, with per-pixel ground-truth classes, and the
 // semantic point cloud a sensor would send from it (5 cm voxel filter, 16-class probabilities).
-// Used by the map benchmark (issue 3: "one 848×480 depth frame of a furnished room generated in code")
+// Used by the map benchmark (one 848×480 depth frame of a furnished room, generated in code so the benchmark needs no data set)
 // and by the map tests.
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -51,7 +51,7 @@ DepthFrame render_depth(const RoomScene& scene, const Eigen::Isometry3d& T_world
                         const DepthCameraOptions& options = {});
 
 struct SemanticCloudOptions {
-  double voxel = 0.05;          ///< m; paper §3.3 / original.md §3.9 sensor-side voxel filter
+  double voxel = 0.05;          ///< m; paper §3.3 / docs/reference/original-system.md §3.9 sensor-side voxel filter
   float true_prob = 0.7f;       ///< probability on the ground-truth class; the rest is spread at random
   int num_classes = semantic::kNumClasses;
   std::uint32_t seed = 7;

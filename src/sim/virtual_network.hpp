@@ -33,7 +33,7 @@ struct VirtualNetworkOptions {
   std::uint64_t seed = 1;
   double frame_rate = 30;                 ///< paper: 2.5D poses at 30 Hz
   Stamp start_stamp = 1'000'000'000'000;  ///< ns; an arbitrary non-zero epoch (1000 s)
-  double cloud_period_s = 1.0;            ///< segmentation + semantic cloud ~1 Hz (original.md §3.8)
+  double cloud_period_s = 1.0;            ///< segmentation + semantic cloud ~1 Hz (docs/reference/original-system.md §3.8)
   double thermal_rate = 9;                ///< Hz; FLIR Lepton (paper §3.1)
   bool thermal = true;                    ///< render thermal images (the in-process loop does not use them)
   double stamp_jitter_ms = 2.0;           ///< σ of a view's stamp about the frame time (trigger, NTP; assumed)

@@ -11,7 +11,7 @@
 namespace edgescene::viewer {
 
 struct ViewerOptions {
-  int port = 8080;               ///< issue 6: `--viewer-port 8080`; 0 = any free port (tests)
+  int port = 8080;               ///< `--viewer-port 8080`; 0 = any free port (tests)
   std::string bind = "0.0.0.0";  ///< all interfaces: the browser usually runs on another machine
   std::string web_root;          ///< folder with index.html; empty = <source>/web
   std::string three_root;        ///< the three npm package folder; empty = <source>/third_party/three/package

@@ -65,7 +65,7 @@ TEST(RigYaml, SaveLoadRoundTripIsExact) {
   thermal.image_size = {160, 120};
   thermal.K << 140, 0, 80, 0, 140, 60, 0, 0, 1;
   thermal.distortion.k1 = -0.3;
-  thermal.T_camera_sensor.translation() = Eigen::Vector3d(-0.01155, 0.02348, 0);  // original.md's JT offset
+  thermal.T_camera_sensor.translation() = Eigen::Vector3d(-0.01155, 0.02348, 0);  // docs/reference/original-system.md's JT offset
   extras["cam 0"].depth = depth;
   extras["cam 0"].thermal = thermal;
   extras["0"].depth = depth;

@@ -21,7 +21,7 @@ TEST(SemanticClasses, NamesRoundTripAndColoursMatchOriginal) {
   EXPECT_EQ(class_from_name("no-such-class"), -1);
   EXPECT_STREQ(class_name(kPerson), "person");
   EXPECT_EQ(kPerson, 10);
-  // original.md §5 colormap spot checks.
+  // docs/reference/original-system.md §5 colormap spot checks.
   EXPECT_EQ(class_color(kWall), (Rgb{217, 83, 25}));
   EXPECT_EQ(class_color(kFloor), (Rgb{158, 158, 158}));
   EXPECT_EQ(class_color(kChair), (Rgb{126, 47, 142}));
@@ -39,7 +39,7 @@ TEST(SemanticClasses, DetectorAndSegmentationMaps) {
     EXPECT_GE(from_coco(i), 0);
     EXPECT_LT(from_coco(i), kNumClasses);
   }
-  // original.md §5: detector → segmentation [0,14,17,16,15,9,10,8,27,26,24,24,22,20], then merged.
+  // docs/reference/original-system.md §5: detector → segmentation [0,14,17,16,15,9,10,8,27,26,24,24,22,20], then merged.
   EXPECT_EQ(from_detector13(0), kBackground);
   EXPECT_EQ(from_detector13(1), kPerson);
   EXPECT_EQ(from_detector13(2), kBike);

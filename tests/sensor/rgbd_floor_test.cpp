@@ -1,4 +1,4 @@
-// Acceptance (issue 4): real RGB-D frames (ICL-NUIM living room, slambook Kinect) through the
+// Acceptance: real RGB-D frames (ICL-NUIM living room, slambook Kinect) through the
 // CompositeSegmenter and the semantic cloud chain, with the extrinsics from the sequence's poses,
 // label their floor points floor. The true floor plane is fitted to each frame's own depth
 // independently of the labels.

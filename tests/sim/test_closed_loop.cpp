@@ -106,7 +106,7 @@ TEST(ClosedLoop, SameSeedSameTable) {
 
 // The hall's chair carried away at t = 2 s, in phase with the 1 Hz map output: the output published at
 // the very frame of the move holds no cloud of the moved scene and is not counted; the chair, mapped
-// before, is gone from its old place within the 3 updates issue 5 allows.
+// before, is gone from its old place within the 3 updates the target allows.
 TEST(ClosedLoop, MovedChairIsCountedFromTheFirstOutputThatSawTheMove) {
   HallScene scene = default_hall();
   ASSERT_FALSE(scene.moves.empty());

@@ -3,7 +3,7 @@
 // when the live data is on screen, not at page load. Usage:
 //   node screenshot.mjs URL OUT.png [timeout_s]   (Node ≥ 18; uses the built-in WebSocket when there is one)
 // Prints one JSON line: {"ok":bool,"persons":n,"voxels":n,"frames":n,"error":s?}. Chromium flags:
-// shared/reference/ecosystem.md §4 (SwiftShader WebGL, no background networking on a closed network).
+// docs/reference/peers.md §4 (SwiftShader WebGL, no background networking on a closed network).
 import { spawn } from 'node:child_process';
 import { writeFileSync, mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';

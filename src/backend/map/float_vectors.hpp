@@ -2,7 +2,7 @@
 // GCC vector types for the map's fixed 16-class kernels (class fusion, per-point likelihood products).
 // Written once in these types, a kernel is compiled to 4-wide SSE2 in the baseline build and to the same
 // operations, in the same order, in an AVX2 copy, so both give identical bits; and values stay in
-// registers where arrays of 16 floats were spilled or stalled on store forwarding (docs/map.md, round 6).
+// registers where arrays of 16 floats were spilled or stalled on store forwarding (docs/decisions.md).
 #include <cstring>
 
 namespace edgescene::map::simd {

@@ -49,7 +49,7 @@ class WalkedSet {
 };
 
 struct FreeSpaceOptions {
-  /// How a frame's free space is found (docs/map.md "Round 5"):
+  /// How a frame's free space is found (docs/map.md, docs/decisions.md):
   /// - kCrossings: per stored voxel in view, the rays whose direction falls into its footprint are tested
   ///   against its box (RayBundle). The same voxels as the full traversal, up to exact ties; the cost
   ///   follows the stored voxels in view, not the rays' length.

@@ -14,19 +14,19 @@
 namespace edgescene::map {
 
 struct IntegrateOptions {
-  double min_range = 0.3;             ///< m from the sensor; original.md §3.9 keeps depth in (0.3, 12) m
-  double max_range = 12.0;            ///< m; original.md §3.9
+  double min_range = 0.3;             ///< m from the sensor; docs/reference/original-system.md §3.9 keeps depth in (0.3, 12) m
+  double max_range = 12.0;            ///< m; docs/reference/original-system.md §3.9
   bool ray_cast = true;               ///< paper §3.3: free space by ray tracing (false = points only)
   /// How free space is found: crossing tests per stored voxel (default when the map is not huge; exact)
   /// or ray walks, with shared prefixes (approximate) or full traversal. free_space.hpp, docs/map.md.
   FreeSpaceOptions free_space;
   int person_class = semantic::kPerson;  ///< paper §3.3: never stored (−1 disables the rule)
-  /// Grazing-angle guard (original.md §4.4, refined): a ray does not free a stored surface voxel when it
+  /// Grazing-angle guard (docs/reference/original-system.md §4.4, refined): a ray does not free a stored surface voxel when it
   /// runs nearly parallel to the voxel's surface (|dir·n| < grazing_cos) and ends on that same surface
   /// (endpoint within grazing_plane_distance of its plane) — the discretisation artefact of a surface
   /// seen at a shallow angle. Measured to help (tests, docs/map.md).
   bool grazing_guard = true;
-  float grazing_cos = 0.3f;             ///< original.md §4.4: |cos| < 0.3, i.e. > 72.5° from the normal
+  float grazing_cos = 0.3f;             ///< docs/reference/original-system.md §4.4: |cos| < 0.3, i.e. > 72.5° from the normal
   float grazing_plane_distance = 0.1f;  ///< m; one voxel: the ray ends on the surface it grazes
 };
 

@@ -1,7 +1,7 @@
 #pragma once
 // What the backend publishes to clients (viewer, sensors): the occupied voxels with their argmax class
 // and probability, and the changes since the previous output, at most once per min_period
-// (original.md §4.4: map rate ≤ 1 Hz). A pure function of the map and the stamps: no threads.
+// (docs/reference/original-system.md §4.4: map rate ≤ 1 Hz). A pure function of the map and the stamps: no threads.
 #include <Eigen/Core>
 #include <optional>
 #include <unordered_map>
@@ -21,9 +21,9 @@ struct OutputVoxel {
 };
 
 struct MapOutputOptions {
-  double min_period_s = 1.0;             ///< original.md §4.4: map output ≤ 1 Hz
-  int min_points = 1;                    ///< original.md §4.4: min_num_points_for_vis = 1
-  int exclude_class = semantic::kPerson; ///< original.md §4.4 excludes person (14 of 32) from the output
+  double min_period_s = 1.0;             ///< docs/reference/original-system.md §4.4: map output ≤ 1 Hz
+  int min_points = 1;                    ///< docs/reference/original-system.md §4.4: min_num_points_for_vis = 1
+  int exclude_class = semantic::kPerson; ///< docs/reference/original-system.md §4.4 excludes person (14 of 32) from the output
   float min_prob_change = 0.05f;         ///< a probability change below this is not reported as a change
 };
 

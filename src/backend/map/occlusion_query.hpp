@@ -14,7 +14,7 @@ namespace edgescene::map {
 
 struct OcclusionOptions {
   int min_occupied = 2;             ///< paper §3.4: k = 2 occupied voxels
-  double ignore_near_camera = 1.0;  ///< m; original.md §4.3 skips the first 10 cells (1 m at 10 cm)
+  double ignore_near_camera = 1.0;  ///< m; docs/reference/original-system.md §4.3 skips the first 10 cells (1 m at 10 cm)
   double ignore_near_joint = 0.15;  ///< m; voxels whose centre is this close to the joint are the
                                     ///< person's own surroundings (the chair they sit on); original: 1 cell
   /// Jump column tiles with nothing stored at the ray's heights (traverse_tiles); false walks every voxel

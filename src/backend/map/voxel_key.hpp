@@ -3,7 +3,7 @@
 //
 // Integer voxel indices are unbounded in the sense that matters: 21 bits per axis give ±2^20 voxels,
 // ±104 km at 10 cm, so no point a sensor can see aliases (the original folds everything into a 30 m cube
-// with no bounds check, original.md §4.4). Points whose index would leave that range are rejected by the
+// with no bounds check, docs/reference/original-system.md §4.4). Points whose index would leave that range are rejected by the
 // callers and counted, never wrapped.
 #include <Eigen/Core>
 #include <cmath>

@@ -29,10 +29,10 @@ struct VoxelMapOptions {
   float log_prob_floor = kDefaultLogProbFloor;    ///< core/log_prob.hpp: log(1e-4)
   float hit = 0.85f;                              ///< log-odds per occupied observation; OctoMap default (p 0.7)
   float miss = -0.4f;                             ///< log-odds per free observation; OctoMap default (p 0.4)
-  /// Clamp. 1.2 = 3 misses clear a saturated voxel, so a moved chair is gone within 3 map updates (issue 5;
+  /// Clamp. 1.2 = 3 misses clear a saturated voxel, so a moved chair is gone within 3 map updates (the target;
   /// the hall simulation sees about one free-space ray per voxel and update there). 2.0 needed 5 updates.
   float max_occupancy = 1.2f;
-  int max_points = 1000;                          ///< original.md §4.4: point statistics capped at 1000
+  int max_points = 1000;                          ///< docs/reference/original-system.md §4.4: point statistics capped at 1000
 };
 
 /// Per-voxel scalars that the integration loops touch.

@@ -152,7 +152,7 @@ void compared_observations(const Hypothesis& hyp, const std::vector<PreparedView
   }
 }
 
-// Combines per-observation costs into the hypothesis cost and the veto (original.md §4.1).
+// Combines per-observation costs into the hypothesis cost and the veto (docs/reference/original-system.md §4.1).
 struct CostAccumulator {
   double n, total = 0, votes = 0;
   int compared = 0;

@@ -2,7 +2,7 @@
 // Cross-view association of per-view person detections: Tanke & Gall's iterative greedy matching with
 // the symmetric epipolar distance, the depth-constrained segment factor for views with keypoint depth,
 // Hungarian assignment where hypotheses compete, and a veto for inconsistent hypotheses
-// (original.md §4.1).
+// (docs/reference/original-system.md §4.1).
 #include <utility>
 #include <vector>
 

@@ -1,7 +1,7 @@
 #pragma once
 // Semantic feedback: the predicted 3D skeletons projected into one camera, with the pixel covariance
 // propagated through the analytic projection Jacobian (distortion included) and a per-joint occlusion
-// flag from the map (original.md §4.3, without its pinhole-only projection).
+// flag from the map (docs/reference/original-system.md §4.3, without its pinhole-only projection).
 #include <functional>
 #include <vector>
 

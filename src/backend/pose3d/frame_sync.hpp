@@ -1,5 +1,5 @@
 #pragma once
-// N-camera approximate-time grouping of per-camera pose lists (original.md §4.1 "Synchronisation").
+// N-camera approximate-time grouping of per-camera pose lists (docs/reference/original-system.md §4.1 "Synchronisation").
 //
 // Each camera's messages queue up. A set is emitted when every camera has a message newer than the
 // last set, or when the newest queued message is `max_wait` ahead of the oldest one (a silent or

@@ -2,7 +2,7 @@
 // Motion of one tracked joint: a Kalman filter on (position, velocity) with a constant-velocity model
 // and white-noise acceleration (Bar-Shalom, "Estimation with Applications to Tracking", §6.2).
 //
-// Ours, not the original's. The original (original.md §4.2) takes a joint's velocity as the mean of its
+// Ours, not the original's. The original (docs/reference/original-system.md §4.2) takes a joint's velocity as the mean of its
 // last 3 frame-to-frame differences and pulls the skeleton model towards the extrapolated position with
 // a fixed σ. Both ignore how well the joint is known: a joint seen only from one side of a hall is
 // uncertain by decimetres along the viewing rays and by centimetres across them. The filter carries that

@@ -1,5 +1,5 @@
 #pragma once
-// Motion prediction that compensates the pipeline delay (paper §3.5; original.md §4.2).
+// Motion prediction that compensates the pipeline delay (paper §3.5; docs/reference/original-system.md §4.2).
 //
 // Each sensor measures its own feedback round-trip delay from the echoed stamp and reports it with its
 // next poses; the backend keeps a moving average per camera (the original shares one value for all

@@ -1,5 +1,5 @@
 #pragma once
-// Multi-person tracking with persistent ids (original.md §4.2): Hungarian assignment on a
+// Multi-person tracking with persistent ids (docs/reference/original-system.md §4.2): Hungarian assignment on a
 // velocity-normalised joint distance, birth of unmatched persons, death after a timeout, merge of
 // duplicate tracks. A track is published once confirmed: after a few observations, or at once when the
 // first estimate is already well supported (many joints from ≥ 3 views) — so real persons appear from their first

@@ -223,7 +223,7 @@ Person3D triangulate_person(const Hypothesis& hyp, const std::vector<PreparedVie
   for (int a : {kLAnkle, kRAnkle})
     if (J[a].valid()) az += J[a].pos.z(), ++na;
   if (na && (az / na < o.ankle_z_min || az / na > o.ankle_z_max)) return person;
-  // Bone-length violations inflate the child joint's covariance (original.md §4.1).
+  // Bone-length violations inflate the child joint's covariance (docs/reference/original-system.md §4.1).
   for (const Bone& b : bone_priors()) {
     if (!J[b.a].valid() || !J[b.b].valid()) continue;
     const double d = (J[b.a].pos - J[b.b].pos).norm();

@@ -1,5 +1,5 @@
 #pragma once
-// Multi-view triangulation of associated detections (original.md §4.1, without its bugs):
+// Multi-view triangulation of associated detections (docs/reference/original-system.md §4.1, without its bugs):
 // confidence-weighted linear DLT per joint in normalised coordinates, outlier-view removal by
 // leave-one-out, a robust (Cauchy-weighted) Gauss–Newton refinement of the reprojection error, a 3D
 // covariance per joint, and the per-person sanity checks and duplicate merge.

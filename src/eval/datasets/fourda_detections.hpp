@@ -1,7 +1,7 @@
 #pragma once
 // Reader for the 4D Association (Zhang et al., CVPR 2020) detection text format: per camera one file
 // `detection/<cam>.txt` with OpenPose BODY_25 per-joint candidates and PAF scores between them, as
-// shipped with the 4DA Shelf package (shared/data/shelf-dev/README.md describes the format).
+// shipped with the 4DA Shelf package (docs/evaluation.md describes the layout).
 #include <Eigen/Core>
 #include <array>
 #include <filesystem>

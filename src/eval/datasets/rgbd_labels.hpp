@@ -1,5 +1,5 @@
 #pragma once
-// Semantic clouds from RGB-D frames without a segmentation CNN (issue 4 brings one): classes are
+// Semantic clouds from RGB-D frames without a segmentation network (none is shipped: docs/reference/peers.md §2): classes are
 // assigned geometrically — a point near the floor height whose surface normal points up is "floor",
 // everything else "other" with a low confidence. This is a stand-in so that the map can be built from
 // the real sequences; it is not a segmentation.
@@ -12,7 +12,7 @@ namespace edgescene::eval {
 
 struct RgbdCloudOptions {
   double voxel = 0.05;           ///< m; paper §3.3 sensor-side voxel filter
-  double min_depth = 0.3, max_depth = 12.0;  ///< m; original.md §3.9
+  double min_depth = 0.3, max_depth = 12.0;  ///< m; docs/reference/original-system.md §3.9
   double floor_band = 0.08;      ///< m around the floor height
   double floor_normal_cos = 0.9; ///< |n·up| above this counts as horizontal
   float floor_prob = 0.8f;       ///< confidence of a geometric floor label

@@ -37,7 +37,7 @@ std::vector<Eigen::Isometry3d> read_pose_file(const std::filesystem::path& path)
 
 /// Opens DIR: depth files sorted by their numeric stem, poses from pose.txt. Intrinsics come from
 /// DIR/intrinsics.txt ("fx fy cx cy depth_scale") when present, else from the known data sets
-/// (shared/data/rgbd/README.md): PNG depth = ICL-NUIM (481.2, −480.0, 319.5, 239.5, 1/5000), PGM
+/// (docs/evaluation.md): PNG depth = ICL-NUIM (481.2, −480.0, 319.5, 239.5, 1/5000), PGM
 /// depth = the slambook Kinect frames (518, 519, 325.5, 253.5, 1/1000).
 /// DIR/intrinsics.txt ("fx fy cx cy depth_scale"), nullopt when the file is absent; throws when malformed.
 std::optional<RgbdIntrinsics> read_intrinsics_file(const std::filesystem::path& dir);

@@ -1,7 +1,7 @@
 #pragma once
 // Reprojection error between per-view 2D detections and fused 3D persons, per joint class (the
 // paper's Table 1 metric: "reprojection error (px) per joint class between detected 2D poses and
-// fused 3D poses"; the authors' code has no evaluation, original.md §8, so this is our definition).
+// fused 3D poses"; the authors' code has no evaluation, docs/reference/original-system.md §8, so this is our definition).
 //
 // In each view, every 2D person is associated with at most one 3D person and vice versa
 // (Hungarian on the mean pixel distance between the 2D keypoints and the projected 3D joints over

@@ -8,8 +8,8 @@
 namespace edgescene::sensor::cloud {
 
 struct DepthPointsOptions {
-  double min_depth = 0.3;   ///< m; original.md §3.9 keeps depth in (300, 12000) mm
-  double max_depth = 12.0;  ///< m; original.md §3.9
+  double min_depth = 0.3;   ///< m; docs/reference/original-system.md §3.9 keeps depth in (300, 12000) mm
+  double max_depth = 12.0;  ///< m; docs/reference/original-system.md §3.9
   /// Threads (1: one; ≤ 0: the hardware's count), each back-projecting a band of rows; the points and
   /// their order are the single-threaded ones for every value.
   int threads = 1;

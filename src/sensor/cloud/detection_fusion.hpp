@@ -1,5 +1,5 @@
 #pragma once
-// Stage 6: detection boxes refine the per-point class distributions (original.md §3.9 step 6).
+// Stage 6: detection boxes refine the per-point class distributions (docs/reference/original-system.md §3.9 step 6).
 // Each point takes one box; inside a box, the cluster grown from a seed near the front of the object
 // fuses the box's maximum-entropy distribution (w_det on the box class, the rest spread evenly) by
 // Bayes' rule in log form; points of the box's class outside the cluster are reset to uniform
@@ -13,13 +13,13 @@
 namespace edgescene::sensor::cloud {
 
 struct DetectionFusionOptions {
-  double seed_quantile = 0.25;    ///< seed = the 25 % range quantile of the box's points (original.md §3.9)
-  double agree_fraction = 0.2;    ///< seed among agreeing points when they exceed 20 % (original.md §3.9)
-  double contain_fraction = 0.5;  ///< a smaller box inside the candidate replaces it above 50 % (original.md §3.9)
-  double thermal_sigma = 0.75;    ///< thermal boxes: σ = 0.75 × size (original.md §3.9)
-  double min_tolerance = 0.05;    ///< m; cluster tolerance floor (original.md §3.9)
-  double person_factor = 2.5;     ///< cluster tolerance factor for persons (original.md §3.9)
-  double object_factor = 1.5;     ///< … and for objects (original.md §3.9)
+  double seed_quantile = 0.25;    ///< seed = the 25 % range quantile of the box's points (docs/reference/original-system.md §3.9)
+  double agree_fraction = 0.2;    ///< seed among agreeing points when they exceed 20 % (docs/reference/original-system.md §3.9)
+  double contain_fraction = 0.5;  ///< a smaller box inside the candidate replaces it above 50 % (docs/reference/original-system.md §3.9)
+  double thermal_sigma = 0.75;    ///< thermal boxes: σ = 0.75 × size (docs/reference/original-system.md §3.9)
+  double min_tolerance = 0.05;    ///< m; cluster tolerance floor (docs/reference/original-system.md §3.9)
+  double person_factor = 2.5;     ///< cluster tolerance factor for persons (docs/reference/original-system.md §3.9)
+  double object_factor = 1.5;     ///< … and for objects (docs/reference/original-system.md §3.9)
   /// Threads (1: one; ≤ 0: the hardware's count): the point-to-box pass runs in bands of points and the
   /// boxes' clusters on separate threads. Every point belongs to one box, so the results are the
   /// single-threaded ones for every value.

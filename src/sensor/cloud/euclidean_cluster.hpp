@@ -1,5 +1,5 @@
 #pragma once
-// Euclidean region growing from a seed point (original.md §3.9 step 6): the cluster takes every point
+// Euclidean region growing from a seed point (docs/reference/original-system.md §3.9 step 6): the cluster takes every point
 // within a range-dependent tolerance of a cluster point, so that only an object's own points inside a
 // detection box take its class, not the wall or floor behind it.
 #include <Eigen/Core>
@@ -9,9 +9,9 @@
 namespace edgescene::sensor::cloud {
 
 struct ClusterTolerance {
-  double min_tolerance = 0.05;  ///< m; lower bound of the tolerance (original.md §3.9)
+  double min_tolerance = 0.05;  ///< m; lower bound of the tolerance (docs/reference/original-system.md §3.9)
   double rad_per_px = 0.0021;   ///< angular size of a depth pixel; the node sets 1/fy (original: 58°/H_depth)
-  double factor = 1.5;          ///< 2.5 for persons, 1.5 for objects (original.md §3.9)
+  double factor = 1.5;          ///< 2.5 for persons, 1.5 for objects (docs/reference/original-system.md §3.9)
   /// max(min_tolerance, rad_per_px · range) · factor at a point at `range` metres.
   double at(double range) const;
 };

@@ -1,6 +1,6 @@
 #pragma once
 // Stage 5: the ground plane in the sensor frame, from the extrinsics (world z = 0 is the floor,
-// original.md §3.9 step 4) or, for a sensor without extrinsics, by RANSAC on the filtered cloud.
+// docs/reference/original-system.md §3.9 step 4) or, for a sensor without extrinsics, by RANSAC on the filtered cloud.
 #include <Eigen/Geometry>
 #include <optional>
 #include <span>

@@ -1,7 +1,7 @@
 #pragma once
 // Stage 4: per-point class distributions from the segmentation: each point is projected into the
 // colour image, the C logits are interpolated bilinearly on their grid and turned into probabilities
-// by a tempered softmax (original.md §3.9 step 5), then merged into the 16-class taxonomy.
+// by a tempered softmax (docs/reference/original-system.md §3.9 step 5), then merged into the 16-class taxonomy.
 #include <Eigen/Core>
 #include <span>
 #include <vector>
@@ -11,7 +11,7 @@
 namespace edgescene::sensor::cloud {
 
 struct LogitProjectionOptions {
-  double temperature = 0.25;  ///< p ∝ exp(T·(l − max l)) (original.md §3.9 step 5)
+  double temperature = 0.25;  ///< p ∝ exp(T·(l − max l)) (docs/reference/original-system.md §3.9 step 5)
   /// Threads: 1 = single-threaded, ≤ 0 = the hardware's count; any value gives identical results.
   int threads = 1;
 };

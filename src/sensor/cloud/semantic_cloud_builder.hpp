@@ -1,5 +1,5 @@
 #pragma once
-// The sensor's semantic point cloud chain (paper §3.2, original.md §3.9), stage by stage:
+// The sensor's semantic point cloud chain (paper §3.2, docs/reference/original-system.md §3.9), stage by stage:
 // depth → points → 5 cm voxel filter → statistical outlier removal → projection into the segmentation
 // (bilinear + tempered softmax) → ground plane (extrinsics, or RANSAC) → detection-box fusion with
 // Euclidean clustering. Output: a SemanticCloud in the sensor (camera) frame.
@@ -23,10 +23,10 @@ struct SemanticCloudOptions {
   cloud::DepthPointsOptions depth;
   cloud::VoxelFilterOptions voxel;
   cloud::OutlierFilterOptions outliers;
-  bool remove_outliers = true;     ///< original.md §3.9 step 3
+  bool remove_outliers = true;     ///< docs/reference/original-system.md §3.9 step 3
   cloud::LogitProjectionOptions logits;
   cloud::RansacGroundOptions ransac;
-  double floor_band = 0.13;        ///< m; |height| below this is floor (original.md §3.9 step 4)
+  double floor_band = 0.13;        ///< m; |height| below this is floor (docs/reference/original-system.md §3.9 step 4)
   float floor_confidence = 0.99f;  ///< floor points: 0.99 on floor (original: one-hot, which gives log 0, §9 bug 6)
   cloud::DetectionFusionOptions fusion;
   int num_classes = semantic::kNumClasses;

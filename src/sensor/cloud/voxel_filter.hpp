@@ -1,5 +1,5 @@
 #pragma once
-// Stage 2: voxel filter, one centroid per occupied cell (original.md §3.9: 5 cm voxels in a ±10 m cube).
+// Stage 2: voxel filter, one centroid per occupied cell (docs/reference/original-system.md §3.9: 5 cm voxels in a ±10 m cube).
 #include <Eigen/Core>
 #include <span>
 #include <vector>
@@ -7,8 +7,8 @@
 namespace edgescene::sensor::cloud {
 
 struct VoxelFilterOptions {
-  double voxel = 0.05;     ///< m; paper §3.2 / original.md §3.9
-  double half_extent = 10; ///< m; points outside the ±10 m cube are dropped (original.md §3.9)
+  double voxel = 0.05;     ///< m; paper §3.2 / docs/reference/original-system.md §3.9
+  double half_extent = 10; ///< m; points outside the ±10 m cube are dropped (docs/reference/original-system.md §3.9)
 };
 
 /// Centroids of the occupied voxels, in order of first occurrence (deterministic). `threads` (1: one;

@@ -59,7 +59,7 @@ TEST(Integrate, MovedChairDisappearsFromAAndAppearsAtB) {
     if ((c.array() >= (a_lo - pad).array()).all() && (c.array() <= (a_hi + pad).array()).all() && m.best_class(s).cls == kChair)
       ADD_FAILURE() << "chair voxel left at " << m.index(s).transpose() << ", log-odds " << m.occupancy_log_odds(s);
   }
-  // Saturated at +1.2 log-odds and −0.4 per miss: three updates clear a voxel (issue 5: ≤ 3 map updates).
+  // Saturated at +1.2 log-odds and −0.4 per miss: three updates clear a voxel (the target: gone within ≤ 3 map updates).
   EXPECT_GE(updates_to_clear, 1);
   EXPECT_LE(updates_to_clear, 3);
   EXPECT_GE(freed, static_cast<std::size_t>(chair_a) / 2);  // most were erased, the rest relabelled floor
