@@ -1,4 +1,4 @@
-// BackendNode: the pose pipeline and the semantic map behind one object (docs/reference/design.md, data flow).
+// BackendNode: the pose pipeline and the semantic map behind one object (docs/reference/contract.md, data flow).
 #include "backend/backend_node.hpp"
 
 #include <chrono>

@@ -1,5 +1,5 @@
 #pragma once
-// The backend, composed (docs/reference/design.md, data flow): 2.5D pose views → the multi-view pose pipeline
+// The backend, composed (docs/reference/contract.md, data flow): 2.5D pose views → the multi-view pose pipeline
 // (sync … feedback); semantic clouds → the voxel map; the map answers the feedback's occlusion queries
 // and is published to clients at its own rate. Plain object, no threads: the caller (in-process loop,
 // network adapter) decides when to push and when to ask for map updates.

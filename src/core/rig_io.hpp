@@ -1,5 +1,5 @@
 #pragma once
-// Rig files: the project's YAML rig format (docs/reference/design.md, docs/rig-format.md) and a loader
+// Rig files: the project's YAML rig format (docs/reference/contract.md, docs/rig-format.md) and a loader
 // that picks the importer for the data sets' calibration formats.
 //
 // Errors throw std::runtime_error "<file>: camera '<id>': <problem>".

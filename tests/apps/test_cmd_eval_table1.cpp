@@ -1,4 +1,4 @@
-// `edgescene eval table1` end to end on a short run: the JSON keys docs/reference/design.md fixes, and bad options.
+// `edgescene eval table1` end to end on a short run: the JSON keys docs/reference/contract.md fixes, and bad options.
 #include <gtest/gtest.h>
 
 #include <filesystem>
