@@ -5,7 +5,8 @@ target_link_libraries(edgescene_core PUBLIC Eigen3::Eigen PRIVATE nlohmann_json:
 
 # backend: pose3d (association, triangulation, skeleton model, tracking, prediction, feedback) and map.
 edgescene_layer(edgescene_backend backend)
-target_link_libraries(edgescene_backend PUBLIC edgescene_core PRIVATE Ceres::ceres absl::flat_hash_map)
+find_package(ZLIB REQUIRED)  # the snapshot's CRC-32
+target_link_libraries(edgescene_backend PUBLIC edgescene_core PRIVATE Ceres::ceres absl::flat_hash_map ZLIB::ZLIB)
 # The map's per-class loops (fast log/exp, clamps, `omp simd` reductions) vectorise only when FP compares
 # may be if-converted; nothing in the map relies on FP exception traps. -fopenmp-simd: pragmas only, no runtime.
 file(GLOB map_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/backend/map/*.cpp)

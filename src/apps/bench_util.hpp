@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "core/order_statistics.hpp"
+
 namespace edgescene::apps {
 
 using clock_type = std::chrono::steady_clock;
@@ -14,12 +16,6 @@ inline double ms_since(clock_type::time_point t0) {
   return std::chrono::duration<double, std::milli>(clock_type::now() - t0).count();
 }
 
-/// Upper median (0 for none).
-inline double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 /// "model name" of /proc/cpuinfo, for the benchmark reports.
 inline std::string cpu_model() {

@@ -24,6 +24,8 @@
 #include "backend/pose3d/pose_pipeline.hpp"
 #include "backend/pose3d/pose_pipeline_options.hpp"
 #include "core/calibration_import.hpp"
+#include "core/order_statistics.hpp"
+#include "eval/metrics/person_distance.hpp"
 #include "eval/datasets/shelf_gt.hpp"
 #include "sim/pose_scene.hpp"
 #include "sim/ring_rig.hpp"
@@ -40,7 +42,6 @@ constexpr double kPeerFps = 154.0;
 constexpr int kPeerCameras = 12;
 constexpr const char* kPeerName = "Chen et al. CVPR 2020 (cross-view tracking)";
 constexpr double kTargetMs = 1.0;       // issue acceptance: ≤ 1 ms median at 20 cameras × 8 persons
-constexpr double kMatchDistance = 0.5;  // m: a fused person farther than this from a GT person is no match
 
 struct BenchPoseArgs {
   int cameras = 0, persons = 0;
@@ -133,24 +134,6 @@ Setup prepare(const BenchPoseArgs& a) {
   return s;
 }
 
-double percentile(std::vector<double> v, double q) {  // nearest rank
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
-  return v[std::clamp<std::size_t>(rank, 1, v.size()) - 1];
-}
-
-// Mean distance over the COCO-17 joints valid in both (what the sensors observe), +inf if none.
-double coco_distance(const Person3D& a, const Person3D& b) {
-  double sum = 0;
-  int n = 0;
-  for (int j = 0; j < kNumCocoJoints; ++j)
-    if (a.joints[j].valid() && b.joints[j].valid()) {
-      sum += (a.joints[j].pos - b.joints[j].pos).norm();
-      ++n;
-    }
-  return n ? sum / n : std::numeric_limits<double>::infinity();
-}
 
 struct Accuracy {
   double error_sum = 0;           // m, over matched GT persons
@@ -165,10 +148,10 @@ struct Accuracy {
       double best = std::numeric_limits<double>::infinity();
       std::size_t bi = 0;
       for (std::size_t i = 0; i < fused_persons.persons.size(); ++i) {
-        const double d = coco_distance(g, fused_persons.persons[i]);
+        const double d = eval::coco_mean_distance(g, fused_persons.persons[i]);
         if (d < best) best = d, bi = i;
       }
-      if (best < kMatchDistance) {
+      if (best < eval::kPersonMatchDistance) {
         error_sum += best;
         ++matched;
         used[bi] = true;
@@ -178,7 +161,7 @@ struct Accuracy {
       if (used[i]) continue;
       ++extra;  // how far from the nearest true person: a split duplicate (< 1 m) or a ghost elsewhere
       double best = std::numeric_limits<double>::infinity();
-      for (const auto& g : truth.persons) best = std::min(best, coco_distance(g, fused_persons.persons[i]));
+      for (const auto& g : truth.persons) best = std::min(best, eval::coco_mean_distance(g, fused_persons.persons[i]));
       if (std::isfinite(best)) extra_distance_sum += best;
     }
   }

@@ -1,5 +1,7 @@
 #include "runtime/loop_metrics.hpp"
 
+#include "eval/metrics/person_distance.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <array>
@@ -8,13 +10,6 @@
 #include <map>
 
 namespace edgescene::runtime {
-
-double percentile(std::vector<double> v, double q) {  // nearest rank
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
-  return v[std::clamp<std::size_t>(rank, 1, v.size()) - 1];
-}
 
 nlohmann::json loop_report(const SimSensorReport& r) {
   std::vector<double> all;
@@ -96,17 +91,6 @@ nlohmann::json stage_breakdown(const SimSensorReport& r, const std::deque<net::L
   return j;
 }
 
-namespace {
-constexpr double kMatchDistance = 0.5;  // m; as bench pose
-double coco_distance(const Person3D& a, const Person3D& b) {
-  double sum = 0;
-  int n = 0;
-  for (int j = 0; j < kNumCocoJoints; ++j)
-    if (a.joints[j].valid() && b.joints[j].valid()) sum += (a.joints[j].pos - b.joints[j].pos).norm(), ++n;
-  return n ? sum / n : std::numeric_limits<double>::infinity();
-}
-}  // namespace
-
 TruthMetrics::TruthMetrics(const DemoWorld& world, double warmup_s) : world_(world), warmup_s_(warmup_s) {}
 
 void TruthMetrics::add(const pose3d::PoseFrameResult& r) {
@@ -120,8 +104,8 @@ void TruthMetrics::add(const pose3d::PoseFrameResult& r) {
     double best = std::numeric_limits<double>::infinity();
     const Person3D* match = nullptr;
     for (const Person3D& p : r.fused.persons)
-      if (double d = coco_distance(g, p); d < best) best = d, match = &p;
-    if (!match || best > kMatchDistance) continue;
+      if (double d = eval::coco_mean_distance(g, p); d < best) best = d, match = &p;
+    if (!match || best > eval::kPersonMatchDistance) continue;
     ++matched_;
     for (int j = 0; j < kNumCocoJoints; ++j) {
       if (!match->joints[j].valid()) continue;

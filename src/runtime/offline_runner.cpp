@@ -1,5 +1,7 @@
 #include "runtime/offline_runner.hpp"
 
+#include "core/order_statistics.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <numeric>
@@ -21,10 +23,7 @@ double OfflineRunner::mean_ms() const {
 }
 
 double OfflineRunner::median_ms() const {
-  if (ms_.empty()) return 0;
-  std::vector<double> s = ms_;
-  std::nth_element(s.begin(), s.begin() + static_cast<long>(s.size() / 2), s.end());
-  return s[s.size() / 2];
+  return median(ms_);
 }
 
 }  // namespace edgescene::runtime

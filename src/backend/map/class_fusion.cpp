@@ -9,7 +9,6 @@ namespace edgescene::map {
 
 namespace {
 
-constexpr float kTiny = 1e-37f;  // a product of likelihoods is rescaled so it stays above this
 // Voxels fused together (fuse_group). AVX2 copy, 6 809 voxels: 30.7 ns per voxel one at a time, 26.0 in
 // pairs, 19.9–22.4 by 4, 19.3 by 8 (micro-benchmark, docs/decisions.md). The SSE2 copy uses the same
 // group, not measured separately (every CPU here has AVX2).

@@ -14,6 +14,9 @@
 namespace edgescene::map {
 
 inline constexpr int kFusedClasses = 16;  ///< the class count with a fixed-size kernel (semantic::kNumClasses)
+/// A per-voxel product of likelihoods is rescaled so that it stays above this (the smallest normal float
+/// is 1.2e-38): the integration rescales every few points, the fusion clamps to it before the log.
+inline constexpr float kTiny = 1e-37f;
 
 /// The update for n voxels at once, kFusedClasses classes each: voxel i has its codes at
 /// codes + slots[i]·kFusedClasses and its product at a + i·kFusedClasses; `code_scale` = log-probability

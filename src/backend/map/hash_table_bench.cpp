@@ -1,4 +1,5 @@
 #include "backend/map/hash_table_bench.hpp"
+#include "core/order_statistics.hpp"
 
 #include <absl/container/flat_hash_map.h>
 
@@ -26,10 +27,6 @@ struct Mix {
   }
 };
 
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 template <typename Table>
 HashTableTiming run(const std::string& name, std::span<const VoxelKey> stored, std::span<const VoxelKey> probes, int reps) {

@@ -7,6 +7,7 @@
 #include <iterator>
 #include <stdexcept>
 
+#include "backend/map/class_fusion.hpp"
 #include "backend/map/float_vectors.hpp"
 #include "backend/map/ray_traversal.hpp"
 
@@ -17,7 +18,6 @@ namespace {
 // Rescale a per-voxel product of likelihoods every few points so that it cannot underflow: each factor
 // is ≥ e^floor (1e-4), and 8 such factors stay above the smallest normal float.
 constexpr int kRescaleEvery = 8;
-constexpr float kTiny = 1e-37f;
 // The dense numbering grid's limit: 4 M cells (16 MB); larger voxel boxes are sorted instead.
 constexpr std::int64_t kMaxGridCells = std::int64_t{1} << 22;
 

@@ -1,18 +1,24 @@
 #include "backend/map/snapshot.hpp"
 
+#include <zlib.h>
+
 #include <bit>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
 #include <string>
 
-#include "backend/map/crc32.hpp"
 
 namespace edgescene::map {
 
 static_assert(std::endian::native == std::endian::little, "snapshot encoding assumes a little-endian host");
 
 namespace {
+
+// CRC-32 (IEEE 802.3), zlib's.
+std::uint32_t checksum(std::span<const std::uint8_t> data) {
+  return static_cast<std::uint32_t>(crc32_z(0L, data.data(), data.size()));
+}
 
 constexpr char kMagic[8] = {'E', 'S', 'V', 'O', 'X', 'M', 'A', 'P'};
 // magic, version, header size | resolution f64 | classes u32, floor, hit, miss, max_occ f32, max_points
@@ -76,7 +82,7 @@ std::vector<std::uint8_t> encode_snapshot(const VoxelMap& map) {
     for (float c : g.scatter) w.put(c);
     for (std::uint16_t c : map.codes(s)) w.put(c);
   }
-  w.put(crc32(out));
+  w.put(checksum(out));
   return out;
 }
 
@@ -108,7 +114,7 @@ VoxelMap decode_snapshot(std::span<const std::uint8_t> bytes) {
            " bytes, expected " + std::to_string(expected));
   std::uint32_t stored_crc;
   std::memcpy(&stored_crc, bytes.data() + expected - 4, 4);
-  if (crc32(bytes.first(expected - 4)) != stored_crc) refuse("checksum mismatch (the file is corrupt)");
+  if (checksum(bytes.first(expected - 4)) != stored_crc) refuse("checksum mismatch (the file is corrupt)");
 
   VoxelMap map = [&] {
     try {

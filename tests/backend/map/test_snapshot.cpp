@@ -3,7 +3,6 @@
 #include <filesystem>
 #include <fstream>
 
-#include "backend/map/crc32.hpp"
 #include "backend/map/integrate.hpp"
 #include "backend/map/snapshot.hpp"
 #include "map_test_util.hpp"
@@ -21,12 +20,6 @@ VoxelMap sample_map() {
   for (int i = 0; i < 3; ++i) integrate(m, c, T);
   m.state(m.find_or_insert({1000000, -1000000, 5})).flags |= VoxelState::kPrior;  // far away, prior
   return m;
-}
-
-TEST(Snapshot, Crc32KnownValue) {
-  const std::string s = "123456789";
-  EXPECT_EQ(crc32({reinterpret_cast<const std::uint8_t*>(s.data()), s.size()}), 0xCBF43926u);
-  EXPECT_EQ(crc32({}), 0u);
 }
 
 TEST(Snapshot, RoundTripIsBitIdentical) {
