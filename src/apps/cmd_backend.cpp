@@ -1,4 +1,4 @@
-// `edgescene backend --rig R [--prior-map M] [--listen tcp://*:5555] [--viewer-port 8080] [--snapshot DIR [--snapshot-period S]]
+// `edgescene backend --rig R [--prior-map M] [--listen tcp://*:5555] [--viewer-port 8080] [--snapshot DIR [--snapshot-period 10]]
 // [--record FILE] [--out FILE] [--duration S] [--curve-key FILE --authorised FILE…] [--json]`:
 // the central backend process. Sensors connect to --listen; feedback, persons and map go out on the
 // listen port + 1. Runs until SIGINT/SIGTERM or --duration; then prints its summary.
@@ -23,22 +23,65 @@ struct BackendArgs {
   std::string rig, prior_map, listen = "tcp://*:5555", snapshot, record, out, curve_key;
   std::vector<std::string> authorised;
   int viewer_port = 8080;
-  double duration = 0, snapshot_period = 0;
+  double duration = 0;
+  double stale_at_start = net::kStaleAtStartLimitS;
+  double snapshot_period = 10;  ///< s; a kill -9 loses at most this much of the map (0: only at exit)
+  bool snapshot_period_given = false;
   int realtime = 0;  // SCHED_FIFO priority, 0 = off
   bool deferred_occlusion = false;
   bool json_out = false;
 };
 
+// The map to start from. --prior-map wins over DIR/map.esmap (an operator who names a map means it);
+// otherwise a restarted backend resumes from its own last snapshot. Either is said on stderr.
+std::optional<map::VoxelMap> starting_map(const BackendArgs& a) {
+  const std::filesystem::path resume = a.snapshot.empty() ? std::filesystem::path{} : std::filesystem::path(a.snapshot) / "map.esmap";
+  const bool can_resume = !resume.empty() && std::filesystem::exists(resume);
+  std::optional<map::VoxelMap> m;
+  if (!a.prior_map.empty()) {
+    m.emplace();
+    map::load_snapshot(a.prior_map, &*m);
+    if (can_resume)
+      std::cerr << "backend: starting from --prior-map " << a.prior_map << ", not resuming from " << resume.string()
+                << " (it will be overwritten)\n";
+  } else if (can_resume) {
+    m.emplace();
+    try {
+      map::load_snapshot(resume, &*m);
+    } catch (const std::exception& e) {  // never overwrite a map the operator may still want
+      throw std::runtime_error("backend: cannot resume: " + std::string(e.what()) +
+                               " (move it away, or start from --prior-map)");
+    }
+    std::cerr << "backend: resuming from " << resume.string() << " (" << m->size() << " voxels)\n";
+  }
+  return m;
+}
+
+// Before anything binds: ZeroMQ and the viewer would otherwise take a 5-digit port modulo 65536.
+void check_ports(const BackendArgs& a) {
+  try {
+    net::next_port(a.listen);  // the listen port and its + 1 (outputs)
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("backend: --listen: ") + e.what());
+  }
+  if (a.viewer_port < -1 || a.viewer_port > 65535)
+    throw std::runtime_error("backend: --viewer-port " + std::to_string(a.viewer_port) +
+                             ": must be 1..65535, 0 (any free port) or -1 (no viewer)");
+}
+
 void run(const BackendArgs& a) {
+  check_ports(a);
   apply_realtime_option(a.realtime, "backend");
   install_stop_signals();
   LiveBackendOptions o;
   o.service.listen = a.listen;
+  o.service.stale_at_start_s = a.stale_at_start;
   o.node.pose.deferred_occlusion = a.deferred_occlusion;
   o.viewer_port = a.viewer_port;
   o.record = a.record;
-  if (a.snapshot_period > 0) {
-    if (a.snapshot.empty()) throw std::runtime_error("backend: --snapshot-period needs --snapshot DIR");
+  if (a.snapshot_period_given && a.snapshot.empty())
+    throw std::runtime_error("backend: --snapshot-period needs --snapshot DIR");
+  if (!a.snapshot.empty()) {
     std::filesystem::create_directories(a.snapshot);
     o.snapshot = (std::filesystem::path(a.snapshot) / "map.esmap").string();
     o.snapshot_period_s = a.snapshot_period;
@@ -48,11 +91,7 @@ void run(const BackendArgs& a) {
     for (const auto& f : a.authorised) o.authorised_keys.push_back(net::load_curve_keys(f).public_key);
     if (o.authorised_keys.empty()) throw std::runtime_error("backend: --curve-key needs at least one --authorised key file");
   }
-  std::optional<map::VoxelMap> prior;
-  if (!a.prior_map.empty()) {
-    prior.emplace();
-    map::load_snapshot(a.prior_map, &*prior);
-  }
+  std::optional<map::VoxelMap> prior = starting_map(a);
   LiveBackend backend(load_rig_arg(a.rig), o, prior ? &*prior : nullptr);
   std::ofstream out;
   if (!a.out.empty()) {
@@ -83,7 +122,10 @@ void run(const BackendArgs& a) {
   backend.stop();
   save();
   nlohmann::json j = backend.summary();
-  if (!a.snapshot.empty()) j["snapshot"] = (std::filesystem::path(a.snapshot) / "map.esmap").string();
+  if (!a.snapshot.empty()) {
+    j["snapshot"] = (std::filesystem::path(a.snapshot) / "map.esmap").string();
+    j["snapshot_period_s"] = a.snapshot_period;
+  }
   if (a.json_out) {
     print_json(j);
   } else {
@@ -109,11 +151,18 @@ const CommandRegistrar reg([](CLI::App& root) {
   auto a = std::make_shared<BackendArgs>();
   CLI::App* cmd = root.add_subcommand("backend", "Run the central backend (ZeroMQ in, feedback out, viewer)");
   cmd->add_option("--rig", a->rig, "Rig file, or sim[:C] for the simulated hall with 20 (or C) cameras")->required();
-  cmd->add_option("--prior-map", a->prior_map, "Prior map snapshot (backend/map/snapshot) to start from");
+  cmd->add_option("--prior-map", a->prior_map,
+                  "Prior map snapshot (backend/map/snapshot) to start from; wins over resuming from --snapshot DIR");
   cmd->add_option("--listen", a->listen, "Endpoint the sensors connect to (outputs on its port + 1)");
-  cmd->add_option("--viewer-port", a->viewer_port, "HTTP + WebSocket port of the viewer (-1: no viewer)");
-  cmd->add_option("--snapshot", a->snapshot, "Folder to write the map snapshot (map.esmap) to at exit");
-  cmd->add_option("--snapshot-period", a->snapshot_period, "Also write it every S seconds while running (0: only at exit)")
+  cmd->add_option("--viewer-port", a->viewer_port, "HTTP + WebSocket port of the viewer (0: any free port, -1: no viewer)");
+  cmd->add_option("--snapshot", a->snapshot,
+                  "Folder of the map snapshot (map.esmap): written every --snapshot-period s and at exit; a restarted "
+                  "backend resumes from it");
+  auto* period = cmd->add_option("--snapshot-period", a->snapshot_period, "Seconds between snapshots (default 10; 0: only at exit)")
+                     ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--stale-at-start", a->stale_at_start,
+                  "Drop frames stamped more than S s before the backend started (the backlog sensors queued while it "
+                  "was down; counted as stale_at_start). 0: keep them (needed for replay --to)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--record", a->record, "Record every incoming message to this file (edgescene replay)");
   cmd->add_option("--out", a->out, "Write the fused 3D persons, one JSON line per frame set");
@@ -123,7 +172,10 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->add_option("--curve-key", a->curve_key, "Server CURVE key file (turns CURVE on)");
   cmd->add_option("--authorised", a->authorised, "Public key files of the sensors allowed in");
   cmd->add_flag("--json", a->json_out, "Print one JSON object on stdout");
-  cmd->callback([a] { run(*a); });
+  cmd->callback([a, period] {
+    a->snapshot_period_given = period->count() > 0;
+    run(*a);
+  });
 });
 
 }  // namespace

@@ -118,7 +118,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->add_option("--persons", a->persons, "People in the scene");
   cmd->add_option("--duration", a->duration, "Measured seconds per run");
   cmd->add_option("--warmup", a->warmup, "Seconds before measuring (connections, track birth)");
-  cmd->add_option("--port", a->port, "Backend port on loopback");
+  cmd->add_option("--port", a->port, "Backend port on loopback (outputs on port + 1)")->check(CLI::Range(1, 65534));
   cmd->add_flag("--no-clouds", a->no_clouds, "Poses only (no semantic clouds, no map integration)");
   cmd->add_option("--precompute", a->precompute, "Frames of sensor output prepared before the run and sent cyclically (0: render and run the sensors live)")->check(CLI::NonNegativeNumber);
   cmd->add_flag("--deferred-occlusion", a->deferred_occlusion, kDeferredOcclusionHelp);

@@ -115,8 +115,9 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->add_option("--cameras", a->cameras, "Simulated sensors in the hall (one in five RGB-D)");
   cmd->add_option("--persons", a->persons, "People walking in the hall");
   cmd->add_option("--seed", a->seed, "Scene seed");
-  cmd->add_option("--port", a->port, "Backend listen port on loopback (outputs on port + 1)");
-  cmd->add_option("--viewer-port", a->viewer_port, "Viewer HTTP + WebSocket port (-1: no viewer)");
+  cmd->add_option("--port", a->port, "Backend listen port on loopback (outputs on port + 1)")->check(CLI::Range(1, 65534));
+  cmd->add_option("--viewer-port", a->viewer_port, "Viewer HTTP + WebSocket port (0: any free port, -1: no viewer)")
+      ->check(CLI::Range(-1, 65535));
   cmd->add_flag("--json", a->json_out, "Print one JSON object on stdout");
   cmd->callback([a] { run(*a); });
 });

@@ -5,6 +5,7 @@
 // surface normal, everything else "other" with low confidence (eval/datasets/rgbd_labels.hpp).
 #include <chrono>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "apps/command.hpp"
@@ -29,6 +30,9 @@ struct BuildArgs {
 void build(const BuildArgs& a) {
   if (a.rgbd.empty()) throw std::runtime_error("map build: --rgbd DIR is required");
   if (a.out.empty()) throw std::runtime_error("map build: --out FILE.ply is required");
+  // The prior first: a bad file fails before the sequence is read.
+  const std::optional<eval::PointCloudData> prior =
+      a.prior.empty() ? std::nullopt : std::optional<eval::PointCloudData>(eval::read_point_cloud(a.prior));
   const eval::RgbdSequence seq = eval::open_rgbd_sequence(a.rgbd);
   const Eigen::Vector3d up = eval::estimate_up(seq);
   const double floor_h = eval::estimate_floor_height(seq, up);
@@ -37,9 +41,8 @@ void build(const BuildArgs& a) {
   map::VoxelMap m(mo);
 
   nlohmann::json j;
-  if (!a.prior.empty()) {
-    const eval::PointCloudData prior = eval::read_point_cloud(a.prior);
-    const map::PriorLoadStats ps = map::add_prior(m, prior.points, prior.labels);
+  if (prior) {
+    const map::PriorLoadStats ps = map::add_prior(m, prior->points, prior->labels);
     j["prior"] = {{"file", a.prior}, {"points", ps.points}, {"voxels", ps.voxels}, {"labelled_points", ps.labelled_points},
                   {"skipped", ps.skipped}};
   }

@@ -5,6 +5,7 @@
 // fast as it goes; with --out, the fused persons per frame set as `backend --out` writes them.
 // `replay FILE --to tcp://HOST:PORT [--speed …]` republishes the recording to a running backend instead
 // (each message's topic and exact bytes, in order, from one publisher), as if its sensors were there.
+// A damaged record (bad CRC) is skipped and counted (damaged_records), the rest replays (net/recorder.hpp).
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -15,6 +16,7 @@
 #include "apps/output.hpp"
 #include "runtime/run_results.hpp"
 #include "net/recorder.hpp"
+#include "backend/map/snapshot.hpp"
 
 namespace edgescene::apps {
 using namespace edgescene::runtime;
@@ -27,6 +29,7 @@ struct RecordArgs {
 };
 
 void record(const RecordArgs& a) {
+  net::endpoint_port(a.listen);  // a clear error, not a port modulo 65536
   install_stop_signals();
   net::Context ctx;
   net::Subscriber sub(ctx, a.listen, true);
@@ -43,7 +46,7 @@ void record(const RecordArgs& a) {
 }
 
 struct ReplayArgs {
-  std::string file, rig, out, speed = "max", to;
+  std::string file, rig, out, speed = "max", to, snapshot;
   double connect_wait = 1.0;
   bool json_out = false;
   bool deferred_occlusion = false;  // as the recorded backend ran (backend --deferred-occlusion)
@@ -72,14 +75,18 @@ void republish(const ReplayArgs& a) {
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const nlohmann::json j{{"records", records}, {"sent", records - dropped}, {"dropped", dropped}, {"to", a.to},
-                         {"torn_tail", reader.torn()}, {"replay_s", s}};
+                         {"torn_tail", reader.torn()}, {"damaged_records", reader.damaged()},
+                         {"skipped_bytes", reader.skipped_bytes()}, {"replay_s", s}};
   if (a.json_out) print_json(j);
   else std::cout << j.dump(2) << '\n';
 }
 
 void replay(const ReplayArgs& a) {
   if (a.speed != "max" && a.speed != "recorded") throw std::runtime_error("replay: --speed must be max or recorded");
-  if (!a.to.empty()) return republish(a);
+  if (!a.to.empty()) {
+    net::next_port(a.to);  // the backend's port and its outputs' (clear error before connecting)
+    return republish(a);
+  }
   if (a.rig.empty()) throw std::runtime_error("replay: --rig is needed (or --to tcp://HOST:PORT to republish)");
   BackendNodeOptions no;
   no.pose.deferred_occlusion = a.deferred_occlusion;
@@ -104,10 +111,12 @@ void replay(const ReplayArgs& a) {
     ++records;
   }
   service.flush_clouds();
+  if (!a.snapshot.empty()) map::save_snapshot(node.map(), a.snapshot);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const nlohmann::json j{{"records", records},        {"fused_frames", results},
                          {"bad", service.receiver_stats().bad}, {"lost", service.receiver_stats().lost},
-                         {"torn_tail", reader.torn()}, {"map_voxels", node.map().size()},
+                         {"torn_tail", reader.torn()}, {"damaged_records", reader.damaged()},
+                         {"skipped_bytes", reader.skipped_bytes()}, {"map_voxels", node.map().size()},
                          {"replay_s", s}};
   if (a.json_out) print_json(j);
   else std::cout << j.dump(2) << '\n';
@@ -126,11 +135,14 @@ const CommandRegistrar reg([](CLI::App& root) {
   CLI::App* rep = root.add_subcommand("replay", "Run the backend over a recording, or republish it to a running one");
   rep->add_option("file", b->file, "Recording (record / backend --record)")->required();
   rep->add_option("--rig", b->rig, "Rig file, or sim[:C] (the in-process backend)");
-  rep->add_option("--to", b->to, "Republish to the backend listening at tcp://HOST:PORT instead");
+  rep->add_option("--to", b->to,
+                  "Republish to the backend listening at tcp://HOST:PORT instead (run it with --stale-at-start 0: a "
+                  "recording's stamps predate its start)");
   rep->add_option("--connect-wait", b->connect_wait, "--to: seconds to wait for the backend's subscription before sending")
       ->check(CLI::NonNegativeNumber);
   rep->add_option("--speed", b->speed, "max or recorded");
   rep->add_option("--out", b->out, "Write the fused 3D persons, one JSON line per frame set");
+  rep->add_option("--snapshot", b->snapshot, "Write the replayed map's snapshot (backend/map/snapshot) to this file");
   rep->add_flag("--deferred-occlusion", b->deferred_occlusion, "As a backend run with --deferred-occlusion (to reproduce its results)");
   rep->add_flag("--json", b->json_out, "Print one JSON object on stdout");
   rep->callback([b] { replay(*b); });

@@ -19,6 +19,7 @@ BackendService::BackendService(BackendNode& node, Context* context, const Backen
     for (const char* t : {"poses/", "cloud/"}) sub_->subscribe(t);
     pub_ = std::make_unique<Publisher>(*context, next_port(options.listen), true, options.sockets);
     sender_ = std::make_unique<MessageSender>(*pub_);
+    start_clock_ns_ = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
   }
   receiver_ = std::make_unique<MessageReceiver>(sub_.get());
 }
@@ -46,7 +47,19 @@ void BackendService::handle(Received raw) {
   if (in) process(std::move(*in));
 }
 
+bool BackendService::drop_stale_at_start(const Incoming& in) {
+  if (start_clock_ns_ == 0) return false;
+  Stamp stamp = 0;
+  if (const auto* v = std::get_if<PoseView>(&in.message.body)) stamp = v->stamp;
+  else if (const auto* c = std::get_if<SemanticCloud>(&in.message.body)) stamp = c->stamp;
+  else return false;
+  if (!net::stale_at_start(stamp, start_clock_ns_, options_.stale_at_start_s)) return false;
+  ++stale_at_start_;
+  return true;
+}
+
 void BackendService::process(Incoming in) {
+  if (drop_stale_at_start(in)) return;
   const std::int64_t now = steady_ns();
   if (auto* view = std::get_if<PoseView>(&in.message.body)) {
     SensorTraffic& s = sensors_[view->camera_id];

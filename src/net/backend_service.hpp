@@ -14,6 +14,7 @@
 
 #include "backend/backend_node.hpp"
 #include "net/channel.hpp"
+#include "net/stale_at_start.hpp"
 
 namespace edgescene::net {
 
@@ -33,6 +34,9 @@ struct BackendServiceOptions {
   int cloud_points_per_gap = 16384;
   /// > 0: keep the last this many LoopTraces (bench latency's per-stage breakdown); 0 = none (no cost).
   int trace_loops = 0;
+  /// With sockets: frames stamped more than this many s before the backend's start are dropped and
+  /// counted (stale_at_start()): the backlog queued during an outage (net/stale_at_start.hpp). 0 = off.
+  double stale_at_start_s = kStaleAtStartLimitS;
 };
 
 /// One sensor's pose list through the backend, on this process's steady clock (ns): off the socket →
@@ -73,6 +77,8 @@ class BackendService {
   const std::map<std::string, SensorTraffic>& sensors() const { return sensors_; }
   int connected(std::int64_t now_steady_ns) const;
   long fused_frames() const { return fused_frames_; }
+  /// Frames dropped because they were stamped before the backend started (options.stale_at_start_s).
+  long stale_at_start() const { return stale_at_start_; }
   long clouds_integrated() const { return clouds_integrated_; }
   long clouds_dropped() const { return clouds_dropped_; }
   double integrate_ms_total() const { return integrate_ms_; }
@@ -97,6 +103,7 @@ class BackendService {
 
  private:
   void process(Incoming in);
+  bool drop_stale_at_start(const Incoming& in);
   void integrate_slice(std::size_t max_points);
   void publish_map_update();
   BackendNode& node_;
@@ -110,6 +117,8 @@ class BackendService {
   std::map<std::string, SensorTraffic> sensors_;
   std::deque<double> delays_ms_;
   Stamp latest_stamp_ = 0;
+  Stamp start_clock_ns_ = 0;  // system clock at construction (0: no stale-at-start check)
+  long stale_at_start_ = 0;
   long fused_frames_ = 0;
   std::deque<SemanticCloud> pending_clouds_;
   Stamp last_fused_stamp_ = 0;  // decisions on stamps, not arrival times: a replay integrates at the same points

@@ -2,9 +2,14 @@
 // Recorder / replayer: every message of a run, as it arrived (topic + the exact payload bytes) with its
 // arrival time, in one file, so a run can be re-evaluated without the sensors.
 //
-// File layout (little-endian): magic "ESREC001", then records: i64 t_ns (arrival, since the recording
-// started), u32 topic bytes, topic, u32 payload bytes, payload. A torn last record (killed recorder) is
-// detected and ends the replay cleanly.
+// File layout (little-endian), version 2: magic "ESREC002", then records, each
+//   u32 sync word 0x3252E5E5 ("\xE5\xE5R2"), u32 body bytes, u32 CRC-32 of (body bytes, body),
+//   body: i64 t_ns (arrival, since the recording started), u32 topic bytes, topic, u32 payload bytes, payload.
+// A record whose sync word, length or CRC is wrong is skipped: the reader scans forward to the next
+// sync word whose record checks out, so a damaged record costs that record only (counted in
+// damaged()). A damaged or partial last record (killed recorder) ends the replay cleanly (torn()).
+// Version 1 files ("ESREC001": records without sync word and CRC) are still read, without resync:
+// there a corrupt length ends the replay (torn()), as it always did.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -36,16 +41,25 @@ class Recorder {
 
 class RecordReader {
  public:
-  /// Throws std::runtime_error when the file is missing or not a recording.
+  /// Throws std::runtime_error (naming the file) when it is missing or not a recording.
   explicit RecordReader(const std::filesystem::path& path);
   ~RecordReader();
-  /// The next record, nullopt at the end (or at a torn last record: torn() is then true).
+  /// The next intact record, nullopt at the end (or at a torn last record: torn() is then true).
   std::optional<Record> next();
   bool torn() const { return torn_; }
+  /// Damaged stretches skipped before an intact record (each costs at least one record), and their bytes.
+  long damaged() const { return damaged_; }
+  long skipped_bytes() const { return skipped_bytes_; }
+  int version() const { return version_; }
 
  private:
+  std::optional<Record> next_v1();
+  std::optional<Record> read_framed(long at);  ///< the v2 record starting at byte `at`, when intact
   std::FILE* file_ = nullptr;
+  int version_ = 2;
+  long size_ = 0;
   bool torn_ = false;
+  long damaged_ = 0, skipped_bytes_ = 0;
 };
 
 }  // namespace edgescene::net

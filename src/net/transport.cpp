@@ -2,6 +2,7 @@
 
 #include <zmq.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -240,12 +241,21 @@ bool Subscriber::wait_ready(std::span<Subscriber* const> subscribers, int timeou
   return !ready.empty();
 }
 
-std::string next_port(const std::string& endpoint) {
+int endpoint_port(const std::string& endpoint) {
   const auto colon = endpoint.rfind(':');
-  if (colon == std::string::npos || endpoint.rfind("tcp://", 0) != 0)
-    throw std::invalid_argument("endpoint must be tcp://HOST:PORT, got " + endpoint);
-  const int port = std::stoi(endpoint.substr(colon + 1));
-  return endpoint.substr(0, colon + 1) + std::to_string(port + 1);
+  if (colon == std::string::npos || endpoint.rfind("tcp://", 0) != 0 || colon < 6)
+    throw std::invalid_argument("endpoint '" + endpoint + "': must be tcp://HOST:PORT");
+  const std::string p = endpoint.substr(colon + 1);
+  const bool digits = !p.empty() && p.size() <= 5 && std::all_of(p.begin(), p.end(), [](char c) { return c >= '0' && c <= '9'; });
+  const int port = digits ? std::stoi(p) : -1;
+  if (port < 1 || port > 65535) throw std::invalid_argument("endpoint '" + endpoint + "': port must be 1..65535");
+  return port;
+}
+
+std::string next_port(const std::string& endpoint) {
+  const int port = endpoint_port(endpoint);
+  if (port == 65535) throw std::invalid_argument("endpoint '" + endpoint + "': port must be below 65535 (outputs go on port + 1)");
+  return endpoint.substr(0, endpoint.rfind(':') + 1) + std::to_string(port + 1);
 }
 
 std::string connectable(const std::string& endpoint) {

@@ -102,7 +102,11 @@ class Subscriber {
   long malformed_ = 0;
 };
 
-/// "tcp://host:5555" → "tcp://host:5556" (the backend's feedback/output port is its listen port + 1).
+/// The port of "tcp://HOST:PORT"; throws std::invalid_argument ("endpoint 'E': …") unless PORT is an
+/// integer in 1..65535 (ZeroMQ would bind a 5-digit port modulo 65536, silently).
+int endpoint_port(const std::string& endpoint);
+/// "tcp://host:5555" → "tcp://host:5556" (the backend's feedback/output port is its listen port + 1);
+/// throws as endpoint_port does, and for port 65535 (no port + 1).
 std::string next_port(const std::string& endpoint);
 /// "tcp://*:5555" → "tcp://127.0.0.1:5555" (what a local client connects to).
 std::string connectable(const std::string& endpoint);

@@ -1,5 +1,6 @@
 #include "runtime/demo_world.hpp"
 
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -28,8 +29,15 @@ sim::HallRigOptions rig_options(const DemoWorldOptions& o) {
 DemoWorldOptions demo_world_options(const std::string& arg) {
   DemoWorldOptions o;
   if (arg == "sim") return o;
-  if (arg.rfind("sim:", 0) != 0) throw std::runtime_error("expected --rig sim or sim:C, got " + arg);
-  o.cameras = std::stoi(arg.substr(4));
+  if (arg.rfind("sim:", 0) != 0) throw std::runtime_error("rig '" + arg + "': expected sim or sim:N");
+  const std::string n = arg.substr(4);
+  int cameras = 0;
+  const auto [end, ec] = std::from_chars(n.data(), n.data() + n.size(), cameras);
+  if (n.empty() || ec == std::errc::invalid_argument || end != n.data() + n.size())
+    throw std::runtime_error("rig '" + arg + "': N must be an integer (sim:N, N cameras)");
+  if (ec == std::errc::result_out_of_range || cameras < 1 || cameras > kMaxSimCameras)
+    throw std::runtime_error("rig '" + arg + "': N must be 1.." + std::to_string(kMaxSimCameras) + " (" + kMaxSimCamerasWhy + ")");
+  o.cameras = cameras;
   return o;
 }
 

@@ -40,6 +40,11 @@ DemoWorld make_demo_world(const DemoWorldOptions& options);
 Rig make_demo_rig(const DemoWorldOptions& options);
 /// `sim` → 20 cameras, `sim:C` → C cameras; throws on anything else.
 DemoWorldOptions demo_world_options(const std::string& rig_arg);
+/// sim:N's bound: every camera is one sensor stream the backend synchronises and fuses per frame set.
+inline constexpr int kMaxSimCameras = 1000;
+inline constexpr const char* kMaxSimCamerasWhy =
+    "50 times the paper's 20-camera hall; the simulated hall places each camera on its walls and the backend "
+    "fuses every camera's view per frame set";
 
 /// The frame of the current instant on the system clock (the sensors' NTP-synchronised clock).
 int current_frame(const DemoWorld& world);

@@ -154,6 +154,7 @@ void LiveBackend::make_status() {  // backend thread
                      {"lost", rs.lost},
                      {"restarts", rs.restarts},
                      {"fused_frames", service_->fused_frames()},
+                     {"stale_at_start", service_->stale_at_start()},
                      {"feedback_sent", service_->feedback_sent()},
                      {"output_dropped", service_->output_dropped()},
                      {"clouds_integrated", service_->clouds_integrated()},
@@ -171,6 +172,11 @@ void LiveBackend::make_status() {  // backend thread
                      {"snapshots", snapshots_.load()},
                      {"snapshot_errors", snapshot_errors_.load()},
                      {"snapshot_ms_max", snapshot_ms_max_}};
+  if (service_->stale_at_start() > 0 && !said_stale_) {
+    said_stale_ = true;
+    std::cerr << "backend: dropping frames stamped before it started (queued while it was down; stale_at_start "
+                 "in the summary)\n";
+  }
   if (viewer_) viewer_->server.broadcast(viewer::status_json(s));
   std::lock_guard lock(mutex_);
   status_ = std::move(s);

@@ -74,6 +74,7 @@ class LiveBackend {
   std::atomic<long> snapshots_{0}, snapshot_errors_{0};
   double snapshot_ms_max_ = 0;   ///< the backend thread's pause: encoding the map
   long last_fused_ = 0;
+  bool said_stale_ = false;
   std::map<std::string, std::pair<long, long>> last_counts_;
   std::map<std::string, std::uint64_t> last_bytes_;
   std::string last_map_json_;

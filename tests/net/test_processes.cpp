@@ -204,7 +204,7 @@ TEST(Processes, ReplayReproducesTheLiveResultsExactly) {
   ASSERT_EQ(rd.rc, 0) << rd.err;
   const std::string ep2 = "tcp://127.0.0.1:" + std::to_string(24100 + getpid() % 300 * 2);
   const pid_t backend2 = spawn({"backend", "--rig", "sim:6", "--listen", ep2, "--viewer-port", "-1", "--deferred-occlusion",
-                                "--out", remote.string(), "--json"}, be2);
+                                "--stale-at-start", "0", "--out", remote.string(), "--json"}, be2);
   const auto rp = test::run_cli("replay " + rec.string() + " --to " + ep2 + " --connect-wait 1.5 --json");
   ASSERT_EQ(rp.rc, 0) << rp.err;
   const json jp = json::parse(rp.out);

@@ -1,6 +1,10 @@
 #include "backend/map/snapshot.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <bit>
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -141,22 +145,48 @@ VoxelMap decode_snapshot(std::span<const std::uint8_t> bytes) {
 void save_snapshot(const VoxelMap& map, const std::filesystem::path& path) { write_snapshot(encode_snapshot(map), path); }
 
 void write_snapshot(std::span<const std::uint8_t> bytes, const std::filesystem::path& path) {
+  // Temporary in the same folder (rename is atomic only within one file system), fsync'd before the
+  // rename and the folder fsync'd after it: a kill -9 or power loss at any point leaves either the
+  // previous snapshot or the new one, never a torn file under `path`.
   const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error("cannot write map snapshot " + tmp.string());
-    f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    if (!f) throw std::runtime_error("write failed: " + tmp.string());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot write map snapshot " + tmp.string() + ": " + std::strerror(errno));
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string why = std::strerror(errno);
+      ::close(fd);
+      std::filesystem::remove(tmp);
+      throw std::runtime_error("write failed: " + tmp.string() + ": " + why);
+    }
+    done += static_cast<std::size_t>(n);
   }
-  std::filesystem::rename(tmp, path);
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    std::filesystem::remove(tmp);
+    throw std::runtime_error("fsync failed: " + tmp.string() + ": " + std::strerror(errno));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
+  const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
+  if (const int d = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); d >= 0) {  // the rename itself made durable
+    ::fsync(d);
+    ::close(d);
+  }
 }
 
 void load_snapshot(const std::filesystem::path& path, VoxelMap* map) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw std::runtime_error("cannot open map snapshot " + path.string());
   const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  VoxelMap loaded = decode_snapshot(bytes);  // throws before *map is touched
-  *map = std::move(loaded);
+  try {
+    VoxelMap loaded = decode_snapshot(bytes);  // throws before *map is touched
+    *map = std::move(loaded);
+  } catch (const std::runtime_error& e) {  // the reason, with the file it came from
+    throw std::runtime_error(path.string() + ": " + e.what());
+  }
 }
 
 }  // namespace edgescene::map

@@ -21,8 +21,9 @@ std::vector<std::uint8_t> encode_snapshot(const VoxelMap& map);
 /// Throws std::runtime_error with the reason (bad magic, version, truncated, checksum mismatch, …).
 VoxelMap decode_snapshot(std::span<const std::uint8_t> bytes);
 
-/// File adapters. save writes to a temporary next to `path` and renames it (no torn files);
-/// load replaces `*map` only after the whole file decoded.
+/// File adapters. save writes `path`.tmp, fsyncs it, renames it over `path` and fsyncs the folder: a
+/// crash (kill -9, power loss) at any point leaves the previous snapshot or the new one, never a torn
+/// file. load replaces `*map` only after the whole file decoded; its errors name the file.
 void save_snapshot(const VoxelMap& map, const std::filesystem::path& path);
 /// The file half of save_snapshot, for bytes from encode_snapshot (a writer thread may do it while the
 /// map goes on changing).

@@ -23,6 +23,29 @@ std::vector<std::uint8_t> slurp(const std::filesystem::path& p) {
   return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
 }
 
+// Header numbers: a clear error with the file name instead of std::stoi's bare "stoi".
+long long header_int(const std::filesystem::path& p, const std::string& key, const std::string& v, long long lo, long long hi) {
+  std::size_t used = 0;
+  long long x = 0;
+  try {
+    x = std::stoll(v, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != v.size()) fail(p, key + " '" + v + "' is not an integer");
+  if (x < lo || x > hi) fail(p, key + " " + v + " is outside " + std::to_string(lo) + ".." + std::to_string(hi));
+  return x;
+}
+
+// Element counts are checked against the bytes the file actually has before anything is allocated:
+// a corrupt or hostile header must not make the reader ask for gigabytes.
+void check_fits(const std::filesystem::path& p, std::size_t count, std::size_t min_bytes_each, std::size_t available,
+                const std::string& what) {
+  if (min_bytes_each > 0 && count > available / min_bytes_each)
+    fail(p, what + ": the header promises " + std::to_string(count) + " points of at least " + std::to_string(min_bytes_each) +
+                " bytes, the file has " + std::to_string(available) + " bytes of data");
+}
+
 // Scalar types of both formats, as (size, kind) where kind is i(nt), u(nsigned) or f(loat).
 struct Scalar {
   int size = 0;
@@ -158,7 +181,8 @@ std::vector<std::uint8_t> lzf_decompress(const std::uint8_t* in, std::size_t in_
   return out;
 }
 
-PointCloudData read_ply(const std::filesystem::path& path) {
+namespace {
+PointCloudData read_ply_file(const std::filesystem::path& path) {
   const std::vector<std::uint8_t> bytes = slurp(path);
   std::size_t pos = 0;
   auto line = [&]() {
@@ -186,7 +210,9 @@ PointCloudData read_ply(const std::filesystem::path& path) {
     if (kw == "format") ls >> format;
     else if (kw == "element") {
       Element e;
-      ls >> e.name >> e.count;
+      std::string count;
+      ls >> e.name >> count;
+      e.count = static_cast<std::size_t>(header_int(path, "element " + e.name + " count", count, 0, 1LL << 40));
       elements.push_back(e);
     } else if (kw == "property") {
       if (elements.empty()) fail(path, "property before element");
@@ -216,6 +242,9 @@ PointCloudData read_ply(const std::filesystem::path& path) {
     if (vertex) {
       bool color = false, label = false, prob = false;
       finish_fields(e.fields, path, &color, &label, &prob);
+      std::size_t each = 0;  // bytes per vertex at least: a binary value is its size, an ascii one a digit and a space
+      for (const Field& f : e.fields) each += ascii ? 2 : (f.list ? f.list_count.size : f.type.size);
+      check_fits(path, e.count, each, bytes.size() - pos + (ascii ? 1 : 0), "vertex element");
       allocate(c, e.count, color, label, prob);
       c.width = static_cast<int>(e.count);
     }
@@ -259,7 +288,7 @@ PointCloudData read_ply(const std::filesystem::path& path) {
   return c;
 }
 
-PointCloudData read_pcd(const std::filesystem::path& path) {
+PointCloudData read_pcd_file(const std::filesystem::path& path) {
   const std::vector<std::uint8_t> bytes = slurp(path);
   std::size_t pos = 0;
   std::vector<Field> fields;
@@ -289,17 +318,18 @@ PointCloudData read_pcd(const std::filesystem::path& path) {
     } else if (kw == "SIZE") sizes = rest;
     else if (kw == "TYPE") types = rest;
     else if (kw == "COUNT") counts = rest;
-    else if (kw == "WIDTH" && !rest.empty()) width = std::stoi(rest[0]);
-    else if (kw == "HEIGHT" && !rest.empty()) height = std::stoi(rest[0]);
-    else if (kw == "POINTS" && !rest.empty()) points = std::stoull(rest[0]);
+    else if (kw == "WIDTH" && !rest.empty()) width = static_cast<int>(header_int(path, "WIDTH", rest[0], 0, 1 << 30));
+    else if (kw == "HEIGHT" && !rest.empty()) height = static_cast<int>(header_int(path, "HEIGHT", rest[0], 1, 1 << 30));
+    else if (kw == "POINTS" && !rest.empty()) points = static_cast<std::size_t>(header_int(path, "POINTS", rest[0], 0, 1LL << 40));
     else if (kw == "DATA" && !rest.empty()) data = rest[0];
   }
   if (fields.empty() || sizes.size() != fields.size() || types.size() != fields.size())
     fail(path, "FIELDS/SIZE/TYPE disagree");
   std::size_t record = 0;
   for (std::size_t i = 0; i < fields.size(); ++i) {
-    fields[i].type = {std::stoi(sizes[i]), static_cast<char>(std::tolower(types[i][0]))};
-    fields[i].count = counts.size() == fields.size() ? std::stoi(counts[i]) : 1;
+    fields[i].type = {static_cast<int>(header_int(path, "SIZE of " + fields[i].name, sizes[i], 1, 8)),
+                      static_cast<char>(std::tolower(types[i][0]))};
+    fields[i].count = counts.size() == fields.size() ? static_cast<int>(header_int(path, "COUNT of " + fields[i].name, counts[i], 1, 1 << 16)) : 1;
     if (fields[i].type.size != 1 && fields[i].type.size != 2 && fields[i].type.size != 4 && fields[i].type.size != 8)
       fail(path, "bad field size");
     fields[i].offset = record;
@@ -308,6 +338,13 @@ PointCloudData read_pcd(const std::filesystem::path& path) {
   if (points == 0) points = static_cast<std::size_t>(width) * height;
   bool color = false, label = false, prob = false;
   finish_fields(fields, path, &color, &label, &prob);
+  std::size_t ascii_each = 0;  // a digit and a space per value at least
+  for (const Field& f : fields) ascii_each += 2 * static_cast<std::size_t>(f.count);
+  const std::size_t data_bytes = bytes.size() - pos;
+  if (data == "ascii") check_fits(path, points, ascii_each, data_bytes + 1, "ascii data");
+  else if (data == "binary") check_fits(path, points, record, data_bytes, "binary data");
+  else if (data == "binary_compressed")  // LZF expands at most 88× (a 3-byte back reference copies ≤ 264 bytes)
+    check_fits(path, points, record, 88 * data_bytes, "compressed data");
   PointCloudData c;
   allocate(c, points, color, label, prob);
   c.width = width;
@@ -369,95 +406,29 @@ PointCloudData read_pcd(const std::filesystem::path& path) {
   return c;
 }
 
+// The file name on every error: a library exception from a bad value (std::stod's "stod", an
+// allocation) says what and where.
+template <typename Read>
+PointCloudData with_file_name(const std::filesystem::path& path, Read read) {
+  try {
+    return read(path);
+  } catch (const std::bad_alloc&) {
+    fail(path, "too large to load into memory");
+  } catch (const std::logic_error& e) {  // invalid_argument, out_of_range, length_error
+    fail(path, std::string("malformed value (") + e.what() + ")");
+  }
+}
+}  // namespace
+
+PointCloudData read_ply(const std::filesystem::path& path) { return with_file_name(path, read_ply_file); }
+PointCloudData read_pcd(const std::filesystem::path& path) { return with_file_name(path, read_pcd_file); }
+
 PointCloudData read_point_cloud(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return std::tolower(ch); });
   if (ext == ".ply") return read_ply(path);
   if (ext == ".pcd") return read_pcd(path);
   fail(path, "unknown point cloud extension (want .ply or .pcd)");
-}
-
-namespace {
-void check_sizes(const std::filesystem::path& path, const PointCloudData& c) {
-  const std::size_t n = c.points.size();
-  if ((!c.colors.empty() && c.colors.size() != n) || (!c.labels.empty() && c.labels.size() != n) ||
-      (!c.probs.empty() && c.probs.size() != n))
-    fail(path, "colour/label/prob arrays do not match the point count");
-}
-template <typename T>
-void put(std::string& s, T v) {
-  s.append(reinterpret_cast<const char*>(&v), sizeof(T));
-}
-void write_file(const std::filesystem::path& path, const std::string& s) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) fail(path, "cannot write");
-  f.write(s.data(), static_cast<std::streamsize>(s.size()));
-  if (!f) fail(path, "write failed");
-}
-}  // namespace
-
-void write_ply(const std::filesystem::path& path, const PointCloudData& c, Encoding enc) {
-  check_sizes(path, c);
-  const bool col = !c.colors.empty(), lab = !c.labels.empty(), pr = !c.probs.empty();
-  std::ostringstream h;
-  h << "ply\nformat " << (enc == Encoding::kAscii ? "ascii" : "binary_little_endian") << " 1.0\n"
-    << "comment edgescene semantic map\nelement vertex " << c.points.size()
-    << "\nproperty float x\nproperty float y\nproperty float z\n";
-  if (col) h << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
-  if (lab) h << "property int label\n";
-  if (pr) h << "property float prob\n";
-  h << "end_header\n";
-  std::string s = h.str();
-  std::ostringstream t;
-  t.precision(9);
-  for (std::size_t i = 0; i < c.points.size(); ++i) {
-    const auto& p = c.points[i];
-    if (enc == Encoding::kAscii) {
-      t << p.x() << ' ' << p.y() << ' ' << p.z();
-      if (col) t << ' ' << int(c.colors[i][0]) << ' ' << int(c.colors[i][1]) << ' ' << int(c.colors[i][2]);
-      if (lab) t << ' ' << c.labels[i];
-      if (pr) t << ' ' << c.probs[i];
-      t << '\n';
-    } else {
-      put(s, p.x()), put(s, p.y()), put(s, p.z());
-      if (col) s.append(reinterpret_cast<const char*>(c.colors[i].data()), 3);
-      if (lab) put(s, static_cast<std::int32_t>(c.labels[i]));
-      if (pr) put(s, c.probs[i]);
-    }
-  }
-  write_file(path, s + t.str());
-}
-
-void write_pcd(const std::filesystem::path& path, const PointCloudData& c, Encoding enc) {
-  check_sizes(path, c);
-  const bool col = !c.colors.empty(), lab = !c.labels.empty(), pr = !c.probs.empty();
-  std::ostringstream h;
-  h << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z" << (col ? " rgb" : "")
-    << (lab ? " label" : "") << (pr ? " prob" : "") << "\nSIZE 4 4 4" << (col ? " 4" : "") << (lab ? " 4" : "")
-    << (pr ? " 4" : "") << "\nTYPE F F F" << (col ? " U" : "") << (lab ? " I" : "") << (pr ? " F" : "")
-    << "\nCOUNT 1 1 1" << (col ? " 1" : "") << (lab ? " 1" : "") << (pr ? " 1" : "") << "\nWIDTH "
-    << c.points.size() << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << c.points.size() << "\nDATA "
-    << (enc == Encoding::kAscii ? "ascii" : "binary") << "\n";
-  std::string s = h.str();
-  std::ostringstream t;
-  t.precision(9);
-  for (std::size_t i = 0; i < c.points.size(); ++i) {
-    const auto& p = c.points[i];
-    const std::uint32_t rgb = col ? (std::uint32_t(c.colors[i][0]) << 16 | std::uint32_t(c.colors[i][1]) << 8 | c.colors[i][2]) : 0;
-    if (enc == Encoding::kAscii) {
-      t << p.x() << ' ' << p.y() << ' ' << p.z();
-      if (col) t << ' ' << rgb;
-      if (lab) t << ' ' << c.labels[i];
-      if (pr) t << ' ' << c.probs[i];
-      t << '\n';
-    } else {
-      put(s, p.x()), put(s, p.y()), put(s, p.z());
-      if (col) put(s, rgb);
-      if (lab) put(s, static_cast<std::int32_t>(c.labels[i]));
-      if (pr) put(s, c.probs[i]);
-    }
-  }
-  write_file(path, s + t.str());
 }
 
 }  // namespace edgescene::eval
