@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -26,8 +27,9 @@ bool in_ci() {
 std::filesystem::path cli_binary() { return binary_dir() / "src" / "edgescene"; }
 
 CliResult run_cli(const std::string& args) {
-  const std::filesystem::path err =
-      std::filesystem::temp_directory_path() / ("edgescene_cli_" + std::to_string(getpid()) + ".stderr");
+  static std::atomic<int> calls{0};  // one stderr file per call: tests run commands side by side on threads
+  const std::filesystem::path err = std::filesystem::temp_directory_path() /
+                                    ("edgescene_cli_" + std::to_string(getpid()) + "_" + std::to_string(calls++) + ".stderr");
   const std::string cmd = cli_binary().string() + " " + args + " 2>" + err.string();
   CliResult r;
   FILE* p = popen(cmd.c_str(), "r");

@@ -40,11 +40,12 @@ DemoWorld make_demo_world(const DemoWorldOptions& options);
 Rig make_demo_rig(const DemoWorldOptions& options);
 /// `sim` → 20 cameras, `sim:C` → C cameras; throws on anything else.
 DemoWorldOptions demo_world_options(const std::string& rig_arg);
-/// sim:N's bound: every camera is one sensor stream the backend synchronises and fuses per frame set.
+/// sim:N's bound. make_hall_rig's RGB-D mount choice is cubic in N (N/5 RGB-D cameras, each checked
+/// against every mount and every earlier choice): sim:100000 spun for good; `backend --rig sim:1000`
+/// starts in 2 s with 240 MB (measured, /usr/bin/time, on two shared cores).
 inline constexpr int kMaxSimCameras = 1000;
 inline constexpr const char* kMaxSimCamerasWhy =
-    "50 times the paper's 20-camera hall; the simulated hall places each camera on its walls and the backend "
-    "fuses every camera's view per frame set";
+    "50 times the paper's 20-camera hall; building the simulated hall's rig grows with N cubed";
 
 /// The frame of the current instant on the system clock (the sensors' NTP-synchronised clock).
 int current_frame(const DemoWorld& world);

@@ -32,10 +32,10 @@ void dump(const fs::path& f, const std::vector<std::uint8_t>& b) {
 fs::path record_run(const std::string& endpoint) {
   const fs::path rec = tmp("run.esrec");
   test::CliResult r, s;
-  std::thread recorder([&] { r = test::run_cli("record --listen " + endpoint + " --out " + rec.string() + " --duration 5 --json"); });
+  std::thread recorder([&] { r = test::run_cli("record --listen " + endpoint + " --out " + rec.string() + " --duration 10 --json"); });
   std::thread sensors([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(700));  // the recorder has bound
-    s = test::run_cli("sensor --input sim --rig sim:4 --backend " + endpoint + " --duration 3 --json");
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the recorder has bound
+    s = test::run_cli("sensor --input sim --rig sim:4 --backend " + endpoint + " --duration 6 --json");
   });
   sensors.join();
   recorder.join();
@@ -67,10 +67,12 @@ TEST(ReplayDamage, ReproducesTheIntactMapMinusTheDamagedMessages) {
   ASSERT_GT(spans.size(), 100u);
   std::vector<std::size_t> hit;
   for (const char* topic : {"cloud/", "poses/"}) {
-    int taken = 0;
-    for (std::size_t i = spans.size() / 3; i < spans.size() && taken < 2; i += 7)
-      if (spans[i].topic.rfind(topic, 0) == 0) hit.push_back(i), ++taken;
-    ASSERT_EQ(taken, 2) << topic;
+    std::vector<std::size_t> of_topic;
+    for (std::size_t i = spans.size() / 4; i < spans.size(); ++i)
+      if (spans[i].topic.rfind(topic, 0) == 0) of_topic.push_back(i);
+    ASSERT_GE(of_topic.size(), 2u) << topic;
+    hit.push_back(of_topic.front());
+    hit.push_back(of_topic[of_topic.size() / 2]);
   }
   std::vector<std::uint8_t> bad = bytes, cut(bytes.begin(), bytes.begin() + 8);
   for (std::size_t i : hit)
