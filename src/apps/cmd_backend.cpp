@@ -1,7 +1,8 @@
 // `edgescene backend --rig R [--prior-map M] [--listen tcp://*:5555] [--viewer-port 8080] [--snapshot DIR [--snapshot-period 10]]
-// [--record FILE] [--out FILE] [--duration S] [--curve-key FILE --authorised FILE…] [--json]`:
+// [--stale-at-start 1] [--record FILE] [--out FILE] [--duration S] [--curve-key FILE --authorised FILE…] [--json]`:
 // the central backend process. Sensors connect to --listen; feedback, persons and map go out on the
-// listen port + 1. Runs until SIGINT/SIGTERM or --duration; then prints its summary.
+// listen port + 1. Runs until SIGINT/SIGTERM or --duration; then prints its summary. With --snapshot
+// DIR it resumes from DIR/map.esmap (unless --prior-map) and snapshots it periodically (docs/security.md).
 #include <chrono>
 #include <filesystem>
 #include <fstream>
