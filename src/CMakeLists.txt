@@ -101,7 +101,7 @@ edgescene_layer(edgescene_net net)
 add_dependencies(edgescene_net edgescene_net_schemas)
 target_include_directories(edgescene_net PRIVATE ${net_gen_dir})
 target_link_libraries(edgescene_net PUBLIC edgescene_backend edgescene_core Threads::Threads
-                      PRIVATE flatbuffers::flatbuffers PkgConfig::ZMQ)
+                      PRIVATE flatbuffers::flatbuffers PkgConfig::ZMQ ZLIB::ZLIB)
 
 # viewer: the embedded HTTP + WebSocket server (websocketpp + asio, header-only) and the three.js page (web/).
 edgescene_layer(edgescene_viewer viewer)
