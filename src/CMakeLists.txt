@@ -115,3 +115,11 @@ set_source_files_properties(${CMAKE_SOURCE_DIR}/src/viewer/viewer_server.cpp PRO
 edgescene_layer(edgescene_runtime runtime)
 target_link_libraries(edgescene_runtime PUBLIC edgescene_net edgescene_viewer edgescene_backend edgescene_sensor
                       edgescene_sim edgescene_eval edgescene_core Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
+
+# io: the system's data in other tools' formats (MCAP with ROS 2 CDR messages). zstd compresses the
+# chunks, zlib's crc32 is MCAP's CRC-32.
+edgescene_layer(edgescene_io io)
+find_package(ZLIB REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+target_link_libraries(edgescene_io PUBLIC edgescene_backend edgescene_core PRIVATE PkgConfig::ZSTD ZLIB::ZLIB)
+target_link_libraries(edgescene_runtime PUBLIC edgescene_io)

@@ -1,5 +1,5 @@
 // `edgescene backend --rig R [--prior-map M] [--listen tcp://*:5555] [--viewer-port 8080] [--snapshot DIR [--snapshot-period S]]
-// [--record FILE] [--out FILE] [--duration S] [--curve-key FILE --authorised FILE…] [--json]`:
+// [--record FILE] [--mcap FILE] [--out FILE] [--duration S] [--curve-key FILE --authorised FILE…] [--json]`:
 // the central backend process. Sensors connect to --listen; feedback, persons and map go out on the
 // listen port + 1. Runs until SIGINT/SIGTERM or --duration; then prints its summary.
 #include <chrono>
@@ -20,7 +20,7 @@ using namespace edgescene::runtime;
 namespace {
 
 struct BackendArgs {
-  std::string rig, prior_map, listen = "tcp://*:5555", snapshot, record, out, curve_key;
+  std::string rig, prior_map, listen = "tcp://*:5555", snapshot, record, mcap, out, curve_key;
   std::vector<std::string> authorised;
   int viewer_port = 8080;
   double duration = 0, snapshot_period = 0;
@@ -37,6 +37,7 @@ void run(const BackendArgs& a) {
   o.node.pose.deferred_occlusion = a.deferred_occlusion;
   o.viewer_port = a.viewer_port;
   o.record = a.record;
+  o.mcap = a.mcap;
   if (a.snapshot_period > 0) {
     if (a.snapshot.empty()) throw std::runtime_error("backend: --snapshot-period needs --snapshot DIR");
     std::filesystem::create_directories(a.snapshot);
@@ -116,6 +117,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->add_option("--snapshot-period", a->snapshot_period, "Also write it every S seconds while running (0: only at exit)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--record", a->record, "Record every incoming message to this file (edgescene replay)");
+  cmd->add_option("--mcap", a->mcap, "Record the outputs and sensor messages as MCAP (ROS 2 messages; docs/interop.md)");
   cmd->add_option("--out", a->out, "Write the fused 3D persons, one JSON line per frame set");
   cmd->add_flag("--deferred-occlusion", a->deferred_occlusion, kDeferredOcclusionHelp);
   cmd->add_option("--realtime", a->realtime, kRealtimeHelp);

@@ -24,6 +24,7 @@ struct LatencyArgs {
   int precompute = 90;  // frames of sensor output prepared before the run (3 s at 30 Hz); 0 = live
   double duration = 10, warmup = 2;
   int realtime = 0;  // SCHED_FIFO priority, 0 = off
+  std::string mcap;  // record each run as MCAP (the file is overwritten per run)
   bool json_out = false, no_clouds = false, deferred_occlusion = false;
 };
 
@@ -38,6 +39,7 @@ nlohmann::json run_one(const LatencyArgs& a, int n) {
   bo.node.pose.deferred_occlusion = a.deferred_occlusion;
   bo.service.listen = "tcp://127.0.0.1:" + std::to_string(a.port);
   bo.service.trace_loops = 1 << 18;  // every loop of a run (≈ 30 Hz × N × (warm-up + duration)) for the stage breakdown
+  bo.mcap = a.mcap;
   LiveBackend backend(world.rig, bo);
   // The pose pipeline's own stage timings of every fused frame set (what "fusion" in the breakdown is made of).
   auto timings = std::make_shared<std::vector<pose3d::StageTimings>>();
@@ -123,6 +125,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->add_option("--precompute", a->precompute, "Frames of sensor output prepared before the run and sent cyclically (0: render and run the sensors live)")->check(CLI::NonNegativeNumber);
   cmd->add_flag("--deferred-occlusion", a->deferred_occlusion, kDeferredOcclusionHelp);
   cmd->add_option("--realtime", a->realtime, kRealtimeHelp);
+  cmd->add_option("--mcap", a->mcap, "Record each run as MCAP while measuring (what recording costs the loop)");
   cmd->add_flag("--json", a->json_out, "Print one JSON object on stdout");
   cmd->callback([a] { run(*a); });
 });

@@ -1,4 +1,4 @@
-// `edgescene demo [--duration S] [--cameras C] [--persons P] [--seed S] [--port P] [--viewer-port V] [--json]`:
+// `edgescene demo [--duration S] [--cameras C] [--persons P] [--seed S] [--port P] [--viewer-port V] [--mcap F] [--json]`:
 // the main job on its embedded default — the sim layer's hall: 20 simulated smart edge sensors (4 RGB-D),
 // each running the real SensorNode on the virtual network's outputs, watching 8 people, the backend and the viewer, all talking ZeroMQ over TCP on loopback, in one process
 // (the sensors on one thread, the backend on another, the viewer's I/O on a third). Prints where to
@@ -23,6 +23,7 @@ namespace {
 struct DemoArgs {
   double duration = 0;
   int cameras = 20, persons = 8, port = 5555, viewer_port = 8080;
+  std::string mcap;
   std::uint64_t seed = 1;
   bool json_out = false;
 };
@@ -40,6 +41,7 @@ void run(const DemoArgs& a) {
   LiveBackendOptions bo;
   bo.service.listen = "tcp://127.0.0.1:" + std::to_string(a.port);
   bo.viewer_port = a.viewer_port;
+  bo.mcap = a.mcap;
   LiveBackend backend(world.rig, bo, &prior);
   TruthMetrics truth(world, 2.0);
   std::mutex truth_mutex;
@@ -117,6 +119,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->add_option("--seed", a->seed, "Scene seed");
   cmd->add_option("--port", a->port, "Backend listen port on loopback (outputs on port + 1)");
   cmd->add_option("--viewer-port", a->viewer_port, "Viewer HTTP + WebSocket port (-1: no viewer)");
+  cmd->add_option("--mcap", a->mcap, "Record the run as MCAP (ROS 2 messages; docs/interop.md)");
   cmd->add_flag("--json", a->json_out, "Print one JSON object on stdout");
   cmd->callback([a] { run(*a); });
 });

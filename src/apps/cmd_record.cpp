@@ -5,6 +5,8 @@
 // fast as it goes; with --out, the fused persons per frame set as `backend --out` writes them.
 // `replay FILE --to tcp://HOST:PORT [--speed …]` republishes the recording to a running backend instead
 // (each message's topic and exact bytes, in order, from one publisher), as if its sensors were there.
+// `replay FILE --rig R --mcap OUT` also writes the run as MCAP (runtime/mcap_output.hpp); `edgescene
+// export --from FILE --rig R --mcap OUT [--deferred-occlusion]` is that, as fast as it goes, without the rest.
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -15,6 +17,7 @@
 #include "apps/output.hpp"
 #include "runtime/run_results.hpp"
 #include "net/recorder.hpp"
+#include "runtime/mcap_output.hpp"
 
 namespace edgescene::apps {
 using namespace edgescene::runtime;
@@ -43,7 +46,7 @@ void record(const RecordArgs& a) {
 }
 
 struct ReplayArgs {
-  std::string file, rig, out, speed = "max", to;
+  std::string file, rig, out, speed = "max", to, mcap;
   double connect_wait = 1.0;
   bool json_out = false;
   bool deferred_occlusion = false;  // as the recorded backend ran (backend --deferred-occlusion)
@@ -83,8 +86,17 @@ void replay(const ReplayArgs& a) {
   if (a.rig.empty()) throw std::runtime_error("replay: --rig is needed (or --to tcp://HOST:PORT to republish)");
   BackendNodeOptions no;
   no.pose.deferred_occlusion = a.deferred_occlusion;
-  BackendNode node(load_rig_arg(a.rig), no);
+  const Rig rig = load_rig_arg(a.rig);
+  BackendNode node(rig, no);
   net::BackendService service(node, nullptr);
+  std::unique_ptr<McapOutput> mcap;
+  if (!a.mcap.empty()) {
+    McapOutputOptions mo;
+    mo.block = true;  // offline: wait for the writer rather than drop
+    mcap = std::make_unique<McapOutput>(a.mcap, rig, mo);
+    service.set_tap([&](const net::Received& m) { mcap->on_raw(m); });
+    service.on_map = [&](const map::MapUpdate& u) { mcap->on_map(u); };
+  }
   std::ofstream out;
   if (!a.out.empty()) {
     out.open(a.out);
@@ -94,6 +106,7 @@ void replay(const ReplayArgs& a) {
   service.on_result = [&](const pose3d::PoseFrameResult& r) {
     ++results;
     if (out) out << result_line(r).dump() << '\n';
+    if (mcap) mcap->on_result(r);
   };
   net::RecordReader reader(a.file);
   const auto t0 = std::chrono::steady_clock::now();
@@ -104,11 +117,13 @@ void replay(const ReplayArgs& a) {
     ++records;
   }
   service.flush_clouds();
+  if (mcap) mcap->close();
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const nlohmann::json j{{"records", records},        {"fused_frames", results},
+  nlohmann::json j{{"records", records},        {"fused_frames", results},
                          {"bad", service.receiver_stats().bad}, {"lost", service.receiver_stats().lost},
                          {"torn_tail", reader.torn()}, {"map_voxels", node.map().size()},
                          {"replay_s", s}};
+  if (mcap) j["mcap"] = mcap->summary();
   if (a.json_out) print_json(j);
   else std::cout << j.dump(2) << '\n';
 }
@@ -132,8 +147,18 @@ const CommandRegistrar reg([](CLI::App& root) {
   rep->add_option("--speed", b->speed, "max or recorded");
   rep->add_option("--out", b->out, "Write the fused 3D persons, one JSON line per frame set");
   rep->add_flag("--deferred-occlusion", b->deferred_occlusion, "As a backend run with --deferred-occlusion (to reproduce its results)");
+  rep->add_option("--mcap", b->mcap, "Also write the run as MCAP (ROS 2 messages; docs/interop.md)");
   rep->add_flag("--json", b->json_out, "Print one JSON object on stdout");
   rep->callback([b] { replay(*b); });
+
+  auto e = std::make_shared<ReplayArgs>();
+  CLI::App* exp = root.add_subcommand("export", "Convert a recording to MCAP (ROS 2 messages; docs/interop.md)");
+  exp->add_option("--from", e->file, "Recording (record / backend --record)")->required();
+  exp->add_option("--rig", e->rig, "Rig file, or sim[:C], as the recorded backend ran")->required();
+  exp->add_option("--mcap", e->mcap, "MCAP file to write")->required();
+  exp->add_flag("--deferred-occlusion", e->deferred_occlusion, "As a backend run with --deferred-occlusion");
+  exp->add_flag("--json", e->json_out, "Print one JSON object on stdout");
+  exp->callback([e] { replay(*e); });
 });
 
 }  // namespace

@@ -52,10 +52,15 @@ void LiveBackend::start() {
   std::shared_ptr<net::Recorder> recorder;
   if (!options_.record.empty()) recorder = std::make_shared<net::Recorder>(options_.record);
   started_ns_ = net::steady_ns();
-  if (recorder)
-    service_->set_tap([recorder, t0 = started_ns_](const net::Received& m) { recorder->write(net::steady_ns() - t0, m); });
+  if (!options_.mcap.empty()) mcap_ = std::make_shared<McapOutput>(options_.mcap, rig_);
+  if (recorder || mcap_)
+    service_->set_tap([recorder, mcap = mcap_, t0 = started_ns_](const net::Received& m) {
+      if (recorder) recorder->write(net::steady_ns() - t0, m);
+      if (mcap) mcap->on_raw(m);
+    });
   service_->on_result = [this](const pose3d::PoseFrameResult& r) {
     if (extra_result_) extra_result_(r);
+    if (mcap_) mcap_->on_result(r);
     const std::int64_t now = net::steady_ns();
     if (viewer_ && to_seconds(now - last_persons_ns_) >= 1.0 / options_.persons_hz) {
       last_persons_ns_ = now;
@@ -63,6 +68,7 @@ void LiveBackend::start() {
     }
   };
   service_->on_map = [this](const map::MapUpdate& u) {
+    if (mcap_) mcap_->on_map(u);
     if (!viewer_) return;
     const std::int64_t now = net::steady_ns();
     if (last_map_ns_ && to_seconds(now - last_map_ns_) < options_.viewer_map_period_s) return;
@@ -82,6 +88,7 @@ void LiveBackend::start() {
     if (snapshot_writer_.joinable()) snapshot_writer_.join();
     make_status();
     if (recorder) recorder->flush();
+    if (mcap_) mcap_->close();
   });
 }
 
@@ -184,7 +191,9 @@ viewer::Status LiveBackend::status() const {
 
 nlohmann::json LiveBackend::summary() const {
   std::lock_guard lock(mutex_);
-  return summary_;
+  nlohmann::json j = summary_;
+  if (mcap_ && !thread_.joinable()) j["mcap"] = mcap_->summary();
+  return j;
 }
 
 }  // namespace edgescene::runtime

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "backend/backend_node.hpp"
+#include "runtime/mcap_output.hpp"
 #include "net/backend_service.hpp"
 #include "viewer/scene_json.hpp"
 
@@ -23,6 +24,7 @@ struct LiveBackendOptions {
   BackendNodeOptions node;
   int viewer_port = -1;        ///< −1: no viewer; 0: any free port
   std::string record;          ///< file to record every incoming message to; empty = none
+  std::string mcap;            ///< MCAP file of the outputs and sensor messages (runtime/mcap_output.hpp); empty = none
   std::vector<std::string> authorised_keys;  ///< CURVE on when service.sockets.curve is set
   double viewer_map_period_s = 3;  ///< full map to the viewer (≈ 2 MB of JSON for a furnished hall; display only)
   double persons_hz = 15;      ///< skeleton updates to the viewer (display only; the browser needs no 30 Hz)
@@ -47,7 +49,7 @@ class LiveBackend {
   void on_result(std::function<void(const pose3d::PoseFrameResult&)> f) { extra_result_ = std::move(f); }
   int viewer_port() const;
   viewer::Status status() const;
-  /// Results of the run: traffic per sensor, receive counters, map size.
+  /// Results of the run: traffic per sensor, receive counters, map size (and `mcap`, after stop()).
   nlohmann::json summary() const;
   /// Only after stop().
   BackendNode& node() { return node_; }
@@ -63,6 +65,7 @@ class LiveBackend {
   struct Viewer;
   std::unique_ptr<Viewer> viewer_;
   std::function<void(const pose3d::PoseFrameResult&)> extra_result_;
+  std::shared_ptr<McapOutput> mcap_;
   std::thread thread_;
   std::atomic<bool> stop_{false};
   mutable std::mutex mutex_;

@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/occluded_joints.hpp"
 #include "core/semantic_classes.hpp"
 #include "core/skeleton.hpp"
 
@@ -37,14 +38,7 @@ std::string scene_json(const Rig& rig, const FrustumOptions& options) {
 std::string persons_json(const Persons3D& persons, const std::vector<Feedback>& feedback) {
   json ps = json::array();
   for (const Person3D& p : persons.persons) {
-    std::array<int, kNumJoints> seen{}, hidden{};
-    for (const Feedback& f : feedback)
-      for (const FeedbackPerson& fp : f.persons)
-        if (fp.track_id == p.id)
-          for (int j = 0; j < kNumJoints; ++j)
-            if (fp.joints[j].valid()) ++seen[j], hidden[j] += fp.joints[j].occluded ? 1 : 0;
-    std::array<bool, kNumJoints> occ{};
-    for (int j = 0; j < kNumJoints; ++j) occ[j] = seen[j] > 0 && 2 * hidden[j] >= seen[j];
+    const std::array<bool, kNumJoints> occ = occluded_joints(p.id, feedback);
     json joints = json::array();
     for (int j = 0; j < kNumJoints; ++j) {
       const Joint3D& q = p.joints[j];

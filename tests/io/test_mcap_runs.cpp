@@ -1,0 +1,186 @@
+// Whole runs recorded as MCAP, read back by the reference readers (tests/io/read_mcap.mjs): a
+// `demo --mcap` run's content against what the demo reports, `export` of a recording against `replay`,
+// and a recording process killed with SIGKILL.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "test_data.hpp"
+
+namespace edgescene::io {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+fs::path tmp(const std::string& name) { return test::binary_dir() / ("test_io_runs_" + std::to_string(getpid()) + "_" + name); }
+// Below Linux's ephemeral port range, apart from test_net's.
+int port() { return 24400 + getpid() % 300 * 2; }
+
+#define ES_REQUIRE_JS()                                                                                  \
+  if (!fs::exists(test::source_dir() / "third_party/npm-test/node_modules/@mcap/core/package.json")) {   \
+    if (const char* ci = std::getenv("CI"); ci && std::string(ci) == "true") FAIL() << "run scripts/fetch_test_js"; \
+    GTEST_SKIP() << "the npm reference readers are missing (scripts/fetch_test_js)";                    \
+  }
+
+json read_mcap(const std::string& mode, const fs::path& file, const std::string& flags = "") {
+  const std::string cmd = "node " + (test::source_dir() / "tests/io/read_mcap.mjs").string() + " " + mode + " " +
+                          file.string() + " " + flags + " 2>&1";
+  std::FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 65536> buf{};
+  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+  const int rc = pclose(p);
+  json j = json::parse(out, nullptr, false);
+  if (rc != 0 || !j.is_object()) return json{{"failed", out}};
+  return j;
+}
+
+pid_t spawn(const std::vector<std::string>& args, const fs::path& out) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string bin = test::cli_binary().string();
+    std::vector<char*> argv{const_cast<char*>(bin.c_str())};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    freopen(out.c_str(), "w", stdout);
+    freopen("/dev/null", "w", stderr);
+    execv(bin.c_str(), argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int wait_for(pid_t pid, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  int status = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return -1;
+}
+
+TEST(McapRuns, DemoRecordingHoldsThePersonsTheMapAndEveryCamera) {
+  ES_REQUIRE_JS();
+  const fs::path f = tmp("demo.mcap");
+  const auto r = test::run_cli("demo --duration 5 --cameras 8 --persons 4 --viewer-port -1 --port " + std::to_string(port()) +
+                               " --mcap " + f.string() + " --json");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const json demo = json::parse(r.out);
+  const json& rec = demo["backend"]["mcap"];
+  ASSERT_TRUE(rec.is_object()) << demo.dump();
+  EXPECT_EQ(rec["dropped"], 0);
+  EXPECT_EQ(rec["undecodable"], 0);
+  const json j = read_mcap("indexed", f);
+  ASSERT_FALSE(j.contains("failed")) << j.dump();
+  EXPECT_TRUE(j["errors"].empty()) << j["errors"].dump();
+  EXPECT_GE(j["chunk_indexes"].get<int>(), 2) << "a 5 s run spans several chunks (one per second at most)";
+  EXPECT_EQ(j["statistics"]["message_count"], j["messages"]);
+  // Every channel: one per kind, per camera where per camera, each message decoded.
+  for (const auto& [topic, n] : rec["messages"].items()) EXPECT_EQ(j["channels"][topic]["count"], n) << topic;
+  EXPECT_EQ(j["channels"]["/skeletons"]["count"], demo["backend"]["fused_frames"]);
+  // The last frame set's tracks, the last map output's voxels and labels, every camera's pose.
+  const json& sk = j["last_skeletons"];
+  EXPECT_EQ(sk["log_time"], std::to_string(rec["last_skeletons"]["stamp"].get<std::int64_t>()));
+  EXPECT_EQ(std::multiset<int>(sk["ids"].begin(), sk["ids"].end()),
+            std::multiset<int>(rec["last_skeletons"]["ids"].begin(), rec["last_skeletons"]["ids"].end()));
+  EXPECT_GE(sk["ids"].size(), 1u);
+  EXPECT_LE(sk["ids"].size(), 4u) << "at most the demo's persons";
+  EXPECT_EQ(j["last_map"]["log_time"], std::to_string(rec["last_map"]["stamp"].get<std::int64_t>()));
+  EXPECT_EQ(j["last_map"]["width"], rec["last_map"]["voxels"]);
+  EXPECT_GT(j["last_map"]["width"].get<long>(), 100);
+  EXPECT_EQ(j["last_map"]["labels"], rec["last_map"]["labels"]);
+  for (int i = 0; i < 8; ++i) EXPECT_TRUE(j["channels"].contains("/" + j["tf_children"][i].get<std::string>() + "/camera_info"));
+  EXPECT_EQ(j["tf_children"].size(), 8u);
+  fs::remove(f);
+}
+
+TEST(McapRuns, ExportOfARecordingHasTheReplaysSkeletons) {
+  ES_REQUIRE_JS();
+  const fs::path rec = tmp("run.esrec"), replay = tmp("replay.jsonl"), f = tmp("export.mcap"), be = tmp("be.json"), se = tmp("se.json");
+  const std::string ep = "tcp://127.0.0.1:" + std::to_string(port());
+  const pid_t backend = spawn({"backend", "--rig", "sim:4", "--listen", ep, "--viewer-port", "-1", "--duration", "4", "--record",
+                               rec.string(), "--json"}, be);
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  const pid_t sensors = spawn({"sensor", "--input", "sim", "--rig", "sim:4", "--backend", ep, "--duration", "2.5", "--json"}, se);
+  EXPECT_EQ(wait_for(sensors, 30), 0);
+  ASSERT_EQ(wait_for(backend, 30), 0);
+  const auto r = test::run_cli("replay " + rec.string() + " --rig sim:4 --out " + replay.string());
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto e = test::run_cli("export --from " + rec.string() + " --rig sim:4 --mcap " + f.string() + " --json");
+  ASSERT_EQ(e.rc, 0) << e.err;
+  const json j = read_mcap("indexed", f, "--skeletons");
+  ASSERT_FALSE(j.contains("failed")) << j.dump().substr(0, 2000);
+  EXPECT_TRUE(j["errors"].empty());
+  std::ifstream in(replay);
+  std::vector<json> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(json::parse(line));
+  const json& sk = j["skeletons"];
+  ASSERT_EQ(sk.size(), lines.size());
+  ASSERT_GT(lines.size(), 20u);
+  long joints = 0;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    EXPECT_EQ(sk[i]["log_time"], std::to_string(lines[i]["stamp"].get<std::int64_t>())) << i;
+    ASSERT_EQ(sk[i]["joints"].size(), lines[i]["persons"].size()) << i;
+    for (const json& p : lines[i]["persons"]) {
+      const json& got = sk[i]["joints"][std::to_string(p["id"].get<int>())];
+      std::size_t k = 0;
+      for (const json& want : p["joints"]) {
+        if (want.is_null()) continue;
+        ASSERT_LT(k, got.size());
+        for (int c = 0; c < 3; ++c) EXPECT_DOUBLE_EQ(got[k][c].get<double>(), want[c].get<double>());
+        ++k, ++joints;
+      }
+      EXPECT_EQ(k, got.size());
+    }
+  }
+  EXPECT_GT(joints, 100);
+  for (const auto& p : {rec, replay, f, be, se}) fs::remove(p);
+}
+
+TEST(McapRuns, AKilledRecorderLeavesEveryCompleteChunkReadable) {
+  ES_REQUIRE_JS();
+  const fs::path f = tmp("killed.mcap"), out = tmp("killed.json");
+  const pid_t demo = spawn({"demo", "--cameras", "6", "--persons", "3", "--viewer-port", "-1", "--port", std::to_string(port() + 1000),
+                            "--mcap", f.string()}, out);
+  // Until the file grew three times (the writer flushes only after a chunk: three chunks on disk), or 90 s.
+  std::uintmax_t size = 0;
+  int growths = 0;
+  for (int i = 0; i < 900 && growths < 3; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::error_code ec;
+    const std::uintmax_t now = fs::file_size(f, ec);
+    if (!ec && now > size) ++growths, size = now;
+  }
+  kill(demo, SIGKILL);
+  waitpid(demo, nullptr, 0);
+  ASSERT_GT(size, 0u) << "nothing recorded";
+  const json s = read_mcap("stream", f);
+  ASSERT_FALSE(s.contains("failed")) << s.dump();
+  EXPECT_TRUE(s["errors"].empty()) << s["errors"].dump();
+  EXPECT_FALSE(s["done"].get<bool>()) << "no footer after a kill";
+  EXPECT_GT(s["messages"].get<long>(), 100);
+  EXPECT_TRUE(s["channels"].contains("/skeletons"));
+  EXPECT_TRUE(s["channels"].contains("/tf"));
+  EXPECT_TRUE(read_mcap("indexed", f).contains("failed")) << "no summary: the indexed reader must refuse it";
+  fs::remove(f);
+  fs::remove(out);
+}
+
+}  // namespace
+}  // namespace edgescene::io
