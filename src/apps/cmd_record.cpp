@@ -82,7 +82,10 @@ void republish(const ReplayArgs& a) {
 
 void replay(const ReplayArgs& a) {
   if (a.speed != "max" && a.speed != "recorded") throw std::runtime_error("replay: --speed must be max or recorded");
-  if (!a.to.empty()) return republish(a);
+  if (!a.to.empty()) {
+    if (!a.mcap.empty()) throw std::runtime_error("replay: --mcap needs the in-process backend (--rig), not --to");
+    return republish(a);
+  }
   if (a.rig.empty()) throw std::runtime_error("replay: --rig is needed (or --to tcp://HOST:PORT to republish)");
   BackendNodeOptions no;
   no.pose.deferred_occlusion = a.deferred_occlusion;

@@ -18,8 +18,8 @@
 namespace edgescene::io {
 
 struct McapWriterOptions {
-  /// Uncompressed bytes after which a chunk is written. 1 MiB: about foxglove/mcap's default chunk size
-  /// (768 KiB), one map output of a furnished hall (≈ 40 k voxels × 24 B) fits.
+  /// Uncompressed bytes after which a chunk is written. 1 MiB: one map output of a furnished hall
+  /// (≈ 40 k voxels × 24 B) fits in one chunk.
   std::size_t chunk_bytes = 1 << 20;
   /// Seconds (steady clock) a chunk stays open at most, checked at each message: what a kill -9 can lose.
   double chunk_period_s = 1.0;
