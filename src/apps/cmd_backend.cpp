@@ -1,5 +1,5 @@
 // `edgescene backend --rig R [--prior-map M] [--listen tcp://*:5555] [--viewer-port 8080] [--snapshot DIR [--snapshot-period 10]]
-// [--stale-at-start 1] [--record FILE] [--out FILE] [--duration S] [--curve-key FILE --authorised FILE…] [--json]`:
+// [--stale-at-start 1] [--record FILE] [--mcap FILE] [--out FILE] [--duration S] [--curve-key FILE --authorised FILE…] [--json]`:
 // the central backend process. Sensors connect to --listen; feedback, persons and map go out on the
 // listen port + 1. Runs until SIGINT/SIGTERM or --duration; then prints its summary. With --snapshot
 // DIR it resumes from DIR/map.esmap (unless --prior-map) and snapshots it periodically (docs/security.md).
@@ -21,7 +21,7 @@ using namespace edgescene::runtime;
 namespace {
 
 struct BackendArgs {
-  std::string rig, prior_map, listen = "tcp://*:5555", snapshot, record, out, curve_key;
+  std::string rig, prior_map, listen = "tcp://*:5555", snapshot, record, mcap, out, curve_key;
   std::vector<std::string> authorised;
   int viewer_port = 8080;
   double duration = 0;
@@ -80,6 +80,7 @@ void run(const BackendArgs& a) {
   o.node.pose.deferred_occlusion = a.deferred_occlusion;
   o.viewer_port = a.viewer_port;
   o.record = a.record;
+  o.mcap = a.mcap;
   if (a.snapshot_period_given && a.snapshot.empty())
     throw std::runtime_error("backend: --snapshot-period needs --snapshot DIR");
   if (!a.snapshot.empty()) {
@@ -166,6 +167,7 @@ const CommandRegistrar reg([](CLI::App& root) {
                   "was down; counted as stale_at_start). 0: keep them (needed for replay --to)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--record", a->record, "Record every incoming message to this file (edgescene replay)");
+  cmd->add_option("--mcap", a->mcap, "Record the outputs and sensor messages as MCAP (ROS 2 messages; docs/interop.md)");
   cmd->add_option("--out", a->out, "Write the fused 3D persons, one JSON line per frame set");
   cmd->add_flag("--deferred-occlusion", a->deferred_occlusion, kDeferredOcclusionHelp);
   cmd->add_option("--realtime", a->realtime, kRealtimeHelp);

@@ -6,6 +6,8 @@
 // `replay FILE --to tcp://HOST:PORT [--speed …]` republishes the recording to a running backend instead
 // (each message's topic and exact bytes, in order, from one publisher), as if its sensors were there.
 // A damaged record (bad CRC) is skipped and counted (damaged_records), the rest replays (net/recorder.hpp).
+// `replay FILE --rig R --mcap OUT` also writes the run as MCAP (runtime/mcap_output.hpp); `edgescene
+// export --from FILE --rig R --mcap OUT [--deferred-occlusion]` is that, as fast as it goes, without the rest.
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -17,6 +19,7 @@
 #include "runtime/run_results.hpp"
 #include "net/recorder.hpp"
 #include "backend/map/snapshot.hpp"
+#include "runtime/mcap_output.hpp"
 
 namespace edgescene::apps {
 using namespace edgescene::runtime;
@@ -46,7 +49,7 @@ void record(const RecordArgs& a) {
 }
 
 struct ReplayArgs {
-  std::string file, rig, out, speed = "max", to, snapshot;
+  std::string file, rig, out, speed = "max", to, snapshot, mcap;
   double connect_wait = 1.0;
   bool json_out = false;
   bool deferred_occlusion = false;  // as the recorded backend ran (backend --deferred-occlusion)
@@ -85,13 +88,23 @@ void replay(const ReplayArgs& a) {
   if (a.speed != "max" && a.speed != "recorded") throw std::runtime_error("replay: --speed must be max or recorded");
   if (!a.to.empty()) {
     net::next_port(a.to);  // the backend's port and its outputs' (clear error before connecting)
+    if (!a.mcap.empty()) throw std::runtime_error("replay: --mcap needs the in-process backend (--rig), not --to");
     return republish(a);
   }
   if (a.rig.empty()) throw std::runtime_error("replay: --rig is needed (or --to tcp://HOST:PORT to republish)");
   BackendNodeOptions no;
   no.pose.deferred_occlusion = a.deferred_occlusion;
-  BackendNode node(load_rig_arg(a.rig), no);
+  const Rig rig = load_rig_arg(a.rig);
+  BackendNode node(rig, no);
   net::BackendService service(node, nullptr);
+  std::unique_ptr<McapOutput> mcap;
+  if (!a.mcap.empty()) {
+    McapOutputOptions mo;
+    mo.block = true;  // offline: wait for the writer rather than drop
+    mcap = std::make_unique<McapOutput>(a.mcap, rig, mo);
+    service.set_tap([&](const net::Received& m) { mcap->on_raw(m); });
+    service.on_map = [&](const map::MapUpdate& u) { mcap->on_map(u); };
+  }
   std::ofstream out;
   if (!a.out.empty()) {
     out.open(a.out);
@@ -101,6 +114,7 @@ void replay(const ReplayArgs& a) {
   service.on_result = [&](const pose3d::PoseFrameResult& r) {
     ++results;
     if (out) out << result_line(r).dump() << '\n';
+    if (mcap) mcap->on_result(r);
   };
   net::RecordReader reader(a.file);
   const auto t0 = std::chrono::steady_clock::now();
@@ -112,12 +126,14 @@ void replay(const ReplayArgs& a) {
   }
   service.flush_clouds();
   if (!a.snapshot.empty()) map::save_snapshot(node.map(), a.snapshot);
+  if (mcap) mcap->close();
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const nlohmann::json j{{"records", records},        {"fused_frames", results},
+  nlohmann::json j{{"records", records},        {"fused_frames", results},
                          {"bad", service.receiver_stats().bad}, {"lost", service.receiver_stats().lost},
                          {"torn_tail", reader.torn()}, {"damaged_records", reader.damaged()},
                          {"skipped_bytes", reader.skipped_bytes()}, {"map_voxels", node.map().size()},
                          {"replay_s", s}};
+  if (mcap) j["mcap"] = mcap->summary();
   if (a.json_out) print_json(j);
   else std::cout << j.dump(2) << '\n';
 }
@@ -144,8 +160,18 @@ const CommandRegistrar reg([](CLI::App& root) {
   rep->add_option("--out", b->out, "Write the fused 3D persons, one JSON line per frame set");
   rep->add_option("--snapshot", b->snapshot, "Write the replayed map's snapshot (backend/map/snapshot) to this file");
   rep->add_flag("--deferred-occlusion", b->deferred_occlusion, "As a backend run with --deferred-occlusion (to reproduce its results)");
+  rep->add_option("--mcap", b->mcap, "Also write the run as MCAP (ROS 2 messages; docs/interop.md)");
   rep->add_flag("--json", b->json_out, "Print one JSON object on stdout");
   rep->callback([b] { replay(*b); });
+
+  auto e = std::make_shared<ReplayArgs>();
+  CLI::App* exp = root.add_subcommand("export", "Convert a recording to MCAP (ROS 2 messages; docs/interop.md)");
+  exp->add_option("--from", e->file, "Recording (record / backend --record)")->required();
+  exp->add_option("--rig", e->rig, "Rig file, or sim[:C], as the recorded backend ran")->required();
+  exp->add_option("--mcap", e->mcap, "MCAP file to write")->required();
+  exp->add_flag("--deferred-occlusion", e->deferred_occlusion, "As a backend run with --deferred-occlusion");
+  exp->add_flag("--json", e->json_out, "Print one JSON object on stdout");
+  exp->callback([e] { replay(*e); });
 });
 
 }  // namespace
