@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+option(EDGESCENE_TSAN "Instrument edgescene_net, edgescene_viewer, test_net and test_viewer with ThreadSanitizer (scripts/test-tsan)" OFF)
 include(GoogleTest)
 
 # Only test_data.cpp knows the source and build trees: every other test file compiles the same in any
@@ -25,10 +26,24 @@ edgescene_test(test_eval eval edgescene_eval edgescene_core)
 edgescene_test(test_apps apps edgescene_eval edgescene_core nlohmann_json::nlohmann_json)
 add_dependencies(test_apps edgescene)
 edgescene_test(test_net net edgescene_net edgescene_sim edgescene_backend edgescene_core)
-add_dependencies(test_net edgescene)
+if(NOT EDGESCENE_TSAN)  # the ThreadSanitizer build runs the normal build's CLI (EDGESCENE_CLI, scripts/test-tsan)
+  add_dependencies(test_net edgescene)
+endif()
 find_package(PNG REQUIRED)  # the screenshot test decodes the PNG
 edgescene_test(test_viewer viewer edgescene_viewer edgescene_backend edgescene_core nlohmann_json::nlohmann_json PNG::PNG)
-add_dependencies(test_viewer edgescene)
+if(NOT EDGESCENE_TSAN)
+  add_dependencies(test_viewer edgescene)
+endif()
 find_package(FlatBuffers REQUIRED)  # the codec tests build malformed-but-verifiable buffers
 target_include_directories(test_net PRIVATE ${CMAKE_BINARY_DIR}/generated/net)
 target_link_libraries(test_net PRIVATE flatbuffers::flatbuffers)
+
+# scripts/test-tsan: ThreadSanitizer on the layers that start threads (net, viewer) and on their two test
+# binaries. The algorithm layers they link start no threads and compile exactly as in build/ (ccache hits),
+# which keeps this second build small on two cores; races inside them are out of its reach.
+if(EDGESCENE_TSAN)
+  foreach(t edgescene_net edgescene_viewer test_net test_viewer)
+    target_compile_options(${t} PRIVATE -fsanitize=thread -g -O1)
+    target_link_options(${t} PRIVATE -fsanitize=thread)
+  endforeach()
+endif()

@@ -23,7 +23,10 @@ bool in_ci() {
   return ci && std::string(ci) == "true";
 }
 
-std::filesystem::path cli_binary() { return binary_dir() / "src" / "edgescene"; }
+std::filesystem::path cli_binary() {
+  if (const char* env = std::getenv("EDGESCENE_CLI"); env && *env) return env;  // scripts/test-tsan: build/'s CLI
+  return binary_dir() / "src" / "edgescene";
+}
 
 CliResult run_cli(const std::string& args) {
   const std::filesystem::path err =

@@ -21,7 +21,7 @@ std::filesystem::path binary_dir();
 /// True under CI=true: missing data must fail there, not skip.
 bool in_ci();
 
-/// Path of the CLI binary built next to the tests.
+/// Path of the CLI binary built next to the tests (EDGESCENE_CLI overrides it).
 std::filesystem::path cli_binary();
 
 /// Result of one run of the CLI: exit code (-1 if it did not exit normally), stdout, stderr.

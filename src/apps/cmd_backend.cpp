@@ -1,4 +1,4 @@
-// `edgescene backend --rig R [--prior-map M] [--listen tcp://*:5555] [--viewer-port 8080] [--snapshot DIR [--snapshot-period S]]
+// `edgescene backend --rig R [--prior-map M] [--listen tcp://*:5555] [--viewer-port 8080 [--bind ADDR] [--viewer-token T]] [--snapshot DIR [--snapshot-period S]]
 // [--record FILE] [--out FILE] [--duration S] [--curve-key FILE --authorised FILE…] [--json]`:
 // the central backend process. Sensors connect to --listen; feedback, persons and map go out on the
 // listen port + 1. Runs until SIGINT/SIGTERM or --duration; then prints its summary.
@@ -21,6 +21,7 @@ namespace {
 
 struct BackendArgs {
   std::string rig, prior_map, listen = "tcp://*:5555", snapshot, record, out, curve_key;
+  std::string viewer_bind = "127.0.0.1", viewer_token;
   std::vector<std::string> authorised;
   int viewer_port = 8080;
   double duration = 0, snapshot_period = 0;
@@ -36,6 +37,8 @@ void run(const BackendArgs& a) {
   o.service.listen = a.listen;
   o.node.pose.deferred_occlusion = a.deferred_occlusion;
   o.viewer_port = a.viewer_port;
+  o.viewer_bind = a.viewer_bind;
+  o.viewer_token = a.viewer_token;
   o.record = a.record;
   if (a.snapshot_period > 0) {
     if (a.snapshot.empty()) throw std::runtime_error("backend: --snapshot-period needs --snapshot DIR");
@@ -62,7 +65,7 @@ void run(const BackendArgs& a) {
   }
   backend.start();
   std::cerr << "backend: sensors connect to " << a.listen << ", outputs on " << net::next_port(a.listen) << '\n';
-  if (backend.viewer_port() >= 0) std::cerr << "backend: viewer at http://localhost:" << backend.viewer_port() << "/\n";
+  if (backend.viewer_port() >= 0) std::cerr << "backend: viewer at " << backend.viewer_url() << '\n';
   const auto t0 = std::chrono::steady_clock::now();
   auto save = [&] {
     if (a.snapshot.empty()) return;
@@ -112,6 +115,8 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->add_option("--prior-map", a->prior_map, "Prior map snapshot (backend/map/snapshot) to start from");
   cmd->add_option("--listen", a->listen, "Endpoint the sensors connect to (outputs on its port + 1)");
   cmd->add_option("--viewer-port", a->viewer_port, "HTTP + WebSocket port of the viewer (-1: no viewer)");
+  cmd->add_option("--bind,--viewer-bind", a->viewer_bind, kViewerBindHelp);
+  cmd->add_option("--viewer-token", a->viewer_token, kViewerTokenHelp)->envname("EDGESCENE_VIEWER_TOKEN");
   cmd->add_option("--snapshot", a->snapshot, "Folder to write the map snapshot (map.esmap) to at exit");
   cmd->add_option("--snapshot-period", a->snapshot_period, "Also write it every S seconds while running (0: only at exit)")
       ->check(CLI::NonNegativeNumber);

@@ -1,4 +1,4 @@
-// `edgescene demo [--duration S] [--cameras C] [--persons P] [--seed S] [--port P] [--viewer-port V] [--json]`:
+// `edgescene demo [--duration S] [--cameras C] [--persons P] [--seed S] [--port P] [--viewer-port V [--bind ADDR] [--viewer-token T]] [--json]`:
 // the main job on its embedded default — the sim layer's hall: 20 simulated smart edge sensors (4 RGB-D),
 // each running the real SensorNode on the virtual network's outputs, watching 8 people, the backend and the viewer, all talking ZeroMQ over TCP on loopback, in one process
 // (the sensors on one thread, the backend on another, the viewer's I/O on a third). Prints where to
@@ -24,6 +24,7 @@ struct DemoArgs {
   double duration = 0;
   int cameras = 20, persons = 8, port = 5555, viewer_port = 8080;
   std::uint64_t seed = 1;
+  std::string viewer_bind = "127.0.0.1", viewer_token;
   bool json_out = false;
 };
 
@@ -40,6 +41,8 @@ void run(const DemoArgs& a) {
   LiveBackendOptions bo;
   bo.service.listen = "tcp://127.0.0.1:" + std::to_string(a.port);
   bo.viewer_port = a.viewer_port;
+  bo.viewer_bind = a.viewer_bind;
+  bo.viewer_token = a.viewer_token;
   LiveBackend backend(world.rig, bo, &prior);
   TruthMetrics truth(world, 2.0);
   std::mutex truth_mutex;
@@ -49,7 +52,7 @@ void run(const DemoArgs& a) {
   });
   backend.start();
   if (backend.viewer_port() >= 0)
-    std::cerr << "demo: open the viewer at http://localhost:" << backend.viewer_port() << "/\n";
+    std::cerr << "demo: open the viewer at " << backend.viewer_url() << '\n';
   std::atomic<bool> stop{false};
   SimSensorRunOptions so;
   so.duration_s = 0;
@@ -117,6 +120,8 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->add_option("--seed", a->seed, "Scene seed");
   cmd->add_option("--port", a->port, "Backend listen port on loopback (outputs on port + 1)");
   cmd->add_option("--viewer-port", a->viewer_port, "Viewer HTTP + WebSocket port (-1: no viewer)");
+  cmd->add_option("--bind,--viewer-bind", a->viewer_bind, kViewerBindHelp);
+  cmd->add_option("--viewer-token", a->viewer_token, kViewerTokenHelp)->envname("EDGESCENE_VIEWER_TOKEN");
   cmd->add_flag("--json", a->json_out, "Print one JSON object on stdout");
   cmd->callback([a] { run(*a); });
 });

@@ -1,13 +1,19 @@
 #include "net/transport.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <zmq.h>
 
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <mutex>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 #include <zmq.hpp>
@@ -15,6 +21,12 @@
 namespace edgescene::net {
 
 namespace {
+std::string mode_text(mode_t m) {
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "%04o", static_cast<unsigned>(m & 07777));
+  return buf;
+}
+
 // zmq::poll that treats a signal (EINTR: SIGINT/SIGTERM asking the process to stop) as "nothing ready", so
 // that the caller's loop sees its stop flag instead of an exception.
 void poll_items(zmq::pollitem_t* items, std::size_t n, int timeout_ms) {
@@ -72,20 +84,44 @@ CurveKeys make_curve_keys() {
 }
 
 CurveKeys load_curve_keys(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read key file " + path);
+  // One descriptor for the permission check and the read: the file checked is the file read.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error("cannot read key file " + path + ": " + std::strerror(errno));
+  struct stat st {};
+  std::string text;
+  char buf[512];
+  ssize_t n = 0;
+  const bool stat_ok = ::fstat(fd, &st) == 0;
+  while (stat_ok && text.size() < 4096 && (n = ::read(fd, buf, sizeof buf)) > 0) text.append(buf, static_cast<std::size_t>(n));
+  ::close(fd);
+  if (!stat_ok || n < 0) throw std::runtime_error("cannot read key file " + path);
+  std::istringstream in(text);
   CurveKeys k;
   std::getline(in, k.public_key);
   std::getline(in, k.secret_key);
   if (k.public_key.size() != 40 || (!k.secret_key.empty() && k.secret_key.size() != 40))
     throw std::runtime_error(path + ": not a Z85 CURVE key file (40-character public, then secret line)");
+  // A secret anyone else on the machine can read defeats CURVE (ssh refuses such keys for the same reason).
+  if (!k.secret_key.empty() && (st.st_mode & (S_IRWXG | S_IRWXO)) != 0)
+    throw std::runtime_error(path + ": secret key file is accessible by group or others (mode " + mode_text(st.st_mode) +
+                             "); run chmod 600 " + path);
   return k;
 }
 
 void save_curve_keys(const CurveKeys& keys, const std::string& path) {
-  std::ofstream out(path);
-  if (!out) throw std::runtime_error("cannot write key file " + path);
-  out << keys.public_key << '\n' << keys.secret_key << '\n';
+  // Created 0600 from the start (a chmod afterwards leaves a window) under a temporary name, then renamed
+  // over `path`: an existing file's mode is never inherited and a reader never sees half a key.
+  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW, 0600);
+  if (fd < 0) throw std::runtime_error("cannot write key file " + path + ": " + std::strerror(errno));
+  const std::string text = keys.public_key + "\n" + keys.secret_key + "\n";
+  const bool ok = ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size()) && ::fsync(fd) == 0;
+  ::close(fd);
+  if (!ok || ::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw std::runtime_error("cannot write key file " + path + ": " + std::strerror(err));
+  }
 }
 
 // ---- Context with the ZAP handler ----------------------------------------------------------------

@@ -20,7 +20,9 @@ struct CurveKeys {
 /// A fresh key pair (zmq_curve_keypair). Throws when libzmq was built without CURVE.
 CurveKeys make_curve_keys();
 /// Reads a key pair written by save_curve_keys (two lines: public, secret; the secret may be absent).
+/// Throws when a file holding a secret is accessible by group or others (the fix: chmod 600 FILE).
 CurveKeys load_curve_keys(const std::string& path);
+/// Writes the pair, the file created mode 0600 (replacing `path` atomically when it exists).
 void save_curve_keys(const CurveKeys& keys, const std::string& path);
 
 /// How one socket authenticates. Server: the side that binds (backend); client: the side that connects.

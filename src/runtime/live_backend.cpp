@@ -37,6 +37,8 @@ void LiveBackend::start() {
   if (options_.viewer_port >= 0) {
     viewer::ViewerOptions vo;
     vo.port = options_.viewer_port;
+    vo.bind = options_.viewer_bind;
+    vo.token = options_.viewer_token;
     viewer_ = std::make_unique<Viewer>(vo);
     viewer_->server.start();
     if (!viewer_->server.has_three())
@@ -106,13 +108,26 @@ void LiveBackend::save_periodic_snapshot() {  // backend thread: the map is not 
 }
 
 void LiveBackend::stop() {
-  if (!thread_.joinable()) return;
-  stop_ = true;
-  thread_.join();
+  if (thread_.joinable()) {
+    stop_ = true;
+    thread_.join();
+  }
+  // Also when start() threw after the viewer started: its greeting reads this object's members.
+  // ViewerServer::stop closes everything on the viewer's own thread and is idempotent.
   if (viewer_) viewer_->server.stop();
 }
 
 int LiveBackend::viewer_port() const { return viewer_ ? viewer_->server.port() : -1; }
+
+std::string LiveBackend::viewer_url() const {
+  if (!viewer_) return "";
+  const std::string& b = options_.viewer_bind;
+  const bool named = !b.empty() && b != "0.0.0.0" && b != "::" && b != "127.0.0.1" && b != "::1";
+  const std::string host = !named ? "localhost" : b.find(':') != std::string::npos ? "[" + b + "]" : b;
+  std::string url = "http://" + host + ":" + std::to_string(viewer_->server.port()) + "/";
+  if (!options_.viewer_token.empty()) url += "?token=" + options_.viewer_token;
+  return url;
+}
 
 void LiveBackend::make_status() {  // backend thread
   const std::int64_t now = net::steady_ns();

@@ -22,6 +22,8 @@ struct LiveBackendOptions {
   net::BackendServiceOptions service;
   BackendNodeOptions node;
   int viewer_port = -1;        ///< −1: no viewer; 0: any free port
+  std::string viewer_bind = "127.0.0.1";  ///< viewer::ViewerOptions::bind (`--bind`)
+  std::string viewer_token;               ///< viewer::ViewerOptions::token (`--viewer-token`)
   std::string record;          ///< file to record every incoming message to; empty = none
   std::vector<std::string> authorised_keys;  ///< CURVE on when service.sockets.curve is set
   double viewer_map_period_s = 3;  ///< full map to the viewer (≈ 2 MB of JSON for a furnished hall; display only)
@@ -46,6 +48,8 @@ class LiveBackend {
   /// Called on the backend thread with every fused frame set, after its feedback went out.
   void on_result(std::function<void(const pose3d::PoseFrameResult&)> f) { extra_result_ = std::move(f); }
   int viewer_port() const;
+  /// Where to open the viewer: http://HOST:PORT/ (with ?token=T when one is set); empty without a viewer.
+  std::string viewer_url() const;
   viewer::Status status() const;
   /// Results of the run: traffic per sensor, receive counters, map size.
   nlohmann::json summary() const;
@@ -78,6 +82,13 @@ class LiveBackend {
   std::map<std::string, std::uint64_t> last_bytes_;
   std::string last_map_json_;
 };
+
+/// The help texts of the viewer's access options (backend, demo): viewer::ViewerOptions::bind and token.
+inline constexpr const char* kViewerBindHelp =
+    "Address the viewer listens on (default 127.0.0.1: this machine only); a non-loopback address needs --viewer-token";
+inline constexpr const char* kViewerTokenHelp =
+    "Token every viewer request must carry (open http://HOST:PORT/?token=T; or Authorization: Bearer T); "
+    "A-Z a-z 0-9 - . _ ~";
 
 /// Set by SIGINT / SIGTERM once install_stop_signals() ran.
 const std::atomic<bool>& stop_requested();

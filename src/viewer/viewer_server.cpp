@@ -1,5 +1,7 @@
 #include "viewer/viewer_server.hpp"
 
+#include "viewer/request_guard.hpp"
+
 #include <atomic>
 #include <filesystem>
 #include <fstream>
@@ -40,46 +42,85 @@ std::optional<std::string> read_file(const fs::path& p) {
   return s.str();
 }
 
-// `rel` under `root`, refusing paths that climb out of it.
-std::optional<fs::path> under(const fs::path& root, const std::string& rel) {
-  if (rel.find("..") != std::string::npos) return std::nullopt;
-  fs::path p = root / rel;
-  if (!fs::is_regular_file(p)) return std::nullopt;
-  return p;
+fs::path canonical_root(const fs::path& p) {
+  std::error_code ec;
+  fs::path c = fs::weakly_canonical(p, ec);
+  return ec ? p.lexically_normal() : c;
 }
 
 }  // namespace
 
 struct ViewerServer::Impl {
   ViewerOptions options;
-  fs::path web, three;
+  fs::path web, three;        // canonical roots
+  fs::path three_build, addons;  // canonical: every served file must lie under one of these
   WsServer server;
   std::thread io;
   std::mutex mutex;  // guards clients and greeting
   std::set<Hdl, std::owner_less<Hdl>> clients;
   std::function<std::vector<std::string>()> greeting;
+  ViewerAccess access;  // set before the I/O thread starts, read only on it
   std::atomic<int> port{0};
-  bool running = false;
+  std::atomic<bool> started{false}, running{false};
+
+  static void reply(WsServer::connection_ptr con, websocketpp::http::status_code::value code, const std::string& text) {
+    con->set_status(code);
+    con->append_header("Content-Type", "text/plain; charset=utf-8");
+    con->set_body(text + "\n");
+  }
+
+  // The client's credentials and names: token (query, header or cookie), then Host when no token is set.
+  bool admitted(WsServer::connection_ptr con) {
+    if (!access.token.empty()) {
+      if (access.token_ok(con->get_resource(), con->get_request_header("Authorization"), con->get_request_header("Cookie")))
+        return true;
+      reply(con, websocketpp::http::status_code::unauthorized, "token required (?token=T or Authorization: Bearer T)");
+      con->append_header("WWW-Authenticate", "Bearer");
+      return false;
+    }
+    if (access.host_ok(con->get_request_header("Host"))) return true;
+    reply(con, websocketpp::http::status_code::forbidden, "forbidden: unknown Host");
+    return false;
+  }
+
+  std::optional<fs::path> file_for(std::string path) const {
+    if (auto q = path.find('?'); q != std::string::npos) path.resize(q);
+    if (path.empty() || path.front() != '/') return std::nullopt;
+    if (path == "/" || path == "/index.html") return resolve_under(web, "index.html");
+    if (path.rfind("/three/", 0) == 0) return resolve_under(three_build, path.substr(7));
+    if (path.rfind("/addons/", 0) == 0) return resolve_under(addons, path.substr(8));
+    return resolve_under(web, path.substr(1));
+  }
 
   void on_http(Hdl h) {
     auto con = server.get_con_from_hdl(h);
-    std::string path = con->get_resource();
-    if (auto q = path.find('?'); q != std::string::npos) path.resize(q);
-    std::optional<fs::path> file;
-    if (path == "/" || path == "/index.html") file = under(web, "index.html");
-    else if (path.rfind("/three/", 0) == 0) file = under(three / "build", path.substr(7));
-    else if (path.rfind("/addons/", 0) == 0) file = under(three / "examples" / "jsm", path.substr(8));
-    else file = under(web, path.substr(1));
-    std::optional<std::string> body = file ? read_file(*file) : std::nullopt;
-    if (!body) {
-      con->set_status(websocketpp::http::status_code::not_found);
-      con->set_body("not found: " + path + "\n");
-      return;
+    try {
+      if (con->get_request().get_method() != "GET")
+        return reply(con, websocketpp::http::status_code::method_not_allowed, "only GET");
+      if (!admitted(con)) return;
+      const std::optional<fs::path> file = file_for(con->get_resource());
+      std::optional<std::string> body = file ? read_file(*file) : std::nullopt;
+      if (!body) return reply(con, websocketpp::http::status_code::not_found, "not found");
+      con->set_status(websocketpp::http::status_code::ok);
+      con->append_header("Content-Type", mime(*file));
+      con->append_header("Cache-Control", "no-cache");
+      con->append_header("X-Content-Type-Options", "nosniff");
+      // Module imports (three.js) carry no query: the cookie takes the token to them and to the WebSocket.
+      if (!access.token.empty() && !query_value(con->get_resource(), "token").empty())
+        con->append_header("Set-Cookie", "edgescene_token=" + access.token + "; Path=/; HttpOnly; SameSite=Strict");
+      con->set_body(std::move(*body));
+    } catch (const std::exception&) {  // a handler that throws would end the I/O thread (std::terminate)
+      reply(con, websocketpp::http::status_code::internal_server_error, "internal error");
     }
-    con->set_status(websocketpp::http::status_code::ok);
-    con->append_header("Content-Type", mime(*file));
-    con->append_header("Cache-Control", "no-cache");
-    con->set_body(std::move(*body));
+  }
+
+  // The WebSocket upgrade: admitted like a page, and only from this server's own pages (Origin).
+  bool on_validate(Hdl h) {
+    auto con = server.get_con_from_hdl(h);
+    if (!admitted(con)) return false;
+    if (access.origin_ok(con->get_request_header("Origin"), con->get_request_header("Host"))) return true;
+    reply(con, websocketpp::http::status_code::forbidden, "forbidden: cross-origin WebSocket");
+    return false;
   }
 
   void on_open(Hdl h) {
@@ -96,51 +137,68 @@ struct ViewerServer::Impl {
     std::lock_guard lock(mutex);
     clients.erase(h);
   }
+
+  void shutdown() {  // I/O thread
+    websocketpp::lib::error_code ec;
+    server.stop_listening(ec);
+    std::vector<Hdl> open;
+    {
+      std::lock_guard lock(mutex);
+      open.assign(clients.begin(), clients.end());
+    }
+    for (const auto& h : open) server.close(h, websocketpp::close::status::going_away, "bye", ec);
+    server.stop();
+  }
 };
 
 ViewerServer::ViewerServer(const ViewerOptions& options) : impl_(std::make_unique<Impl>()) {
   impl_->options = options;
   const fs::path src = EDGESCENE_SOURCE_DIR;
-  impl_->web = options.web_root.empty() ? src / "web" : fs::path(options.web_root);
-  impl_->three = options.three_root.empty() ? src / "third_party" / "three" / "package" : fs::path(options.three_root);
+  impl_->web = canonical_root(options.web_root.empty() ? src / "web" : fs::path(options.web_root));
+  impl_->three = canonical_root(options.three_root.empty() ? src / "third_party" / "three" / "package" : fs::path(options.three_root));
+  impl_->three_build = canonical_root(impl_->three / "build");
+  impl_->addons = canonical_root(impl_->three / "examples" / "jsm");
 }
 
 ViewerServer::~ViewerServer() { stop(); }
 
 void ViewerServer::start() {
   Impl& d = *impl_;
-  if (d.running) return;
+  if (d.started.exchange(true)) return;
+  const ViewerOptions& o = d.options;
+  if (!o.token.empty() && !valid_token(o.token))
+    throw std::runtime_error("viewer: --viewer-token may hold only A-Z a-z 0-9 - . _ ~ (1 to 256 characters)");
+  asio::error_code aec;
+  const asio::ip::address address = asio::ip::make_address(o.bind, aec);
+  if (aec) throw std::runtime_error("viewer: --bind " + o.bind + " is not a numeric IPv4 or IPv6 address");
+  if (!is_loopback_address(o.bind) && o.token.empty())
+    throw std::runtime_error("viewer: --bind " + o.bind + " is not loopback: set --viewer-token T as well (anyone who can reach the port would see the scene)");
   d.server.clear_access_channels(websocketpp::log::alevel::all);
   d.server.clear_error_channels(websocketpp::log::elevel::all);
   d.server.init_asio();
   d.server.set_reuse_addr(true);
   d.server.set_http_handler([&d](Hdl h) { d.on_http(h); });
+  d.server.set_validate_handler([&d](Hdl h) { return d.on_validate(h); });
   d.server.set_open_handler([&d](Hdl h) { d.on_open(h); });
   d.server.set_close_handler([&d](Hdl h) { d.on_close(h); });
   d.server.set_fail_handler([&d](Hdl h) { d.on_close(h); });
   websocketpp::lib::error_code ec;
-  asio::ip::tcp::endpoint ep(asio::ip::make_address(d.options.bind), static_cast<unsigned short>(d.options.port));
-  d.server.listen(ep, ec);
-  if (ec) throw std::runtime_error("viewer: cannot listen on port " + std::to_string(d.options.port) + ": " + ec.message());
+  d.server.listen(asio::ip::tcp::endpoint(address, static_cast<unsigned short>(o.port)), ec);
+  if (ec) throw std::runtime_error("viewer: cannot listen on " + o.bind + " port " + std::to_string(o.port) + ": " + ec.message());
   d.server.start_accept(ec);
   if (ec) throw std::runtime_error("viewer: accept failed: " + ec.message());
-  asio::error_code aec;
   d.port = d.server.get_local_endpoint(aec).port();
+  d.access = ViewerAccess{o.token, o.bind, d.port};
   d.running = true;
-  d.io = std::thread([&d] { d.server.run(); });
+  d.io = std::thread([&d] { d.server.run(); });  // everything above happens-before the thread's start
 }
 
 void ViewerServer::stop() {
   Impl& d = *impl_;
-  if (!d.running) return;
-  d.running = false;
-  websocketpp::lib::error_code ec;
-  d.server.stop_listening(ec);
-  {
-    std::lock_guard lock(d.mutex);
-    for (const auto& h : d.clients) d.server.close(h, websocketpp::close::status::going_away, "bye", ec);
-  }
-  d.server.stop();
+  if (!d.running.exchange(false)) return;
+  // websocketpp's acceptor and connections belong to the I/O thread: closing them from here raced
+  // with its async_accept (a crash under repetition); the thread closes them and then stops itself.
+  asio::post(d.server.get_io_service(), [&d] { d.shutdown(); });
   if (d.io.joinable()) d.io.join();
 }
 
