@@ -6,6 +6,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -174,6 +175,18 @@ TEST(ViewerSecurity, BindsLoopbackByDefaultAndRefusesAnOpenBindWithoutToken) {
   EXPECT_FALSE(is_loopback_address("0.0.0.0"));
   EXPECT_FALSE(is_loopback_address("::"));
   EXPECT_FALSE(is_loopback_address("10.0.0.1"));
+}
+
+TEST(ViewerSecurity, CliRefusesAnOpenBindWithoutTokenInOneLine) {
+  const std::string listen = " --listen tcp://127.0.0.1:" + std::to_string(17000 + getpid() % 900) + " --duration 1";
+  const test::CliResult open = test::run_cli("backend --rig sim:2 --bind 0.0.0.0" + listen);
+  EXPECT_NE(open.rc, 0);
+  EXPECT_NE(open.err.find("--bind 0.0.0.0 is not loopback: set --viewer-token"), std::string::npos) << open.err;
+  EXPECT_EQ(std::count(open.err.begin(), open.err.end(), '\n'), 1) << open.err;
+  const test::CliResult name = test::run_cli("demo --cameras 2 --persons 1 --bind nohost --duration 1 --port " +
+                                             std::to_string(17000 + getpid() % 900 + 2));
+  EXPECT_NE(name.rc, 0);
+  EXPECT_NE(name.err.find("not a numeric IPv4 or IPv6 address"), std::string::npos) << name.err;
 }
 
 TEST(ViewerSecurity, TokenIsRequiredOnPagesAndOnTheWebSocket) {
