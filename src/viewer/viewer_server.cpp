@@ -168,6 +168,8 @@ void ViewerServer::start() {
   const ViewerOptions& o = d.options;
   if (!o.token.empty() && !valid_token(o.token))
     throw std::runtime_error("viewer: --viewer-token may hold only A-Z a-z 0-9 - . _ ~ (1 to 256 characters)");
+  if (o.port < 0 || o.port > 65535)  // a cast would bind another port silently
+    throw std::runtime_error("viewer: --viewer-port " + std::to_string(o.port) + " is not a port (0 to 65535)");
   asio::error_code aec;
   const asio::ip::address address = asio::ip::make_address(o.bind, aec);
   if (aec) throw std::runtime_error("viewer: --bind " + o.bind + " is not a numeric IPv4 or IPv6 address");

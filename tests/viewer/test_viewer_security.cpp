@@ -167,6 +167,9 @@ TEST(ViewerSecurity, BindsLoopbackByDefaultAndRefusesAnOpenBindWithoutToken) {
   bad.bind = "localhost";  // names are not resolved: the address is what is bound
   EXPECT_THROW(ViewerServer(bad).start(), std::runtime_error);
   bad = roots.options();
+  bad.port = 99999;
+  EXPECT_THROW(ViewerServer(bad).start(), std::runtime_error);
+  bad = roots.options();
   bad.token = "has space";
   EXPECT_THROW(ViewerServer(bad).start(), std::runtime_error);
   EXPECT_TRUE(is_loopback_address("127.0.0.1"));
