@@ -114,10 +114,16 @@ bool ViewerAccess::token_ok(std::string_view resource, std::string_view authoriz
 
 bool ViewerAccess::host_ok(std::string_view host) const {
   const std::string h = lower(trim(host));
-  const std::string p = ":" + std::to_string(port);
+  std::string p = ":";
+  p += std::to_string(port);
   std::vector<std::string> names{"127.0.0.1", "localhost", "[::1]"};
-  if (!bind.empty() && bind != "0.0.0.0" && bind != "::")  // a wildcard bind names no host
-    names.push_back(bind.find(':') != std::string::npos ? "[" + lower(bind) + "]" : lower(bind));
+  if (!bind.empty() && bind != "0.0.0.0" && bind != "::") {  // a wildcard bind names no host
+    const bool v6 = bind.find(':') != std::string::npos;
+    std::string n = v6 ? "[" : "";
+    n += lower(bind);
+    if (v6) n += ']';
+    names.push_back(std::move(n));
+  }
   return std::any_of(names.begin(), names.end(), [&](const std::string& n) { return h == n || h == n + p; });
 }
 
