@@ -45,7 +45,8 @@ void run(const BackendArgs& a) {
   }
   if (!a.curve_key.empty()) {
     o.service.sockets.curve = net::CurveOptions{net::CurveOptions::Role::kServer, net::load_curve_keys(a.curve_key), ""};
-    for (const auto& f : a.authorised) o.authorised_keys.push_back(net::load_curve_keys(f).public_key);
+    for (const auto& f : a.authorised)
+      for (net::AuthorisedKey& k : net::read_authorised_file(f)) o.authorised_keys.push_back(std::move(k));
     if (o.authorised_keys.empty()) throw std::runtime_error("backend: --curve-key needs at least one --authorised key file");
   }
   std::optional<map::VoxelMap> prior;
@@ -87,7 +88,7 @@ void run(const BackendArgs& a) {
   if (a.json_out) {
     print_json(j);
   } else {
-    std::cout << j.dump(2) << '\n';
+    std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
   }
 }
 
@@ -121,7 +122,9 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->add_option("--realtime", a->realtime, kRealtimeHelp);
   cmd->add_option("--duration", a->duration, "Seconds to run (0: until SIGINT/SIGTERM)");
   cmd->add_option("--curve-key", a->curve_key, "Server CURVE key file (turns CURVE on)");
-  cmd->add_option("--authorised", a->authorised, "Public key files of the sensors allowed in");
+  cmd->add_option("--authorised", a->authorised,
+                  "Sensors allowed in: a key file from keygen (any camera id), or lines 'PUBLIC_KEY [id1,id2,...]' "
+                  "(a bare key: any camera id; with ids: only those, others rejected and counted)");
   cmd->add_flag("--json", a->json_out, "Print one JSON object on stdout");
   cmd->callback([a] { run(*a); });
 });

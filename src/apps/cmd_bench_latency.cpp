@@ -60,8 +60,12 @@ nlohmann::json run_one(const LatencyArgs& a, int n) {
   j["backend_lost"] = b.value("lost", 0L);
   j["backend_bad"] = b.value("bad", 0L);
   j["output_dropped"] = b.value("output_dropped", 0L);
+  j["clouds_superseded"] = b.value("clouds_superseded", 0L);  // waited while a newer cloud of its sensor came
+  j["stale_views"] = b.value("stale_views", 0L);              // pose lists too late for their frame set
+  j["clouds_integrated"] = b.value("clouds_integrated", 0L);
+  j["max_cloud_gap_s"] = b.value("cloud_gap_max_s", 0.0);     // longest a sensor's clouds went without reaching the map
   j["dropped"] = j["dropped_at_sensor"].get<long>() + j["backend_lost"].get<long>() + j["feedback_lost"].get<long>() +
-                 j["output_dropped"].get<long>();
+                 j["output_dropped"].get<long>() + j["clouds_superseded"].get<long>() + j["stale_views"].get<long>();
   j["fused_frames"] = b.value("fused_frames", 0L);
   j["backend"] = b;
   j["stages"] = stage_breakdown(report, backend.service().loop_traces());

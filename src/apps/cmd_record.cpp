@@ -84,7 +84,9 @@ void replay(const ReplayArgs& a) {
   BackendNodeOptions no;
   no.pose.deferred_occlusion = a.deferred_occlusion;
   BackendNode node(load_rig_arg(a.rig), no);
-  net::BackendService service(node, nullptr);
+  net::BackendServiceOptions so;
+  so.stamps.enabled = false;  // recorded stamps are from another time; the backend that recorded them bounded them
+  net::BackendService service(node, nullptr, so);
   std::ofstream out;
   if (!a.out.empty()) {
     out.open(a.out);

@@ -54,6 +54,9 @@ void print_table(const std::vector<std::string>& header, const std::vector<std::
   for (const auto& r : rows) line(r);
 }
 
-void print_json(const nlohmann::json& j) { std::cout << j.dump() << std::endl; }
+// Replace, not throw, on invalid UTF-8: summaries may hold strings from the wire.
+void print_json(const nlohmann::json& j) {
+  std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << std::endl;
+}
 
 }  // namespace edgescene::apps

@@ -86,6 +86,7 @@ const Rig& BackendNode::rig() const { return impl_->rig; }
 const map::VoxelMap& BackendNode::map() const { return impl_->voxels; }
 map::VoxelMap& BackendNode::map() { return impl_->voxels; }
 long BackendNode::rejected_views() const { return impl_->pose.rejected_views(); }
+long BackendNode::sync_dropped() const { return impl_->pose.sync_dropped(); }
 long BackendNode::rejected_clouds() const { return impl_->rejected_clouds; }
 
 }  // namespace edgescene

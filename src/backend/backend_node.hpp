@@ -61,6 +61,7 @@ class BackendNode {
   const map::VoxelMap& map() const;
   map::VoxelMap& map();
   long rejected_views() const;
+  long sync_dropped() const;  ///< PosePipeline::sync_dropped
   long rejected_clouds() const;
 
  private:

@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iostream>
 #include <vector>
+
+#include "net/wire_text.hpp"
 
 namespace edgescene::net {
 
@@ -12,8 +15,15 @@ std::int64_t steady_ns() {
       .count();
 }
 
+namespace {
+std::int64_t system_ns() {  // the clock sensors stamp with (NTP-synchronised wall clock)
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+}  // namespace
+
 BackendService::BackendService(BackendNode& node, Context* context, const BackendServiceOptions& options)
-    : node_(node), options_(options) {
+    : node_(node), options_(options), queue_(options.cloud_queue), gate_(options.stamps) {
   if (context) {
     sub_ = std::make_unique<Subscriber>(*context, options.listen, true, options.sockets);
     for (const char* t : {"poses/", "cloud/"}) sub_->subscribe(t);
@@ -21,6 +31,7 @@ BackendService::BackendService(BackendNode& node, Context* context, const Backen
     sender_ = std::make_unique<MessageSender>(*pub_);
   }
   receiver_ = std::make_unique<MessageReceiver>(sub_.get());
+  receiver_->defer_sequences(true);  // only messages that pass admit() move the sequence state
 }
 
 BackendService::~BackendService() = default;
@@ -32,6 +43,7 @@ bool BackendService::poll(int timeout_ms) {
   receiver_stats_ = receiver_->stats();
   if (!in) return false;
   process(std::move(*in));
+  receiver_stats_ = receiver_->stats();
   return true;
 }
 
@@ -42,74 +54,121 @@ void BackendService::run(const std::atomic<bool>& stop) {
 void BackendService::handle(Received raw) {
   if (tap_) tap_(raw);
   std::optional<Incoming> in = receiver_->accept(std::move(raw));
-  receiver_stats_ = receiver_->stats();
   if (in) process(std::move(*in));
+  receiver_stats_ = receiver_->stats();
+}
+
+void BackendService::reject(long& counter, const char* why, const Incoming& in) {
+  ++counter;
+  if (logged_reasons_[why]) return;  // a flood must not flood the log: once per reason, then counted only
+  logged_reasons_[why] = true;
+  std::cerr << "backend: rejected a message on topic " << escaped(in.topic) << " (" << why
+            << "); further ones are counted in the summary's \"rejected\"\n";
+}
+
+bool BackendService::admit(const Incoming& in) {
+  const auto* view = std::get_if<PoseView>(&in.message.body);
+  const auto* cloud = std::get_if<SemanticCloud>(&in.message.body);
+  if (!view && !cloud) {
+    reject(rejected_.wrong_topic, "not a pose list or a cloud", in);
+    return false;
+  }
+  const std::string& id = view ? view->camera_id : cloud->sensor_id;
+  if (in.topic != (view ? poses_topic(id) : cloud_topic(id))) {
+    reject(rejected_.wrong_topic, "type or camera id does not match the topic", in);
+    return false;
+  }
+  if (!node_.rig().find(id)) {
+    reject(rejected_.unknown_camera, "camera id not in the rig", in);
+    return false;
+  }
+  if (!options_.camera_ids_by_key.empty()) {
+    auto it = options_.camera_ids_by_key.find(in.user_id);
+    const bool bound = it != options_.camera_ids_by_key.end() &&
+                       (it->second.empty() || std::find(it->second.begin(), it->second.end(), id) != it->second.end());
+    if (!bound) {
+      reject(rejected_.unauthorised_camera, "the sender's key may not publish as this camera id", in);
+      return false;
+    }
+  }
+  switch (gate_.check(in.topic, view ? view->stamp : cloud->stamp, system_ns())) {
+    case StampVerdict::kAccepted: return true;
+    case StampVerdict::kTooFarBehind: reject(rejected_.stamp_behind, "stamp too far behind the backend's clock", in); return false;
+    case StampVerdict::kTooFarAhead: reject(rejected_.stamp_ahead, "stamp too far ahead of the backend's clock", in); return false;
+    case StampVerdict::kJumpedAhead: reject(rejected_.stamp_ahead, "stamp jumped ahead of its sensor's clock", in); return false;
+  }
+  return false;
 }
 
 void BackendService::process(Incoming in) {
+  if (!admit(in)) return;
+  receiver_->note_sequence(in.topic, in.message.header.seq);
   const std::int64_t now = steady_ns();
-  if (auto* view = std::get_if<PoseView>(&in.message.body)) {
-    SensorTraffic& s = sensors_[view->camera_id];
-    if (s.first_seen_ns == 0) s.first_seen_ns = now;
-    s.last_seen_ns = now;
-    ++s.poses;
-    s.pose_bytes += in.bytes;
-    if (view->feedback_delay >= 0) {
-      delays_ms_.push_back(view->feedback_delay * 1e3);
-      if (static_cast<int>(delays_ms_.size()) > options_.delay_window) delays_ms_.pop_front();
-    }
-    if (options_.trace_loops > 0) {
-      auto& a = arrivals_[view->camera_id];
-      a.emplace_back(view->stamp, in.received_ns ? in.received_ns : now, now);
-      while (a.size() > 64) a.pop_front();
-    }
-    latest_stamp_ = std::max(latest_stamp_, view->stamp);
-    std::optional<pose3d::PoseFrameResult> result = node_.push(*view);
-    if (!result) return;  // nothing else on the pose path: map outputs wait for the gap after a frame set
-    const std::int64_t fused = steady_ns();
-    ++fused_frames_;
-    last_fused_stamp_ = result->stamp;
-    if (sender_) {
-      const Stamp sent = steady_ns();
-      for (const Feedback& f : result->feedback) {
-        sender_->send(feedback_topic(f.camera_id), f, sent);
-        if (options_.trace_loops <= 0) continue;
-        auto it = arrivals_.find(f.camera_id);
-        if (it == arrivals_.end()) continue;
-        for (const auto& [stamp, received, decoded] : it->second)
-          if (stamp == f.sensor_stamp) {
-            traces_.push_back({f.camera_id, stamp, received, decoded, now, fused, steady_ns()});
-            if (static_cast<int>(traces_.size()) > options_.trace_loops) traces_.pop_front();
-            break;
-          }
-      }
-      sender_->send(kPersonsTopic, result->fused, sent);
-    }
-    if (on_result) on_result(*result);
-    const double occlusion_ms = node_.refresh_occlusion();  // 0 unless deferred_occlusion
-    occlusion_ms_max_ = std::max(occlusion_ms_max_, occlusion_ms);
-    occlusion_ms_total_ += occlusion_ms;
-    if (!pending_clouds_.empty()) integrate_slice(static_cast<std::size_t>(options_.cloud_points_per_gap));
-    publish_map_update();
-  } else if (auto* cloud = std::get_if<SemanticCloud>(&in.message.body)) {
-    SensorTraffic& s = sensors_[cloud->sensor_id];
-    if (s.first_seen_ns == 0) s.first_seen_ns = now;
-    s.last_seen_ns = now;
-    ++s.clouds;
-    s.cloud_bytes += in.bytes;
-    latest_stamp_ = std::max(latest_stamp_, cloud->stamp);
-    pending_clouds_.push_back(std::move(*cloud));
-    if (static_cast<int>(pending_clouds_.size()) > options_.max_pending_clouds) {
-      pending_clouds_.pop_front();
-      pending_offset_ = 0;
-      ++clouds_dropped_;
-    }
-    if (!options_.defer_clouds || to_seconds(latest_stamp_ - last_fused_stamp_) > options_.idle_poses_s) {
-      flush_clouds();
-      publish_map_update();
-    }
+  if (auto* view = std::get_if<PoseView>(&in.message.body)) process_poses(in, *view, now);
+  else process_cloud(in, std::move(std::get<SemanticCloud>(in.message.body)), now);
+}
+
+void BackendService::process_poses(const Incoming& in, const PoseView& pose_view, std::int64_t now) {
+  const PoseView* view = &pose_view;
+  SensorTraffic& s = sensors_[view->camera_id];
+  if (s.first_seen_ns == 0) s.first_seen_ns = now;
+  s.last_seen_ns = now;
+  ++s.poses;
+  s.pose_bytes += in.bytes;
+  if (view->feedback_delay >= 0) {
+    delays_ms_.push_back(view->feedback_delay * 1e3);
+    if (static_cast<int>(delays_ms_.size()) > options_.delay_window) delays_ms_.pop_front();
   }
-  // Sensors send only poses and clouds; anything else on these topics is ignored.
+  if (options_.trace_loops > 0) {
+    auto& a = arrivals_[view->camera_id];
+    a.emplace_back(view->stamp, in.received_ns ? in.received_ns : now, now);
+    while (a.size() > 64) a.pop_front();
+  }
+  latest_stamp_ = std::max(latest_stamp_, view->stamp);
+  std::optional<pose3d::PoseFrameResult> result = node_.push(*view);
+  if (!result) return;  // nothing else on the pose path: map outputs wait for the gap after a frame set
+  const std::int64_t fused = steady_ns();
+  ++fused_frames_;
+  last_fused_stamp_ = result->stamp;
+  if (sender_) {
+    const Stamp sent = steady_ns();
+    for (const Feedback& f : result->feedback) {
+      sender_->send(feedback_topic(f.camera_id), f, sent);
+      if (options_.trace_loops <= 0) continue;
+      auto it = arrivals_.find(f.camera_id);
+      if (it == arrivals_.end()) continue;
+      for (const auto& [stamp, received, decoded] : it->second)
+        if (stamp == f.sensor_stamp) {
+          traces_.push_back({f.camera_id, stamp, received, decoded, now, fused, steady_ns()});
+          if (static_cast<int>(traces_.size()) > options_.trace_loops) traces_.pop_front();
+          break;
+        }
+    }
+    sender_->send(kPersonsTopic, result->fused, sent);
+  }
+  if (on_result) on_result(*result);
+  const double occlusion_ms = node_.refresh_occlusion();  // 0 unless deferred_occlusion
+  occlusion_ms_max_ = std::max(occlusion_ms_max_, occlusion_ms);
+  occlusion_ms_total_ += occlusion_ms;
+  if (current_ || !queue_.empty()) integrate_slice(static_cast<std::size_t>(options_.cloud_points_per_gap));
+  publish_map_update();
+}
+
+void BackendService::process_cloud(const Incoming& in, SemanticCloud cloud, std::int64_t now) {
+  SensorTraffic& s = sensors_[cloud.sensor_id];
+  if (s.first_seen_ns == 0) s.first_seen_ns = now;
+  s.last_seen_ns = now;
+  ++s.clouds;
+  s.cloud_bytes += in.bytes;
+  CloudGap& g = cloud_gaps_[cloud.sensor_id];
+  if (g.last_integrated_ns == 0) g.last_integrated_ns = now;  // the first cloud's wait counts as a gap
+  g.last_received_ns = now;
+  latest_stamp_ = std::max(latest_stamp_, cloud.stamp);
+  queue_.push(std::move(cloud));
+  if (!options_.defer_clouds || to_seconds(latest_stamp_ - last_fused_stamp_) > options_.idle_poses_s) {
+    flush_clouds();
+    publish_map_update();
+  }
 }
 
 // Decided by stamps (MapPublisher: at most once per period of sensor time) and called only after a fused
@@ -126,8 +185,13 @@ void BackendService::publish_map_update() {
 }
 
 void BackendService::integrate_slice(std::size_t max_points) {
-  while (max_points > 0 && !pending_clouds_.empty()) {
-    const SemanticCloud& c = pending_clouds_.front();
+  while (max_points > 0) {
+    if (!current_) {
+      current_ = queue_.take();
+      pending_offset_ = 0;
+      if (!current_) break;
+    }
+    const SemanticCloud& c = *current_;
     const std::size_t n = std::min(max_points, c.size() - pending_offset_);
     CloudResult r;
     if (pending_offset_ == 0 && n == c.size()) {
@@ -148,12 +212,34 @@ void BackendService::integrate_slice(std::size_t max_points) {
     pending_offset_ += n;
     max_points -= std::min(max_points, std::max<std::size_t>(n, 1));
     if (pending_offset_ >= c.size()) {
-      pending_clouds_.pop_front();
+      const std::int64_t now = steady_ns();
+      CloudGap& g = cloud_gaps_[c.sensor_id];
+      if (g.last_integrated_ns) g.max_gap_s = std::max(g.max_gap_s, to_seconds(now - g.last_integrated_ns));
+      g.last_integrated_ns = now;
+      current_.reset();
       pending_offset_ = 0;
       ++clouds_integrated_;
     }
   }
 }
+
+double BackendService::cloud_gap_max_s(std::int64_t now) const {
+  double m = 0;
+  for (const auto& [id, g] : cloud_gaps_) {
+    m = std::max(m, g.max_gap_s);
+    if (g.last_received_ns > g.last_integrated_ns) m = std::max(m, to_seconds(now - g.last_integrated_ns));
+  }
+  return m;
+}
+
+Rejections BackendService::rejections() const {
+  Rejections r = rejected_;
+  r.decode = receiver_->stats().bad;
+  r.malformed_frames = sub_ ? sub_->malformed() : 0;
+  return r;
+}
+
+long BackendService::stale_views() const { return node_.sync_dropped(); }
 
 void BackendService::flush_clouds() { integrate_slice(SIZE_MAX); }
 

@@ -13,7 +13,10 @@
 #include <tuple>
 
 #include "backend/backend_node.hpp"
+#include "backend/cloud_queue.hpp"
 #include "net/channel.hpp"
+#include "net/rejections.hpp"
+#include "net/stamp_gate.hpp"
 
 namespace edgescene::net {
 
@@ -26,7 +29,14 @@ struct BackendServiceOptions {
   /// map integration (several ms, docs/map.md) never delays the 30 Hz pose loop. measured: docs/network.md
   bool defer_clouds = true;
   double idle_poses_s = 0.2;  ///< s of sensor clock without a fused frame: integrate clouds at once
-  int max_pending_clouds = 64;  ///< older clouds are dropped (counted) beyond this
+  /// Clouds wait per sensor (newest kept, older ones counted as superseded) and are integrated round-robin
+  /// across sensors, so that under overload every sensor still reaches the map.
+  CloudQueueOptions cloud_queue;
+  /// Bounds on incoming stamps (backend clock and each stream's own offset); rejected messages are counted.
+  StampGateOptions stamps;
+  /// CURVE on: the camera ids each admitted key (Z85) may publish as; an empty list: any id. Empty map: no
+  /// binding (CURVE off). A message whose sender's key is missing here or not bound to its id is rejected.
+  std::map<std::string, std::vector<std::string>> camera_ids_by_key;
   /// Points integrated per gap between frame sets: clouds are integrated in slices (ray casting is per
   /// point, so slicing changes only which points share a voxel bin). 20 RGB-D-heavy sensors send
   /// ≈ 10 × 37k points/s = 12k per 30 Hz gap (measured, docs/network.md): 16k keeps up with margin.
@@ -74,7 +84,16 @@ class BackendService {
   int connected(std::int64_t now_steady_ns) const;
   long fused_frames() const { return fused_frames_; }
   long clouds_integrated() const { return clouds_integrated_; }
-  long clouds_dropped() const { return clouds_dropped_; }
+  /// Clouds that never reached the map because a newer one of the same sensor replaced them while waiting.
+  long clouds_superseded() const { return queue_.superseded(); }
+  /// The longest time (s, steady clock) one sensor's clouds went without reaching the map: between two of
+  /// its integrated clouds, from its first cloud's arrival to its first integration, or (still open) from
+  /// its last integration to `now` while a newer cloud of it waits. 0 when no clouds.
+  double cloud_gap_max_s(std::int64_t now_steady_ns) const;
+  /// Messages refused, by reason (malformed_frames read from the socket).
+  Rejections rejections() const;
+  /// Pose lists dropped by the frame sync: arrived after their frame set was emitted, or queue overflow.
+  long stale_views() const;
   double integrate_ms_total() const { return integrate_ms_; }
   /// Cloud points inside tracked persons' bodies, integrated as person points (backend/person_mask.hpp).
   long masked_points() const { return masked_points_; }
@@ -97,6 +116,11 @@ class BackendService {
 
  private:
   void process(Incoming in);
+  /// The checks a message passes before it touches any state (sequence, traffic, fusion); false: counted.
+  bool admit(const Incoming& in);
+  void reject(long& counter, const char* why, const Incoming& in);
+  void process_poses(const Incoming& in, const PoseView& view, std::int64_t now);
+  void process_cloud(const Incoming& in, SemanticCloud cloud, std::int64_t now);
   void integrate_slice(std::size_t max_points);
   void publish_map_update();
   BackendNode& node_;
@@ -111,10 +135,19 @@ class BackendService {
   std::deque<double> delays_ms_;
   Stamp latest_stamp_ = 0;
   long fused_frames_ = 0;
-  std::deque<SemanticCloud> pending_clouds_;
+  CloudQueue queue_;
+  std::optional<SemanticCloud> current_;  // the cloud being integrated, slice by slice
   Stamp last_fused_stamp_ = 0;  // decisions on stamps, not arrival times: a replay integrates at the same points
-  std::size_t pending_offset_ = 0;  // points of the front cloud already integrated
-  long clouds_integrated_ = 0, clouds_dropped_ = 0;
+  std::size_t pending_offset_ = 0;  // points of current_ already integrated
+  long clouds_integrated_ = 0;
+  struct CloudGap {
+    std::int64_t last_integrated_ns = 0, last_received_ns = 0;
+    double max_gap_s = 0;
+  };
+  std::map<std::string, CloudGap> cloud_gaps_;
+  StampGate gate_;
+  Rejections rejected_;
+  std::map<std::string, bool> logged_reasons_;  // each reason said once on stderr
   double integrate_ms_ = 0, integrate_ms_max_ = 0;
   long masked_points_ = 0;
   long map_updates_ = 0;

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "net/wire_text.hpp"
+
 namespace edgescene::net {
 
 std::string poses_topic(const std::string& id) { return "poses/" + id; }
@@ -58,23 +60,28 @@ std::optional<Incoming> MessageReceiver::accept(Received raw) {
   std::optional<Message> m = decode(raw.payload, &why, options_);
   if (!m) {
     ++stats_.bad;
-    stats_.last_error = raw.topic + ": " + why;
+    stats_.last_error = escaped(raw.topic) + ": " + why;
     return std::nullopt;
   }
-  const std::uint64_t seq = m->header.seq;
-  if (auto it = last_seq_.find(raw.topic); it != last_seq_.end()) {
-    if (seq > it->second) stats_.lost += static_cast<long>(seq - it->second - 1);
-    else ++stats_.restarts;
-    it->second = seq;
-  } else {
-    last_seq_.emplace(raw.topic, seq);
-  }
+  if (!defer_sequences_) note_sequence(raw.topic, m->header.seq);
   ++stats_.received;
   const std::size_t bytes = raw.topic.size() + raw.payload.size();
   stats_.bytes += bytes;
   const std::int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
                               std::chrono::steady_clock::now().time_since_epoch()).count();
-  return Incoming{std::move(raw.topic), std::move(*m), bytes, now};
+  return Incoming{std::move(raw.topic), std::move(*m), bytes, now, std::move(raw.user_id)};
+}
+
+void MessageReceiver::note_sequence(const std::string& topic, std::uint64_t seq) {
+  auto it = last_seq_.find(topic);
+  if (it == last_seq_.end()) {
+    last_seq_.emplace(topic, seq);
+    return;
+  }
+  if (seq > it->second && seq - it->second - 1 <= kMaxSequenceGap) stats_.lost += static_cast<long>(seq - it->second - 1);
+  else if (seq > it->second) ++stats_.seq_jumps;
+  else ++stats_.restarts;
+  it->second = seq;
 }
 
 }  // namespace edgescene::net

@@ -46,6 +46,7 @@ struct Incoming {
   Message message;
   std::size_t bytes = 0;  ///< topic + payload
   std::int64_t received_ns = 0;  ///< steady clock when the raw message was taken off the socket (before decoding)
+  std::string user_id;  ///< Received::user_id (CURVE: the sender's public key)
 };
 
 struct ReceiverStats {
@@ -53,9 +54,14 @@ struct ReceiverStats {
   long bad = 0;        ///< rejected by the verifier or the content checks
   long lost = 0;       ///< sequence gaps (after each publisher's first message seen)
   long restarts = 0;   ///< publishers whose sequence started again
+  long seq_jumps = 0;  ///< gaps over kMaxSequenceGap: counted here, not as loss
   std::uint64_t bytes = 0;
   std::string last_error;
 };
+
+/// A sequence gap larger than this (10 min of a 30 Hz stream) is a jump (a restarted or a lying publisher),
+/// counted as ReceiverStats::seq_jumps, not as that many lost messages.
+inline constexpr std::uint64_t kMaxSequenceGap = 18000;
 
 class MessageReceiver {
  public:
@@ -68,8 +74,13 @@ class MessageReceiver {
   /// Called with every raw message before it is decoded (the recorder).
   void set_tap(std::function<void(const Received&)> tap) { tap_ = std::move(tap); }
   const ReceiverStats& stats() const { return stats_; }
+  /// true: accept() leaves the sequence state alone; the caller calls note_sequence() for the messages
+  /// that passed its own checks, so that a forged message cannot move `lost` / `restarts`.
+  void defer_sequences(bool deferred) { defer_sequences_ = deferred; }
+  void note_sequence(const std::string& topic, std::uint64_t seq);
 
  private:
+  bool defer_sequences_ = false;
   Subscriber* subscriber_;
   CodecOptions options_;
   std::function<void(const Received&)> tap_;

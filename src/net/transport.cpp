@@ -6,11 +6,14 @@
 #include <cerrno>
 #include <chrono>
 #include <fstream>
+#include <iostream>
 #include <mutex>
 #include <set>
 #include <stdexcept>
 #include <thread>
 #include <zmq.hpp>
+
+#include "net/wire_text.hpp"
 
 namespace edgescene::net {
 
@@ -88,6 +91,46 @@ void save_curve_keys(const CurveKeys& keys, const std::string& path) {
   out << keys.public_key << '\n' << keys.secret_key << '\n';
 }
 
+std::vector<AuthorisedKey> read_authorised_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read authorised keys file " + path);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) {
+    while (!l.empty() && (l.back() == '\r' || l.back() == ' ' || l.back() == '\t')) l.pop_back();
+    lines.push_back(l);
+  }
+  // keygen's key file: public line, then the secret line that belongs to it (checked, so that a list of
+  // two bare public keys is not mistaken for one).
+  if (lines.size() == 2 && lines[0].size() == 40 && lines[1].size() == 40) {
+    char derived[41];
+    if (zmq_curve_public(derived, lines[1].c_str()) == 0 && lines[0] == derived) return {{lines[0], {}}};
+  }
+  std::vector<AuthorisedKey> keys;
+  for (std::size_t n = 0; n < lines.size(); ++n) {
+    const std::string& l = lines[n];
+    const auto start = l.find_first_not_of(" \t");
+    if (start == std::string::npos || l[start] == '#') continue;
+    const auto space = l.find_first_of(" \t", start);
+    AuthorisedKey k{l.substr(start, space == std::string::npos ? std::string::npos : space - start), {}};
+    std::uint8_t raw[32];
+    if (k.public_key.size() != 40 || !zmq_z85_decode(raw, k.public_key.c_str()))
+      throw std::runtime_error(path + ":" + std::to_string(n + 1) + ": expected a 40-character Z85 public key, then optionally id1,id2,...");
+    if (space != std::string::npos) {
+      std::string ids = l.substr(l.find_first_not_of(" \t", space));
+      for (std::size_t a = 0; a <= ids.size();) {
+        const std::size_t b = std::min(ids.find(',', a), ids.size());
+        if (b > a) k.camera_ids.push_back(ids.substr(a, b - a));
+        a = b + 1;
+      }
+      if (k.camera_ids.empty() || ids.find_first_of(" \t") != std::string::npos)
+        throw std::runtime_error(path + ":" + std::to_string(n + 1) + ": camera ids must be one comma-separated list without spaces");
+    }
+    keys.push_back(std::move(k));
+  }
+  if (keys.empty()) throw std::runtime_error(path + ": no public key in the authorised keys file");
+  return keys;
+}
+
 // ---- Context with the ZAP handler ----------------------------------------------------------------
 
 struct Context::Impl {
@@ -96,6 +139,7 @@ struct Context::Impl {
   std::atomic<bool> stop{false};
   std::atomic<long> accepted{0}, refused{0};
   std::set<std::string> keys;  // Z85 public keys
+  std::set<std::string> refused_peers;  // addresses already logged (the handler thread only)
 
   // 27/ZAP: request = version, request id, domain, address, identity, mechanism, credentials…;
   // reply = version, request id, status code, status text, user id, metadata.
@@ -111,19 +155,26 @@ struct Context::Impl {
         req.push_back(std::move(m));
       } while (rep.get(zmq::sockopt::rcvmore));
       bool ok = false;
+      std::string key;
       if (req.size() >= 7 && req[5].to_string() == "CURVE" && req[6].size() == 32) {
         char z85[41];
         zmq_z85_encode(z85, static_cast<const std::uint8_t*>(req[6].data()), 32);
-        ok = keys.count(z85) > 0;
+        key = z85;
+        ok = keys.count(key) > 0;
       }
       (ok ? accepted : refused)++;
+      // Once per peer address (a refused sensor retries every reconnect interval): say who was refused.
+      const std::string address = req.size() > 3 ? req[3].to_string() : "";
+      if (!ok && refused_peers.size() < 1024 && refused_peers.insert(address).second)
+        std::cerr << "backend: refused a CURVE connection from " << escaped(address) << " (key "
+                  << (key.empty() ? std::string("none") : key) << " is not authorised); counted as curve_refused\n";
       const std::string version = req.empty() ? "1.0" : req[0].to_string();
       const std::string id = req.size() > 1 ? req[1].to_string() : "";
       rep.send(zmq::buffer(version), zmq::send_flags::sndmore);
       rep.send(zmq::buffer(id), zmq::send_flags::sndmore);
       rep.send(zmq::str_buffer(ok ? "200" : "400"), zmq::send_flags::sndmore);
       rep.send(zmq::buffer(std::string(ok ? "OK" : "unauthorised key")), zmq::send_flags::sndmore);
-      rep.send(zmq::str_buffer(""), zmq::send_flags::sndmore);
+      rep.send(zmq::buffer(ok ? key : std::string()), zmq::send_flags::sndmore);  // user id: User-Id of its messages
       rep.send(zmq::str_buffer(""), zmq::send_flags::none);
     }
   }
@@ -212,7 +263,9 @@ std::optional<Received> Subscriber::receive(int timeout_ms) {
     } while (s.get(zmq::sockopt::rcvmore));
     if (frames.size() == 2) {
       const auto* p = static_cast<const std::uint8_t*>(frames[1].data());
-      return Received{frames[0].to_string(), std::vector<std::uint8_t>(p, p + frames[1].size())};
+      Received r{frames[0].to_string(), std::vector<std::uint8_t>(p, p + frames[1].size()), {}};
+      if (const char* user = zmq_msg_gets(frames[1].handle(), "User-Id")) r.user_id = user;
+      return r;
     }
     ++malformed_;
     timeout_ms = 0;  // look for a well-formed message already queued, else report a timeout

@@ -23,6 +23,16 @@ CurveKeys make_curve_keys();
 CurveKeys load_curve_keys(const std::string& path);
 void save_curve_keys(const CurveKeys& keys, const std::string& path);
 
+/// One sensor key the backend admits, and the camera ids it may publish as (empty: any id).
+struct AuthorisedKey {
+  std::string public_key;               ///< Z85
+  std::vector<std::string> camera_ids;  ///< empty: any camera id (the meaning of a bare key line)
+};
+/// Reads an `--authorised` file: either a key file written by `keygen` (its public key, any camera id), or
+/// one line per key, `PUBLIC_KEY [id1,id2,...]` (blank lines and lines starting with '#' skipped). Throws
+/// with the file name and line number on anything else.
+std::vector<AuthorisedKey> read_authorised_file(const std::string& path);
+
 /// How one socket authenticates. Server: the side that binds (backend); client: the side that connects.
 struct CurveOptions {
   enum class Role { kServer, kClient } role = Role::kClient;
@@ -37,7 +47,9 @@ class Context {
   ~Context();
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
-  /// Starts the ZAP handler: CURVE clients whose public key is not listed are refused (counted).
+  /// Starts the ZAP handler: CURVE clients whose public key is not listed are refused (counted, and
+  /// logged once per peer address). An admitted connection's messages carry its Z85 public key as their
+  /// ZAP user id (Received::user_id), so the receiver can check what the key may publish.
   void authorise(std::vector<std::string> client_public_keys);
   long zap_accepted() const;
   long zap_refused() const;
@@ -77,6 +89,7 @@ class Publisher {
 struct Received {
   std::string topic;
   std::vector<std::uint8_t> payload;
+  std::string user_id;  ///< the ZAP user id of the connection it came in on (CURVE: the sender's Z85 public key)
 };
 
 class Subscriber {

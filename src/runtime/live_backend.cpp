@@ -32,8 +32,18 @@ LiveBackend::~LiveBackend() { stop(); }
 
 void LiveBackend::start() {
   ctx_ = std::make_unique<net::Context>();
-  if (options_.service.sockets.curve) ctx_->authorise(options_.authorised_keys);
-  service_ = std::make_unique<net::BackendService>(node_, ctx_.get(), options_.service);
+  net::BackendServiceOptions so = options_.service;
+  if (so.sockets.curve) {
+    std::vector<std::string> keys;
+    for (const net::AuthorisedKey& k : options_.authorised_keys) {
+      keys.push_back(k.public_key);
+      auto& ids = so.camera_ids_by_key[k.public_key];
+      ids.insert(ids.end(), k.camera_ids.begin(), k.camera_ids.end());
+      if (k.camera_ids.empty()) ids.clear(), ids.shrink_to_fit();  // a bare key line: any id
+    }
+    ctx_->authorise(std::move(keys));
+  }
+  service_ = std::make_unique<net::BackendService>(node_, ctx_.get(), so);
   if (options_.viewer_port >= 0) {
     viewer::ViewerOptions vo;
     vo.port = options_.viewer_port;
@@ -143,8 +153,19 @@ void LiveBackend::make_status() {  // backend thread
   s.latency_p50_ms = service_->reported_delay_ms(0.5);
   s.latency_p99_ms = service_->reported_delay_ms(0.99);
   const net::ReceiverStats& rs = service_->receiver_stats();
+  const net::Rejections rejected = service_->rejections();
+  nlohmann::json rejected_json = nlohmann::json::object();
+  for (const auto& [reason, n] : rejected.items()) {
+    rejected_json[std::string(reason)] = n;
+    s.rejected[std::string(reason)] = n;
+  }
+  rejected_json["total"] = rejected.total();
   s.lost = rs.lost;
-  s.bad = rs.bad;
+  s.bad = rejected.total();
+  // Every message that was valid but did not get through: lost on the way in, outputs refused at the HWM,
+  // clouds replaced by a newer one before the map took them, pose lists too late for their frame set.
+  const long dropped = rs.lost + service_->output_dropped() + service_->clouds_superseded() + service_->stale_views();
+  s.dropped = dropped;
   s.voxels = static_cast<long>(node_.map().size());
   last_status_ns_ = now;
   nlohmann::json sum{{"run_s", run_s},
@@ -157,7 +178,15 @@ void LiveBackend::make_status() {  // backend thread
                      {"feedback_sent", service_->feedback_sent()},
                      {"output_dropped", service_->output_dropped()},
                      {"clouds_integrated", service_->clouds_integrated()},
-                     {"clouds_dropped", service_->clouds_dropped()},
+                     {"clouds_superseded", service_->clouds_superseded()},
+                     {"clouds_dropped", service_->clouds_superseded()},
+                     {"cloud_gap_max_s", service_->cloud_gap_max_s(now)},
+                     {"stale_views", service_->stale_views()},
+                     {"seq_jumps", rs.seq_jumps},
+                     {"dropped", dropped},
+                     {"rejected", rejected_json},
+                     {"curve_accepted", ctx_->zap_accepted()},
+                     {"curve_refused", ctx_->zap_refused()},
                      {"integrate_ms_total", service_->integrate_ms_total()},
                      {"cloud_points_masked", service_->masked_points()},
                      {"integrate_ms_max", service_->integrate_ms_max()},

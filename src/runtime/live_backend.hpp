@@ -23,7 +23,8 @@ struct LiveBackendOptions {
   BackendNodeOptions node;
   int viewer_port = -1;        ///< −1: no viewer; 0: any free port
   std::string record;          ///< file to record every incoming message to; empty = none
-  std::vector<std::string> authorised_keys;  ///< CURVE on when service.sockets.curve is set
+  /// CURVE on when service.sockets.curve is set: the keys admitted, each bound to the camera ids it may publish as.
+  std::vector<net::AuthorisedKey> authorised_keys;
   double viewer_map_period_s = 3;  ///< full map to the viewer (≈ 2 MB of JSON for a furnished hall; display only)
   double persons_hz = 15;      ///< skeleton updates to the viewer (display only; the browser needs no 30 Hz)
   /// Map snapshot written every snapshot_period_s while running, on the backend thread between frame

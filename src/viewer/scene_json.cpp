@@ -31,7 +31,7 @@ std::string scene_json(const Rig& rig, const FrustumOptions& options) {
   }
   json bones = json::array();
   for (const Bone& b : bone_priors()) bones.push_back({b.a, b.b});
-  return json{{"type", "scene"}, {"cameras", cams}, {"palette", palette}, {"bones", bones}}.dump();
+  return json{{"type", "scene"}, {"cameras", cams}, {"palette", palette}, {"bones", bones}}.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
 std::string persons_json(const Persons3D& persons, const std::vector<Feedback>& feedback) {
@@ -56,7 +56,7 @@ std::string persons_json(const Persons3D& persons, const std::vector<Feedback>& 
     }
     ps.push_back({{"id", p.id}, {"joints", joints}});
   }
-  return json{{"type", "persons"}, {"stamp", persons.stamp}, {"persons", ps}}.dump();
+  return json{{"type", "persons"}, {"stamp", persons.stamp}, {"persons", ps}}.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
 std::string map_json(const map::MapUpdate& update, double voxel_size) {
@@ -75,10 +75,11 @@ std::string status_json(const Status& s) {
                        {"kBps", x.kBps}});
   }
   json j{{"type", "status"}, {"sensors", sensors}, {"connected", connected}, {"fused_hz", s.fused_hz},
-         {"lost", s.lost}, {"bad", s.bad}, {"persons", s.persons}, {"voxels", s.voxels}};
+         {"lost", s.lost}, {"bad", s.bad}, {"dropped", s.dropped}, {"rejected", s.rejected},
+         {"persons", s.persons}, {"voxels", s.voxels}};
   j["latency_p50_ms"] = s.latency_p50_ms >= 0 ? json(s.latency_p50_ms) : json(nullptr);
   j["latency_p99_ms"] = s.latency_p99_ms >= 0 ? json(s.latency_p99_ms) : json(nullptr);
-  return j.dump();
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);  // ids come from the wire
 }
 
 }  // namespace edgescene::viewer

@@ -1,6 +1,7 @@
 #pragma once
 // The JSON messages the page (web/index.html) understands, built from core and backend types.
 // Every message is one object with a "type": scene | persons | map | status.
+#include <map>
 #include <string>
 #include <vector>
 
@@ -36,7 +37,9 @@ struct Status {
   std::vector<SensorStatus> sensors;
   double fused_hz = 0;
   double latency_p50_ms = -1, latency_p99_ms = -1;  ///< loop latency reported by the sensors; −1 unknown
-  long lost = 0, bad = 0;
+  long lost = 0, bad = 0;  ///< bad: every rejected message (the sum of `rejected`)
+  long dropped = 0;        ///< valid messages that did not get through (lost, HWM, superseded clouds, stale views)
+  std::map<std::string, long> rejected;  ///< rejected messages by reason (net::Rejections)
   int persons = 0;
   long voxels = 0;
 };

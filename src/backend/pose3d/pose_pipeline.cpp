@@ -180,6 +180,7 @@ double PosePipeline::refresh_occlusion() {
 }
 const Rig& PosePipeline::rig() const { return impl_->rig; }
 long PosePipeline::rejected_views() const { return impl_->rejected; }
+long PosePipeline::sync_dropped() const { return impl_->sync.dropped_late() + impl_->sync.dropped_overflow(); }
 long PosePipeline::tracks_born() const { return impl_->tracker.births(); }
 std::vector<double> PosePipeline::camera_delays() const {
   std::vector<double> d;

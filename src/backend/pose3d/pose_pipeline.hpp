@@ -53,6 +53,8 @@ class PosePipeline {
   double refresh_occlusion();
   const Rig& rig() const;
   long rejected_views() const;
+  /// Views the frame sync dropped: arrived after their frame set was emitted, or over its queue bound.
+  long sync_dropped() const;
   /// Track births so far (ID switches are measured against ground truth in eval).
   long tracks_born() const;
   /// Each camera's current delay estimate (s), used to predict its feedback.

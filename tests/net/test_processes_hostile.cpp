@@ -1,0 +1,110 @@
+// A default backend process (viewer on) under forged messages from an unauthenticated publisher: one
+// pose list stamped an hour ahead and one whose camera id is not UTF-8. The backend keeps answering the
+// honest sensors, exits 0 with its summary, and counts both rejections.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "net/channel.hpp"
+#include "net/codec.hpp"
+#include "net/transport.hpp"
+#include "test_data.hpp"
+
+namespace edgescene::net {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+pid_t spawn(const std::vector<std::string>& args, const fs::path& out) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string bin = test::cli_binary().string();
+    std::vector<char*> argv{const_cast<char*>(bin.c_str())};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    freopen(out.c_str(), "w", stdout);
+    freopen("/dev/null", "w", stderr);
+    execv(bin.c_str(), argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int wait_for(pid_t pid, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  int status = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return -1;
+}
+
+json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return json::parse(s.str(), nullptr, false);
+}
+
+fs::path tmp(const std::string& name) { return ::edgescene::test::binary_dir() / ("test_hostile_" + std::to_string(getpid()) + "_" + name); }
+std::string endpoint() { return "tcp://127.0.0.1:" + std::to_string(26200 + getpid() % 300 * 2); }
+
+Received forged(const std::string& id, Stamp stamp) {
+  PoseView v;
+  v.camera_id = id;
+  v.stamp = stamp;
+  const Bytes b = encode(v, Header{1'000'000'000, 0});  // and a sequence number far ahead
+  return Received{poses_topic(id), std::vector<std::uint8_t>(b.begin(), b.end()), {}};
+}
+
+TEST(ProcessesHostile, ForgedFutureAndNonUtf8PoseListsAreCountedAndTheBackendKeepsAnswering) {
+  const fs::path be = tmp("be.json"), se = tmp("se.json"), ready = tmp("ready");
+  const pid_t backend = spawn({"backend", "--rig", "sim:4", "--listen", endpoint(), "--viewer-port", "0", "--json"}, be);
+  const pid_t sensors = spawn({"sensor", "--input", "sim", "--rig", "sim:4", "--backend", endpoint(), "--duration", "4",
+                               "--ready-file", ready.string(), "--json"}, se);
+  for (int i = 0; i < 1200 && !fs::exists(ready); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_TRUE(fs::exists(ready)) << "the sensors never published";
+  {
+    Context ctx;  // unauthenticated, like anyone who can reach the port
+    Publisher attacker(ctx, endpoint(), false);
+    const Stamp now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::system_clock::now().time_since_epoch()).count();
+    const Received future = forged("cam_00", now + 3'600'000'000'000), bad_id = forged(std::string("cam_\xc3\x28\xff", 7), now);
+    // PUB drops messages until its connection is up: repeat for a second (each copy is rejected again).
+    for (int i = 0; i < 20; ++i) {
+      attacker.send(future.topic, future.payload);
+      attacker.send(bad_id.topic, bad_id.payload);
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  }
+  EXPECT_EQ(wait_for(sensors, 60), 0);
+  kill(backend, SIGTERM);
+  ASSERT_EQ(wait_for(backend, 25), 0) << "the backend must survive and exit cleanly";
+  const json b = read_json(be), s = read_json(se);
+  ASSERT_TRUE(b.is_object()) << "no summary";
+  ASSERT_TRUE(s.is_object());
+  const json& r = b["rejected"];
+  EXPECT_GE(r["stamp_ahead"].get<long>(), 1) << b.dump();
+  EXPECT_GE(r["unknown_camera"].get<long>() + r["decode"].get<long>(), 1) << b.dump();
+  EXPECT_EQ(b["lost"].get<long>(), 0) << "forged sequence numbers counted as loss";
+  long sent = 0, answered = 0;
+  for (const auto& x : s["sensors"]) sent += x["poses_sent"].get<long>(), answered += x["feedback"].get<long>();
+  EXPECT_GT(sent, 200);
+  EXPECT_GE(answered, sent * 9 / 10) << s.dump();
+  for (const auto& f : {be, se, ready}) fs::remove(f);
+}
+
+}  // namespace
+}  // namespace edgescene::net
