@@ -91,7 +91,7 @@ bool BackendService::admit(const Incoming& in) {
       return false;
     }
   }
-  switch (gate_.check(in.topic, view ? view->stamp : cloud->stamp, system_ns())) {
+  switch (gate_.check(in.topic, view ? view->stamp : cloud->stamp, system_ns(), view != nullptr)) {
     case StampVerdict::kAccepted: return true;
     case StampVerdict::kTooFarBehind: reject(rejected_.stamp_behind, "stamp too far behind the backend's clock", in); return false;
     case StampVerdict::kTooFarAhead: reject(rejected_.stamp_ahead, "stamp too far ahead of the backend's clock", in); return false;

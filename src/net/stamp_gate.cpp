@@ -4,11 +4,12 @@
 
 namespace edgescene::net {
 
-StampVerdict StampGate::check(const std::string& stream, Stamp stamp, Stamp now) {
+StampVerdict StampGate::check(const std::string& stream, Stamp stamp, Stamp now, bool own_clock) {
   if (!o_.enabled) return StampVerdict::kAccepted;
   const double offset = to_seconds(stamp - now);
   if (offset > o_.max_lead_s) return StampVerdict::kTooFarAhead;
   if (offset < -o_.max_lag_s) return StampVerdict::kTooFarBehind;
+  if (!own_clock) return StampVerdict::kAccepted;
   auto it = streams_.find(stream);
   if (it == streams_.end()) {
     streams_.emplace(stream, Stream{offset, now});  // first message: only the absolute bound applies
@@ -16,7 +17,10 @@ StampVerdict StampGate::check(const std::string& stream, Stamp stamp, Stamp now)
   }
   Stream& s = it->second;
   const double decayed = s.offset_s - o_.offset_decay * std::max(0.0, to_seconds(now - s.updated));
-  if (offset > decayed + o_.max_jump_ahead_s) {
+  // Ahead of its own clock *and* of the backend's: a stream whose first messages came in behind (a late
+  // start, a backlog) must not lock itself out when it catches up, and no honest synchronised stamp is
+  // ahead of the backend's clock. So the bound is max_jump_ahead_s above the larger of the two.
+  if (offset > std::max(decayed, 0.0) + o_.max_jump_ahead_s) {
     const bool agrees = s.rejected_run > 0 && std::max(s.run_max_s, offset) - std::min(s.run_min_s, offset) <=
                                                   o_.max_jump_ahead_s;
     if (!agrees) s.rejected_run = 0, s.run_min_s = s.run_max_s = offset;  // a new run starts here

@@ -36,8 +36,10 @@ class StampGate {
  public:
   explicit StampGate(StampGateOptions options = {}) : o_(options) {}
   /// Checks one message of `stream` (its topic) stamped `stamp`, arriving at `now` (backend clock, ns).
-  /// Only accepted stamps move the stream's offset estimate.
-  StampVerdict check(const std::string& stream, Stamp stamp, Stamp now);
+  /// Only accepted stamps move the stream's offset estimate. own_clock false: the absolute bounds only
+  /// (clouds: 1 Hz streams whose stamps decide no frame set; a recording republished at full speed moves
+  /// their stamps by a second per message).
+  StampVerdict check(const std::string& stream, Stamp stamp, Stamp now, bool own_clock = true);
   /// The stream's current offset estimate (s; stamp − clock), or 0 when never seen.
   double offset_s(const std::string& stream) const;
   std::size_t streams() const { return streams_.size(); }

@@ -51,17 +51,20 @@ TEST(StampGate, BoundsAgainstTheClockAndTheStreamsOwnOffset) {
   EXPECT_EQ(g.check("b", now + from_seconds(1.5), now), StampVerdict::kAccepted);
 }
 
-TEST(StampGate, ConsistentStampsReanchorAStreamPoisonedByAnEarlyPastStamp) {
+TEST(StampGate, AStreamThatStartedBehindIsNotLockedOutAndAClockStepReanchors) {
   StampGateOptions o;
   StampGate g(o);
   const Stamp now = 1'000'000'000'000'000'000;
-  ASSERT_EQ(g.check("a", now - from_seconds(200), now), StampVerdict::kAccepted);  // forged, came first
-  int rejected = 0, k = 1;
+  // Its first message came in 200 s behind (forged, or a backlog): the honest ones that follow pass.
+  ASSERT_EQ(g.check("a", now - from_seconds(200), now), StampVerdict::kAccepted);
+  EXPECT_EQ(g.check("a", now + kFrame - from_seconds(0.02), now + kFrame), StampVerdict::kAccepted);
+  // A sensor whose clock steps 1.5 s ahead: rejected until reanchor_after agreeing stamps, then followed.
+  int rejected = 0, k = 2;
   for (; k < 100; ++k)
-    if (g.check("a", now + k * kFrame - from_seconds(0.02), now + k * kFrame) != StampVerdict::kAccepted) ++rejected;
-    else if (rejected > 0) break;
-  EXPECT_EQ(rejected, o.reanchor_after - 1) << "the honest stream was locked out for longer than the re-anchor run";
-  EXPECT_EQ(g.check("a", now + (k + 1) * kFrame, now + (k + 1) * kFrame), StampVerdict::kAccepted);
+    if (g.check("a", now + k * kFrame + from_seconds(1.5), now + k * kFrame) != StampVerdict::kAccepted) ++rejected;
+    else break;
+  EXPECT_EQ(rejected, o.reanchor_after - 1);
+  EXPECT_EQ(g.check("a", now + (k + 1) * kFrame + from_seconds(1.5), now + (k + 1) * kFrame), StampVerdict::kAccepted);
 }
 
 TEST(WireText, EscapesEverythingButPrintableAscii) {
@@ -82,17 +85,21 @@ long feed_honest(BackendService& s, const Rig& rig, int frames, Stamp t0, int fo
 
 TEST(BackendWire, OneFarFuturePoseListIsRejectedAndCountedAndFusionGoesOn) {
   const Rig rig = sim::make_ceiling_ring_rig(4);
-  const Stamp t0 = wall_ns() - from_seconds(8);  // 200 frames = 6.7 s of stamps, all behind the clock
+  // 200 frames = 6.7 s of stamps fed in a fraction of that: the clock bound is widened to hold them; the
+  // stream's own clock (its offset estimate) still bounds each jump.
+  BackendServiceOptions o;
+  o.stamps.max_lead_s = 30;
+  const Stamp t0 = wall_ns();
   long honest = 0;
   {
     BackendNode node(rig);
-    BackendService s(node, nullptr);
+    BackendService s(node, nullptr, o);
     honest = feed_honest(s, rig, 200, t0, -1, {});
     EXPECT_EQ(s.rejections().total(), 0);
   }
   ASSERT_GT(honest, 150);
   BackendNode node(rig);
-  BackendService s(node, nullptr);
+  BackendService s(node, nullptr, o);
   const std::string& id = rig.cameras[0].id;
   std::vector<Received> forged{
       pose_message(id, wall_ns() + from_seconds(3600), 1'000'000'000),  // an hour ahead, a sequence jump

@@ -239,8 +239,8 @@ TEST(Recorder, RoundTripAndTornTail) {
   const fs::path f = tmp("torn.esrec");
   {
     Recorder r(f);
-    r.write(5, Received{"poses/cam_00", {1, 2, 3}});
-    r.write(9, Received{"cloud/cam_00", std::vector<std::uint8_t>(1000, 7)});
+    r.write(5, Received{"poses/cam_00", {1, 2, 3}, {}});
+    r.write(9, Received{"cloud/cam_00", std::vector<std::uint8_t>(1000, 7), {}});
   }
   {
     RecordReader rd(f);

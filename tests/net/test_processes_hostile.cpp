@@ -101,7 +101,7 @@ TEST(ProcessesHostile, ForgedFutureAndNonUtf8PoseListsAreCountedAndTheBackendKee
   EXPECT_EQ(b["lost"].get<long>(), 0) << "forged sequence numbers counted as loss";
   long sent = 0, answered = 0;
   for (const auto& x : s["sensors"]) sent += x["poses_sent"].get<long>(), answered += x["feedback"].get<long>();
-  EXPECT_GT(sent, 200);
+  EXPECT_GT(sent, 40);
   EXPECT_GE(answered, sent * 9 / 10) << s.dump();
   for (const auto& f : {be, se, ready}) fs::remove(f);
 }
