@@ -3,6 +3,7 @@
 // by the echoed stamp) and per-sensor bandwidth, N simulated sensors at 30 Hz over ZeroMQ TCP on
 // loopback. No CNN runs (simulated detections): the figure is transport + backend. Without --sensors
 // it runs N = 4, 20, 50.
+#include <algorithm>
 #include <iostream>
 #include <thread>
 
@@ -64,8 +65,14 @@ nlohmann::json run_one(const LatencyArgs& a, int n) {
   j["stale_views"] = b.value("stale_views", 0L);              // pose lists too late for their frame set
   j["clouds_integrated"] = b.value("clouds_integrated", 0L);
   j["max_cloud_gap_s"] = b.value("cloud_gap_max_s", 0.0);     // longest a sensor's clouds went without reaching the map
+  // Sent (whole run) but never taken off the backend's socket before it stopped: still queued, or lost
+  // with no later message to show the sequence gap. A backend that keeps up leaves ≈ 0 here.
+  const long taken = b.value("received", 0L) + b.value("bad", 0L);
+  j["not_received"] = std::max(0L, j["sent"].get<long>() - taken -
+                                       j["backend_lost"].get<long>());
   j["dropped"] = j["dropped_at_sensor"].get<long>() + j["backend_lost"].get<long>() + j["feedback_lost"].get<long>() +
-                 j["output_dropped"].get<long>() + j["clouds_superseded"].get<long>() + j["stale_views"].get<long>();
+                 j["output_dropped"].get<long>() + j["clouds_superseded"].get<long>() + j["stale_views"].get<long>() +
+                 j["not_received"].get<long>();
   j["fused_frames"] = b.value("fused_frames", 0L);
   j["backend"] = b;
   j["stages"] = stage_breakdown(report, backend.service().loop_traces());
