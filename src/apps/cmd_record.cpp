@@ -96,7 +96,9 @@ void replay(const ReplayArgs& a) {
   no.pose.deferred_occlusion = a.deferred_occlusion;
   const Rig rig = load_rig_arg(a.rig);
   BackendNode node(rig, no);
-  net::BackendService service(node, nullptr);
+  net::BackendServiceOptions so;
+  so.stamps.enabled = false;  // recorded stamps are from another time; the backend that recorded them bounded them
+  net::BackendService service(node, nullptr, so);
   std::unique_ptr<McapOutput> mcap;
   if (!a.mcap.empty()) {
     McapOutputOptions mo;
