@@ -1,7 +1,9 @@
-# core: geometry, skeletons, taxonomy, types, fusion math, assignment. Eigen (+ yaml/json/toml for rig I/O).
+# core: geometry, skeletons, taxonomy, types, fusion math, assignment. Eigen (+ yaml/json/toml/XML for rig I/O).
 edgescene_layer(edgescene_core core)
+# tinyxml2 (Debian libtinyxml2-dev): the Qualisys .qca.txt calibration (core/calibration_import_qualisys.cpp).
+find_package(tinyxml2 REQUIRED)
 target_link_libraries(edgescene_core PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json yaml-cpp
-                      tomlplusplus::tomlplusplus)
+                      tomlplusplus::tomlplusplus tinyxml2::tinyxml2)
 
 # backend: pose3d (association, triangulation, skeleton model, tracking, prediction, feedback) and map.
 edgescene_layer(edgescene_backend backend)
@@ -62,7 +64,7 @@ target_link_libraries(edgescene_eval PRIVATE PNG::PNG)
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/apps/*.cpp)
 add_executable(edgescene ${app_srcs})
 target_include_directories(edgescene PRIVATE ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(edgescene PRIVATE edgescene_runtime edgescene_net edgescene_viewer edgescene_backend edgescene_sensor edgescene_sim edgescene_eval edgescene_core CLI11::CLI11
+target_link_libraries(edgescene PRIVATE edgescene_runtime edgescene_io edgescene_net edgescene_viewer edgescene_backend edgescene_sensor edgescene_sim edgescene_eval edgescene_core CLI11::CLI11
                       nlohmann_json::nlohmann_json Threads::Threads)
 # OpenCV image/video I/O and drawing: `edgescene sensor` (apps/cmd_sensor.cpp).
 target_link_libraries(edgescene PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
@@ -110,8 +112,13 @@ target_compile_definitions(edgescene_viewer PRIVATE ASIO_STANDALONE _WEBSOCKETPP
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/viewer/viewer_server.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17"
                             COMPILE_DEFINITIONS "EDGESCENE_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\"")
 
+# io: inputs and outputs in other tools' formats (videos through OpenCV's FFMPEG backend, OpenSim TRC,
+# overlay PNGs). OpenCV stays in the .cpp files.
+edgescene_layer(edgescene_io io)
+target_link_libraries(edgescene_io PUBLIC edgescene_core PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
+
 # runtime: the running system as a library (live backend, networked sensor loop, loop metrics, demo
 # world, offline runner, real-time scheduling), linked by apps and by its own test binary.
 edgescene_layer(edgescene_runtime runtime)
-target_link_libraries(edgescene_runtime PUBLIC edgescene_net edgescene_viewer edgescene_backend edgescene_sensor
+target_link_libraries(edgescene_runtime PUBLIC edgescene_io edgescene_net edgescene_viewer edgescene_backend edgescene_sensor
                       edgescene_sim edgescene_eval edgescene_core Threads::Threads PRIVATE nlohmann_json::nlohmann_json)

@@ -22,6 +22,8 @@ edgescene_test(test_sensor sensor edgescene_sensor edgescene_sim edgescene_eval 
                opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json)
 edgescene_test(test_sim sim edgescene_sim edgescene_sensor edgescene_backend edgescene_eval edgescene_core)
 edgescene_test(test_eval eval edgescene_eval edgescene_core)
+# test_io decodes the real videos (OpenCV) and writes / parses TRC files.
+edgescene_test(test_io io edgescene_io edgescene_core)
 edgescene_test(test_apps apps edgescene_eval edgescene_core nlohmann_json::nlohmann_json)
 add_dependencies(test_apps edgescene)
 edgescene_test(test_net net edgescene_net edgescene_sim edgescene_backend edgescene_core)

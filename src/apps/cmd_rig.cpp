@@ -22,7 +22,7 @@ struct RigArgs {
 
 void add_source_options(CLI::App& cmd, RigArgs& a) {
   cmd.add_option("--format", a.format, "Input format (default: detected from the extension and content)")
-      ->check(CLI::IsMember({"auto", "yaml", "4da", "voxelpose", "pose2sim", "panoptic"}));
+      ->check(CLI::IsMember({"auto", "yaml", "4da", "voxelpose", "pose2sim", "panoptic", "qualisys"}));
   cmd.add_option("--panoptic-cameras", a.panoptic_cameras,
                  "Panoptic: keep these cameras, in this order (e.g. 00_03,00_06,00_12,00_13,00_23)")
       ->delimiter(',');
@@ -120,7 +120,7 @@ const CommandRegistrar registrar([](CLI::App& root) {
   CLI::App& rig = group(root, "rig", "Rig files: import a data set's calibration, show a rig");
 
   auto imp_args = std::make_shared<RigArgs>();
-  CLI::App* imp = rig.add_subcommand("import", "Convert a calibration (4da, voxelpose, pose2sim, panoptic, yaml) "
+  CLI::App* imp = rig.add_subcommand("import", "Convert a calibration (4da, voxelpose, pose2sim, panoptic, qualisys, yaml) "
                                                "into the project's YAML rig (metres, z up, T_world_camera)");
   add_source_options(*imp, *imp_args);
   imp->add_option("--in", imp_args->in, "Calibration file")->required();

@@ -32,6 +32,20 @@ Rig import_voxelpose(const std::filesystem::path& path, const VoxelPoseOptions& 
 /// rotation (Rodrigues, world → camera), translation (m). [metadata] and non-table keys are skipped.
 Rig import_pose2sim(const std::filesystem::path& path);
 
+struct QualisysOptions {
+  /// QTM's sub-pixels per image pixel in focalLength* and centerPoint* (Pose2Sim's read_qca: 64).
+  double subpixels = 64;
+  /// Factor from QTM's distortion coefficients to OpenCV's k1 k2 p1 p2 k3. Default 1/64, as Pose2Sim's
+  /// read_qca (its Calib_qualisys.toml of the same cameras); docs/cameras.md gives the reprojection check.
+  double distortion_scale = 1.0 / 64;
+};
+
+/// Qualisys Track Manager `.qca.txt` (XML): <calibration><cameras><camera serial=…> with <fov_video>
+/// (the video's pixel window on the sensor), <intrinsic> (sub-pixel units) and <transform> (camera pose
+/// in the world, mm). Only video cameras (model "none" or a "… Video" model) are kept, in file order;
+/// viewrotation must be 0. Camera ids are the serials.
+Rig import_qualisys(const std::filesystem::path& path, const QualisysOptions& options = {});
+
 struct PanopticOptions {
   /// Camera types to keep ("hd", "vga", "kinect-color"). Default: the 31 HD cameras (what the
   /// VoxelPose protocol and our fixtures use).

@@ -253,7 +253,9 @@ RigFormat parse_rig_format(const std::string& name) {
   if (name == "voxelpose") return RigFormat::kVoxelPose;
   if (name == "pose2sim") return RigFormat::kPose2Sim;
   if (name == "panoptic") return RigFormat::kPanoptic;
-  throw std::runtime_error("unknown rig format '" + name + "' (expected yaml, 4da, voxelpose, pose2sim or panoptic)");
+  if (name == "qualisys") return RigFormat::kQualisys;
+  throw std::runtime_error("unknown rig format '" + name +
+                           "' (expected yaml, 4da, voxelpose, pose2sim, panoptic or qualisys)");
 }
 
 std::string to_string(RigFormat format) {
@@ -263,6 +265,7 @@ std::string to_string(RigFormat format) {
     case RigFormat::kVoxelPose: return "voxelpose";
     case RigFormat::kPose2Sim: return "pose2sim";
     case RigFormat::kPanoptic: return "panoptic";
+    case RigFormat::kQualisys: return "qualisys";
   }
   return "?";
 }
@@ -275,6 +278,9 @@ RigFormat detect_rig_format(const std::filesystem::path& path) {
   const std::string text = calib_detail::read_file(path);
   const auto first = text.find_first_not_of(" \t\r\n");
   if (ext == ".json" || (first != std::string::npos && text[first] == '{')) return detect_json(path, text);
+  // Qualisys .qca.txt: XML whose root element is <calibration>.
+  if (first != std::string::npos && text[first] == '<' && text.find("<calibration", first) != std::string::npos)
+    return RigFormat::kQualisys;
   // No telling extension: a TOML file starts its cameras with a [section] line.
   if (first != std::string::npos && text[first] == '[' && text.find("cameras:") == std::string::npos)
     return RigFormat::kPose2Sim;
@@ -288,6 +294,7 @@ Rig load_rig(const std::filesystem::path& path, RigFormat format, const RigLoadO
     case RigFormat::kVoxelPose: return import_voxelpose(path, options.voxelpose);
     case RigFormat::kPose2Sim: return import_pose2sim(path);
     case RigFormat::kPanoptic: return import_panoptic(path, options.panoptic);
+    case RigFormat::kQualisys: return import_qualisys(path, options.qualisys);
   }
   throw std::runtime_error("load_rig: bad format");
 }

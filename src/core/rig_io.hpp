@@ -42,19 +42,21 @@ Rig parse_rig_yaml(const std::string& text, const std::string& source, RigExtras
 void save_rig_yaml(const Rig& rig, const std::filesystem::path& path, const RigExtras& extras = {});
 std::string rig_to_yaml(const Rig& rig, const RigExtras& extras = {});
 
-enum class RigFormat { kYaml, k4da, kVoxelPose, kPose2Sim, kPanoptic };
+enum class RigFormat { kYaml, k4da, kVoxelPose, kPose2Sim, kPanoptic, kQualisys };
 
-/// "yaml", "4da", "voxelpose", "pose2sim", "panoptic" ↔ RigFormat; throws on an unknown name.
+/// "yaml", "4da", "voxelpose", "pose2sim", "panoptic", "qualisys" ↔ RigFormat; throws on an unknown name.
 RigFormat parse_rig_format(const std::string& name);
 std::string to_string(RigFormat format);
 
 /// Format of a file from its extension (.yaml/.yml, .toml) and, for JSON, its content:
-/// {"cameras": [...]} → Panoptic, entries with "RT" → 4DA, entries with "R" and "T" → VoxelPose.
+/// {"cameras": [...]} → Panoptic, entries with "RT" → 4DA, entries with "R" and "T" → VoxelPose;
+/// XML with a <calibration> root (Qualisys .qca.txt) → Qualisys.
 RigFormat detect_rig_format(const std::filesystem::path& path);
 
 struct RigLoadOptions {
   VoxelPoseOptions voxelpose;
   PanopticOptions panoptic;
+  QualisysOptions qualisys;
 };
 
 /// Loads a rig in any supported format (detected by detect_rig_format()).

@@ -26,6 +26,7 @@ void ReprojectionStats::add(const ReprojectionStats& o) {
   }
   persons_2d += o.persons_2d;
   associated += o.associated;
+  samples_px.insert(samples_px.end(), o.samples_px.begin(), o.samples_px.end());
 }
 
 double ReprojectionStats::mean_px(JointClass c) const {
@@ -83,8 +84,10 @@ ReprojectionStats reprojection_error(const Rig& rig, const std::vector<PoseView>
         const auto& x = proj[match[d]][j];
         if (!usable(k, options) || !x) continue;
         const int c = static_cast<int>(joint_class(j));
-        stats.sum_px[c] += (k.px - *x).norm();
+        const double e = (k.px - *x).norm();
+        stats.sum_px[c] += e;
         ++stats.count[c];
+        if (options.keep_samples) stats.samples_px.push_back(e);
       }
     }
   }

@@ -23,6 +23,7 @@ struct ReprojectionOptions {
   double min_conf = 0;          ///< 2D keypoints with conf ≤ this are ignored
   int min_common_joints = 3;    ///< fewer shared joints: the pair cannot be associated
   bool skip_occluded = false;   ///< ignore 2D keypoints flagged occluded
+  bool keep_samples = false;    ///< also keep every per-joint distance (for percentiles)
 };
 
 struct ReprojectionStats {
@@ -30,6 +31,7 @@ struct ReprojectionStats {
   std::array<long, kNumJointClasses> count{};
   long persons_2d = 0;   ///< 2D persons seen
   long associated = 0;   ///< of those, associated with a 3D person
+  std::vector<double> samples_px;  ///< every per-joint distance, when options.keep_samples
 
   void add(const ReprojectionStats& other);
   /// Mean error of one joint class (px); NaN when it has no samples.

@@ -1,0 +1,75 @@
+#include "io/video_reader.hpp"
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace edgescene::io {
+
+struct VideoReader::Impl {
+  std::filesystem::path path;
+  cv::VideoCapture cap;
+  cv::Mat bgr;
+  int width = 0, height = 0;
+  double fps = 30;
+  long count = 0, read = 0;
+  Stamp last_stamp = -1;
+};
+
+VideoReader::VideoReader(const std::filesystem::path& path) : impl_(std::make_unique<Impl>()) {
+  impl_->path = path;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw std::runtime_error(path.string() + ": cannot open video (missing or not a file)");
+  if (!impl_->cap.open(path.string(), cv::CAP_FFMPEG) || !impl_->cap.isOpened())
+    throw std::runtime_error(path.string() + ": cannot open video (no decoder reads it: corrupt or truncated?)");
+  impl_->width = static_cast<int>(impl_->cap.get(cv::CAP_PROP_FRAME_WIDTH));
+  impl_->height = static_cast<int>(impl_->cap.get(cv::CAP_PROP_FRAME_HEIGHT));
+  const double fps = impl_->cap.get(cv::CAP_PROP_FPS);
+  if (std::isfinite(fps) && fps > 0) impl_->fps = fps;
+  const double n = impl_->cap.get(cv::CAP_PROP_FRAME_COUNT);
+  impl_->count = std::isfinite(n) && n > 0 ? static_cast<long>(n) : 0;
+  if (impl_->width <= 0 || impl_->height <= 0)
+    throw std::runtime_error(path.string() + ": cannot open video (no frame size)");
+}
+
+VideoReader::~VideoReader() = default;
+VideoReader::VideoReader(VideoReader&&) noexcept = default;
+VideoReader& VideoReader::operator=(VideoReader&&) noexcept = default;
+
+bool VideoReader::read(VideoFrame& frame) {
+  Impl& s = *impl_;
+  if (!s.cap.read(s.bgr) || s.bgr.empty() || s.bgr.type() != CV_8UC3) return false;
+  frame.index = s.read++;
+  // The decoder's presentation time of this frame; the nominal index / fps when the container gives
+  // none or it does not advance (some streams report 0 throughout).
+  const double msec = s.cap.get(cv::CAP_PROP_POS_MSEC);
+  Stamp stamp = from_seconds(static_cast<double>(frame.index) / s.fps);
+  if (std::isfinite(msec) && msec >= 0 && (frame.index == 0 || from_seconds(msec * 1e-3) > s.last_stamp))
+    stamp = from_seconds(msec * 1e-3);
+  frame.stamp = s.last_stamp = std::max(stamp, s.last_stamp + 1);
+  frame.rgb = ImageU8(s.bgr.cols, s.bgr.rows, 3);
+  cv::Mat view(s.bgr.rows, s.bgr.cols, CV_8UC3, frame.rgb.data.data());
+  cv::cvtColor(s.bgr, view, cv::COLOR_BGR2RGB);
+  return true;
+}
+
+int VideoReader::width() const { return impl_->width; }
+int VideoReader::height() const { return impl_->height; }
+double VideoReader::fps() const { return impl_->fps; }
+long VideoReader::frame_count() const { return impl_->count; }
+long VideoReader::frames_read() const { return impl_->read; }
+const std::filesystem::path& VideoReader::path() const { return impl_->path; }
+
+bool is_video_file(const std::filesystem::path& path) {
+  std::string e = path.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
+  for (const char* v : {".mp4", ".avi", ".mov", ".mkv", ".webm", ".m4v", ".mpg", ".mpeg"})
+    if (e == v) return true;
+  return false;
+}
+
+}  // namespace edgescene::io
