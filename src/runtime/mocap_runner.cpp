@@ -87,7 +87,8 @@ json write_tracks(const fs::path& dir, const std::map<int, TrackHistory>& tracks
         for (int j = 0; j < kNumJoints; ++j) r.markers[j] = it->second[j];
       rows.push_back(std::move(r));
     }
-    const std::string name = "P" + std::to_string(id) + ".trc";
+    std::string name = "P";  // appended, not "P" + …: GCC 12 warns (-Wrestrict) on that here
+    name += std::to_string(id) + ".trc";
     io::write_trc(dir / name, joint_names(), rows, o);
     files.push_back(name);
   }

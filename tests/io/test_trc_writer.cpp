@@ -4,6 +4,8 @@
 
 #include <filesystem>
 
+#include <Eigen/Geometry>
+
 #include "io/trc_writer.hpp"
 #include "trc_parse.hpp"
 
