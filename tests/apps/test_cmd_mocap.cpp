@@ -120,14 +120,14 @@ TEST(CmdMocap, AcceptanceOnTheRealRecordings) {
 
 TEST(CmdMocap, TwoRunsAreByteIdentical) {
   REQUIRE_MOCAP_INPUTS();
-  // 65 frames: past the detector's second run (~1 Hz at 60 fps) and a minute of CPU time per run.
+  // 62 frames: past the detector's second run (at frame 61: ~1 Hz at 60 fps).
   std::string first;
   for (int run = 0; run < 2; ++run) {
     const fs::path out = fresh_dir("mocap_repeat_" + std::to_string(run));
-    const auto r = mocap(calib, videos.string(), "--frames 65 --out " + out.string());
+    const auto r = mocap(calib, videos.string(), "--frames 62 --out " + out.string());
     ASSERT_EQ(r.rc, 0) << r.err;
     const std::string text = slurp(out / "poses3d.jsonl");
-    EXPECT_EQ(count_lines(text), 65);
+    EXPECT_EQ(count_lines(text), 62);
     EXPECT_NE(text.find("\"persons\":[{"), std::string::npos);
     if (run == 0) first = text;
     else EXPECT_TRUE(text == first) << "poses3d.jsonl differs between two runs";
