@@ -60,6 +60,21 @@ TEST(Reprojection, RecoversKnownPerClassOffsets) {
   // 17 COCO joints: head 5 × 1, shoulders/elbows/wrists/hips/knees/ankles 2 each.
   EXPECT_EQ(s.count[static_cast<int>(JointClass::kHead)], 4 * 5);
   EXPECT_NEAR(s.avg_px(), (5 * 1 + 2 * (2 + 3 + 4 + 5 + 6 + 7)) / 17.0, 1e-6);
+  EXPECT_TRUE(s.samples_px.empty());  // only on request
+  // keep_samples: one distance per counted joint, the same values as the sums.
+  ReprojectionOptions keep;
+  keep.keep_samples = true;
+  ReprojectionStats k = reprojection_error(rig, views, persons, keep);
+  long n = 0;
+  double sum = 0;
+  for (int c = 0; c < kNumJointClasses; ++c) n += k.count[c], sum += k.sum_px[c];
+  ASSERT_EQ(static_cast<long>(k.samples_px.size()), n);
+  double sample_sum = 0;
+  for (double e : k.samples_px) sample_sum += e;
+  EXPECT_NEAR(sample_sum, sum, 1e-9);
+  const ReprojectionStats copy = k;
+  k.add(copy);
+  EXPECT_EQ(static_cast<long>(k.samples_px.size()), 2 * n);
 }
 
 TEST(Reprojection, ConfidenceOcclusionAndGate) {
