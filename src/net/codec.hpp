@@ -3,6 +3,7 @@
 // FlatBuffers verifier and then checks the contents against the core types' invariants (joint counts,
 // probability block size, finite numbers); a message that fails either is rejected with the reason,
 // never trusted. The generated header stays inside codec.cpp.
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -14,6 +15,7 @@
 #include "core/feedback.hpp"
 #include "core/person.hpp"
 #include "core/semantic_cloud.hpp"
+#include "net/decode_error.hpp"
 
 namespace edgescene::net {
 
@@ -47,9 +49,13 @@ struct CodecOptions {
   /// values do not fit goes as floats. false: the float records only (what recordings before them hold;
   /// decode reads both either way).
   bool quantise_joints = true;
+  /// Decode rejects a camera / sensor id longer than this (bytes; the rigs use ids like "cam_07"). 64
+  /// leaves room for any human-readable name while keeping an id from the wire cheap to log and key on.
+  std::size_t max_id_bytes = 64;
 };
 
-/// Throws std::invalid_argument for a SemanticCloud that is not consistent().
+/// Throws std::invalid_argument for a SemanticCloud that is not consistent() or has a non-finite point (or
+/// one beyond ≈ ±1e38 m, where the int16 × scale quantisation would overflow float).
 Bytes encode(const Body& body, const Header& header = {}, const CodecOptions& options = {});
 
 /// As encode(), with every scalar stored (FlatBuffers leaves out default values), so that restamp() can
@@ -58,11 +64,17 @@ Bytes encode(const Body& body, const Header& header = {}, const CodecOptions& op
 Bytes encode_restampable(const Body& body, const CodecOptions& options = {});
 /// Rewrites the header and the body's stamp (PoseView / SemanticCloud / Persons3D / MapUpdate `stamp`,
 /// Feedback `sensor_stamp`) of a buffer from encode_restampable, and a pose list's feedback_delay (s) when
-/// given. False (bytes untouched) when the buffer fails the verifier or lacks one of the fields.
+/// given. False (bytes untouched) when the buffer is not 8-byte aligned, fails the verifier, or lacks one
+/// of the fields.
 bool restamp(std::span<std::uint8_t> bytes, const Header& header, Stamp stamp,
              std::optional<double> feedback_delay = std::nullopt);
 
-/// The message, or nullopt with `why` set when the bytes are not a valid message.
+/// The message, or nullopt with `error` set (reason for counting, detail for the log) when the bytes are
+/// not a valid message. Every number of an accepted message is finite and every id passes
+/// check_wire_id(); the bytes may lie at any address (a misaligned buffer is copied first).
+std::optional<Message> decode(std::span<const std::uint8_t> bytes, DecodeError& error,
+                              const CodecOptions& options = {});
+/// As above, with only the detail (`why`) kept.
 std::optional<Message> decode(std::span<const std::uint8_t> bytes, std::string* why = nullptr,
                               const CodecOptions& options = {});
 

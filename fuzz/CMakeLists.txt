@@ -1,0 +1,27 @@
+# libFuzzer targets (EDGESCENE_BUILD_FUZZ=ON, clang only; scripts/fuzz configures build-fuzz/). The codec
+# target compiles the codec's own sources with the sanitizers instead of linking edgescene_net, which
+# would pull in ZeroMQ, the backend and Ceres: the fuzz build stays a handful of files.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "EDGESCENE_BUILD_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++): libFuzzer is clang's")
+endif()
+find_package(FlatBuffers REQUIRED)  # imported targets are per directory
+
+# -O1 -UNDEBUG: fast enough, and Eigen's and the core types' asserts stay on. fuzzer-no-link: coverage
+# instrumentation only, so that the corpus writer links the same objects without libFuzzer's main.
+set(sanitizers -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g -O1 -UNDEBUG)
+add_library(edgescene_codec_instrumented OBJECT
+            ${CMAKE_SOURCE_DIR}/src/net/codec.cpp ${CMAKE_SOURCE_DIR}/src/net/codec_decode.cpp
+            ${CMAKE_SOURCE_DIR}/src/net/quantised_joints.cpp ${CMAKE_SOURCE_DIR}/src/net/wire_id.cpp
+            ${CMAKE_SOURCE_DIR}/src/net/decode_error.cpp)
+add_dependencies(edgescene_codec_instrumented edgescene_net_schemas)
+target_include_directories(edgescene_codec_instrumented PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated/net)
+target_link_libraries(edgescene_codec_instrumented PUBLIC Eigen3::Eigen flatbuffers::flatbuffers)
+target_compile_options(edgescene_codec_instrumented PUBLIC ${sanitizers} -fsanitize=fuzzer-no-link)
+
+add_executable(codec_fuzz codec_fuzz.cpp)
+target_link_libraries(codec_fuzz PRIVATE edgescene_codec_instrumented)
+target_link_options(codec_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+
+add_executable(write_codec_corpus write_codec_corpus.cpp)
+target_link_libraries(write_codec_corpus PRIVATE edgescene_codec_instrumented)
+target_link_options(write_codec_corpus PRIVATE -fsanitize=address,undefined)
