@@ -208,6 +208,21 @@ Bytes encode(const Body& body, const Header& header, const CodecOptions& options
 
 Bytes encode_restampable(const Body& body, const CodecOptions& options) { return encode_with(body, {}, options, true); }
 
+namespace {
+struct Region {
+  std::uint8_t* at;
+  std::size_t size;
+};
+bool overlap(const Region& a, const Region& b) { return a.at < b.at + b.size && b.at < a.at + a.size; }
+// A verified table's soffset to its vtable, and the vtable itself.
+Region table_header(flatbuffers::Table* t) { return {reinterpret_cast<std::uint8_t*>(t), sizeof(flatbuffers::soffset_t)}; }
+Region vtable(flatbuffers::Table* t) {
+  auto* data = reinterpret_cast<std::uint8_t*>(t);
+  auto* vt = data - flatbuffers::ReadScalar<flatbuffers::soffset_t>(data);
+  return {vt, flatbuffers::ReadScalar<flatbuffers::voffset_t>(vt)};
+}
+}  // namespace
+
 bool restamp(std::span<std::uint8_t> bytes, const Header& header, Stamp stamp, std::optional<double> feedback_delay) {
   // Aligned like every std::vector's data: the verifier's alignment checks are relative to the start.
   if (bytes.size() < 8 || reinterpret_cast<std::uintptr_t>(bytes.data()) % 8 != 0 ||
@@ -230,14 +245,26 @@ bool restamp(std::span<std::uint8_t> bytes, const Header& header, Stamp stamp, s
   }
   const bool delay = feedback_delay && env->body_type() == fb::Body_Pose25DList;
   if (feedback_delay && (!delay || !(std::abs(*feedback_delay) <= FLT_MAX))) return false;  // also NaN
-  // Every field present (forced defaults) or nothing is written.
-  if (!e->GetAddressOf(fb::Envelope::VT_SEQ) || !e->GetAddressOf(fb::Envelope::VT_SENT) || !body->GetAddressOf(field) ||
-      (delay && !body->GetAddressOf(fb::Pose25DList::VT_FEEDBACK_DELAY)))
-    return false;
-  e->SetField<std::uint64_t>(fb::Envelope::VT_SEQ, header.seq);
-  e->SetField<std::int64_t>(fb::Envelope::VT_SENT, header.sent);
-  body->SetField<std::int64_t>(field, stamp);
-  if (delay) body->SetField<float>(fb::Pose25DList::VT_FEEDBACK_DELAY, f(*feedback_delay));
+  // Every address is taken before the first write: the verifier's checks hold for the buffer as it was,
+  // and in a hostile buffer one field may alias another table's vtable offset, so writing it first
+  // would send the next write anywhere (the codec fuzz target found that). Every field present (forced
+  // defaults), none overlapping another or either table's metadata, or nothing is written.
+  const Region writes[] = {{e->GetAddressOf(fb::Envelope::VT_SEQ), 8}, {e->GetAddressOf(fb::Envelope::VT_SENT), 8},
+                           {body->GetAddressOf(field), 8},
+                           {delay ? body->GetAddressOf(fb::Pose25DList::VT_FEEDBACK_DELAY) : nullptr, 4}};
+  const std::size_t n = delay ? 4 : 3;
+  const Region meta[] = {table_header(e), vtable(e), table_header(body), vtable(body)};
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!writes[i].at) return false;
+    for (std::size_t j = 0; j < i; ++j)
+      if (overlap(writes[i], writes[j])) return false;
+    for (const Region& m : meta)
+      if (overlap(writes[i], m)) return false;
+  }
+  flatbuffers::WriteScalar<std::uint64_t>(writes[0].at, header.seq);
+  flatbuffers::WriteScalar<std::int64_t>(writes[1].at, header.sent);
+  flatbuffers::WriteScalar<std::int64_t>(writes[2].at, stamp);
+  if (delay) flatbuffers::WriteScalar<float>(writes[3].at, f(*feedback_delay));
   return true;
 }
 
