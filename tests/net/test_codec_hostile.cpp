@@ -6,11 +6,14 @@
 #include <cfloat>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <set>
 
 #include "messages_generated.h"  // to build malformed-but-verifiable buffers
 #include "net/codec.hpp"
 #include "net/wire_id.hpp"
+#include "test_data.hpp"
 
 namespace edgescene::net {
 namespace {
@@ -228,6 +231,26 @@ TEST(CodecHostile, EveryRejectionHasANamedReason) {
   EXPECT_NE(why.find("control character"), std::string::npos);
   EXPECT_FALSE(valid_utf8("\xf4\x90\x80\x80"));  // above U+10FFFF
   EXPECT_TRUE(valid_utf8("\xf0\x9f\x98\x80"));   // U+1F600
+}
+
+// The fuzz target's committed seeds (scripts/fuzz --write-corpus) still decode with this schema and
+// cover every message type; a schema change that breaks them shows here, not as a weaker fuzz run.
+TEST(CodecHostile, FuzzSeedCorpusDecodesAndCoversEveryMessageType) {
+  const auto dir = test::source_dir() / "fuzz" / "corpus" / "codec";
+  ASSERT_TRUE(std::filesystem::is_directory(dir)) << dir;
+  std::set<MessageKind> kinds;
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    std::ifstream in(entry.path(), std::ios::binary);
+    const Bytes bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    DecodeError error;
+    const auto m = decode(bytes, error);
+    ASSERT_TRUE(m) << entry.path() << ": " << error.detail;
+    kinds.insert(m->kind());
+    ++files;
+  }
+  EXPECT_GE(files, 30);
+  EXPECT_EQ(kinds.size(), 5u);
 }
 
 }  // namespace
