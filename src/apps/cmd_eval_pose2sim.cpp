@@ -1,7 +1,8 @@
 // `edgescene eval pose2sim --data DIR [--json]`: runs the pose backend on the Pose2Sim demo (4 portrait
 // cameras with distortion, real OpenPose BODY_25B JSON, 2 people, no GT) and reports what can be
 // measured without ground truth: the reprojection error of the fused skeletons in every view, and
-// whether the tracker finds as many persons as there are.
+// whether the tracker finds as many persons as there are. When the folder holds Pose2Sim's own 3D
+// result (`pose-3d/*.trc`), a side-by-side comparison with it (eval/metrics/peer_comparison.hpp).
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -13,7 +14,10 @@
 #include "backend/pose3d/pose_pipeline.hpp"
 #include "core/calibration_import.hpp"
 #include "eval/datasets/openpose_json.hpp"
+#include "eval/datasets/pose2sim_result.hpp"
+#include "eval/metrics/peer_comparison.hpp"
 #include "eval/metrics/reprojection.hpp"
+#include "eval/metrics/track_bones.hpp"
 
 namespace edgescene::apps {
 using namespace edgescene::runtime;
@@ -26,7 +30,70 @@ struct Args {
   std::string data;
   std::string out;
   bool json_out = false;
+  bool absolute_bone_priors = false, no_skeleton = false, no_temporal = false, no_motion_filter = false,
+       no_ground_contact = false;
 };
+
+pose3d::PosePipelineOptions pipeline_options(const Args& a) {
+  pose3d::PosePipelineOptions o;
+  o.tracker.body.absolute_bone_priors = a.absolute_bone_priors;
+  o.skeleton.enabled = !a.no_skeleton;
+  o.skeleton.temporal = !a.no_temporal;
+  o.tracker.motion_filter = !a.no_motion_filter;
+  o.skeleton.ground_contact = !a.no_ground_contact;
+  return o;
+}
+
+double or_null_cm(double m) { return m * 100; }
+
+json bones_json(const std::vector<double>& m) {
+  json j = json::object();
+  const auto bones = bone_priors();
+  for (std::size_t b = 0; b < bones.size() && b < m.size(); ++b)
+    j[std::string(joint_name(bones[b].a)) + "-" + joint_name(bones[b].b)] = std::isnan(m[b]) ? json(nullptr) : json(m[b]);
+  return j;
+}
+
+json num(double v) { return std::isnan(v) ? json(nullptr) : json(v); }
+
+// The side-by-side with Pose2Sim's own result, when the folder has it: JSON, and a table on stdout.
+json compare_peer(const fs::path& dir, const Rig& rig, const std::vector<std::vector<PoseView>>& frames,
+                  const std::vector<std::vector<Person3D>>& ours, bool print) {
+  std::vector<eval::PeerPerson> peer;
+  for (const fs::path& f : eval::list_trc_files(dir / "pose-3d"))
+    peer.push_back({f.stem().string(), eval::pose2sim_trc_persons(eval::read_trc(f))});
+  if (peer.empty()) return nullptr;
+  const auto cmp = eval::compare_with_peer(rig, frames, ours, peer);
+  json j = json::array();
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& c : cmp) {
+    json bones = json::object();
+    std::string ours_b, peer_b;
+    for (const auto& b : c.bones) {
+      bones[b.name] = {{"ours_m", num(b.ours_m)}, {"peer_m", num(b.peer_m)}};
+      ours_b += (ours_b.empty() ? "" : " ") + fmt(or_null_cm(b.ours_m), 1);
+      peer_b += (peer_b.empty() ? "" : " ") + fmt(or_null_cm(b.peer_m), 1);
+    }
+    j.push_back({{"peer_person", c.name}, {"track", c.track_id}, {"frames", c.frames_compared},
+                 {"distance_median_m", num(c.distance_median_m)}, {"distance_p90_m", num(c.distance_p90_m)},
+                 {"reprojection_median_px", {{"ours", num(c.reprojection_median_ours_px)},
+                                             {"peer", num(c.reprojection_median_peer_px)}}},
+                 {"reprojection_samples", c.reprojection_samples}, {"bones", bones}});
+    rows.push_back({c.name, c.track_id < 0 ? "—" : "#" + std::to_string(c.track_id), std::to_string(c.frames_compared),
+                    fmt(c.distance_median_m * 1000, 0) + " / " + fmt(c.distance_p90_m * 1000, 0),
+                    fmt(c.reprojection_median_ours_px, 1), fmt(c.reprojection_median_peer_px, 1), ours_b, peer_b});
+  }
+  if (print) {
+    std::printf("\nSide by side with Pose2Sim's own 3D (pose-3d/*.trc; reprojection over the 2D joints of conf > 0.3 in\n"
+                "the views matched to each person; bones in cm:");
+    for (const auto& b : eval::compared_bones()) std::printf(" %s", b.name);
+    std::printf(")\n");
+    print_table({"peer", "track", "frames", "3D dist mm (median / p90)", "reproj px ours", "reproj px Pose2Sim",
+                 "bones ours (cm)", "bones Pose2Sim (cm)"},
+                rows);
+  }
+  return j;
+}
 
 void run(const Args& args) {
   const fs::path dir(args.data);
@@ -34,7 +101,8 @@ void run(const Args& args) {
   if (!fs::exists(calib)) throw std::runtime_error("eval pose2sim: no calibration at " + calib.string());
   const Rig rig = import_pose2sim(calib);
   const auto frames = eval::read_pose2sim(dir, rig);
-  pose3d::PosePipeline pipeline(rig);
+  pose3d::PosePipeline pipeline(rig, pipeline_options(args));
+  std::vector<std::vector<Person3D>> fused;
   eval::ReprojectionStats stats;
   std::map<int, int> frames_per_id;
   std::vector<int> persons_per_frame;
@@ -48,6 +116,7 @@ void run(const Args& args) {
     const auto r = runner.process(frames[k]);
     stats.add(eval::reprojection_error(rig, frames[k], r.fused.persons));
     persons_per_frame.push_back(static_cast<int>(r.fused.persons.size()));
+    fused.push_back(r.fused.persons);
     for (const auto& p : r.fused.persons) ++frames_per_id[p.id];
     if (out) {
       json persons = json::array();
@@ -75,7 +144,11 @@ void run(const Args& args) {
   for (int n : persons_per_frame) ++histogram[n];
   json hist = json::object();
   for (auto [n, c] : histogram) hist[std::to_string(n)] = c;
-  const json j = {{"frames", frames.size()},
+  json tracks_body = json::object();
+  for (const auto& [id, t] : eval::track_bone_lengths(fused))
+    tracks_body[std::to_string(id)] = {{"frames", t.frames}, {"height_m", num(t.stature_m)}, {"bone_lengths_m", bones_json(t.mean_m)}};
+  const json peer = compare_peer(dir, rig, frames, fused, !args.json_out);
+  json j = {{"frames", frames.size()},
                   {"reprojection_px", reproj},
                   {"tracks", frames_per_id.size()},
                   {"frames_per_track", ids},
@@ -84,7 +157,9 @@ void run(const Args& args) {
                   {"persons_2d", stats.persons_2d},
                   {"persons_2d_associated", stats.associated},
                   {"ms_per_frame", mean_ms},
-                  {"median_ms", runner.median_ms()}};
+                  {"median_ms", runner.median_ms()},
+                  {"track_bodies", tracks_body}};
+  if (!peer.is_null()) j["pose2sim_comparison"] = peer;
   if (args.json_out) {
     print_json(j);
     return;
@@ -99,6 +174,9 @@ void run(const Args& args) {
   std::printf("); persons per frame:");
   for (auto [n, c] : histogram) std::printf(" %d×%d", c, n);
   std::printf("; backend %.3f ms/frame (mean)\n", mean_ms);
+  for (const auto& [id, t] : tracks_body.items())
+    std::printf("track #%s: estimated height %s m\n", id.c_str(),
+                t["height_m"].is_null() ? "—" : fmt(t["height_m"].get<double>(), 2).c_str());
 }
 
 const CommandRegistrar reg([](CLI::App& root) {
@@ -108,6 +186,12 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--data", args->data, "Folder in the shared/data/pose2sim-demo layout")->required();
   c->add_option("--out", args->out, "Write the fused 3D poses (19 named joints, metres), one JSON line per frame");
   c->add_flag("--json", args->json_out, "Print one JSON object with the results on stdout");
+  c->add_flag("--absolute-bone-priors", args->absolute_bone_priors,
+              "The skeleton model's bone factors take the original's absolute adult priors instead of each track's own lengths (ablation; backend/pose3d/body_model.hpp)");
+  c->add_flag("--no-skeleton", args->no_skeleton, "Disable the skeleton model (ablation)");
+  c->add_flag("--no-temporal", args->no_temporal, "Disable the skeleton model's temporal factor (ablation)");
+  c->add_flag("--no-motion-filter", args->no_motion_filter, "Joint velocities as the original's (ablation; TrackerOptions::motion_filter)");
+  c->add_flag("--no-ground-contact", args->no_ground_contact, "Disable the skeleton model's ankle height factor (ablation)");
   c->callback([args] { run(*args); });
 });
 

@@ -45,6 +45,8 @@ struct Joint3D {
   Eigen::Matrix3d cov = Eigen::Matrix3d::Identity() * 0.01;
   double conf = 0;  ///< 0 = not estimated
   bool carried = false;  ///< filled in from the track's prediction, not measured in this frame
+  int views = 0;            ///< cameras that triangulated it (0 = unknown or carried)
+  double reprojection = 0;  ///< its triangulation's mean reprojection error, normalised units
   bool valid() const { return conf > 0; }
 };
 

@@ -1,5 +1,7 @@
 #include "core/skeleton.hpp"
 
+#include <limits>
+
 namespace edgescene {
 
 namespace {
@@ -10,7 +12,7 @@ constexpr std::array<const char*, kNumJoints> kNames = {
 constexpr std::array<int, kNumJoints> kMirror = {0, 2, 1, 4, 3, 6, 5, 8, 7, 10, 9, 12, 11, 14, 13, 16, 15, 17, 18};
 
 // original.md §4.2 (RangeFactor table, absolute mode).
-constexpr std::array<Bone, 18> kBones = {{
+constexpr std::array<Bone, kNumBones> kBones = {{
     {kMidHip, kRHip, 0.134, 0.033},   {kMidHip, kLHip, 0.134, 0.033},
     {kRHip, kRKnee, 0.449, 0.051},    {kLHip, kLKnee, 0.449, 0.051},
     {kRKnee, kRAnkle, 0.446, 0.051},  {kLKnee, kLAnkle, 0.446, 0.051},
@@ -41,6 +43,15 @@ const char* joint_name(int joint) {
 }
 int mirror_joint(int joint) { return kMirror[static_cast<std::size_t>(joint)]; }
 std::span<const Bone> bone_priors() { return kBones; }
+
+double estimated_stature(std::span<const double> L) {
+  if (L.size() < kBones.size()) return std::numeric_limits<double>::quiet_NaN();
+  // Bones 2/3 thighs, 4/5 shanks, 13 trunk, 6 neck–nose (kBones order).
+  const double sum = 0.5 * (L[2] + L[3]) + 0.5 * (L[4] + L[5]) + L[13] + L[6];
+  const double prior = kBones[2].length + kBones[4].length + kBones[13].length + kBones[6].length;
+  constexpr double kPriorStature = 1.80;  // m: the priors' adult (their limbs are an adult male's)
+  return sum * kPriorStature / prior;
+}
 const std::array<int, 25>& body25_to_joint() { return kBody25; }
 const std::array<int, 25>& body25b_to_joint() { return kBody25b; }
 const std::array<int, 12>& shelf14_body_from_joint() { return kShelf; }

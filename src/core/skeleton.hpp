@@ -26,8 +26,13 @@ struct Bone {
   int a, b;
   double length, sigma;
 };
-/// Bone-length priors of the authors' skeleton model (original.md §4.2, absolute mode).
+constexpr int kNumBones = 18;
+/// Bone-length priors of the authors' skeleton model (original.md §4.2, absolute mode): kNumBones.
 std::span<const Bone> bone_priors();
+/// Standing height (m) estimated from bone lengths in bone_priors() order: shank + thigh + trunk
+/// (MidHip–Neck) + Neck–Nose, times the prior skeleton's ratio of its 1.80 m stature to that sum (the
+/// ankle's height and the head above the nose scale with the body). NaN when one of them is NaN.
+double estimated_stature(std::span<const double> bone_lengths);
 
 /// OpenPose BODY_25 index → Joint (or -1 for feet joints we do not keep).
 const std::array<int, 25>& body25_to_joint();

@@ -93,9 +93,19 @@ PoseFrameResult PosePipeline::Impl::process(const FrameSet& frames) {
     assignment.resize(kept);
   }
   result.timings.track_ms = ms_since(t);
+  const std::vector<Person3D> measured = persons;  // before the skeleton model: the body models' input
   for (std::size_t i = 0; i < persons.size(); ++i) {
     if (assignment[i] >= 0) {
       const SkeletonPrior prior = tracker.prior(assignment[i], frames.stamp);
+      refine_skeleton(persons[i], &prior, options.skeleton);
+    } else if (!options.tracker.body.absolute_bone_priors) {
+      // A new person: the priors scaled to its size, as its track will start from.
+      BodyModel body;
+      body.initialise(persons[i], options.tracker.body);
+      body.update(persons[i], options.tracker.body);
+      const BoneLengths bones = body.lengths(options.tracker.body);
+      SkeletonPrior prior;
+      prior.bones = &bones;
       refine_skeleton(persons[i], &prior, options.skeleton);
     } else {
       refine_skeleton(persons[i], nullptr, options.skeleton);
@@ -104,7 +114,7 @@ PoseFrameResult PosePipeline::Impl::process(const FrameSet& frames) {
   result.timings.skeleton_ms = ms_since(t);
 
   result.fused.stamp = frames.stamp;
-  result.fused.persons = tracker.update(persons, assignment, frames.stamp);
+  result.fused.persons = tracker.update(persons, assignment, frames.stamp, &measured);
   result.timings.track_ms += ms_since(t);
 
   delays.update(reported);

@@ -90,17 +90,18 @@ struct JointFactors {
 };
 
 bool solve_ceres(const std::array<JointFactors, kNumJoints>& F, const std::array<bool, kNumJoints>& active,
-                 const SkeletonModelOptions& o, std::array<Eigen::Vector3d, kNumJoints>& X) {
+                 const BoneLengths& L, const SkeletonModelOptions& o, std::array<Eigen::Vector3d, kNumJoints>& X) {
   ceres::Problem problem;
   for (int j = 0; j < kNumJoints; ++j)
     for (int k = 0; k < F[j].count; ++k)
       problem.AddResidualBlock(new PositionFactor(F[j].mean[k], F[j].cov[k]), nullptr, X[j].data());
   for (int j = 0; j < kNumJoints; ++j)
     if (F[j].height) problem.AddResidualBlock(new HeightFactor(F[j].height_z, F[j].height_sigma), nullptr, X[j].data());
-  for (const Bone& b : bone_priors())
-    if (active[b.a] && active[b.b])
-      problem.AddResidualBlock(new BoneFactor(b.length, b.sigma), new ceres::CauchyLoss(o.bone_loss_scale),
-                               X[b.a].data(), X[b.b].data());
+  const auto bones = bone_priors();
+  for (int i = 0; i < kNumBones; ++i)
+    if (active[bones[i].a] && active[bones[i].b])
+      problem.AddResidualBlock(new BoneFactor(L[i].length, L[i].sigma), new ceres::CauchyLoss(o.bone_loss_scale),
+                               X[bones[i].a].data(), X[bones[i].b].data());
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   so.max_num_iterations = o.max_iterations;
@@ -114,8 +115,10 @@ bool solve_ceres(const std::array<JointFactors, kNumJoints>& F, const std::array
 }
 
 bool solve_tree_gn(const std::array<JointFactors, kNumJoints>& F, const std::array<bool, kNumJoints>& active,
-                   const SkeletonModelOptions& o, std::array<Eigen::Vector3d, kNumJoints>& X) {
+                   const BoneLengths& L, const SkeletonModelOptions& o, std::array<Eigen::Vector3d, kNumJoints>& X) {
   TreeProblem P;
+  for (int j = 0; j < kNumJoints; ++j)
+    if (const int b = tree_bone(j); b >= 0) P.length[j] = L[b].length, P.sigma[j] = L[b].sigma;
   P.active = active;
   P.cauchy_scale = o.bone_loss_scale;
   P.max_iterations = o.max_iterations;
@@ -168,7 +171,9 @@ bool refine_skeleton(Person3D& person, const SkeletonPrior* prior, const Skeleto
       F[j].height_z = z0;
       F[j].height_sigma = o.ankle_height_sigma;
     }
-  const bool ok = o.solver == SkeletonSolver::kCeres ? solve_ceres(F, active, o, X) : solve_tree_gn(F, active, o, X);
+  static const BoneLengths kAbsolute = absolute_bone_lengths();
+  const BoneLengths& L = prior && prior->bones ? *prior->bones : kAbsolute;
+  const bool ok = o.solver == SkeletonSolver::kCeres ? solve_ceres(F, active, L, o, X) : solve_tree_gn(F, active, L, o, X);
   if (!ok) return false;
   for (int j = 0; j < kNumJoints; ++j) {
     if (!active[j] || !X[j].allFinite()) continue;

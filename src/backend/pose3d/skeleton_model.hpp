@@ -12,6 +12,7 @@
 // reference implementation and the tests check that both agree.
 #include <optional>
 
+#include "backend/pose3d/body_model.hpp"
 #include "core/person.hpp"
 
 namespace edgescene::pose3d {
@@ -47,6 +48,8 @@ struct SkeletonPrior {
   /// predicted's joint covariances come from the track's motion filter (tracker.hpp): the temporal
   /// factor takes them instead of temporal_sigma.
   bool motion_covariance = false;
+  /// The bone factors' lengths (the track's body model); null = the absolute priors.
+  const BoneLengths* bones = nullptr;
 };
 
 /// Refines `measured` in place. Returns false (leaving it unchanged) if the solver fails.

@@ -11,13 +11,15 @@ namespace {
 
 struct Tree {
   std::array<int, kNumJoints> parent;
-  std::array<const Bone*, kNumJoints> bone{};  ///< the edge to the parent
+  std::array<int, kNumJoints> bone{};  ///< the edge to the parent (index in bone_priors())
   std::array<int, kNumJoints> order;           ///< deepest joints first (leaves before parents)
   Tree() {
     parent.fill(-1);
-    for (const Bone& b : bone_priors()) {
-      parent[b.b] = b.a;
-      bone[b.b] = &b;
+    bone.fill(-1);
+    const auto priors = bone_priors();
+    for (int i = 0; i < static_cast<int>(priors.size()); ++i) {
+      parent[priors[i].b] = priors[i].a;
+      bone[priors[i].b] = i;
     }
     std::array<int, kNumJoints> depth{};
     for (int j = 0; j < kNumJoints; ++j)
@@ -42,7 +44,7 @@ double cost(const TreeProblem& P, const std::array<Eigen::Vector3d, kNumJoints>&
     f += 0.5 * X[j].dot(P.info[j] * X[j]) - X[j].dot(P.info_mean[j]);
     const int p = T.parent[j];
     if (p < 0 || !P.active[p]) continue;
-    const double r = ((X[j] - X[p]).norm() - T.bone[j]->length) / T.bone[j]->sigma;
+    const double r = ((X[j] - X[p]).norm() - P.length[j]) / P.sigma[j];
     f += 0.5 * c2 * std::log1p(r * r / c2);
   }
   return f;
@@ -51,6 +53,7 @@ double cost(const TreeProblem& P, const std::array<Eigen::Vector3d, kNumJoints>&
 }  // namespace
 
 int tree_parent(int joint) { return tree().parent[joint]; }
+int tree_bone(int joint) { return tree().bone[joint]; }
 
 bool solve_tree(const TreeProblem& P, std::array<Eigen::Vector3d, kNumJoints>& X) {
   const Tree& T = tree();
@@ -72,10 +75,9 @@ bool solve_tree(const TreeProblem& P, std::array<Eigen::Vector3d, kNumJoints>& X
       if (!P.active[j] || p < 0 || !P.active[p]) continue;
       const Eigen::Vector3d d = X[j] - X[p];
       const double n = std::max(d.norm(), 1e-9);
-      const Bone& bone = *T.bone[j];
-      const double r = (n - bone.length) / bone.sigma;
+      const double r = (n - P.length[j]) / P.sigma[j];
       const double w = 1.0 / (1.0 + r * r / c2);  // IRLS weight of the Cauchy loss
-      const Eigen::Vector3d g = d / (n * bone.sigma);  // ∂r/∂X_j (= −∂r/∂X_p)
+      const Eigen::Vector3d g = d / (n * P.sigma[j]);  // ∂r/∂X_j (= −∂r/∂X_p)
       const Eigen::Matrix3d H = w * g * g.transpose();
       D[j] += H;
       D[p] += H;

@@ -114,6 +114,7 @@ SkeletonPrior Tracker::prior(int index, Stamp stamp) const {
   SkeletonPrior p;
   p.predicted = tr.predict(stamp, 0);
   for (int j = 0; j < kNumJoints; ++j) p.age[j] = to_seconds(stamp - tr.joint_stamp[j]);
+  if (!o_.body.absolute_bone_priors) p.bones = &tr.bones;
   if (o_.motion_filter) {
     const double dt = std::max(0.0, to_seconds(stamp - tr.stamp));
     for (int j = 0; j < kNumJoints; ++j)
@@ -125,9 +126,10 @@ SkeletonPrior Tracker::prior(int index, Stamp stamp) const {
 }
 
 std::vector<Person3D> Tracker::update(const std::vector<Person3D>& dets, const std::vector<int>& assignment,
-                                      Stamp stamp) {
+                                      Stamp stamp, const std::vector<Person3D>* measured) {
   for (std::size_t d = 0; d < dets.size(); ++d) {
     const Person3D& det = dets[d];
+    const Person3D& raw = measured && d < measured->size() ? (*measured)[d] : det;
     const int ti = assignment[d];
     if (ti == kDuplicate) continue;
     if (ti < 0) {
@@ -141,6 +143,9 @@ std::vector<Person3D> Tracker::update(const std::vector<Person3D>& dets, const s
         tr.joint_stamp[j] = det.joints[j].valid() ? stamp : 0;
         tr.motion[j] = initial_motion(det.joints[j].cov, o_.initial_velocity_sigma);
       }
+      tr.body.initialise(raw, o_.body);
+      tr.body.update(raw, o_.body);
+      tr.bones = tr.body.lengths(o_.body);
       tr.confirmed = o_.confirm_observations <= 1 ||
                      (det.num_valid() >= o_.instant_confirm_joints && det.views >= o_.instant_confirm_views);
       tracks_.push_back(tr);
@@ -149,6 +154,8 @@ std::vector<Person3D> Tracker::update(const std::vector<Person3D>& dets, const s
     Track& tr = tracks_[ti];
     if (o_.motion_filter) update_motion(tr, det, stamp);
     else update_differences(tr, det, stamp);
+    tr.body.update(raw, o_.body);
+    tr.bones = tr.body.lengths(o_.body);
     const int id = tr.id;
     tr.person = det;
     tr.person.id = id;

@@ -8,6 +8,7 @@
 #include <array>
 #include <vector>
 
+#include "backend/pose3d/body_model.hpp"
 #include "backend/pose3d/joint_motion.hpp"
 #include "backend/pose3d/skeleton_model.hpp"
 #include "core/person.hpp"
@@ -45,6 +46,7 @@ struct TrackerOptions {
   /// 4 m/s within 0.4 s). Chosen from these magnitudes, not fitted (docs/pose.md "Motion filter").
   std::array<double, kNumJoints> acceleration_noise = {4, 4, 4, 4, 4, 2, 2, 4, 4, 6, 6, 2, 2, 4, 4, 6, 6, 2, 2};
   double initial_velocity_sigma = 1.5;  ///< m/s: a new joint's velocity is unknown up to a brisk walk
+  BodyModelOptions body;                ///< each track's own bone lengths (body_model.hpp)
 };
 
 struct Track {
@@ -58,6 +60,8 @@ struct Track {
   std::array<std::array<Eigen::Vector3d, 4>, kNumJoints> vel_history{};
   std::array<int, kNumJoints> vel_count{};
   std::array<Matrix6d, kNumJoints> motion{};  ///< (position, velocity) covariance at `stamp` (motion_filter)
+  BodyModel body;        ///< the person's own bone lengths
+  BoneLengths bones{};   ///< body.lengths(), refreshed on each update (the skeleton prior points at it)
 
   /// Constant-velocity extrapolation to `t` (covariances grown by `q` m/s · Δt).
   Person3D predict(Stamp t, double q) const;
@@ -74,9 +78,11 @@ class Tracker {
   /// Warm start and temporal prior of the skeleton model for a matched track.
   SkeletonPrior prior(int track_index, Stamp stamp) const;
   /// Applies the (refined) detections: updates matched tracks, births, deaths, merges. Returns the
-  /// published persons (confirmed tracks seen at `stamp`) with their ids.
+  /// published persons (confirmed tracks seen at `stamp`) with their ids. `measured`, when given,
+  /// holds the same detections before the skeleton model: the body models learn from them (from
+  /// the refined ones otherwise, which are pulled towards the model's own lengths).
   std::vector<Person3D> update(const std::vector<Person3D>& detections, const std::vector<int>& assignment,
-                               Stamp stamp);
+                               Stamp stamp, const std::vector<Person3D>* measured = nullptr);
 
   const std::vector<Track>& tracks() const { return tracks_; }
   long births() const { return next_id_; }

@@ -201,6 +201,8 @@ Person3D triangulate_person(const Hypothesis& hyp, const std::vector<PreparedVie
     person.joints[j].pos = e.pos;
     person.joints[j].cov = e.cov;
     person.joints[j].conf = e.conf;
+    person.joints[j].views = e.views;
+    person.joints[j].reprojection = e.reprojection;
   }
   // Root: MidHip, else the hips' midpoint.
   auto& J = person.joints;
@@ -279,6 +281,8 @@ std::vector<Person3D> triangulate_all(const std::vector<Hypothesis>& hyps, const
       a.pos = w * a.pos + (1 - w) * b.pos;
       a.cov = 0.5 * (a.cov + b.cov);
       a.conf = std::max(a.conf, b.conf);
+      a.views = std::max(a.views, b.views);
+      a.reprojection = std::max(a.reprojection, b.reprojection);
     }
     target->score = std::max(target->score, p.score);
     target->views += p.views;

@@ -1,0 +1,136 @@
+#include "backend/pose3d/body_model.hpp"
+
+#include <gtest/gtest.h>
+
+#include "backend/pose3d/pose_pipeline.hpp"
+#include "backend/pose3d/pose_pipeline_options.hpp"
+#include "fixtures.hpp"
+
+namespace edgescene::pose3d {
+namespace {
+
+// The fixture's person scaled about its feet to a stature (its head top is ≈ 1.74 m).
+Person3D scaled_person(double stature, double yaw = 0) {
+  Person3D p = test::standing_person(0, 0, yaw);
+  for (auto& j : p.joints) j.pos *= stature / 1.74;
+  return p;
+}
+
+std::array<double, kNumBones> true_lengths(const Person3D& p) {
+  std::array<double, kNumBones> L{};
+  const auto bones = bone_priors();
+  for (int b = 0; b < kNumBones; ++b) L[b] = (p.joints[bones[b].a].pos - p.joints[bones[b].b].pos).norm();
+  return L;
+}
+
+// A triangulated person: joint noise σ (m), every joint from 4 views with a small reprojection error.
+Person3D measured(const Person3D& truth, double sigma, std::mt19937& rng) {
+  std::normal_distribution<double> n(0, sigma);
+  Person3D p = truth;
+  for (auto& j : p.joints) {
+    j.pos += Eigen::Vector3d(n(rng), n(rng), n(rng));
+    j.views = 4;
+    j.reprojection = 0.002;
+  }
+  return p;
+}
+
+TEST(BodyModel, StartsFromThePriorsScaledToThePersonsSize) {
+  std::mt19937 rng(1);
+  const BodyModelOptions o;
+  EXPECT_NEAR(body_scale(measured(scaled_person(1.2), 0.01, rng), o), 1.2 / 1.8, 0.08);
+  EXPECT_NEAR(body_scale(measured(scaled_person(1.95), 0.01, rng), o), 1.95 / 1.8, 0.1);
+  Person3D unusable = scaled_person(1.2);  // two-view joints only: no size evidence, the priors as they are
+  for (auto& j : unusable.joints) j.views = 2;
+  EXPECT_DOUBLE_EQ(body_scale(unusable, o), 1.0);
+}
+
+TEST(BodyModel, ConvergesWithinASecondOfGoodFrames) {
+  for (double stature : {1.2, 1.95}) {
+    SCOPED_TRACE(stature);
+    std::mt19937 rng(2);
+    const Person3D truth = scaled_person(stature);
+    const auto L = true_lengths(truth);
+    BodyModel body;
+    body.initialise(measured(truth, 0.01, rng));
+    for (int k = 0; k < 30; ++k) body.update(measured(truth, 0.01, rng));
+    const BoneLengths est = body.lengths();
+    for (int b = 0; b < kNumBones; ++b) EXPECT_NEAR(est[b].length, L[b], 0.01) << joint_name(bone_priors()[b].b);
+    EXPECT_NEAR(body.stature(), stature, 0.12);
+  }
+}
+
+TEST(BodyModel, OneOutlierViewDoesNotMakeTheLengthsJump) {
+  std::mt19937 rng(3);
+  const Person3D truth = scaled_person(1.72);
+  BodyModel body;
+  body.initialise(measured(truth, 0.01, rng));
+  for (int k = 0; k < 60; ++k) body.update(measured(truth, 0.01, rng));
+  const BoneLengths before = body.lengths();
+  // One frame in which a view put the left wrist on another person: 30 cm off, yet within the gates.
+  Person3D bad = measured(truth, 0.01, rng);
+  bad.joints[kLWrist].pos += Eigen::Vector3d(0.3, 0, 0);
+  body.update(bad);
+  const BoneLengths after = body.lengths();
+  for (int b = 0; b < kNumBones; ++b) EXPECT_NEAR(after[b].length, before[b].length, 0.002) << b;
+  // A joint whose triangulation left a large reprojection error is no sample at all.
+  Person3D gated = bad;
+  gated.joints[kLWrist].reprojection = 0.05;
+  const int forearm = 12;  // kLElbow → kLWrist in bone_priors()
+  ASSERT_EQ(bone_priors()[forearm].b, kLWrist);
+  const int samples = body.samples(forearm);
+  const double ref = body.lengths()[forearm].length;
+  body.update(gated);
+  EXPECT_EQ(body.samples(forearm), samples);
+  EXPECT_DOUBLE_EQ(body.lengths()[forearm].length, ref);
+}
+
+TEST(BodyModel, AbsolutePriorsOptionReturnsTheOriginalsTable) {
+  BodyModel body;
+  body.initialise(scaled_person(1.2));
+  const BoneLengths L = body.lengths(BodyModelOptions{.absolute_bone_priors = true});
+  for (int b = 0; b < kNumBones; ++b) EXPECT_DOUBLE_EQ(L[b].length, bone_priors()[b].length);
+}
+
+// End to end: a child and a tall adult, projected into a ring of cameras with 2 px noise, get their
+// own bone lengths in the fused output; with the absolute priors the child does not.
+std::array<double, kNumBones> fused_lengths(double stature, bool absolute) {
+  const Rig rig = test::ring_rig(6);
+  PosePipelineOptions o;
+  o.tracker.body.absolute_bone_priors = absolute;
+  PosePipeline pipeline(rig, o);
+  std::mt19937 rng(4);
+  std::array<double, kNumBones> sum{};
+  int n = 0;
+  for (int k = 0; k < 45; ++k) {  // 1.5 s at 30 Hz, turning slowly
+    const Person3D truth = scaled_person(stature, 0.3 * k / 30.0);
+    FrameSet fs;
+    fs.stamp = from_seconds(k / 30.0);
+    for (const Camera& c : rig.cameras) fs.views.push_back(test::project_view(c, {truth}, fs.stamp, 2.0, &rng));
+    const PoseFrameResult r = pipeline.process(fs);
+    if (k < 35 || r.fused.persons.size() != 1) continue;
+    const Person3D& p = r.fused.persons[0];
+    const auto bones = bone_priors();
+    for (int b = 0; b < kNumBones; ++b) sum[b] += (p.joints[bones[b].a].pos - p.joints[bones[b].b].pos).norm();
+    ++n;
+  }
+  EXPECT_EQ(n, 10);
+  for (double& s : sum) s /= std::max(n, 1);
+  return sum;
+}
+
+TEST(BodyModel, ChildAndTallAdultConvergeToTheirTrueBoneLengths) {
+  for (double stature : {1.2, 1.95}) {
+    SCOPED_TRACE(stature);
+    const auto L = true_lengths(scaled_person(stature));
+    const auto est = fused_lengths(stature, false);
+    for (int b = 0; b < kNumBones; ++b) EXPECT_NEAR(est[b], L[b], 0.01) << joint_name(bone_priors()[b].b);
+  }
+  // The original's absolute priors pull the child's legs towards an adult's by more than 1 cm.
+  const auto L = true_lengths(scaled_person(1.2));
+  const auto abs = fused_lengths(1.2, true);
+  EXPECT_GT(abs[2] - L[2], 0.01);  // right thigh
+}
+
+}  // namespace
+}  // namespace edgescene::pose3d
