@@ -55,6 +55,7 @@ struct BenchPoseArgs {
   double false_positive_rate = sim::DetectionOptions{}.false_positive_rate;
   bool no_pin = false;
   bool no_motion_filter = false;
+  bool absolute_bone_priors = false;
   bool json_out = false;
 };
 
@@ -207,6 +208,7 @@ json run_point(const BenchPoseArgs& a, const Setup& setup, int cameras, int pers
   const sim::PoseScene scene(rig, area, setup.clips, so);
   pose3d::PosePipelineOptions po;
   po.tracker.motion_filter = !a.no_motion_filter;
+  po.tracker.body.absolute_bone_priors = a.absolute_bone_priors;
   pose3d::PosePipeline pipeline(rig, po);
 
   std::vector<double> ms;
@@ -421,6 +423,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--miss", a->miss_probability, "Probability that a visible joint is not reported (default 0.05)");
   c->add_option("--false-positives", a->false_positive_rate, "False persons per view and frame (default 0.02)");
   c->add_flag("--no-pin", a->no_pin, "Do not pin the process to one core");
+  c->add_flag("--absolute-bone-priors", a->absolute_bone_priors, "The skeleton model's bone factors take the original's absolute adult priors instead of each track's own lengths (ablation; backend/pose3d/body_model.hpp)");
   c->add_flag("--no-motion-filter", a->no_motion_filter, "The tracker's joint velocities as the original's (TrackerOptions::motion_filter off)");
   c->add_flag("--json", a->json_out, "Print one JSON object with the results on stdout");
   c->callback([a] { run(*a); });

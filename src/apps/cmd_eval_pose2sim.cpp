@@ -3,6 +3,7 @@
 // measured without ground truth: the reprojection error of the fused skeletons in every view, and
 // whether the tracker finds as many persons as there are. When the folder holds Pose2Sim's own 3D
 // result (`pose-3d/*.trc`), a side-by-side comparison with it (eval/metrics/peer_comparison.hpp).
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -12,6 +13,7 @@
 #include "runtime/offline_runner.hpp"
 #include "apps/output.hpp"
 #include "backend/pose3d/pose_pipeline.hpp"
+#include "backend/pose3d/pose_pipeline_options.hpp"
 #include "core/calibration_import.hpp"
 #include "eval/datasets/openpose_json.hpp"
 #include "eval/datasets/pose2sim_result.hpp"
@@ -32,6 +34,7 @@ struct Args {
   bool json_out = false;
   bool absolute_bone_priors = false, no_skeleton = false, no_temporal = false, no_motion_filter = false,
        no_ground_contact = false;
+  double max_reprojection = -1, model_sigma = -1, symmetry_sigma = -1;  // < 0: the default
 };
 
 pose3d::PosePipelineOptions pipeline_options(const Args& a) {
@@ -41,6 +44,9 @@ pose3d::PosePipelineOptions pipeline_options(const Args& a) {
   o.skeleton.temporal = !a.no_temporal;
   o.tracker.motion_filter = !a.no_motion_filter;
   o.skeleton.ground_contact = !a.no_ground_contact;
+  if (a.max_reprojection >= 0) o.triangulation.max_reprojection = a.max_reprojection;
+  if (a.model_sigma >= 0) o.tracker.body.model_sigma = a.model_sigma;
+  if (a.symmetry_sigma >= 0) o.tracker.body.symmetry_sigma = a.symmetry_sigma;
   return o;
 }
 
@@ -192,6 +198,9 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_flag("--no-temporal", args->no_temporal, "Disable the skeleton model's temporal factor (ablation)");
   c->add_flag("--no-motion-filter", args->no_motion_filter, "Joint velocities as the original's (ablation; TrackerOptions::motion_filter)");
   c->add_flag("--no-ground-contact", args->no_ground_contact, "Disable the skeleton model's ankle height factor (ablation)");
+  c->add_option("--max-reprojection", args->max_reprojection, "TriangulationOptions::max_reprojection (normalised; ablation)");
+  c->add_option("--model-sigma", args->model_sigma, "BodyModelOptions::model_sigma (m; ablation)");
+  c->add_option("--symmetry-sigma", args->symmetry_sigma, "BodyModelOptions::symmetry_sigma (m, 0 = off; ablation)");
   c->callback([args] { run(*args); });
 });
 

@@ -28,7 +28,7 @@ struct Args {
   std::string scene, rig, save_rig, trace, person_trace, only_row;
   bool no_ground_contact = false;
   bool no_person_mask = false, own_localisation = false, no_birth_support = false, no_pelvis_gate = false, no_merge_unseen = false,
-       no_motion_filter = false, deferred_occlusion = false;
+       no_motion_filter = false, deferred_occlusion = false, absolute_bone_priors = false;
   bool json_out = false;
   double separation = 0.6;
 };
@@ -61,6 +61,7 @@ void run(const Args& a) {
   if (a.no_pelvis_gate) lo.backend.pose.tracker.min_separation = 0;
   if (a.no_merge_unseen) lo.backend.pose.tracker.merge_unseen = false;
   if (a.no_motion_filter) lo.backend.pose.tracker.motion_filter = false;
+  lo.backend.pose.tracker.body.absolute_bone_priors = a.absolute_bone_priors;
   if (a.deferred_occlusion) lo.backend.pose.deferred_occlusion = true;
   lo.sensor.feedback.localise_on_own_heatmap = a.own_localisation;
   if (!a.only_row.empty()) {
@@ -205,6 +206,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_flag("--no-person-mask", args->no_person_mask, "Keep cloud points inside the fused persons' bodies unless their class is person (ablation; backend/person_mask.hpp)");
   c->add_flag("--no-birth-support", args->no_birth_support, "New tracks need no share of the cameras in view to have seen them (ablation; backend/pose3d/view_support.hpp)");
   c->add_flag("--deferred-occlusion", args->deferred_occlusion, "Occlusion flags computed after each frame set's feedback, for the next one, as backend --deferred-occlusion does (PosePipelineOptions::deferred_occlusion)");
+  c->add_flag("--absolute-bone-priors", args->absolute_bone_priors, "The skeleton model's bone factors take the original's absolute adult priors instead of each track's own lengths (ablation; backend/pose3d/body_model.hpp)");
   c->add_flag("--no-motion-filter", args->no_motion_filter, "Joint velocities from the last 3 differences and a fixed temporal sigma, as the original (ablation; TrackerOptions::motion_filter)");
   c->add_flag("--no-merge-unseen", args->no_merge_unseen, "The tracker merges only duplicates seen in the same frame, as the original (ablation; TrackerOptions::merge_unseen)");
   c->add_flag("--no-pelvis-gate", args->no_pelvis_gate, "The tracker assigns by the joint cost alone, as the original (ablation; TrackerOptions::min_separation)");

@@ -74,7 +74,13 @@ PoseFrameResult PosePipeline::Impl::process(const FrameSet& frames) {
   for (const auto& h : hyps) result.hypotheses += h.observations.size() >= 2;
   result.timings.associate_ms = ms_since(t);
 
-  std::vector<Person3D> persons = triangulate_all(hyps, views, rig, options.triangulation);
+  // The triangulation's limb check inflates the covariance of joints whose bones differ from the
+  // absolute adult priors. With each person's own lengths (body_model.hpp) it only weakens a child's
+  // or a tall adult's measurements against the bone factors: measured on the Pose2Sim demo, the
+  // adult's reprojection median 13.5 px with it, 9.8 px without (docs/pose.md "Body model").
+  TriangulationOptions triangulation = options.triangulation;
+  if (!options.tracker.body.absolute_bone_priors) triangulation.limb_penalty = 0;
+  std::vector<Person3D> persons = triangulate_all(hyps, views, rig, triangulation);
   result.timings.triangulate_ms = ms_since(t);
 
   std::vector<int> assignment = tracker.assign(persons, frames.stamp);

@@ -79,10 +79,11 @@ TEST(BodyModel, OneOutlierViewDoesNotMakeTheLengthsJump) {
   const int forearm = 12;  // kLElbow → kLWrist in bone_priors()
   ASSERT_EQ(bone_priors()[forearm].b, kLWrist);
   const int samples = body.samples(forearm);
-  const double ref = body.lengths()[forearm].length;
+  const BodyModelOptions own{.symmetry_sigma = 0};  // without the pull of the (sampled) right forearm
+  const double ref = body.lengths(own)[forearm].length;
   body.update(gated);
   EXPECT_EQ(body.samples(forearm), samples);
-  EXPECT_DOUBLE_EQ(body.lengths()[forearm].length, ref);
+  EXPECT_DOUBLE_EQ(body.lengths(own)[forearm].length, ref);
 }
 
 TEST(BodyModel, AbsolutePriorsOptionReturnsTheOriginalsTable) {
