@@ -74,7 +74,13 @@ PoseFrameResult PosePipeline::Impl::process(const FrameSet& frames) {
   for (const auto& h : hyps) result.hypotheses += h.observations.size() >= 2;
   result.timings.associate_ms = ms_since(t);
 
-  std::vector<Person3D> persons = triangulate_all(hyps, views, rig, options.triangulation);
+  // The triangulation's limb check inflates the covariance of joints whose bones differ from the
+  // absolute adult priors. With each person's own lengths (body_model.hpp) it only weakens a child's
+  // or a tall adult's measurements against the bone factors: measured on the Pose2Sim demo, the
+  // adult's reprojection median 13.5 px with it, 9.8 px without (docs/pose.md "Body model").
+  TriangulationOptions triangulation = options.triangulation;
+  if (!options.tracker.body.absolute_bone_priors) triangulation.limb_penalty = 0;
+  std::vector<Person3D> persons = triangulate_all(hyps, views, rig, triangulation);
   result.timings.triangulate_ms = ms_since(t);
 
   std::vector<int> assignment = tracker.assign(persons, frames.stamp);
@@ -93,9 +99,19 @@ PoseFrameResult PosePipeline::Impl::process(const FrameSet& frames) {
     assignment.resize(kept);
   }
   result.timings.track_ms = ms_since(t);
+  const std::vector<Person3D> measured = persons;  // before the skeleton model: the body models' input
   for (std::size_t i = 0; i < persons.size(); ++i) {
     if (assignment[i] >= 0) {
       const SkeletonPrior prior = tracker.prior(assignment[i], frames.stamp);
+      refine_skeleton(persons[i], &prior, options.skeleton);
+    } else if (!options.tracker.body.absolute_bone_priors) {
+      // A new person: the priors scaled to its size, as its track will start from.
+      BodyModel body;
+      body.initialise(persons[i], options.tracker.body);
+      body.update(persons[i], options.tracker.body);
+      const BoneLengths bones = body.lengths(options.tracker.body);
+      SkeletonPrior prior;
+      prior.bones = &bones;
       refine_skeleton(persons[i], &prior, options.skeleton);
     } else {
       refine_skeleton(persons[i], nullptr, options.skeleton);
@@ -104,7 +120,7 @@ PoseFrameResult PosePipeline::Impl::process(const FrameSet& frames) {
   result.timings.skeleton_ms = ms_since(t);
 
   result.fused.stamp = frames.stamp;
-  result.fused.persons = tracker.update(persons, assignment, frames.stamp);
+  result.fused.persons = tracker.update(persons, assignment, frames.stamp, &measured);
   result.timings.track_ms += ms_since(t);
 
   delays.update(reported);
