@@ -115,3 +115,11 @@ set_source_files_properties(${CMAKE_SOURCE_DIR}/src/viewer/viewer_server.cpp PRO
 edgescene_layer(edgescene_runtime runtime)
 target_link_libraries(edgescene_runtime PUBLIC edgescene_net edgescene_viewer edgescene_backend edgescene_sensor
                       edgescene_sim edgescene_eval edgescene_core Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
+
+# io: inputs and outputs in other tools' formats: frame sources (image files, videos, RGB-D folders,
+# organised clouds, live cameras and streams with reconnection) and the fused-poses JSON lines.
+# OpenCV only in its .cpp files.
+edgescene_layer(edgescene_io io)
+target_link_libraries(edgescene_io PUBLIC edgescene_core PRIVATE edgescene_eval opencv_core opencv_imgproc opencv_imgcodecs
+                      opencv_videoio nlohmann_json::nlohmann_json)
+target_link_libraries(edgescene PRIVATE edgescene_io)
