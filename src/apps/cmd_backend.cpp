@@ -1,5 +1,5 @@
 // `edgescene backend --rig R [--prior-map M] [--listen tcp://*:5555] [--viewer-port 8080] [--snapshot DIR [--snapshot-period S]]
-// [--record FILE] [--out FILE] [--duration S] [--curve-key FILE --authorised FILE…] [--json]`:
+// [--record FILE] [--out FILE] [--poses-out FILE] [--duration S] [--curve-key FILE --authorised FILE…] [--json]`:
 // the central backend process. Sensors connect to --listen; feedback, persons and map go out on the
 // listen port + 1. Runs until SIGINT/SIGTERM or --duration; then prints its summary.
 #include <chrono>
@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "apps/command.hpp"
+#include "io/poses3d_jsonl.hpp"
 #include "runtime/realtime.hpp"
 #include "runtime/live_backend.hpp"
 #include "apps/output.hpp"
@@ -20,7 +21,7 @@ using namespace edgescene::runtime;
 namespace {
 
 struct BackendArgs {
-  std::string rig, prior_map, listen = "tcp://*:5555", snapshot, record, out, curve_key;
+  std::string rig, prior_map, listen = "tcp://*:5555", snapshot, record, out, poses_out, curve_key;
   std::vector<std::string> authorised;
   int viewer_port = 8080;
   double duration = 0, snapshot_period = 0;
@@ -58,8 +59,14 @@ void run(const BackendArgs& a) {
   if (!a.out.empty()) {
     out.open(a.out);
     if (!out) throw std::runtime_error("backend: cannot write " + a.out);
-    backend.on_result([&out](const pose3d::PoseFrameResult& r) { out << result_line(r).dump() << '\n'; });
   }
+  std::optional<io::Poses3dWriter> poses_out;
+  if (!a.poses_out.empty()) poses_out.emplace(a.poses_out);
+  if (out.is_open() || poses_out)
+    backend.on_result([&out, &poses_out](const pose3d::PoseFrameResult& r) {
+      if (out.is_open()) out << result_line(r).dump() << '\n';
+      if (poses_out) poses_out->write(r.stamp, r.fused.persons);
+    });
   backend.start();
   std::cerr << "backend: sensors connect to " << a.listen << ", outputs on " << net::next_port(a.listen) << '\n';
   if (backend.viewer_port() >= 0) std::cerr << "backend: viewer at http://localhost:" << backend.viewer_port() << "/\n";
@@ -117,6 +124,7 @@ const CommandRegistrar reg([](CLI::App& root) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--record", a->record, "Record every incoming message to this file (edgescene replay)");
   cmd->add_option("--out", a->out, "Write the fused 3D persons, one JSON line per frame set");
+  cmd->add_option("--poses-out", a->poses_out, "Write the fused 3D persons as poses3d JSON lines (io/poses3d_jsonl.hpp: frame, stamp_ns, persons with id and 19 joints, metres)");
   cmd->add_flag("--deferred-occlusion", a->deferred_occlusion, kDeferredOcclusionHelp);
   cmd->add_option("--realtime", a->realtime, kRealtimeHelp);
   cmd->add_option("--duration", a->duration, "Seconds to run (0: until SIGINT/SIGTERM)");

@@ -88,6 +88,8 @@ class FrameSource {
   /// Why a live source stopped early; empty when it ended normally.
   const std::string& error() const { return error_; }
   virtual bool live() const { return false; }
+  /// True when stamps are system-clock epoch ns (live capture, paced playback): a backend can pair them.
+  virtual bool wall_clock_stamps() const { return live(); }
 
  protected:
   SourceCalibration calibration_;

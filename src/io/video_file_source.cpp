@@ -27,6 +27,8 @@ class VideoFileSource final : public FrameSource {
       if (!cap_.grab()) throw std::runtime_error(path_ + ": --skip " + std::to_string(o.skip) + " is past the video's end");
   }
 
+  bool wall_clock_stamps() const override { return playback_.paced; }
+
   std::optional<SourceFrame> next() override {
     if (played_ >= limit_) return std::nullopt;
     cv::Mat bgr;
