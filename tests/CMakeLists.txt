@@ -33,4 +33,5 @@ find_package(FlatBuffers REQUIRED)  # the codec tests build malformed-but-verifi
 target_include_directories(test_net PRIVATE ${CMAKE_BINARY_DIR}/generated/net)
 target_link_libraries(test_net PRIVATE flatbuffers::flatbuffers)
 # test_io serves a demo video on loopback with ffmpeg (the live-input tests) and reads the demo videos.
-edgescene_test(test_io io edgescene_io edgescene_core)
+edgescene_test(test_io io edgescene_io edgescene_core nlohmann_json::nlohmann_json)
+add_dependencies(test_io edgescene)

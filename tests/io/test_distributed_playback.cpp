@@ -1,0 +1,137 @@
+// The distributed path on recordings: four `sensor --input VIDEO --backend …` processes (one per
+// camera of pose2sim-video, all given the same --start-at) and one `backend` on loopback. Each sensor
+// plays its video in real time and stamps frame i with start + t_i / speed, so the backend's sync pairs
+// the same instant of every camera; both participants must then be tracked through the fused sets.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "io/frame_source.hpp"
+#include "io/poses3d_compare.hpp"
+#include "sensor/model_files.hpp"
+#include "test_data.hpp"
+
+namespace edgescene::io {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+/// `edgescene args…` with stdout to `out`, stderr to `err`; killed (SIGKILL) and reaped when the
+/// object goes unless it was waited for, so a failing test leaves no process behind.
+class CliProcess {
+ public:
+  CliProcess(const std::vector<std::string>& args, const fs::path& out, const fs::path& err) {
+    pid_ = fork();
+    if (pid_ == 0) {
+      const std::string bin = test::cli_binary().string();
+      std::vector<char*> argv{const_cast<char*>(bin.c_str())};
+      for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      if (!freopen(out.c_str(), "w", stdout) || !freopen(err.c_str(), "w", stderr)) _exit(126);
+      execv(bin.c_str(), argv.data());
+      _exit(127);
+    }
+  }
+  ~CliProcess() {
+    if (pid_ > 0) kill(pid_, SIGKILL), waitpid(pid_, nullptr, 0);
+  }
+  /// Exit code within timeout_s, else −1 (killed).
+  int wait(double timeout_s) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    int status = 0;
+    while (pid_ > 0 && std::chrono::steady_clock::now() < end) {
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return -1;
+  }
+  void terminate() {
+    if (pid_ > 0) kill(pid_, SIGTERM);
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return json::parse(s.str(), nullptr, false);
+}
+
+fs::path tmp(const std::string& name) { return test::binary_dir() / ("test_io_" + std::to_string(getpid()) + "_" + name); }
+
+TEST(DistributedPlayback, FourRecordedSensorsAndABackendTrackBothParticipants) {
+  ES_REQUIRE_FILE(det_model, test::model_path("centernet"));
+  ES_REQUIRE_FILE(pose_model, test::model_path("movenet-lightning"));
+  ES_REQUIRE_DATA(videos, "pose2sim-video/videos");
+  // The Pose2Sim TOML of the same four Qualisys cameras (cam_0k ↔ videos/cam0k.mp4, 1088 × 1920).
+  ES_REQUIRE_DATA(rig, "pose2sim-demo/calibration/Calib_qualisys.toml");
+  // Below Linux's ephemeral port range, apart from test_net's 23200–23800.
+  const std::string endpoint = "tcp://127.0.0.1:" + std::to_string(24000 + getpid() % 300 * 2);
+  const fs::path poses = tmp("poses3d.jsonl"), be_out = tmp("backend.json"), be_err = tmp("backend.err");
+  // A slow playback: four CPU sensors share this machine's two cores and must each finish a frame within
+  // its period (60 fps / speed) to stay in step; 40 frames = 0.67 s of the recording.
+  const std::string speed = "0.02", frames = "40";
+  CliProcess backend({"backend", "--rig", rig.string(), "--listen", endpoint, "--viewer-port", "-1", "--poses-out",
+                      poses.string(), "--json"}, be_out, be_err);
+  // Every sensor connects and loads its networks before the common start (no frame lost to the
+  // publisher's slow join); one that is late plays catch-up and its late frames are counted.
+  const Stamp start = system_now_ns() + 20'000'000'000;
+  std::vector<std::unique_ptr<CliProcess>> sensors;
+  std::vector<fs::path> outs;
+  for (int k = 1; k <= 4; ++k) {
+    const std::string id = "cam_0" + std::to_string(k);
+    outs.push_back(tmp(id + ".json"));
+    sensors.push_back(std::make_unique<CliProcess>(
+        std::vector<std::string>{"sensor", "--input", (videos / ("cam0" + std::to_string(k) + ".mp4")).string(), "--rig",
+                                 rig.string(), "--id", id, "--backend", endpoint, "--start-at", std::to_string(start), "--speed",
+                                 speed, "--frames", frames, "--json"},
+        outs.back(), tmp(id + ".err")));
+  }
+  for (auto& s : sensors) EXPECT_EQ(s->wait(600), 0);
+  backend.terminate();
+  ASSERT_EQ(backend.wait(30), 0);
+  for (std::size_t k = 0; k < outs.size(); ++k) {
+    const json r = read_json(outs[k]);
+    ASSERT_TRUE(r.is_object()) << outs[k];
+    EXPECT_EQ(r["frames"].get<long>(), 40);
+    EXPECT_EQ(r["network"]["poses_sent"].get<long>(), 40);
+    // Stamps: start + i / (60 · speed), exactly, for every sensor alike.
+    const auto& p = r["poses"];
+    ASSERT_EQ(p.size(), 40u);
+    for (std::size_t i = 0; i < p.size(); ++i)
+      EXPECT_EQ(p[i]["stamp"].get<Stamp>(), start + from_seconds(double(i) / 60 / 0.02)) << outs[k] << " frame " << i;
+    std::printf("%s: late frames %ld, max lag %.2f s\n", outs[k].filename().c_str(), r["playback"]["late_frames"].get<long>(),
+                r["playback"]["max_lag_s"].get<double>());
+  }
+  const std::vector<Poses3dFrame> fused = read_poses3d(poses);
+  ASSERT_GE(fused.size(), 20u) << "the backend fused too few frame sets";
+  // Both participants (the third person walks by at the back): two tracks in ≥ 80 % of the fused sets.
+  const std::vector<int> long_ids = long_tracks(fused, 0.8);
+  EXPECT_GE(long_ids.size(), 2u);
+  for (const auto& f : fused) {
+    EXPECT_GE(f.stamp, start);
+    const double k = to_seconds(f.stamp - start) * 60 * 0.02;  // the frame index of the set's stamp
+    EXPECT_NEAR(k, std::round(k), 1e-3) << "a fused set off the frame grid: " << f.stamp;
+  }
+  for (const auto& f : outs) fs::remove(f);
+  for (const auto& f : {poses, be_out, be_err}) fs::remove(f);
+}
+
+}  // namespace
+}  // namespace edgescene::io
