@@ -46,6 +46,7 @@ struct SensorArgs {
   double cloud_period = -1;  // s; < 0: the node's default (1 Hz)
   int skip = 0;        // video frames dropped before the first one processed
   int realtime = 0;    // SCHED_FIFO priority, 0 = off
+  int threads = 0;     // inference threads; 0: the engine's default (sensor/inference_engine.hpp)
   std::int64_t start_at = 0;  // video playback: epoch ns of frame 0 (0: now)
   double speed = 1;           // video playback speed factor
   double max_reconnect_s = 0; // live: give up after a drop this long (0: never)
@@ -154,6 +155,7 @@ sensor::SensorNode make_node(const SensorArgs& a, const Camera& camera) {
   sensor::EngineOptions engine;
   engine.backend = a.engine == "opencv" ? sensor::EngineBackend::kOpenCv
                    : a.engine == "onnxruntime" ? sensor::EngineBackend::kOnnxRuntime : sensor::EngineBackend::kAuto;
+  if (a.threads > 0) engine.threads = a.threads;
   sensor::SensorModels models;
   sensor::CenterNetOptions det;
   det.model = sensor::model_file(dir, "centernet", engine.backend);
@@ -234,13 +236,14 @@ void process_frame(const SensorArgs& a, io::SourceFrame& in, bool restamp, senso
 }
 
 nlohmann::json summary(const SensorArgs& a, const Totals& t, const io::FrameSource& src, const std::string& extrinsics) {
-  const io::SourceStats& s = src.stats();
+  const io::SourceStats s = src.stats();
   nlohmann::json r{{"frames", t.frames}, {"persons", t.persons}, {"ms_per_frame", t.ms / double(std::max(t.frames, 1L))},
                    {"extrinsics", extrinsics}, {"clouds", t.clouds}, {"cloud_points", t.cloud_points},
                    {"cloud_floor_points", t.cloud_floor}, {"poses", t.entries}};
   if (src.live()) {
     r["reconnects"] = s.reconnects;
     r["gap_s"] = {{"total", s.gap_total_s}, {"max", s.gap_max_s}};
+    r["dropped_frames"] = s.dropped_frames;
     if (!src.error().empty()) r["error"] = src.error();
   }
   if (src.wall_clock_stamps() && !src.live())
@@ -331,6 +334,7 @@ const CommandRegistrar reg([](CLI::App& root) {
       ->check(CLI::PositiveNumber);
   c->add_option("--max-reconnect-s", a->max_reconnect_s, "Live input: give up (exit 1) when a dropped stream stays away this long (default 0: keep trying, reported on stderr)")
       ->check(CLI::NonNegativeNumber);
+  c->add_option("--threads", a->threads, "Inference threads (default 2; 1 when several sensors share a machine)")->check(CLI::PositiveNumber);
   c->add_option("--realtime", a->realtime, kRealtimeHelp);
   c->add_flag("--json", a->json_out, "Print one JSON object with the results on stdout");
   c->callback([a] { run(*a); });

@@ -40,6 +40,9 @@ struct SourceStats {
   double gap_total_s = 0, gap_max_s = 0;
   long late_frames = 0;
   double max_lag_s = 0;  ///< paced: the largest delay of a frame behind its schedule
+  /// Live: frames captured but replaced by a newer one before they were taken (the consumer is slower
+  /// than the camera; it always gets the newest frame, never a stale queue).
+  long dropped_frames = 0;
 };
 
 /// Playback of a recording in real time (distributed runs: every sensor plays its own camera's video
@@ -53,8 +56,9 @@ struct PlaybackOptions {
   double speed = 1;       ///< playback speed factor (0.25: four times slower than recorded)
 };
 
-/// Live camera / stream input (cv::VideoCapture: V4L2 for /dev/videoN, FFMPEG for URLs). Frames are
-/// stamped with the system clock (epoch ns, NTP-synchronised across machines) right after capture.
+/// Live camera / stream input (cv::VideoCapture: V4L2 for /dev/videoN, FFMPEG for URLs). A capture
+/// thread reads at the camera's rate and keeps the newest frame, stamped with the system clock (epoch
+/// ns, NTP-synchronised across machines) right after capture; next() hands out the newest one.
 /// A read that fails closes the stream and reopens it after a backoff that starts at backoff_initial_s
 /// and doubles up to backoff_max_s; each successful reopening counts one reconnect and its gap.
 struct LiveCaptureOptions {
@@ -84,7 +88,7 @@ class FrameSource {
   /// error() is then non-empty). Throws std::runtime_error for an unreadable file.
   virtual std::optional<SourceFrame> next() = 0;
   virtual const SourceCalibration& calibration() const { return calibration_; }
-  const SourceStats& stats() const { return stats_; }
+  virtual SourceStats stats() const { return stats_; }
   /// Why a live source stopped early; empty when it ended normally.
   const std::string& error() const { return error_; }
   virtual bool live() const { return false; }
