@@ -136,6 +136,7 @@ TEST(DistributedPlayback, FourRecordedSensorsAndABackendTrackBothParticipants) {
   // Both participants (the third person walks by at the back): two tracks in ≥ 80 % of the fused sets.
   const std::vector<int> long_ids = long_tracks(fused, 0.8);
   EXPECT_GE(long_ids.size(), 2u);
+  std::printf("%zu fused sets, %zu tracks in >= 80 %% of them, %ld of %ld frames late\n", fused.size(), long_ids.size(), late, 4 * n);
   for (const auto& f : fused) {
     EXPECT_GE(f.stamp, start);
     const double k = to_seconds(f.stamp - start) * 60 * speed_factor;  // the frame index of the set's stamp

@@ -8,7 +8,10 @@
 #include "io/frame_source.hpp"
 #include "io/reconnect_backoff.hpp"
 #include "loopback_stream_server.hpp"
+#include "sensor/model_files.hpp"
 #include "test_data.hpp"
+
+#include <nlohmann/json.hpp>
 
 namespace edgescene::io {
 namespace {
@@ -125,6 +128,31 @@ TEST(LiveInput, GivesUpWithAClearErrorOnceTheDropOutlastsTheBound) {
   EXPECT_LT(frames, 5000);
   EXPECT_NE(src->error().find("giving up"), std::string::npos) << src->error();
   EXPECT_EQ(src->stats().reconnects, 0);
+}
+
+TEST(LiveInput, SensorCommandOnAServedStreamReportsItsCounters) {
+  REQUIRE_FFMPEG_AND_VIDEO();
+  ES_REQUIRE_FILE(det_model, test::model_path("centernet"));
+  ES_REQUIRE_FILE(pose_model, test::model_path("movenet-lightning"));
+  test::LoopbackStreamServer server(kVideo, test::free_loopback_port());
+  const auto r = test::run_cli("sensor --input " + server.url() + " --frames 3 --max-reconnect-s 20 --json");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << r.out;
+  EXPECT_EQ(j["frames"].get<long>(), 3);
+  EXPECT_EQ(j["reconnects"].get<long>(), 0);
+  EXPECT_DOUBLE_EQ(j["gap_s"]["total"].get<double>(), 0);
+  EXPECT_GE(j["dropped_frames"].get<long>(), 0);
+  EXPECT_FALSE(j.contains("error"));
+  ASSERT_EQ(j["poses"].size(), 3u);
+  EXPECT_LT(j["poses"][0]["stamp"].get<Stamp>(), j["poses"][2]["stamp"].get<Stamp>());
+}
+
+TEST(LiveInput, SensorCommandOnAnUnservedAddressFailsWithOneLine) {
+  const auto r = test::run_cli("sensor --input http://127.0.0.1:" + std::to_string(test::free_loopback_port()) + "/ --json");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("cannot open live input"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty());
 }
 
 }  // namespace
