@@ -127,7 +127,7 @@ TEST(DistributedPlayback, FourRecordedSensorsAndABackendTrackBothParticipants) {
   // Sensors that fell behind their schedule send frame k after the others' k + 1: the backend's sync
   // (max_wait 0.1 s of stamps) then fuses sets without them, and fusion cannot be judged. Measured here:
   // a CPU sensor needs ≈ 0.1 s per frame plus 0.4 s per detector run, and other work shares the cores.
-  if (late > n * 4 / 10) {
+  if (late > n) {  // more than a quarter of the 4 · n frames
     for (const auto& f : outs) fs::remove(f);
     for (const auto& f : {poses, be_out, be_err}) fs::remove(f);
     GTEST_SKIP() << late << " of " << 4 * n << " frames ran behind their schedule: the machine is too busy to judge fusion";
