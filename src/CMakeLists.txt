@@ -5,7 +5,8 @@ target_link_libraries(edgescene_core PUBLIC Eigen3::Eigen PRIVATE nlohmann_json:
 
 # backend: pose3d (association, triangulation, skeleton model, tracking, prediction, feedback) and map.
 edgescene_layer(edgescene_backend backend)
-target_link_libraries(edgescene_backend PUBLIC edgescene_core PRIVATE Ceres::ceres absl::flat_hash_map)
+find_package(ZLIB REQUIRED)  # the snapshot's CRC-32
+target_link_libraries(edgescene_backend PUBLIC edgescene_core PRIVATE Ceres::ceres absl::flat_hash_map ZLIB::ZLIB)
 # The map's per-class loops (fast log/exp, clamps, `omp simd` reductions) vectorise only when FP compares
 # may be if-converted; nothing in the map relies on FP exception traps. -fopenmp-simd: pragmas only, no runtime.
 file(GLOB map_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/backend/map/*.cpp)
@@ -100,7 +101,7 @@ edgescene_layer(edgescene_net net)
 add_dependencies(edgescene_net edgescene_net_schemas)
 target_include_directories(edgescene_net PRIVATE ${net_gen_dir})
 target_link_libraries(edgescene_net PUBLIC edgescene_backend edgescene_core Threads::Threads
-                      PRIVATE flatbuffers::flatbuffers PkgConfig::ZMQ)
+                      PRIVATE flatbuffers::flatbuffers PkgConfig::ZMQ ZLIB::ZLIB)
 
 # viewer: the embedded HTTP + WebSocket server (websocketpp + asio, header-only) and the three.js page (web/).
 edgescene_layer(edgescene_viewer viewer)
@@ -116,10 +117,13 @@ edgescene_layer(edgescene_runtime runtime)
 target_link_libraries(edgescene_runtime PUBLIC edgescene_net edgescene_viewer edgescene_backend edgescene_sensor
                       edgescene_sim edgescene_eval edgescene_core Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
 
-# io: inputs and outputs in other tools' formats: frame sources (image files, videos, RGB-D folders,
-# organised clouds, live cameras and streams with reconnection) and the fused-poses JSON lines.
-# OpenCV only in its .cpp files.
+# io: the system's data in other tools' formats (MCAP with ROS 2 CDR messages; poses3d JSON lines) and
+# the sensors' frame sources (image files, videos, RGB-D folders, organised clouds, live cameras and
+# streams with reconnection). zstd compresses the MCAP chunks, zlib's crc32 is MCAP's CRC-32; OpenCV
+# only in the frame sources' .cpp files.
 edgescene_layer(edgescene_io io)
-target_link_libraries(edgescene_io PUBLIC edgescene_core PRIVATE edgescene_eval opencv_core opencv_imgproc opencv_imgcodecs
-                      opencv_videoio nlohmann_json::nlohmann_json)
-target_link_libraries(edgescene PRIVATE edgescene_io)
+find_package(ZLIB REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+target_link_libraries(edgescene_io PUBLIC edgescene_backend edgescene_core PRIVATE edgescene_eval PkgConfig::ZSTD ZLIB::ZLIB
+                      opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json)
+target_link_libraries(edgescene_runtime PUBLIC edgescene_io)
