@@ -32,7 +32,7 @@ add_dependencies(test_viewer edgescene)
 find_package(FlatBuffers REQUIRED)  # the codec tests build malformed-but-verifiable buffers
 target_include_directories(test_net PRIVATE ${CMAKE_BINARY_DIR}/generated/net)
 target_link_libraries(test_net PRIVATE flatbuffers::flatbuffers)
-# io: MCAP / ROS 2 CDR output, checked with the npm reference readers (scripts/fetch_test_js) and the CLI.; the frame sources (live streams served on loopback by ffmpeg)
+# io: MCAP / ROS 2 CDR output, checked with the npm reference readers (scripts/fetch_test_js) and the CLI; the frame sources (live streams served on loopback by ffmpeg)
 # and the distributed playback of the demo videos (4 sensor processes + backend), poses3d JSON lines.
 edgescene_test(test_io io edgescene_io edgescene_core nlohmann_json::nlohmann_json)
 add_dependencies(test_io edgescene)
