@@ -113,13 +113,14 @@ target_compile_definitions(edgescene_viewer PRIVATE ASIO_STANDALONE _WEBSOCKETPP
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/viewer/viewer_server.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17"
                             COMPILE_DEFINITIONS "EDGESCENE_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\"")
 
-# io: inputs and outputs in other tools' formats: videos through OpenCV's FFMPEG backend, OpenSim TRC,
-# overlay PNGs, MCAP with ROS 2 CDR messages (zstd compresses the chunks, zlib's crc32 is MCAP's CRC-32).
-# OpenCV stays in the .cpp files.
+# io: inputs and outputs in other tools' formats: the sensors' frame sources (image files, videos, RGB-D
+# folders, organised clouds, live cameras and streams with reconnection), OpenSim TRC, overlay PNGs,
+# poses3d JSON lines, MCAP with ROS 2 CDR messages (zstd compresses the chunks, zlib's crc32 is MCAP's
+# CRC-32). OpenCV stays in the .cpp files.
 edgescene_layer(edgescene_io io)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
-target_link_libraries(edgescene_io PUBLIC edgescene_backend edgescene_core PRIVATE PkgConfig::ZSTD ZLIB::ZLIB
-                      opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
+target_link_libraries(edgescene_io PUBLIC edgescene_backend edgescene_core PRIVATE edgescene_eval PkgConfig::ZSTD ZLIB::ZLIB
+                      opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json)
 
 # runtime: the running system as a library (live backend, networked sensor loop, loop metrics, demo
 # world, offline runner, real-time scheduling), linked by apps and by its own test binary.
