@@ -10,7 +10,7 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/test_data.cpp PROPERTIES
 # One test binary per layer keeps link time low on two cores.
 function(edgescene_test name dir)
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
-  add_executable(${name} ${srcs} ${CMAKE_CURRENT_SOURCE_DIR}/test_data.cpp)
+  add_executable(${name} ${srcs} ${CMAKE_CURRENT_SOURCE_DIR}/test_data.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli_process.cpp)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/src)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

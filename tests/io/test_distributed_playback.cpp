@@ -18,6 +18,7 @@
 #include "io/frame_source.hpp"
 #include "io/poses3d_compare.hpp"
 #include "sensor/model_files.hpp"
+#include "cli_process.hpp"
 #include "test_data.hpp"
 
 namespace edgescene::io {
@@ -25,6 +26,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using test::read_json;
 
 /// `edgescene args…` with stdout to `out`, stderr to `err`; killed (SIGKILL) and reaped when the
 /// object goes unless it was waited for, so a failing test leaves no process behind.
@@ -65,13 +67,6 @@ class CliProcess {
  private:
   pid_t pid_ = -1;
 };
-
-json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return json::parse(s.str(), nullptr, false);
-}
 
 fs::path tmp(const std::string& name) { return test::binary_dir() / ("test_io_" + std::to_string(getpid()) + "_" + name); }
 

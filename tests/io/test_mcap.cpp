@@ -19,6 +19,7 @@
 
 #include "core/semantic_classes.hpp"
 #include "io/mcap_recorder.hpp"
+#include "io/mcap_reference.hpp"
 #include "test_data.hpp"
 
 namespace edgescene::io {
@@ -26,29 +27,10 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using test::read_mcap;
 
 fs::path tmp(const std::string& name) { return test::binary_dir() / ("test_io_" + std::to_string(getpid()) + "_" + name); }
 std::string endpoint() { return "tcp://127.0.0.1:" + std::to_string(23800 + getpid() % 300 * 2); }
-
-// The reference readers, or a skip (a failure under CI=true) when scripts/fetch_test_js has not run.
-#define ES_REQUIRE_JS()                                                                                  \
-  if (!fs::exists(test::source_dir() / "third_party/npm-test/node_modules/@mcap/core/package.json")) {   \
-    if (const char* ci = std::getenv("CI"); ci && std::string(ci) == "true") FAIL() << "run scripts/fetch_test_js"; \
-    GTEST_SKIP() << "the npm reference readers are missing (scripts/fetch_test_js)";                    \
-  }
-
-json read_mcap(const std::string& mode, const fs::path& file, const std::string& flags = "") {
-  const std::string cmd = "node " + (test::source_dir() / "tests/io/read_mcap.mjs").string() + " " + mode + " " +
-                          file.string() + " " + flags + " 2>&1";
-  std::FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 65536> buf{};
-  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
-  const int rc = pclose(p);
-  json j = json::parse(out, nullptr, false);
-  if (rc != 0 || !j.is_object()) return json{{"failed", out}};
-  return j;
-}
 
 Rig two_camera_rig() {
   Rig rig;

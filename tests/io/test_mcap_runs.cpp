@@ -17,6 +17,8 @@
 #include <sstream>
 #include <thread>
 
+#include "cli_process.hpp"
+#include "io/mcap_reference.hpp"
 #include "test_data.hpp"
 
 namespace edgescene::io {
@@ -24,56 +26,13 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using test::read_mcap;
+using test::spawn;
+using test::wait_for;
 
 fs::path tmp(const std::string& name) { return test::binary_dir() / ("test_io_runs_" + std::to_string(getpid()) + "_" + name); }
 // Below Linux's ephemeral port range, apart from test_net's.
 int port() { return 24400 + getpid() % 300 * 2; }
-
-#define ES_REQUIRE_JS()                                                                                  \
-  if (!fs::exists(test::source_dir() / "third_party/npm-test/node_modules/@mcap/core/package.json")) {   \
-    if (const char* ci = std::getenv("CI"); ci && std::string(ci) == "true") FAIL() << "run scripts/fetch_test_js"; \
-    GTEST_SKIP() << "the npm reference readers are missing (scripts/fetch_test_js)";                    \
-  }
-
-json read_mcap(const std::string& mode, const fs::path& file, const std::string& flags = "") {
-  const std::string cmd = "node " + (test::source_dir() / "tests/io/read_mcap.mjs").string() + " " + mode + " " +
-                          file.string() + " " + flags + " 2>&1";
-  std::FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 65536> buf{};
-  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
-  const int rc = pclose(p);
-  json j = json::parse(out, nullptr, false);
-  if (rc != 0 || !j.is_object()) return json{{"failed", out}};
-  return j;
-}
-
-pid_t spawn(const std::vector<std::string>& args, const fs::path& out) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const std::string bin = test::cli_binary().string();
-    std::vector<char*> argv{const_cast<char*>(bin.c_str())};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    freopen(out.c_str(), "w", stdout);
-    freopen("/dev/null", "w", stderr);
-    execv(bin.c_str(), argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int wait_for(pid_t pid, double timeout_s) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  int status = 0;
-  while (std::chrono::steady_clock::now() < end) {
-    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, &status, 0);
-  return -1;
-}
 
 TEST(McapRuns, DemoRecordingHoldsThePersonsTheMapAndEveryCamera) {
   ES_REQUIRE_JS();

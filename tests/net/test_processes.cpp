@@ -15,6 +15,7 @@
 #include "backend/map/snapshot.hpp"
 #include "net/recorder.hpp"
 #include "sensor/model_files.hpp"
+#include "cli_process.hpp"
 #include "test_data.hpp"
 
 namespace edgescene::net {
@@ -22,50 +23,10 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-// Starts `edgescene args…` with stdout to `out` (stderr discarded); returns its pid.
-pid_t spawn(const std::vector<std::string>& args, const fs::path& out) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const std::string bin = test::cli_binary().string();
-    std::vector<char*> argv{const_cast<char*>(bin.c_str())};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    freopen(out.c_str(), "w", stdout);
-    freopen("/dev/null", "w", stderr);
-    execv(bin.c_str(), argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-// Waits at most timeout_s for the process; kills it when it overstays. Exit code, or −1.
-int wait_for(pid_t pid, double timeout_s) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  int status = 0;
-  while (std::chrono::steady_clock::now() < end) {
-    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, &status, 0);
-  return -1;
-}
-
-json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return json::parse(s.str(), nullptr, false);
-}
-
-bool wait_for_file(const fs::path& f, int seconds) {
-  for (int i = 0; i < seconds * 20; ++i) {
-    if (fs::exists(f)) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return false;
-}
+using test::spawn;
+using test::wait_for;
+using test::read_json;
+using test::wait_for_file;
 
 fs::path tmp(const std::string& name) { return ::edgescene::test::binary_dir() / ("test_net_" + std::to_string(getpid()) + "_" + name); }
 // Below Linux's ephemeral port range (32768–60999), like test_transport.cpp's ports.

@@ -16,6 +16,7 @@
 #include "net/channel.hpp"
 #include "net/codec.hpp"
 #include "net/transport.hpp"
+#include "cli_process.hpp"
 #include "test_data.hpp"
 
 namespace edgescene::net {
@@ -23,40 +24,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-pid_t spawn(const std::vector<std::string>& args, const fs::path& out) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const std::string bin = test::cli_binary().string();
-    std::vector<char*> argv{const_cast<char*>(bin.c_str())};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    freopen(out.c_str(), "w", stdout);
-    freopen("/dev/null", "w", stderr);
-    execv(bin.c_str(), argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int wait_for(pid_t pid, double timeout_s) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  int status = 0;
-  while (std::chrono::steady_clock::now() < end) {
-    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, &status, 0);
-  return -1;
-}
-
-json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return json::parse(s.str(), nullptr, false);
-}
+using test::spawn;
+using test::wait_for;
+using test::read_json;
 
 fs::path tmp(const std::string& name) { return ::edgescene::test::binary_dir() / ("test_hostile_" + std::to_string(getpid()) + "_" + name); }
 std::string endpoint() { return "tcp://127.0.0.1:" + std::to_string(26200 + getpid() % 300 * 2); }
