@@ -19,7 +19,7 @@ struct MocapArgs {
   std::string calib, format = "auto", out, models, engine = "auto";
   std::vector<std::string> videos;
   long frames = 0;
-  bool overlays = false, json_out = false;
+  bool overlays = false, json_out = false, absolute_bone_priors = false;
 };
 
 void print_summary(const nlohmann::json& s, const std::string& out) {
@@ -55,6 +55,7 @@ void run(const MocapArgs& a) {
   o.max_frames = a.frames;
   o.out_dir = a.out;
   o.overlays = a.overlays;
+  o.backend.pose.tracker.body.absolute_bone_priors = a.absolute_bone_priors;
   o.progress = [](long done, long total) { progress("mocap", done, total); };
   o.warn = [](const std::string& w) { std::fprintf(stderr, "mocap: %s\n", w.c_str()); };
   nlohmann::json s = runtime::run_mocap(match.rig, match.videos, o);
@@ -81,6 +82,8 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--models", a->models, "Directory of the converted networks (default: third_party/models)");
   c->add_option("--engine", a->engine, "Inference backend: auto, onnxruntime or opencv")
       ->check(CLI::IsMember({"auto", "onnxruntime", "opencv"}));
+  c->add_flag("--absolute-bone-priors", a->absolute_bone_priors,
+              "Bone factors from the original's absolute adult priors instead of each track's own lengths (ablation)");
   c->add_flag("--json", a->json_out, "Print one JSON object with the summary on stdout");
   c->callback([a] { run(*a); });
 });

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "eval/metrics/reprojection.hpp"
+#include "io/poses3d_jsonl.hpp"
 #include "io/skeleton_overlay.hpp"
 #include "io/trc_writer.hpp"
 #include "io/video_reader.hpp"
@@ -54,16 +55,6 @@ struct CameraRun {
 struct Totals {
   double decode = 0, cnn = 0, sensor_other = 0, backend = 0, outputs = 0, wall = 0;
 };
-
-json persons_json(const std::vector<Person3D>& persons) {
-  json out = json::array();
-  for (const Person3D& p : persons) {
-    json joints = json::array();
-    for (const Joint3D& j : p.joints) joints.push_back(j.valid() ? json::array({j.pos.x(), j.pos.y(), j.pos.z()}) : json(nullptr));
-    out.push_back({{"id", p.id}, {"joints", joints}});
-  }
-  return out;
-}
 
 std::vector<std::string> joint_names() {
   std::vector<std::string> n;
@@ -211,7 +202,7 @@ class MocapRun {
       for (int j = 0; j < kNumJoints; ++j)
         if (p.joints[j].valid()) joints[j] = p.joints[j].pos;
     }
-    if (jsonl_) jsonl_ << json{{"frame", k}, {"stamp_ns", frames[0].stamp}, {"persons", persons_json(persons)}}.dump() << '\n';
+    if (jsonl_) jsonl_ << io::poses3d_line(k, frames[0].stamp, persons) << '\n';
     if (!o_.overlays || o_.out_dir.empty()) return;
     for (std::size_t c = 0; c < cams_.size(); ++c) {
       char name[96];

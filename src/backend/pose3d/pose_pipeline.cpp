@@ -79,7 +79,7 @@ PoseFrameResult PosePipeline::Impl::process(const FrameSet& frames) {
   // or a tall adult's measurements against the bone factors: measured on the Pose2Sim demo, the
   // adult's reprojection median 13.5 px with it, 9.8 px without (docs/pose.md "Body model").
   TriangulationOptions triangulation = options.triangulation;
-  if (!options.tracker.body.absolute_bone_priors) triangulation.limb_penalty = 0;
+  if (!options.tracker.body.absolute_bone_priors) triangulation.limb_check_scaled = true;
   std::vector<Person3D> persons = triangulate_all(hyps, views, rig, triangulation);
   result.timings.triangulate_ms = ms_since(t);
 

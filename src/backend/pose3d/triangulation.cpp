@@ -9,6 +9,17 @@ namespace edgescene::pose3d {
 
 namespace {
 
+// The person's size relative to the bone priors: the median ratio of its bones to them (1 when fewer
+// than three bones are seen), clamped to a child's and a tall adult's range.
+double body_scale(const std::array<Joint3D, kNumJoints>& J) {
+  std::vector<double> r;
+  for (const Bone& b : bone_priors())
+    if (J[b.a].valid() && J[b.b].valid() && b.length > 0) r.push_back((J[b.a].pos - J[b.b].pos).norm() / b.length);
+  if (r.size() < 3) return 1.0;
+  std::nth_element(r.begin(), r.begin() + static_cast<long>(r.size() / 2), r.end());
+  return std::clamp(r[r.size() / 2], 0.5, 1.5);
+}
+
 // Confidence-weighted DLT: each view adds two unit-normalised rows x·P3 − P1, y·P3 − P2 (times conf).
 // With the last coordinate fixed to 1 (inhomogeneous form, exact for finite points) the normal
 // equations are 3×3: a fraction of the cost of the SVD / 4×4 eigen solve, and the Gauss–Newton
@@ -226,15 +237,16 @@ Person3D triangulate_person(const Hypothesis& hyp, const std::vector<PreparedVie
     if (J[a].valid()) az += J[a].pos.z(), ++na;
   if (na && (az / na < o.ankle_z_min || az / na > o.ankle_z_max)) return person;
   // Bone-length violations inflate the child joint's covariance (docs/reference/original-system.md §4.1).
+  const double scale = o.limb_check_scaled ? body_scale(J) : 1.0;
   for (const Bone& b : bone_priors()) {
     if (!J[b.a].valid() || !J[b.b].valid()) continue;
     const double d = (J[b.a].pos - J[b.b].pos).norm();
-    const double s = o.limb_penalty * (d - b.length) / b.sigma;
+    const double s = o.limb_penalty * (d - scale * b.length) / (scale * b.sigma);
     J[b.b].cov.diagonal().array() += s * s;
   }
   if (J[kLShoulder].valid() && J[kRShoulder].valid()) {
     const double d = (J[kLShoulder].pos - J[kRShoulder].pos).norm();
-    const double s = o.limb_penalty * (d - o.shoulder_width) / o.shoulder_width_sigma;
+    const double s = o.limb_penalty * (d - scale * o.shoulder_width) / (scale * o.shoulder_width_sigma);
     J[kLShoulder].cov.diagonal().array() += s * s;
     J[kRShoulder].cov.diagonal().array() += s * s;
   }

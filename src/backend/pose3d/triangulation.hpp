@@ -33,6 +33,10 @@ struct TriangulationOptions {
   double merge_distance = 0.20;     ///< m: persons closer on average are merged (original)
   double limb_penalty = 0.075;      ///< m: covariance inflation scale for bone-length violations (original)
   double shoulder_width = 0.35, shoulder_width_sigma = 0.15;  ///< original's shoulder check
+  /// Compare the bones with the priors scaled to this person's own size (the median bone / prior ratio)
+  /// instead of the absolute adult priors: a bone inconsistent with the rest of the body is still a
+  /// violation, a child's or a tall adult's whole skeleton is not (the body model's setting).
+  bool limb_check_scaled = false;
 };
 
 /// Triangulated joint with the views that supported it.
