@@ -26,6 +26,17 @@ bool is_image_file(const fs::path& p) {
   return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".bmp" || e == ".ppm" || e == ".pgm";
 }
 
+std::vector<fs::path> sorted_images(const fs::path& dir) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_regular_file() && is_image_file(e.path())) files.push_back(e.path());
+  std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) {
+    const auto na = a.stem().string(), nb = b.stem().string();
+    return na.size() != nb.size() ? na.size() < nb.size() : na < nb;  // numeric stems in order
+  });
+  return files;
+}
+
 std::unique_ptr<FrameSource> open_frame_source(const std::vector<std::string>& inputs, const FrameSourceOptions& o) {
   if (inputs.empty()) throw std::runtime_error("no input given");
   const auto is_rgbd = [](const fs::path& p) { return eval::is_tum_rgbd(p) || fs::is_directory(p / "color"); };

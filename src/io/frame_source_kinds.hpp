@@ -1,6 +1,7 @@
 #pragma once
 // The concrete frame sources behind open_frame_source (one .cpp each).
 #include <filesystem>
+#include <vector>
 
 #include "io/frame_source.hpp"
 
@@ -20,5 +21,7 @@ std::unique_ptr<FrameSource> open_organised_cloud(const std::filesystem::path& p
 std::unique_ptr<FrameSource> open_live_capture(const std::string& input, const FrameSourceOptions& options);
 
 bool is_image_file(const std::filesystem::path& p);
+/// The image files of a folder, numeric stems in numeric order (shorter stems first, then by name).
+std::vector<std::filesystem::path> sorted_images(const std::filesystem::path& dir);
 
 }  // namespace edgescene::io

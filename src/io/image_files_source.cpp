@@ -10,17 +10,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<fs::path> sorted_images(const fs::path& dir) {
-  std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.is_regular_file() && is_image_file(e.path())) files.push_back(e.path());
-  std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) {
-    const auto na = a.stem().string(), nb = b.stem().string();
-    return na.size() != nb.size() ? na.size() < nb.size() : na < nb;  // numeric stems in order
-  });
-  return files;
-}
-
 class ImageFilesSource final : public FrameSource {
  public:
   ImageFilesSource(std::vector<fs::path> files, int max_frames) : files_(std::move(files)) {

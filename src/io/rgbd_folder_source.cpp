@@ -35,17 +35,6 @@ Eigen::Isometry3d sequence_calibration(const eval::RgbdSequence& seq, SourceCali
   return fc.align;
 }
 
-std::vector<fs::path> sorted_images(const fs::path& dir) {
-  std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.is_regular_file() && is_image_file(e.path())) files.push_back(e.path());
-  std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) {
-    const auto na = a.stem().string(), nb = b.stem().string();
-    return na.size() != nb.size() ? na.size() < nb.size() : na < nb;
-  });
-  return files;
-}
-
 class RgbdFolderSource final : public FrameSource {
  public:
   RgbdFolderSource(const fs::path& p, const FrameSourceOptions& o) {
