@@ -168,7 +168,9 @@ TEST(QuantisedRecords, ClosedLoopResultsStayWithinTheQuantisation) {
   EXPECT_LT(at(q.diffs, 0.5), 0.005);
   EXPECT_LE(q.unmatched, std::max(q.persons / 20, 2 * ctl.unmatched + q.persons / 50));
   EXPECT_LT(std::abs(q.mpjpe_b - q.mpjpe_a), std::max(0.001, 2 * std::abs(ctl.mpjpe_b - ctl.mpjpe_a) + 0.001));
-  EXPECT_LT(std::abs(q.mpjpe_b - q.mpjpe_a), 0.005);  // and never more than 5 mm
+  // And quantisation never costs more than 5 mm of accuracy. One-sided: the loop's own divergence
+  // (the control above) moves MPJPE by ≈ 6 mm either way in this scene (measured 88.7 → 82.5 mm).
+  EXPECT_LT(q.mpjpe_b - q.mpjpe_a, 0.005);
   EXPECT_NEAR(static_cast<double>(q.found_b), static_cast<double>(q.found_a), 0.01 * q.truth);
   EXPECT_LT(static_cast<double>(pose_bytes[2]), 0.55 * static_cast<double>(pose_bytes[1]));
 }
