@@ -112,6 +112,7 @@ target_compile_definitions(edgescene_viewer PRIVATE ASIO_STANDALONE _WEBSOCKETPP
 # websocketpp 0.8.2 (Debian 12) does not compile as C++20 (template-ids on constructors): its one TU is C++17.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/viewer/viewer_server.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17"
                             COMPILE_DEFINITIONS "EDGESCENE_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\"")
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/viewer/foxglove_server.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
 
 # io: inputs and outputs in other tools' formats: the sensors' frame sources (image files, videos, RGB-D
 # folders, organised clouds, live cameras and streams with reconnection), OpenSim TRC, overlay PNGs,

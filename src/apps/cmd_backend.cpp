@@ -1,4 +1,4 @@
-// `edgescene backend --rig R [--prior-map M] [--listen tcp://*:5555] [--viewer-port 8080 [--bind ADDR] [--viewer-token T]] [--snapshot DIR [--snapshot-period 10]]
+// `edgescene backend --rig R [--prior-map M] [--listen tcp://*:5555] [--viewer-port 8080 [--bind ADDR] [--viewer-token T]] [--foxglove-port P] [--snapshot DIR [--snapshot-period 10]]
 // [--stale-at-start 1] [--record FILE] [--mcap FILE] [--out FILE] [--poses-out FILE] [--duration S] [--curve-key FILE --authorised FILE…] [--json]`:
 // the central backend process. Sensors connect to --listen; feedback, persons and map go out on the
 // listen port + 1. Runs until SIGINT/SIGTERM or --duration; then prints its summary. With --snapshot
@@ -26,6 +26,7 @@ struct BackendArgs {
   std::string viewer_bind = "127.0.0.1", viewer_token;
   std::vector<std::string> authorised;
   int viewer_port = 8080;
+  int foxglove_port = -1;
   double duration = 0;
   double stale_at_start = net::kStaleAtStartLimitS;
   double snapshot_period = 10;  ///< s; a kill -9 loses at most this much of the map (0: only at exit)
@@ -70,6 +71,9 @@ void check_ports(const BackendArgs& a) {
   if (a.viewer_port < -1 || a.viewer_port > 65535)
     throw std::runtime_error("backend: --viewer-port " + std::to_string(a.viewer_port) +
                              ": must be 1..65535, 0 (any free port) or -1 (no viewer)");
+  if (a.foxglove_port < -1 || a.foxglove_port > 65535)
+    throw std::runtime_error("backend: --foxglove-port " + std::to_string(a.foxglove_port) +
+                             ": must be 1..65535, 0 (any free port) or -1 (none)");
 }
 
 void run(const BackendArgs& a) {
@@ -85,6 +89,7 @@ void run(const BackendArgs& a) {
   o.viewer_token = a.viewer_token;
   o.record = a.record;
   o.mcap = a.mcap;
+  o.foxglove_port = a.foxglove_port;
   if (a.snapshot_period_given && a.snapshot.empty())
     throw std::runtime_error("backend: --snapshot-period needs --snapshot DIR");
   if (!a.snapshot.empty()) {
@@ -115,6 +120,7 @@ void run(const BackendArgs& a) {
   backend.start();
   std::cerr << "backend: sensors connect to " << a.listen << ", outputs on " << net::next_port(a.listen) << '\n';
   if (backend.viewer_port() >= 0) std::cerr << "backend: viewer at " << backend.viewer_url() << '\n';
+  if (!backend.foxglove_url().empty()) std::cerr << "backend: Foxglove at " << backend.foxglove_url() << '\n';
   const auto t0 = std::chrono::steady_clock::now();
   auto save = [&] {
     if (a.snapshot.empty()) return;
@@ -170,6 +176,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->add_option("--viewer-port", a->viewer_port, "HTTP + WebSocket port of the viewer (0: any free port, -1: no viewer)");
   cmd->add_option("--bind,--viewer-bind", a->viewer_bind, kViewerBindHelp);
   cmd->add_option("--viewer-token", a->viewer_token, kViewerTokenHelp)->envname("EDGESCENE_VIEWER_TOKEN");
+  cmd->add_option("--foxglove-port", a->foxglove_port, kFoxglovePortHelp);
   cmd->add_option("--snapshot", a->snapshot,
                   "Folder of the map snapshot (map.esmap): written every --snapshot-period s and at exit; a restarted "
                   "backend resumes from it");

@@ -1,4 +1,4 @@
-// `edgescene demo [--duration S] [--cameras C] [--persons P] [--seed S] [--port P] [--viewer-port V [--bind ADDR] [--viewer-token T]] [--mcap F] [--json]`:
+// `edgescene demo [--duration S] [--cameras C] [--persons P] [--seed S] [--port P] [--viewer-port V [--bind ADDR] [--viewer-token T]] [--mcap F] [--foxglove-port P] [--json]`:
 // the main job on its embedded default — the sim layer's hall: 20 simulated smart edge sensors (4 RGB-D),
 // each running the real SensorNode on the virtual network's outputs, watching 8 people, the backend and the viewer, all talking ZeroMQ over TCP on loopback, in one process
 // (the sensors on one thread, the backend on another, the viewer's I/O on a third). Prints where to
@@ -24,6 +24,7 @@ struct DemoArgs {
   double duration = 0;
   int cameras = 20, persons = 8, port = 5555, viewer_port = 8080;
   std::string mcap;
+  int foxglove_port = -1;
   std::uint64_t seed = 1;
   std::string viewer_bind = "127.0.0.1", viewer_token;
   bool json_out = false;
@@ -43,6 +44,7 @@ void run(const DemoArgs& a) {
   bo.service.listen = "tcp://127.0.0.1:" + std::to_string(a.port);
   bo.viewer_port = a.viewer_port;
   bo.mcap = a.mcap;
+  bo.foxglove_port = a.foxglove_port;
   bo.viewer_bind = a.viewer_bind;
   bo.viewer_token = a.viewer_token;
   LiveBackend backend(world.rig, bo, &prior);
@@ -55,6 +57,7 @@ void run(const DemoArgs& a) {
   backend.start();
   if (backend.viewer_port() >= 0)
     std::cerr << "demo: open the viewer at " << backend.viewer_url() << '\n';
+  if (!backend.foxglove_url().empty()) std::cerr << "demo: Foxglove at " << backend.foxglove_url() << '\n';
   std::atomic<bool> stop{false};
   SimSensorRunOptions so;
   so.duration_s = 0;
@@ -126,6 +129,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->add_option("--bind,--viewer-bind", a->viewer_bind, kViewerBindHelp);
   cmd->add_option("--viewer-token", a->viewer_token, kViewerTokenHelp)->envname("EDGESCENE_VIEWER_TOKEN");
   cmd->add_option("--mcap", a->mcap, "Record the run as MCAP (ROS 2 messages; docs/interop.md)");
+  cmd->add_option("--foxglove-port", a->foxglove_port, kFoxglovePortHelp)->check(CLI::Range(-1, 65535));
   cmd->add_flag("--json", a->json_out, "Print one JSON object on stdout");
   cmd->callback([a] { run(*a); });
 });

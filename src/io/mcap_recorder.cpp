@@ -90,24 +90,29 @@ RosPointCloud2 semantic_point_cloud(const RosHeader& header, const std::vector<E
 }
 
 McapRecorder::McapRecorder(const std::filesystem::path& path, Rig rig, const McapRecorderOptions& options)
-    : rig_(std::move(rig)), options_(options), writer_(path, options.writer) {}
+    : rig_(std::move(rig)), options_(options) {
+  if (!path.empty()) writer_.emplace(path, options.writer);
+}
 
 McapRecorder::~McapRecorder() = default;  // the writer completes the file
 
-void McapRecorder::close() { writer_.close(); }
+void McapRecorder::close() {
+  if (writer_) writer_->close();
+}
 
 std::uint16_t McapRecorder::channel(const std::string& topic, const RosSchema& schema) {
   if (auto it = channels_.find(topic); it != channels_.end()) return it->second;
   auto s = schemas_.find(schema.name);
   if (s == schemas_.end()) {
     const auto* text = reinterpret_cast<const std::uint8_t*>(schema.text.data());
-    s = schemas_.emplace(schema.name, writer_.add_schema(schema.name, "ros2msg", {text, schema.text.size()})).first;
+    s = schemas_.emplace(schema.name, writer_->add_schema(schema.name, "ros2msg", {text, schema.text.size()})).first;
   }
-  return channels_[topic] = writer_.add_channel(s->second, topic, "cdr");
+  return channels_[topic] = writer_->add_channel(s->second, topic, "cdr");
 }
 
 void McapRecorder::write(const std::string& topic, const RosSchema& schema, Stamp stamp, const Bytes& data) {
-  writer_.write(channel(topic, schema), log_time(stamp), log_time(stamp), data);
+  if (writer_) writer_->write(channel(topic, schema), log_time(stamp), log_time(stamp), data);
+  for (Ros2Sink* sink : sinks_) sink->write(topic, schema, log_time(stamp), data);
   ++summary_.messages[topic];
 }
 

@@ -9,10 +9,13 @@
 //   /<camera>/keypoints       edgescene_msgs/msg/PoseView      each pose list as the sensor sent it
 // Log and publish times are the data's own stamps. /tf and camera_info are written at the first stamp
 // and again every tf_period_s of data time, so a reader that seeks anywhere finds them nearby.
+// Every encoded message also goes to the extra sinks (io/ros2_sink.hpp: the live Foxglove server); the
+// file is optional, so the same encoding serves a live-only run.
 // Not thread-safe and starts no thread: the caller serialises the calls.
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +26,7 @@
 #include "core/semantic_cloud.hpp"
 #include "io/mcap_writer.hpp"
 #include "io/ros2_messages.hpp"
+#include "io/ros2_sink.hpp"
 
 namespace edgescene::io {
 
@@ -55,8 +59,10 @@ RosPointCloud2 semantic_point_cloud(const RosHeader& header, const std::vector<E
 
 class McapRecorder {
  public:
-  /// Throws std::runtime_error when the file cannot be created.
+  /// Throws std::runtime_error when the file cannot be created. An empty path: no file, only the sinks.
   McapRecorder(const std::filesystem::path& path, Rig rig, const McapRecorderOptions& options = {});
+  /// Every message from now on also goes to `sink` (not owned; it must outlive this recorder).
+  void add_sink(Ros2Sink* sink) { sinks_.push_back(sink); }
   ~McapRecorder();
   void add_pose_view(const PoseView& view);
   void add_cloud(const SemanticCloud& cloud);
@@ -65,7 +71,7 @@ class McapRecorder {
   /// Completes the file (summary, footer). Idempotent.
   void close();
   const McapRecordSummary& summary() const { return summary_; }
-  std::uint64_t bytes_written() const { return writer_.bytes_written(); }
+  std::uint64_t bytes_written() const { return writer_ ? writer_->bytes_written() : 0; }
 
  private:
   std::uint16_t channel(const std::string& topic, const RosSchema& schema);
@@ -73,7 +79,8 @@ class McapRecorder {
   void maybe_write_rig(Stamp stamp);
   Rig rig_;
   McapRecorderOptions options_;
-  McapWriter writer_;
+  std::optional<McapWriter> writer_;  ///< none without a file
+  std::vector<Ros2Sink*> sinks_;
   std::map<std::string, std::uint16_t> schemas_, channels_;
   bool rig_written_ = false;
   Stamp last_rig_stamp_ = 0;

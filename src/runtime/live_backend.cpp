@@ -64,7 +64,15 @@ void LiveBackend::start() {
   std::shared_ptr<net::Recorder> recorder;
   if (!options_.record.empty()) recorder = std::make_shared<net::Recorder>(options_.record);
   started_ns_ = net::steady_ns();
-  if (!options_.mcap.empty()) mcap_ = std::make_shared<McapOutput>(options_.mcap, rig_);
+  if (options_.foxglove_port >= 0) {
+    viewer::FoxgloveOptions fo;
+    fo.port = options_.foxglove_port;
+    fo.bind = options_.viewer_bind;
+    fo.token = options_.viewer_token;
+    foxglove_ = std::make_unique<FoxgloveOutput>(fo);
+  }
+  if (!options_.mcap.empty() || foxglove_)
+    mcap_ = std::make_shared<McapOutput>(options_.mcap, rig_, McapOutputOptions{}, foxglove_.get());
   if (recorder || mcap_)
     service_->set_tap([recorder, mcap = mcap_, t0 = started_ns_](const net::Received& m) {
       if (recorder) recorder->write(net::steady_ns() - t0, m);
@@ -132,9 +140,14 @@ void LiveBackend::stop() {
   // Also when start() threw after the viewer started: its greeting reads this object's members.
   // ViewerServer::stop closes everything on the viewer's own thread and is idempotent.
   if (viewer_) viewer_->server.stop();
+  if (foxglove_) foxglove_->stop();
 }
 
 int LiveBackend::viewer_port() const { return viewer_ ? viewer_->server.port() : -1; }
+
+std::string LiveBackend::foxglove_url() const {
+  return foxglove_ ? runtime::foxglove_url(options_.viewer_bind, foxglove_->port(), options_.viewer_token) : "";
+}
 
 std::string LiveBackend::viewer_url() const {
   if (!viewer_) return "";
@@ -242,7 +255,8 @@ viewer::Status LiveBackend::status() const {
 nlohmann::json LiveBackend::summary() const {
   std::lock_guard lock(mutex_);
   nlohmann::json j = summary_;
-  if (mcap_ && !thread_.joinable()) j["mcap"] = mcap_->summary();
+  if (mcap_ && !options_.mcap.empty() && !thread_.joinable()) j["mcap"] = mcap_->summary();
+  if (foxglove_) j["foxglove"] = foxglove_->summary();
   return j;
 }
 

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "backend/backend_node.hpp"
+#include "runtime/foxglove_output.hpp"
 #include "runtime/mcap_output.hpp"
 #include "net/backend_service.hpp"
 #include "viewer/scene_json.hpp"
@@ -27,6 +28,9 @@ struct LiveBackendOptions {
   std::string viewer_token;               ///< viewer::ViewerOptions::token (`--viewer-token`)
   std::string record;          ///< file to record every incoming message to; empty = none
   std::string mcap;            ///< MCAP file of the outputs and sensor messages (runtime/mcap_output.hpp); empty = none
+  /// Live Foxglove WebSocket of the same channels (runtime/foxglove_output.hpp) on viewer_bind, with
+  /// viewer_token; −1: none; 0: any free port.
+  int foxglove_port = -1;
   /// CURVE on when service.sockets.curve is set: the keys admitted, each bound to the camera ids it may publish as.
   std::vector<net::AuthorisedKey> authorised_keys;
   double viewer_map_period_s = 3;  ///< full map to the viewer (≈ 2 MB of JSON for a furnished hall; display only)
@@ -51,6 +55,8 @@ class LiveBackend {
   /// Called on the backend thread with every fused frame set, after its feedback went out.
   void on_result(std::function<void(const pose3d::PoseFrameResult&)> f) { extra_result_ = std::move(f); }
   int viewer_port() const;
+  /// ws://HOST:PORT of the Foxglove server; empty without one.
+  std::string foxglove_url() const;
   /// Where to open the viewer: http://HOST:PORT/ (with ?token=T when one is set); empty without a viewer.
   std::string viewer_url() const;
   viewer::Status status() const;
@@ -70,6 +76,7 @@ class LiveBackend {
   struct Viewer;
   std::unique_ptr<Viewer> viewer_;
   std::function<void(const pose3d::PoseFrameResult&)> extra_result_;
+  std::unique_ptr<FoxgloveOutput> foxglove_;  ///< before mcap_: outlives the writer thread that feeds it
   std::shared_ptr<McapOutput> mcap_;
   std::thread thread_;
   std::atomic<bool> stop_{false};
@@ -91,6 +98,8 @@ class LiveBackend {
 /// The help texts of the viewer's access options (backend, demo): viewer::ViewerOptions::bind and token.
 inline constexpr const char* kViewerBindHelp =
     "Address the viewer listens on (default 127.0.0.1: this machine only); a non-loopback address needs --viewer-token";
+inline constexpr const char* kFoxglovePortHelp =
+    "Live Foxglove WebSocket (foxglove.websocket.v1) of the MCAP channels on --bind (0: any free port, -1: none; docs/interop.md)";
 inline constexpr const char* kViewerTokenHelp =
     "Token every viewer request must carry (open http://HOST:PORT/?token=T; or Authorization: Bearer T); "
     "A-Z a-z 0-9 - . _ ~";

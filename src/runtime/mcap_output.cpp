@@ -6,8 +6,10 @@
 
 namespace edgescene::runtime {
 
-McapOutput::McapOutput(const std::filesystem::path& path, Rig rig, const McapOutputOptions& options)
+McapOutput::McapOutput(const std::filesystem::path& path, Rig rig, const McapOutputOptions& options,
+                       io::Ros2Sink* live)
     : path_(path), options_(options), recorder_(path, std::move(rig), options.recorder) {
+  if (live) recorder_.add_sink(live);
   worker_ = std::thread([this] { run(); });
 }
 

@@ -2,7 +2,8 @@
 // `--mcap FILE` of the running system: an io::McapRecorder on its own writer thread, so encoding,
 // compression and the disk stay off the backend's loop. The hooks copy what they get (raw sensor
 // messages are decoded on the writer thread) and queue it; a full queue drops (counted) or, for
-// offline runs (block = true), waits.
+// offline runs (block = true), waits. The same thread feeds the live Foxglove server when one is given
+// (runtime/foxglove_output.hpp): one encoding for the file and the socket; without a file, only that.
 #include <condition_variable>
 #include <deque>
 #include <filesystem>
@@ -25,8 +26,10 @@ struct McapOutputOptions {
 
 class McapOutput {
  public:
-  /// Throws std::runtime_error when the file cannot be created.
-  McapOutput(const std::filesystem::path& path, Rig rig, const McapOutputOptions& options = {});
+  /// Throws std::runtime_error when the file cannot be created. An empty path: no file. `live` (not
+  /// owned, outlives this object) gets every encoded message as well.
+  McapOutput(const std::filesystem::path& path, Rig rig, const McapOutputOptions& options = {},
+             io::Ros2Sink* live = nullptr);
   ~McapOutput();  ///< close()
   /// A sensor message as it arrived (BackendService's tap): pose lists and clouds are recorded.
   void on_raw(const net::Received& message);

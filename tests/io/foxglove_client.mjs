@@ -1,0 +1,89 @@
+// Independent check of edgescene's live Foxglove server with the reference client (test-only;
+// scripts/fetch_test_js): starts `edgescene demo … --foxglove-port 0 --json`, reads the ws:// URL from
+// its stderr, connects with @foxglove/ws-protocol's FoxgloveClient over `ws`, subscribes to the topics
+// given, decodes the first messages of each with @foxglove/rosmsg2-serialization using the advertised
+// ros2msg schemas, waits for the demo to end and prints one JSON object (the demo's own JSON under "demo").
+//   node foxglove_client.mjs EDGESCENE_BINARY TOPICS(comma-separated) DEMO_ARGS…
+import { spawn } from "node:child_process";
+import { createRequire } from "node:module";
+import { fileURLToPath } from "node:url";
+import path from "node:path";
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const modules = process.env.ES_TEST_JS ?? path.join(here, "../../third_party/npm-test/node_modules");
+const require = createRequire(path.join(modules, "index.js"));
+const { FoxgloveClient } = require("@foxglove/ws-protocol");
+const WebSocket = require("ws");
+const { parse } = require("@foxglove/rosmsg");
+const { MessageReader } = require("@foxglove/rosmsg2-serialization");
+
+const [binary, topicList, ...demoArgs] = process.argv.slice(2);
+const topics = topicList.split(",");
+const kFirst = 3;  // messages decoded per topic
+const out = { server_info: null, advertised: {}, topics: {}, errors: [] };
+const demo = spawn(binary, ["demo", ...demoArgs], { stdio: ["ignore", "pipe", "pipe"] });
+let stdout = "", stderr = "", client = null;
+const guard = setTimeout(() => { out.errors.push("no exit within 90 s"); demo.kill("SIGKILL"); }, 90000);
+
+function summarise(topic, msg) {
+  if (Array.isArray(msg.markers)) {
+    const types = {};
+    for (const m of msg.markers) types[m.type] = (types[m.type] ?? 0) + 1;
+    const ids = msg.markers.filter((m) => m.type === 9).map((m) => m.text);
+    return { markers: msg.markers.length, types, ids, frame_id: msg.markers[0]?.header.frame_id ?? null };
+  }
+  if (msg.fields) {
+    return { width: msg.width, height: msg.height, point_step: msg.point_step, frame_id: msg.header.frame_id,
+             fields: msg.fields.map((f) => f.name), data_bytes: msg.data.length };
+  }
+  return { keys: Object.keys(msg) };
+}
+
+function connect(url) {
+  client = new FoxgloveClient({ ws: new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]) });
+  const readers = new Map();  // subscription id → { topic, reader }
+  client.on("error", (e) => out.errors.push(String(e?.message ?? e)));
+  client.on("serverInfo", (info) => { out.server_info = info; });
+  client.on("advertise", (channels) => {
+    for (const c of channels) {
+      if (out.advertised[c.topic]) out.errors.push(`advertised twice: ${c.topic}`);
+      out.advertised[c.topic] = { id: c.id, encoding: c.encoding, schemaName: c.schemaName, schemaEncoding: c.schemaEncoding };
+      if (!topics.includes(c.topic)) continue;
+      try {
+        const reader = new MessageReader(parse(c.schema, { ros2: true }));
+        readers.set(client.subscribe(c.id), { topic: c.topic, reader });
+      } catch (e) {
+        out.errors.push(`${c.topic}: schema: ${e.message}`);
+      }
+    }
+  });
+  client.on("message", ({ subscriptionId, timestamp, data }) => {
+    const s = readers.get(subscriptionId);
+    if (!s) return out.errors.push(`message for unknown subscription ${subscriptionId}`);
+    const t = (out.topics[s.topic] ??= { received: 0, decoded: [] });
+    t.received++;
+    if (t.decoded.length >= kFirst) return;
+    try {
+      const bytes = new Uint8Array(data.buffer, data.byteOffset, data.byteLength);
+      t.decoded.push({ log_time: timestamp.toString(), ...summarise(s.topic, s.reader.readMessage(bytes)) });
+    } catch (e) {
+      out.errors.push(`${s.topic}: decode: ${e.message}`);
+    }
+  });
+}
+
+demo.stdout.on("data", (d) => { stdout += d; });
+demo.stderr.on("data", (d) => {
+  stderr += d;
+  const m = !client && stderr.match(/Foxglove at (ws:\/\/\S+)/);
+  if (m) { out.url = m[1]; connect(m[1]); }
+});
+demo.on("exit", (code) => {
+  clearTimeout(guard);
+  out.demo_rc = code;
+  try { out.demo = JSON.parse(stdout); } catch { out.errors.push("demo stdout is not JSON"); out.demo_stderr = stderr.slice(-2000); }
+  if (!client) out.errors.push("the demo printed no Foxglove URL");
+  else client.close();
+  process.stdout.write(JSON.stringify(out) + "\n");
+  process.exit(0);
+});
