@@ -4,6 +4,9 @@
 // given, decodes the first messages of each with @foxglove/rosmsg2-serialization using the advertised
 // ros2msg schemas, waits for the demo to end and prints one JSON object (the demo's own JSON under "demo").
 //   node foxglove_client.mjs EDGESCENE_BINARY TOPICS(comma-separated) DEMO_ARGS…
+// TOPICS = "probe": the protocol's edges instead: an upgrade without the subprotocol (refused), a subscribe
+// to a channel never advertised (a status), and an unsubscribe (no message of the old subscription after
+// the first one of a subscription made after it: the server handles requests in order).
 import { spawn } from "node:child_process";
 import { createRequire } from "node:module";
 import { fileURLToPath } from "node:url";
@@ -37,6 +40,32 @@ function summarise(topic, msg) {
              fields: msg.fields.map((f) => f.name), data_bytes: msg.data.length };
   }
   return { keys: Object.keys(msg) };
+}
+
+function probe(url) {
+  const bare = new WebSocket(url);  // no subprotocol
+  bare.on("open", () => { out.bare = "open"; bare.close(); });
+  bare.on("unexpected-response", (_req, res) => { out.bare = res.statusCode; });
+  bare.on("error", () => { out.bare ??= "error"; });
+  client = new FoxgloveClient({ ws: new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]) });
+  const p = (out.probe = { statuses: [], old_received: 0, old_after_new: 0, new_received: 0 });
+  let oldId = null, newId = null;
+  client.on("error", (e) => out.errors.push(String(e?.message ?? e)));
+  client.on("status", (s) => p.statuses.push({ level: s.level, message: s.message }));
+  client.on("advertise", (channels) => {
+    for (const c of channels) if (c.topic === "/skeletons" && oldId === null) { p.channel = c.id; oldId = client.subscribe(c.id); }
+  });
+  client.on("message", ({ subscriptionId }) => {
+    if (subscriptionId === oldId) {
+      if (p.new_received > 0) p.old_after_new++;
+      if (++p.old_received === 5) {
+        client.subscribe(999999);  // never advertised
+        client.unsubscribe(oldId);
+        newId = client.subscribe(p.channel);
+      }
+    } else if (subscriptionId === newId) p.new_received++;
+    else out.errors.push(`message for unknown subscription ${subscriptionId}`);
+  });
 }
 
 function connect(url) {
@@ -76,7 +105,7 @@ demo.stdout.on("data", (d) => { stdout += d; });
 demo.stderr.on("data", (d) => {
   stderr += d;
   const m = !client && stderr.match(/Foxglove at (ws:\/\/\S+)/);
-  if (m) { out.url = m[1]; connect(m[1]); }
+  if (m) { out.url = m[1]; topics[0] === "probe" ? probe(m[1]) : connect(m[1]); }
 });
 demo.on("exit", (code) => {
   clearTimeout(guard);

@@ -164,5 +164,33 @@ TEST(FoxgloveLive, DemoDeliversDecodableSkeletonsAndMapToTheReferenceClient) {
   EXPECT_EQ(fox["port"].get<int>(), std::stoi(j["url"].get<std::string>().substr(15)));
 }
 
+// The protocol's edges: the subprotocol is required, a subscribe to an unknown channel gets an error
+// status (and is counted), an unsubscribe ends the old subscription's messages.
+TEST(FoxgloveLive, RefusesABareUpgradeAnswersABadSubscribeAndUnsubscribes) {
+  ES_REQUIRE_FOXGLOVE_JS();
+  const json j = run_client("probe", "--cameras 4 --persons 2 --duration 5 --foxglove-port 0 --viewer-port -1 --port " +
+                                         std::to_string(port() + 1) + " --json");
+  ASSERT_FALSE(j.contains("failed")) << j.dump();
+  EXPECT_TRUE(j["errors"].empty()) << j["errors"].dump();
+  EXPECT_EQ(j["bare"], 400) << "an upgrade without foxglove.websocket.v1";
+  const json& p = j["probe"];
+  ASSERT_GE(p["old_received"].get<long>(), 5) << j.dump().substr(0, 2000);
+  EXPECT_GT(p["new_received"].get<long>(), 0) << "the run ended before the new subscription got a message";
+  EXPECT_EQ(p["old_after_new"], 0);
+  ASSERT_EQ(p["statuses"].size(), 1u);
+  EXPECT_EQ(p["statuses"][0]["level"], 2);
+  EXPECT_EQ(j["demo"]["backend"]["foxglove"]["bad_requests"], 1);
+}
+
+TEST(FoxgloveLive, ANonLoopbackBindWithoutATokenIsRefused) {
+  const auto r = test::run_cli("demo --duration 1 --cameras 2 --persons 1 --viewer-port -1 --foxglove-port 0 --bind 0.0.0.0 --port " +
+                               std::to_string(port() + 2));
+  EXPECT_NE(r.rc, 0);
+  EXPECT_NE(r.err.find("not loopback"), std::string::npos) << r.err;
+  const auto bad = test::run_cli("demo --duration 1 --viewer-port -1 --foxglove-port 70000");
+  EXPECT_NE(bad.rc, 0);
+  EXPECT_NE(bad.err.find("--foxglove-port"), std::string::npos) << bad.err;
+}
+
 }  // namespace
 }  // namespace edgescene::io
