@@ -1,4 +1,4 @@
-// `edgescene mocap --calib FILE --videos DIR|FILE... [--out DIR] [--frames N] [--overlays] [--json]`:
+// `edgescene mocap --calib FILE --videos DIR|FILE... [--out DIR] [--frames N] [--overlays] [--mcap F] [--foxglove-port P [--bind ADDR]] [--json]`:
 // the full system (one SensorNode per camera, BackendNode, feedback) offline on synchronised
 // recordings of calibrated cameras; fused 3D skeletons as poses3d.jsonl and one OpenSim TRC per track
 // (runtime/mocap_runner.hpp, docs/cameras.md).
@@ -9,6 +9,9 @@
 #include "apps/models_dir.hpp"
 #include "apps/output.hpp"
 #include "core/rig_io.hpp"
+#include "runtime/foxglove_output.hpp"
+#include "runtime/live_backend.hpp"
+#include "runtime/mcap_output.hpp"
 #include "runtime/mocap_runner.hpp"
 #include "runtime/video_matching.hpp"
 
@@ -16,7 +19,8 @@ namespace edgescene::apps {
 namespace {
 
 struct MocapArgs {
-  std::string calib, format = "auto", out, models, engine = "auto";
+  std::string calib, format = "auto", out, models, engine = "auto", mcap, bind = "127.0.0.1", token;
+  int foxglove_port = -1;
   std::vector<std::string> videos;
   long frames = 0;
   bool overlays = false, json_out = false;
@@ -57,7 +61,31 @@ void run(const MocapArgs& a) {
   o.overlays = a.overlays;
   o.progress = [](long done, long total) { progress("mocap", done, total); };
   o.warn = [](const std::string& w) { std::fprintf(stderr, "mocap: %s\n", w.c_str()); };
+  // MCAP and the live Foxglove server share one encoder on the MCAP output's thread; offline, it waits
+  // rather than drops (block), so the file holds every frame set.
+  std::unique_ptr<runtime::FoxgloveOutput> foxglove;
+  if (a.foxglove_port >= 0) {
+    viewer::FoxgloveOptions fo;
+    fo.port = a.foxglove_port;
+    fo.bind = a.bind;
+    fo.token = a.token;
+    foxglove = std::make_unique<runtime::FoxgloveOutput>(fo);
+    std::fprintf(stderr, "mocap: Foxglove at %s\n", runtime::foxglove_url(a.bind, foxglove->port(), a.token).c_str());
+  }
+  std::unique_ptr<runtime::McapOutput> mcap;
+  if (!a.mcap.empty() || foxglove) {
+    runtime::McapOutputOptions mo;
+    mo.block = true;
+    mcap = std::make_unique<runtime::McapOutput>(a.mcap, match.rig, mo, foxglove.get());
+    o.on_view = [&](const PoseView& v) { mcap->on_view(v); };
+    o.on_result = [&](const pose3d::PoseFrameResult& r) { mcap->on_result(r); };
+  }
   nlohmann::json s = runtime::run_mocap(match.rig, match.videos, o);
+  if (mcap) {
+    mcap->close();
+    if (!a.mcap.empty()) s["mcap"] = mcap->summary();
+  }
+  if (foxglove) s["foxglove"] = foxglove->summary();
   s["calibration"] = a.calib;
   s["warnings"] = match.warnings;
   if (a.json_out) return print_json(s);
@@ -81,6 +109,10 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--models", a->models, "Directory of the converted networks (default: third_party/models)");
   c->add_option("--engine", a->engine, "Inference backend: auto, onnxruntime or opencv")
       ->check(CLI::IsMember({"auto", "onnxruntime", "opencv"}));
+  c->add_option("--mcap", a->mcap, "Record the sensors' pose lists and the fused skeletons as MCAP (ROS 2 messages; docs/interop.md)");
+  c->add_option("--foxglove-port", a->foxglove_port, runtime::kFoxglovePortHelp)->check(CLI::Range(-1, 65535));
+  c->add_option("--bind", a->bind, "Address the Foxglove server listens on (default 127.0.0.1; non-loopback needs --viewer-token)");
+  c->add_option("--viewer-token", a->token, runtime::kViewerTokenHelp)->envname("EDGESCENE_VIEWER_TOKEN");
   c->add_flag("--json", a->json_out, "Print one JSON object with the summary on stdout");
   c->callback([a] { run(*a); });
 });

@@ -74,6 +74,10 @@ void McapOutput::on_raw(const net::Received& message) {
   });
 }
 
+void McapOutput::on_view(const PoseView& view) {
+  post([v = view](io::McapRecorder& r) { r.add_pose_view(v); });
+}
+
 void McapOutput::on_result(const pose3d::PoseFrameResult& result) {
   auto copy = std::make_shared<pose3d::PoseFrameResult>();
   copy->stamp = result.stamp;

@@ -33,6 +33,8 @@ class McapOutput {
   ~McapOutput();  ///< close()
   /// A sensor message as it arrived (BackendService's tap): pose lists and clouds are recorded.
   void on_raw(const net::Received& message);
+  /// A pose list produced in this process (mocap: no network message to decode).
+  void on_view(const PoseView& view);
   void on_result(const pose3d::PoseFrameResult& result);
   void on_map(const map::MapUpdate& update);
   /// Writes what is queued and completes the file. Idempotent.

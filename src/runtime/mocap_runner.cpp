@@ -184,6 +184,7 @@ class MocapRun {
       tot_.cnn += cnn_ms;
       tot_.sensor_other += std::max(0.0, sensor_ms - cnn_ms);
       views[c] = std::move(out.poses);
+      if (o_.on_view) o_.on_view(views[c]);
       t0 = clock_type::now();
       if (auto r = backend_.push(views[c])) result = std::move(r);
       tot_.backend += ms_since(t0);
@@ -193,6 +194,7 @@ class MocapRun {
       for (std::size_t c = 0; c < cams_.size() && c < result->feedback.size(); ++c) cams_[c].pending = result->feedback[c];
       tot_.backend += backend_.refresh_occlusion();
       persons = result->fused.persons;
+      if (o_.on_result) o_.on_result(*result);
     } else {
       ++frames_without_result_;
     }

@@ -29,6 +29,9 @@ struct MocapOptions {
   BackendNodeOptions backend;        ///< defaults: the live backend's
   /// Called after each frame set (frames done, frames expected or 0 when unknown).
   std::function<void(long, long)> progress;
+  /// Each view as its sensor produced it, and each fused frame set (`--mcap`, `--foxglove-port`).
+  std::function<void(const PoseView&)> on_view;
+  std::function<void(const pose3d::PoseFrameResult&)> on_result;
   /// One line per notice (order fallback, shortest video, cameras without video).
   std::function<void(const std::string&)> warn;
 };
