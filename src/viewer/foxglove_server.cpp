@@ -175,6 +175,8 @@ struct FoxgloveServer::Impl {
     websocketpp::lib::error_code ec;
     server.stop_listening(ec);
     for (const auto& [h, st] : states) server.close(h, websocketpp::close::status::going_away, "bye", ec);
+    states.clear();  // the close handlers may not run once the loop stops
+    clients = 0;
     server.stop();
   }
 };

@@ -79,6 +79,7 @@ TEST(FoxgloveServer, AClientThatStopsReadingLosesMessagesAndNeverBlocksPublish) 
   EXPECT_LT(j["sent"].get<long>(), n / 4) << "the bound held: " << j.dump();
   EXPECT_GE(j["sent"].get<long>() + dropped, n) << j.dump();
   EXPECT_EQ(j["bad_requests"], 0);
+  EXPECT_EQ(j["clients"], 0) << "stop() closed it";
   RecordProperty("summary", j.dump());
   close(s);
 }
