@@ -6,8 +6,10 @@
 
 namespace edgescene::runtime {
 
-McapOutput::McapOutput(const std::filesystem::path& path, Rig rig, const McapOutputOptions& options)
+McapOutput::McapOutput(const std::filesystem::path& path, Rig rig, const McapOutputOptions& options,
+                       io::Ros2Sink* live)
     : path_(path), options_(options), recorder_(path, std::move(rig), options.recorder) {
+  if (live) recorder_.add_sink(live);
   worker_ = std::thread([this] { run(); });
 }
 
@@ -70,6 +72,10 @@ void McapOutput::on_raw(const net::Received& message) {
     if (const auto* v = std::get_if<PoseView>(&decoded->body)) r.add_pose_view(*v);
     else if (const auto* c = std::get_if<SemanticCloud>(&decoded->body)) r.add_cloud(*c);
   });
+}
+
+void McapOutput::on_view(const PoseView& view) {
+  post([v = view](io::McapRecorder& r) { r.add_pose_view(v); });
 }
 
 void McapOutput::on_result(const pose3d::PoseFrameResult& result) {
