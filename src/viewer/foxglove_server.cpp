@@ -1,5 +1,6 @@
 #include "viewer/foxglove_server.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstring>
@@ -63,12 +64,20 @@ struct FoxgloveServer::Impl {
     send_text(h, {{"op", "status"}, {"level", level}, {"message", message}});
   }
 
-  // The upgrade: the token when one is set (else a Host naming this server), and the subprotocol. No
-  // Origin rule: Foxglove's web app connects from its own origin by design.
+  // A browser page may connect only from this server's own origin or Foxglove's web app (which connects
+  // from its own origin by design); clients without an Origin are not browsers.
+  bool origin_allowed(const std::string& origin, const std::string& host) const {
+    if (origin.empty() || access.origin_ok(origin, host)) return true;
+    return std::find(options.allowed_origins.begin(), options.allowed_origins.end(), origin) != options.allowed_origins.end();
+  }
+
+  // The upgrade: the token when one is set (else a Host naming this server and an allowed Origin), and
+  // the subprotocol.
   bool on_validate(Hdl h) {
     auto con = server.get_con_from_hdl(h);
+    const std::string host = con->get_request_header("Host");
     const bool ok = access.token.empty()
-                        ? access.host_ok(con->get_request_header("Host"))
+                        ? access.host_ok(host) && origin_allowed(con->get_request_header("Origin"), host)
                         : access.token_ok(con->get_resource(), con->get_request_header("Authorization"), "");
     if (!ok) {
       con->set_status(access.token.empty() ? websocketpp::http::status_code::forbidden

@@ -23,6 +23,10 @@ struct FoxgloveOptions {
   /// a non-loopback bind without one (the viewer's rule, viewer/request_guard.hpp).
   std::string token;
   std::string name = "edgescene";  ///< serverInfo's name
+  /// Browser origins admitted besides this server's own pages (a missing Origin, i.e. a non-browser
+  /// client, is always admitted): Foxglove's web app. Another page in a browser on this machine is
+  /// refused unless the token is set and given.
+  std::vector<std::string> allowed_origins = {"https://app.foxglove.dev", "https://studio.foxglove.dev"};
   std::size_t max_buffered_bytes = 8u << 20;  ///< per client: ≈ 2 s of a 20-sensor run's channels
   std::size_t max_pending = 4096;  ///< publish() posts not yet run by the I/O thread
 };

@@ -19,7 +19,7 @@ namespace {
 
 // A loopback TCP connection with a small receive buffer, upgraded to foxglove.websocket.v1; the response
 // headers read, nothing after them. −1 when refused.
-int upgraded_socket(int port, std::string& response) {
+int upgraded_socket(int port, std::string& response, const std::string& extra_headers = "") {
   const int s = socket(AF_INET, SOCK_STREAM, 0);
   const int small = 4096;
   setsockopt(s, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
@@ -30,7 +30,7 @@ int upgraded_socket(int port, std::string& response) {
   if (connect(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) return close(s), -1;
   const std::string req = "GET / HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) +
                           "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
-                          "Sec-WebSocket-Version: 13\r\nSec-WebSocket-Protocol: foxglove.websocket.v1\r\n\r\n";
+                          "Sec-WebSocket-Version: 13\r\nSec-WebSocket-Protocol: foxglove.websocket.v1\r\n" + extra_headers + "\r\n";
   send(s, req.data(), req.size(), MSG_NOSIGNAL);
   char c;
   while (response.find("\r\n\r\n") == std::string::npos && recv(s, &c, 1, 0) == 1) response += c;
@@ -95,6 +95,25 @@ TEST(FoxgloveServer, RefusesANonLoopbackBindWithoutATokenAndABadPort) {
   o.port = 0;
   o.bind = "localhost";  // names are not resolved
   EXPECT_THROW(FoxgloveServer(o).start(), std::runtime_error);
+}
+
+TEST(FoxgloveServer, BrowserPagesOnlyFromItsOwnOriginOrFoxglovesApp) {
+  FoxgloveOptions o;
+  o.port = 0;
+  FoxgloveServer server(o);
+  server.start();
+  const auto status_of = [&](const std::string& headers) {
+    std::string response;
+    const int s = upgraded_socket(server.port(), response, headers);
+    if (s >= 0) close(s);
+    return response.substr(0, response.find("\r\n"));
+  };
+  EXPECT_NE(status_of("").find(" 101 "), std::string::npos) << "no Origin: not a browser";
+  EXPECT_NE(status_of("Origin: https://app.foxglove.dev\r\n").find(" 101 "), std::string::npos);
+  EXPECT_NE(status_of("Origin: http://127.0.0.1:" + std::to_string(server.port()) + "\r\n").find(" 101 "), std::string::npos);
+  EXPECT_NE(status_of("Origin: https://evil.example\r\n").find(" 403 "), std::string::npos);
+  EXPECT_NE(status_of("Origin: https://app.foxglove.dev.evil.example\r\n").find(" 403 "), std::string::npos);
+  server.stop();
 }
 
 }  // namespace
