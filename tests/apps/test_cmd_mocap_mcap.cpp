@@ -56,19 +56,7 @@ TEST(CmdMocapMcap, TheFileHoldsTheSensorsPoseListsAndTheJsonlSkeletons) {
   long joints = 0;
   for (const json& m : sk) {
     ASSERT_TRUE(lines.count(m["log_time"])) << m["log_time"];
-    const json& line = lines[m["log_time"]];
-    ASSERT_EQ(m["joints"].size(), line["persons"].size());
-    for (const json& p : line["persons"]) {
-      const json& got = m["joints"][std::to_string(p["id"].get<int>())];
-      std::size_t k = 0;
-      for (const json& want : p["joints"]) {
-        if (want.is_null()) continue;
-        ASSERT_LT(k, got.size());
-        for (int c = 0; c < 3; ++c) EXPECT_DOUBLE_EQ(got[k][c].get<double>(), want[c].get<double>());
-        ++k, ++joints;
-      }
-      EXPECT_EQ(k, got.size());
-    }
+    ::edgescene::test::expect_skeleton_joints_equal(m["joints"], lines[m["log_time"]]["persons"], &joints);
   }
   EXPECT_GT(joints, 0);
   fs::remove_all(dir);

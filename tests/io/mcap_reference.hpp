@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -24,6 +25,23 @@ inline nlohmann::json read_mcap(const std::string& mode, const std::filesystem::
   nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
   if (rc != 0 || !j.is_object()) return nlohmann::json{{"failed", out}};
   return j;
+}
+
+/// Expects a decoded /skeletons message's joints (read_mcap.mjs: track id → [[x,y,z]…] of the valid
+/// joints) to equal a poses3d line's persons exactly; adds the joints compared to *joints.
+inline void expect_skeleton_joints_equal(const nlohmann::json& joints_by_id, const nlohmann::json& persons, long* joints) {
+  ASSERT_EQ(joints_by_id.size(), persons.size());
+  for (const nlohmann::json& p : persons) {
+    const nlohmann::json& got = joints_by_id[std::to_string(p["id"].get<int>())];
+    std::size_t k = 0;
+    for (const nlohmann::json& want : p["joints"]) {
+      if (want.is_null()) continue;
+      ASSERT_LT(k, got.size());
+      for (int c = 0; c < 3; ++c) EXPECT_DOUBLE_EQ(got[k][c].get<double>(), want[c].get<double>());
+      ++k, ++*joints;
+    }
+    EXPECT_EQ(k, got.size());
+  }
 }
 
 }  // namespace edgescene::test

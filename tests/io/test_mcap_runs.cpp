@@ -95,18 +95,8 @@ TEST(McapRuns, ExportOfARecordingHasTheReplaysSkeletons) {
   long joints = 0;
   for (std::size_t i = 0; i < lines.size(); ++i) {
     EXPECT_EQ(sk[i]["log_time"], std::to_string(lines[i]["stamp"].get<std::int64_t>())) << i;
-    ASSERT_EQ(sk[i]["joints"].size(), lines[i]["persons"].size()) << i;
-    for (const json& p : lines[i]["persons"]) {
-      const json& got = sk[i]["joints"][std::to_string(p["id"].get<int>())];
-      std::size_t k = 0;
-      for (const json& want : p["joints"]) {
-        if (want.is_null()) continue;
-        ASSERT_LT(k, got.size());
-        for (int c = 0; c < 3; ++c) EXPECT_DOUBLE_EQ(got[k][c].get<double>(), want[c].get<double>());
-        ++k, ++joints;
-      }
-      EXPECT_EQ(k, got.size());
-    }
+    SCOPED_TRACE(i);
+    test::expect_skeleton_joints_equal(sk[i]["joints"], lines[i]["persons"], &joints);
   }
   EXPECT_GT(joints, 0);
   for (const auto& p : {rec, replay, f, be, se}) fs::remove(p);
