@@ -40,20 +40,35 @@ VideoReader::~VideoReader() = default;
 VideoReader::VideoReader(VideoReader&&) noexcept = default;
 VideoReader& VideoReader::operator=(VideoReader&&) noexcept = default;
 
+namespace {
+
+// The decoder's presentation time of the frame just read; the nominal index / fps when the container
+// gives none or it does not advance (some streams report 0 throughout). Strictly increasing.
+Stamp next_stamp(cv::VideoCapture& cap, long index, double fps, Stamp& last_stamp) {
+  const double msec = cap.get(cv::CAP_PROP_POS_MSEC);
+  Stamp stamp = from_seconds(static_cast<double>(index) / fps);
+  if (std::isfinite(msec) && msec >= 0 && (index == 0 || from_seconds(msec * 1e-3) > last_stamp))
+    stamp = from_seconds(msec * 1e-3);
+  return last_stamp = std::max(stamp, last_stamp + 1);
+}
+
+}  // namespace
+
 bool VideoReader::read(VideoFrame& frame) {
   Impl& s = *impl_;
   if (!s.cap.read(s.bgr) || s.bgr.empty() || s.bgr.type() != CV_8UC3) return false;
   frame.index = s.read++;
-  // The decoder's presentation time of this frame; the nominal index / fps when the container gives
-  // none or it does not advance (some streams report 0 throughout).
-  const double msec = s.cap.get(cv::CAP_PROP_POS_MSEC);
-  Stamp stamp = from_seconds(static_cast<double>(frame.index) / s.fps);
-  if (std::isfinite(msec) && msec >= 0 && (frame.index == 0 || from_seconds(msec * 1e-3) > s.last_stamp))
-    stamp = from_seconds(msec * 1e-3);
-  frame.stamp = s.last_stamp = std::max(stamp, s.last_stamp + 1);
+  frame.stamp = next_stamp(s.cap, frame.index, s.fps, s.last_stamp);
   frame.rgb = ImageU8(s.bgr.cols, s.bgr.rows, 3);
   cv::Mat view(s.bgr.rows, s.bgr.cols, CV_8UC3, frame.rgb.data.data());
   cv::cvtColor(s.bgr, view, cv::COLOR_BGR2RGB);
+  return true;
+}
+
+bool VideoReader::skip() {
+  Impl& s = *impl_;
+  if (!s.cap.grab()) return false;
+  next_stamp(s.cap, s.read++, s.fps, s.last_stamp);
   return true;
 }
 

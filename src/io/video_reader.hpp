@@ -27,6 +27,8 @@ class VideoReader {
 
   /// The next frame; false at the end of the video or when a frame cannot be decoded.
   bool read(VideoFrame& frame);
+  /// Steps over the next frame without converting it; false at the end of the video.
+  bool skip();
 
   int width() const;
   int height() const;

@@ -109,11 +109,13 @@ TEST(DistributedPlayback, FourRecordedSensorsAndABackendTrackBothParticipants) {
     ASSERT_TRUE(r.is_object()) << outs[k];
     EXPECT_EQ(r["frames"].get<long>(), n);
     EXPECT_EQ(r["network"]["poses_sent"].get<long>(), n);
-    // Stamps: start + i / (60 · speed), exactly, for every sensor alike, however late it ran.
+    // Stamps: start + frame time / speed for every sensor alike, however late it ran. The frame time is
+    // the container's presentation time (OpenCV reports it in ms, as a double): within 1 µs of i / 60.
     const auto& p = r["poses"];
     ASSERT_EQ(p.size(), std::size_t(n));
     for (std::size_t i = 0; i < p.size(); ++i)
-      EXPECT_EQ(p[i]["stamp"].get<Stamp>(), start + from_seconds(double(i) / 60 / speed_factor)) << outs[k] << " frame " << i;
+      EXPECT_NEAR(double(p[i]["stamp"].get<Stamp>() - (start + from_seconds(double(i) / 60 / speed_factor))), 0.0, 1e3)
+          << outs[k] << " frame " << i;
     late += r["playback"]["late_frames"].get<long>();
     std::printf("%s: late frames %ld, max lag %.2f s\n", outs[k].filename().c_str(), r["playback"]["late_frames"].get<long>(),
                 r["playback"]["max_lag_s"].get<double>());
