@@ -61,31 +61,43 @@ target_link_libraries(edgescene_eval PUBLIC edgescene_core PRIVATE nlohmann_json
 find_package(PNG REQUIRED)
 target_link_libraries(edgescene_eval PRIVATE PNG::PNG)
 
+# bench: benchmark-only code (the `bench map` / `bench cloud` measurements, the traversal floor, the
+# hash-table bench, the OctoMap and PCL baselines). Only apps links it, so only it links the baselines.
+edgescene_layer(edgescene_bench bench)
+target_link_libraries(edgescene_bench PUBLIC edgescene_backend edgescene_sensor edgescene_sim edgescene_eval edgescene_core
+                      PRIVATE absl::flat_hash_map nlohmann_json::nlohmann_json)
+# OctoMap: the `bench map` baseline (bench/octomap_baseline.cpp).
+find_package(octomap REQUIRED)
+target_include_directories(edgescene_bench SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(edgescene_bench PRIVATE ${OCTOMAP_LIBRARIES})
+# tsl::robin_map (Debian robin-map-dev, header-only): one of the tables of the hash-table bench; skipped when absent.
+find_package(tsl-robin-map QUIET)
+if(tsl-robin-map_FOUND)
+  target_link_libraries(edgescene_bench PRIVATE tsl::robin_map)
+  set_property(SOURCE ${CMAKE_SOURCE_DIR}/src/bench/hash_table_bench.cpp APPEND PROPERTY COMPILE_DEFINITIONS EDGESCENE_HAVE_ROBIN_MAP)
+endif()
+# PCL: optional, only the `bench cloud` baseline (bench/pcl_baseline.cpp). EDGESCENE_WITH_PCL=1 scripts/setup installs it.
+find_package(PCL 1.10 QUIET COMPONENTS common filters kdtree search)
+if(PCL_FOUND)
+  set_property(SOURCE ${CMAKE_SOURCE_DIR}/src/bench/pcl_baseline.cpp APPEND PROPERTY COMPILE_DEFINITIONS EDGESCENE_HAVE_PCL)
+  target_include_directories(edgescene_bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(edgescene_bench PRIVATE ${PCL_LIBRARIES})
+  message(STATUS "PCL ${PCL_VERSION}: bench cloud compares against VoxelGrid + StatisticalOutlierRemoval")
+else()
+  message(STATUS "PCL not found: bench cloud runs without the PCL baseline")
+endif()
+
 # apps: the one CLI. Subcommands live in src/apps/cmd_*.cpp and register themselves in main.cpp.
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/apps/*.cpp)
 add_executable(edgescene ${app_srcs})
 target_include_directories(edgescene PRIVATE ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(edgescene PRIVATE edgescene_runtime edgescene_io edgescene_net edgescene_viewer edgescene_backend edgescene_sensor edgescene_sim edgescene_eval edgescene_core CLI11::CLI11
+target_link_libraries(edgescene PRIVATE edgescene_bench edgescene_runtime edgescene_io edgescene_net edgescene_viewer edgescene_backend edgescene_sensor edgescene_sim edgescene_eval edgescene_core CLI11::CLI11
                       nlohmann_json::nlohmann_json Threads::Threads)
 # OpenCV image/video I/O and drawing: `edgescene sensor` (apps/cmd_sensor.cpp).
 target_link_libraries(edgescene PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
 # Only models_dir.cpp knows the source tree, so the other apps files compile the same in any checkout (ccache).
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/apps/models_dir.cpp PROPERTIES COMPILE_DEFINITIONS
                             "EDGESCENE_DEFAULT_MODELS=\"${CMAKE_SOURCE_DIR}/third_party/models\"")
-# OctoMap: only the `bench map` baseline uses it (apps/cmd_bench_map.cpp).
-find_package(octomap REQUIRED)
-target_include_directories(edgescene SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
-target_link_libraries(edgescene PRIVATE ${OCTOMAP_LIBRARIES})
-# PCL: optional, only the `bench cloud` baseline (apps/cmd_bench_cloud.cpp). EDGESCENE_WITH_PCL=1 scripts/setup installs it.
-find_package(PCL 1.10 QUIET COMPONENTS common filters kdtree search)
-if(PCL_FOUND)
-  set_property(SOURCE ${CMAKE_SOURCE_DIR}/src/apps/cmd_bench_cloud.cpp APPEND PROPERTY COMPILE_DEFINITIONS EDGESCENE_HAVE_PCL)
-  target_include_directories(edgescene SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-  target_link_libraries(edgescene PRIVATE ${PCL_LIBRARIES})
-  message(STATUS "PCL ${PCL_VERSION}: bench cloud compares against VoxelGrid + StatisticalOutlierRemoval")
-else()
-  message(STATUS "PCL not found: bench cloud runs without the PCL baseline")
-endif()
 
 # net: FlatBuffers schemas + codec (always verified), ZeroMQ transport (optional CURVE), recorder, and
 # the network adapters of the backend and the sensors. Generated headers stay inside src/net/*.cpp.

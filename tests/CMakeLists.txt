@@ -23,6 +23,8 @@ edgescene_test(test_sensor sensor edgescene_sensor edgescene_sim edgescene_eval 
                opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json)
 edgescene_test(test_sim sim edgescene_sim edgescene_sensor edgescene_backend edgescene_eval edgescene_core)
 edgescene_test(test_eval eval edgescene_eval edgescene_core)
+# bench: the benchmark-only code (traversal floor, hash-table bench, OctoMap / PCL baselines, the bench runs).
+edgescene_test(test_bench bench edgescene_bench edgescene_core nlohmann_json::nlohmann_json)
 edgescene_test(test_apps apps edgescene_eval edgescene_core nlohmann_json::nlohmann_json)
 add_dependencies(test_apps edgescene)
 edgescene_test(test_net net edgescene_net edgescene_sim edgescene_backend edgescene_core)

@@ -9,7 +9,6 @@
 
 #include "backend/map/class_fusion.hpp"
 #include "backend/map/float_vectors.hpp"
-#include "backend/map/ray_traversal.hpp"
 
 namespace edgescene::map {
 
@@ -446,22 +445,6 @@ FreeSpaceComparison compare_free_space(const VoxelMap& map, const Eigen::Vector3
   FreeSpaceComparison c{a.size(), b.size(), missed.size(), extra.size(), 0};
   for (VoxelKey k : missed) c.missed_stored += map.find_key(k) != VoxelMap::kNoSlot;
   return c;
-}
-
-std::size_t traverse_floor(const Eigen::Vector3d& origin_world, double resolution,
-                           const std::vector<VoxelIndex>& endpoints, std::uint64_t* checksum) {
-  const Eigen::Vector3d origin = origin_world / resolution;
-  std::size_t visits = 0;
-  std::uint64_t h = 0;
-  for (const VoxelIndex& e : endpoints) {
-    visits += traverse_voxels(origin, e, [&](std::int32_t x, std::int32_t y, std::int32_t z) {
-      h += static_cast<std::uint64_t>(x) * 73856093u ^ static_cast<std::uint64_t>(y) * 19349663u ^
-           static_cast<std::uint64_t>(z) * 83492791u;
-      return true;
-    });
-  }
-  if (checksum) *checksum = h;
-  return visits;
 }
 
 }  // namespace edgescene::map

@@ -112,9 +112,4 @@ struct FreeSpaceComparison {
 FreeSpaceComparison compare_free_space(const VoxelMap& map, const Eigen::Vector3d& origin_world,
                                        const std::vector<VoxelIndex>& endpoints, const FreeSpaceOptions& options);
 
-/// The traversal floor: the same voxel walks as integrate(), with no map access. Returns the number of
-/// voxels visited; *checksum receives a value that depends on every visited index (keeps the loop alive).
-std::size_t traverse_floor(const Eigen::Vector3d& origin_world, double resolution,
-                           const std::vector<VoxelIndex>& endpoints, std::uint64_t* checksum);
-
 }  // namespace edgescene::map

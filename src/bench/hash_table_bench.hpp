@@ -1,7 +1,7 @@
 #pragma once
 // The measurement behind the map's hash table choice (docs/map.md): the map's two access patterns —
 // find-or-insert of endpoint keys, and find-only probes of the voxels the free-space rays traverse —
-// replayed on absl::flat_hash_map, tsl::robin_map (when its header is installed) and
+// replayed on absl::flat_hash_map, tsl::robin_map (when CMake found it) and
 // std::unordered_map, all keyed by the packed 64-bit voxel key with a 32-bit slot as value.
 #include <span>
 #include <string>
@@ -9,7 +9,7 @@
 
 #include "backend/map/voxel_key.hpp"
 
-namespace edgescene::map {
+namespace edgescene::bench {
 
 struct HashTableTiming {
   std::string name;
@@ -18,7 +18,7 @@ struct HashTableTiming {
   std::size_t hits = 0;  ///< probes that found a key (identical across tables: a correctness check)
 };
 
-std::vector<HashTableTiming> bench_hash_tables(std::span<const VoxelKey> stored, std::span<const VoxelKey> probes,
+std::vector<HashTableTiming> bench_hash_tables(std::span<const map::VoxelKey> stored, std::span<const map::VoxelKey> probes,
                                                int reps = 5);
 
-}  // namespace edgescene::map
+}  // namespace edgescene::bench

@@ -1,4 +1,4 @@
-#include "backend/map/hash_table_bench.hpp"
+#include "bench/hash_table_bench.hpp"
 #include "core/order_statistics.hpp"
 
 #include <absl/container/flat_hash_map.h>
@@ -7,12 +7,13 @@
 #include <chrono>
 #include <unordered_map>
 
-#if __has_include(<tsl/robin_map.h>)
+#ifdef EDGESCENE_HAVE_ROBIN_MAP  // set by src/CMakeLists.txt when tsl-robin-map (Debian robin-map-dev) is found
 #include <tsl/robin_map.h>
-#define EDGESCENE_HAVE_ROBIN_MAP 1
 #endif
 
-namespace edgescene::map {
+namespace edgescene::bench {
+
+using map::VoxelKey;
 
 namespace {
 
@@ -65,4 +66,4 @@ std::vector<HashTableTiming> bench_hash_tables(std::span<const VoxelKey> stored,
   return out;
 }
 
-}  // namespace edgescene::map
+}  // namespace edgescene::bench
