@@ -1,5 +1,7 @@
 #include "runtime/foxglove_output.hpp"
 
+#include <string_view>
+
 namespace edgescene::runtime {
 
 FoxgloveOutput::FoxgloveOutput(const viewer::FoxgloveOptions& options) : server_(options) { server_.start(); }
@@ -8,7 +10,13 @@ FoxgloveOutput::~FoxgloveOutput() { server_.stop(); }
 
 void FoxgloveOutput::write(const std::string& topic, const io::RosSchema& schema, std::uint64_t log_time_ns,
                            const io::Bytes& cdr) {
-  server_.publish(topic, schema.name, schema.text, log_time_ns, cdr);
+  server_.publish(topic, schema.name, schema.text, log_time_ns, cdr, is_latched_topic(topic));
+}
+
+bool is_latched_topic(const std::string& topic) {
+  constexpr std::string_view kInfo = "/camera_info";
+  return topic == "/tf" || topic == "/semantic_map" ||
+         (topic.size() > kInfo.size() && topic.compare(topic.size() - kInfo.size(), kInfo.size(), kInfo) == 0);
 }
 
 nlohmann::json FoxgloveOutput::summary() const { return server_.summary(); }

@@ -23,6 +23,11 @@ class FoxgloveOutput : public io::Ros2Sink {
   viewer::FoxgloveServer server_;
 };
 
+/// The channels a late client needs at once and that change seldom, latched (kept, sent on subscribe):
+/// `/tf` and `/<camera>/camera_info` (the rig, repeated each tf period) and `/semantic_map` (the latest
+/// map, ≤ 1 Hz). Not the per-frame streams: an old skeleton shown late would be a wrong skeleton.
+bool is_latched_topic(const std::string& topic);
+
 /// ws://HOST:PORT (with ?token=T when one is set), HOST as the viewer's URL names it.
 std::string foxglove_url(const std::string& bind, int port, const std::string& token);
 

@@ -27,7 +27,22 @@ constexpr std::uint8_t kMessageData = 0x01;  // server binary opcode (spec: "Mes
 struct Channel {
   std::uint32_t id = 0;
   std::string topic, schema_name, schema_text;
+  bool latched = false;
 };
+
+struct LastMessage {  // a latched channel's last delivered message
+  std::uint64_t log_time = 0;
+  std::vector<std::uint8_t> cdr;
+};
+
+// messageData with the subscription id left 0 (bytes 1..4, set per subscription).
+std::string message_frame(std::uint64_t log_time, const std::vector<std::uint8_t>& cdr) {
+  std::string frame(1 + 4 + 8 + cdr.size(), '\0');
+  frame[0] = static_cast<char>(kMessageData);
+  for (int i = 0; i < 8; ++i) frame[5 + i] = static_cast<char>((log_time >> (8 * i)) & 0xff);
+  if (!cdr.empty()) std::memcpy(frame.data() + 13, cdr.data(), cdr.size());
+  return frame;
+}
 
 struct ClientState {
   std::map<std::uint32_t, std::uint32_t> subscriptions;  // subscription id → channel id
@@ -50,11 +65,14 @@ struct FoxgloveServer::Impl {
   std::atomic<int> port{0}, clients{0};
   std::atomic<bool> started{false}, running{false};
   std::atomic<std::size_t> pending{0};
-  std::atomic<long> sent{0}, dropped_slow{0}, dropped_backlog{0}, bad_requests{0};
+  std::atomic<long> sent{0}, sent_latched{0}, dropped_slow{0}, dropped_backlog{0}, bad_requests{0};
   mutable std::mutex channels_mutex;  // publish() callers and the I/O thread
   std::map<std::string, Channel> channels;
   std::uint32_t next_channel = 1;
   std::map<Hdl, ClientState, std::owner_less<Hdl>> states;  // I/O thread only
+  // Kept on the I/O thread after delivery, so what a new subscription gets first is never newer than
+  // what follows it.
+  std::map<std::uint32_t, LastMessage> last_latched;  // channel id → message; I/O thread only
 
   void send_text(Hdl h, const nlohmann::json& j) {
     websocketpp::lib::error_code ec;
@@ -127,6 +145,9 @@ struct FoxgloveServer::Impl {
           continue;
         }
         st.subscriptions[id] = channel;
+        const auto last = last_latched.find(channel);
+        if (last != last_latched.end() && send_message(h, id, message_frame(last->second.log_time, last->second.cdr)))
+          ++sent_latched;
       }
     } else if (op == "unsubscribe") {
       for (const auto& id : j.at("subscriptionIds")) st.subscriptions.erase(id.get<std::uint32_t>());
@@ -159,25 +180,27 @@ struct FoxgloveServer::Impl {
       }
   }
 
+  // One messageData frame to subscription `sub` of client h, unless over its buffer bound (dropped and
+  // counted). False when not sent.
+  bool send_message(Hdl h, std::uint32_t sub, std::string frame) {
+    websocketpp::lib::error_code ec;
+    auto con = server.get_con_from_hdl(h, ec);
+    if (ec) return false;
+    if (con->get_buffered_amount() > options.max_buffered_bytes) {
+      ++dropped_slow;
+      return false;
+    }
+    for (int i = 0; i < 4; ++i) frame[1 + i] = static_cast<char>((sub >> (8 * i)) & 0xff);
+    con->send(frame.data(), frame.size(), websocketpp::frame::opcode::binary);
+    ++sent;
+    return true;
+  }
+
   void deliver(std::uint32_t channel, std::uint64_t log_time, const std::vector<std::uint8_t>& cdr) {  // I/O thread
-    std::string frame(1 + 4 + 8 + cdr.size(), '\0');
-    frame[0] = static_cast<char>(kMessageData);
-    for (int i = 0; i < 8; ++i) frame[5 + i] = static_cast<char>((log_time >> (8 * i)) & 0xff);
-    if (!cdr.empty()) std::memcpy(frame.data() + 13, cdr.data(), cdr.size());
+    const std::string frame = message_frame(log_time, cdr);
     for (auto& [h, st] : states)
-      for (const auto& [sub, ch] : st.subscriptions) {
-        if (ch != channel) continue;
-        websocketpp::lib::error_code ec;
-        auto con = server.get_con_from_hdl(h, ec);
-        if (ec) break;
-        if (con->get_buffered_amount() > options.max_buffered_bytes) {
-          ++dropped_slow;
-          continue;
-        }
-        for (int i = 0; i < 4; ++i) frame[1 + i] = static_cast<char>((sub >> (8 * i)) & 0xff);
-        con->send(frame.data(), frame.size(), websocketpp::frame::opcode::binary);
-        ++sent;
-      }
+      for (const auto& [sub, ch] : st.subscriptions)
+        if (ch == channel) send_message(h, sub, frame);
   }
 
   void shutdown() {  // I/O thread
@@ -240,7 +263,7 @@ void FoxgloveServer::stop() {
 int FoxgloveServer::port() const { return impl_->port; }
 
 void FoxgloveServer::publish(const std::string& topic, const std::string& schema_name, const std::string& schema_text,
-                             std::uint64_t log_time_ns, std::vector<std::uint8_t> cdr) {
+                             std::uint64_t log_time_ns, std::vector<std::uint8_t> cdr, bool latched) {
   Impl& d = *impl_;
   if (!d.running) return;
   std::uint32_t channel = 0;
@@ -249,21 +272,23 @@ void FoxgloveServer::publish(const std::string& topic, const std::string& schema
     std::lock_guard lock(d.channels_mutex);
     auto it = d.channels.find(topic);
     if (it == d.channels.end()) {
-      it = d.channels.emplace(topic, Channel{d.next_channel++, topic, schema_name, schema_text}).first;
+      it = d.channels.emplace(topic, Channel{d.next_channel++, topic, schema_name, schema_text, latched}).first;
       added = &it->second;  // entries are never erased: the pointer stays valid
     }
     channel = it->second.id;
+    latched = it->second.latched;
   }
   if (added) asio::post(d.server.get_io_service(), [&d, added] { d.advertise(*added); });
-  if (d.clients == 0) return;  // nobody to send to: no copy, no post
+  if (d.clients == 0 && !latched) return;  // nobody to send to and nothing to keep: no post
   if (d.pending.fetch_add(1) >= d.options.max_pending) {
     --d.pending;
     ++d.dropped_backlog;
     return;
   }
-  asio::post(d.server.get_io_service(), [&d, channel, log_time_ns, data = std::move(cdr)] {
+  asio::post(d.server.get_io_service(), [&d, channel, log_time_ns, latched, data = std::move(cdr)]() mutable {
     --d.pending;
     d.deliver(channel, log_time_ns, data);
+    if (latched) d.last_latched[channel] = LastMessage{log_time_ns, std::move(data)};
   });
 }
 
@@ -275,7 +300,7 @@ nlohmann::json FoxgloveServer::summary() const {
     n = d.channels.size();
   }
   return {{"port", d.port.load()},          {"clients", d.clients.load()},
-          {"channels", n},                  {"sent", d.sent.load()},
+          {"channels", n},                  {"sent", d.sent.load()}, {"sent_latched", d.sent_latched.load()},
           {"dropped_slow_client", d.dropped_slow.load()}, {"dropped_backlog", d.dropped_backlog.load()},
           {"bad_requests", d.bad_requests.load()}};
 }

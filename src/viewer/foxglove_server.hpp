@@ -4,7 +4,9 @@
 // cdr payloads) the MCAP recorder writes. On connect a client gets `serverInfo` and an `advertise` of
 // every channel seen so far; a channel that first appears later is advertised to everyone then. Clients
 // `subscribe` / `unsubscribe`; each message goes as a binary messageData frame (0x01, uint32 LE
-// subscription id, uint64 LE log time ns, the CDR bytes) to each subscription of its channel.
+// subscription id, uint64 LE log time ns, the CDR bytes) to each subscription of its channel. A latched
+// channel (ROS 2's transient-local durability) keeps its last message and sends it to each new
+// subscription at once, so a client that comes late sees the cameras and the map without waiting.
 // websocketpp stays in the .cpp (its own C++17 TU); one I/O thread touches it, publish() posts to it.
 // A slow client never blocks the caller: over max_buffered_bytes queued for it, its messages are
 // dropped and counted; over max_pending posts waiting for the I/O thread, messages are dropped too.
@@ -44,9 +46,12 @@ class FoxgloveServer {
   void stop();
   int port() const;
   /// One message of `topic` (advertised with this schema the first time it is seen). Any thread.
+  /// `latched`: keep it as the channel's last message for later subscriptions (the first call's value
+  /// holds for the channel).
   void publish(const std::string& topic, const std::string& schema_name, const std::string& schema_text,
-               std::uint64_t log_time_ns, std::vector<std::uint8_t> cdr);
-  /// {clients, channels, sent, dropped_slow_client, dropped_backlog, bad_requests}.
+               std::uint64_t log_time_ns, std::vector<std::uint8_t> cdr, bool latched = false);
+  /// {clients, channels, sent, sent_latched, dropped_slow_client, dropped_backlog, bad_requests};
+  /// sent_latched counts the kept messages sent on subscribe (also counted in sent).
   nlohmann::json summary() const;
 
  private:

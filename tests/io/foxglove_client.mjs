@@ -7,6 +7,11 @@
 // TOPICS = "probe": the protocol's edges instead: an upgrade without the subprotocol (refused), a subscribe
 // to a channel never advertised (a status), and an unsubscribe (no message of the old subscription after
 // the first one of a subscription made after it: the server handles requests in order).
+// TOPICS = "late": a client that subscribes late. It subscribes to /skeletons, and after kLateAfter of its
+// messages to every latched channel advertised by then (/tf, each camera_info, /semantic_map) and then once
+// more to /skeletons: each latched channel's message must come before the first message of that second
+// /skeletons subscription (the server sends it on subscribe, and handles requests in order), whereas
+// without latching /tf would come only with the next second of data.
 import { spawn } from "node:child_process";
 import { createRequire } from "node:module";
 import { fileURLToPath } from "node:url";
@@ -68,6 +73,49 @@ function probe(url) {
   });
 }
 
+const kLateAfter = 30;  // ≈ 1 s of the demo's /skeletons: the first /tf and camera_info are long sent
+const kLatched = (topic) => topic === "/tf" || topic === "/semantic_map" || topic.endsWith("/camera_info");
+
+function late(url) {
+  client = new FoxgloveClient({ ws: new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]) });
+  const channels = new Map();  // topic → advertised channel
+  const subs = new Map();  // subscription id → { topic, reader }
+  const l = (out.late = { early_received: 0, subscribed: [], before_new_skeletons: {}, skeletons_new: 0, first: {} });
+  let early = null, fresh = null;
+  client.on("error", (e) => out.errors.push(String(e?.message ?? e)));
+  client.on("advertise", (cs) => {
+    for (const c of cs) {
+      channels.set(c.topic, c);
+      if (c.topic === "/skeletons" && early === null) early = client.subscribe(c.id);
+    }
+  });
+  client.on("message", ({ subscriptionId, timestamp, data }) => {
+    if (subscriptionId === early) {
+      if (++l.early_received !== kLateAfter) return;
+      for (const [topic, c] of channels) {
+        if (!kLatched(topic)) continue;
+        subs.set(client.subscribe(c.id), { topic, reader: new MessageReader(parse(c.schema, { ros2: true })) });
+        l.subscribed.push(topic);
+      }
+      fresh = client.subscribe(channels.get("/skeletons").id);
+      return;
+    }
+    if (subscriptionId === fresh) return void l.skeletons_new++;
+    const s = subs.get(subscriptionId);
+    if (!s) return out.errors.push(`message for unknown subscription ${subscriptionId}`);
+    l.before_new_skeletons[s.topic] ??= l.skeletons_new === 0;
+    if (l.first[s.topic]) return;
+    try {
+      const msg = s.reader.readMessage(new Uint8Array(data.buffer, data.byteOffset, data.byteLength));
+      l.first[s.topic] = msg.transforms ? { log_time: timestamp.toString(), frames: msg.transforms.map((t) => t.child_frame_id) }
+                       : msg.fields ? { log_time: timestamp.toString(), width: msg.width }
+                       : { log_time: timestamp.toString(), frame_id: msg.header.frame_id, width: msg.width, height: msg.height };
+    } catch (e) {
+      out.errors.push(`${s.topic}: decode: ${e.message}`);
+    }
+  });
+}
+
 function connect(url) {
   client = new FoxgloveClient({ ws: new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]) });
   const readers = new Map();  // subscription id → { topic, reader }
@@ -105,7 +153,7 @@ demo.stdout.on("data", (d) => { stdout += d; });
 demo.stderr.on("data", (d) => {
   stderr += d;
   const m = !client && stderr.match(/Foxglove at (ws:\/\/\S+)/);
-  if (m) { out.url = m[1]; topics[0] === "probe" ? probe(m[1]) : connect(m[1]); }
+  if (m) { out.url = m[1]; ({ probe, late }[topics[0]] ?? connect)(m[1]); }
 });
 demo.on("exit", (code) => {
   clearTimeout(guard);

@@ -182,6 +182,43 @@ TEST(FoxgloveLive, RefusesABareUpgradeAnswersABadSubscribeAndUnsubscribes) {
   EXPECT_EQ(j["demo"]["backend"]["foxglove"]["bad_requests"], 1);
 }
 
+// A client that subscribes late (after ≈ 1 s of skeletons) gets /tf and every camera_info at once: before the first message of a /skeletons subscription it makes right after them. Without
+// latching /tf would wait for the next second of data, while that subscription gets skeletons at 30 Hz.
+TEST(FoxgloveLive, ALateSubscriberGetsTheRigAndTheMapAtOnce) {
+  ES_REQUIRE_FOXGLOVE_JS();
+  const json j = run_client("late", "--cameras 8 --persons 4 --duration 6 --foxglove-port 0 --viewer-port -1 --port " +
+                                        std::to_string(port() + 3) + " --json");
+  ASSERT_FALSE(j.contains("failed")) << j.dump();
+  EXPECT_TRUE(j["errors"].empty()) << j["errors"].dump();
+  EXPECT_EQ(j["demo_rc"], 0);
+  const json& l = j["late"];
+  ASSERT_TRUE(l.is_object()) << j.dump().substr(0, 2000);
+  ASSERT_EQ(l["early_received"].get<long>() >= 30, true) << "the run ended before the client subscribed late: " << l.dump();
+  std::set<std::string> subscribed;
+  for (const json& t : l["subscribed"]) subscribed.insert(t.get<std::string>());
+  ASSERT_TRUE(subscribed.count("/tf")) << l.dump();
+  int cameras = 0;
+  for (const auto& topic : subscribed) {
+    ASSERT_TRUE(l["before_new_skeletons"].contains(topic)) << topic << " never arrived: " << l.dump();
+    // The map's channel may have been advertised a moment before its first message was queued.
+    if (topic != "/semantic_map") {
+      EXPECT_EQ(l["before_new_skeletons"][topic], true) << topic << " came only after newer skeletons: " << l.dump();
+    }
+    if (topic.size() > 12 && topic.substr(topic.size() - 12) == "/camera_info") {
+      ++cameras;
+      EXPECT_EQ(l["first"][topic]["frame_id"], topic.substr(1, topic.size() - 13));
+      EXPECT_GT(l["first"][topic]["width"].get<int>(), 0);
+    }
+  }
+  EXPECT_EQ(cameras, 8);
+  EXPECT_EQ(l["first"]["/tf"]["frames"].size(), 8u) << "every camera's pose";
+  EXPECT_GT(l["skeletons_new"].get<long>(), 0) << "the run ended before the second /skeletons subscription got a message";
+  const json& fox = j["demo"]["backend"]["foxglove"];
+  EXPECT_GE(fox["sent_latched"].get<long>(), static_cast<long>(subscribed.size())) << fox.dump();
+  EXPECT_EQ(fox["bad_requests"], 0);
+  RecordProperty("late", l.dump());
+}
+
 TEST(FoxgloveLive, ANonLoopbackBindWithoutATokenIsRefused) {
   const auto r = test::run_cli("demo --duration 1 --cameras 2 --persons 1 --viewer-port -1 --foxglove-port 0 --bind 0.0.0.0 --port " +
                                std::to_string(port() + 2));
