@@ -73,7 +73,7 @@ function probe(url) {
   });
 }
 
-const kLateAfter = 30;  // ≈ 1 s of the demo's /skeletons: the first /tf and camera_info are long sent
+const kLateAfter = 5;  // the first /tf and camera_info were sent before the first skeletons
 const kLatched = (topic) => topic === "/tf" || topic === "/semantic_map" || topic.endsWith("/camera_info");
 
 function late(url) {

@@ -182,18 +182,20 @@ TEST(FoxgloveLive, RefusesABareUpgradeAnswersABadSubscribeAndUnsubscribes) {
   EXPECT_EQ(j["demo"]["backend"]["foxglove"]["bad_requests"], 1);
 }
 
-// A client that subscribes late (after ≈ 1 s of skeletons) gets /tf and every camera_info at once: before the first message of a /skeletons subscription it makes right after them. Without
-// latching /tf would wait for the next second of data, while that subscription gets skeletons at 30 Hz.
+// A client that subscribes late (after 5 skeletons: the demo's first /tf went out before them) gets /tf
+// and every camera_info at once: before the first message of a /skeletons subscription it makes right
+// after them. Without latching /tf would wait for the next second of data, while that subscription gets
+// skeletons at up to 30 Hz.
 TEST(FoxgloveLive, ALateSubscriberGetsTheRigAndTheMapAtOnce) {
   ES_REQUIRE_FOXGLOVE_JS();
-  const json j = run_client("late", "--cameras 8 --persons 4 --duration 6 --foxglove-port 0 --viewer-port -1 --port " +
+  const json j = run_client("late", "--cameras 8 --persons 4 --duration 8 --foxglove-port 0 --viewer-port -1 --port " +
                                         std::to_string(port() + 3) + " --json");
   ASSERT_FALSE(j.contains("failed")) << j.dump();
   EXPECT_TRUE(j["errors"].empty()) << j["errors"].dump();
   EXPECT_EQ(j["demo_rc"], 0);
   const json& l = j["late"];
   ASSERT_TRUE(l.is_object()) << j.dump().substr(0, 2000);
-  ASSERT_EQ(l["early_received"].get<long>() >= 30, true) << "the run ended before the client subscribed late: " << l.dump();
+  ASSERT_GE(l["early_received"].get<long>(), 5) << "the run ended before the client subscribed late: " << l.dump();
   std::set<std::string> subscribed;
   for (const json& t : l["subscribed"]) subscribed.insert(t.get<std::string>());
   ASSERT_TRUE(subscribed.count("/tf")) << l.dump();
