@@ -89,6 +89,62 @@ void grow(std::vector<T>& v, std::size_t n) {
   if (v.size() < n) v.resize(n);
 }
 
+// What one probability row did to its voxel's product.
+enum class RowFold { kPerson, kFused, kUniform };
+
+// One row of kFusedClasses likelihoods into the voxel's product `a`: the row clamped to [0, 1e30]
+// (NaN and negatives count as 0), its sum and maximum, the person rule, then the floored normalised
+// likelihoods into the product, rescaled every kRescaleEvery rows so that it cannot underflow.
+[[gnu::always_inline]] inline RowFold fold_row_fused(const float* prob, int person, float floor_p, float* a,
+                                                     int& since_rescale) {
+  using simd::V4;
+  const V4 zero = simd::splat4(0.f), big = simd::splat4(1e30f);
+  V4 q[4];
+  for (int k = 0; k < 4; ++k) q[k] = simd::min4(simd::max4(simd::load4(prob + 4 * k), zero), big);
+  const float sum = simd::hsum4((q[0] + q[1]) + (q[2] + q[3]));
+  const float best = simd::hmax4(simd::max4(simd::max4(q[0], q[1]), simd::max4(q[2], q[3])));
+  if (person >= 0 && prob[person] > 0.f && prob[person] >= best) return RowFold::kPerson;
+  if (!(sum > 1e-30f && sum < 1e30f)) return RowFold::kUniform;
+  const V4 inv = simd::splat4(1.f / sum), fl = simd::splat4(floor_p);
+  for (int k = 0; k < 4; ++k) simd::store4(a + 4 * k, simd::load4(a + 4 * k) * simd::max4(q[k] * inv, fl));
+  if (++since_rescale == kRescaleEvery) {
+    V4 v[4];
+    for (int k = 0; k < 4; ++k) v[k] = simd::load4(a + 4 * k);
+    const V4 inv_m = simd::splat4(1.f / simd::hmax4(simd::max4(simd::max4(v[0], v[1]), simd::max4(v[2], v[3]))));
+    for (int k = 0; k < 4; ++k) simd::store4(a + 4 * k, v[k] * inv_m);
+    since_rescale = 0;
+  }
+  return RowFold::kFused;
+}
+
+// The same for any class count C.
+[[gnu::always_inline]] inline RowFold fold_row(const float* prob, int C, int person, float floor_p, float* a,
+                                               int& since_rescale) {
+  float sum = 0, best = 0;
+#pragma omp simd reduction(+ : sum) reduction(max : best)
+  for (int c = 0; c < C; ++c) {
+    const float q = prob[c] > 0.f ? (prob[c] < 1e30f ? prob[c] : 1e30f) : 0.f;
+    sum += q;
+    best = q > best ? q : best;
+  }
+  if (person >= 0 && prob[person] > 0.f && prob[person] >= best) return RowFold::kPerson;
+  if (!(sum > 1e-30f && sum < 1e30f)) return RowFold::kUniform;
+  const float inv = 1.f / sum;
+  for (int c = 0; c < C; ++c) {
+    const float q = (prob[c] > 0.f ? (prob[c] < 1e30f ? prob[c] : 1e30f) : 0.f) * inv;
+    a[c] *= q > floor_p ? q : floor_p;
+  }
+  if (++since_rescale == kRescaleEvery) {
+    float m = 0.f;
+#pragma omp simd reduction(max : m)
+    for (int c = 0; c < C; ++c) m = a[c] > m ? a[c] : m;
+    const float inv_m = 1.f / m;
+    for (int c = 0; c < C; ++c) a[c] *= inv_m;
+    since_rescale = 0;
+  }
+  return RowFold::kFused;
+}
+
 }  // namespace
 
 IntegrationStats Integrator::integrate(VoxelMap& map, const SemanticCloud& cloud,
@@ -105,61 +161,70 @@ IntegrationStats Integrator::integrate(VoxelMap& map, const SemanticCloud& cloud
 
 template <int N>
 IntegrationStats Integrator::run(VoxelMap& map, const SemanticCloud& cloud, const Eigen::Isometry3d& T_world_sensor) {
-  const int C = N > 0 ? N : map.num_classes();
   IntegrationStats st;
   st.points_in = cloud.size();
   const std::uint32_t frame = map.next_frame();
+  endpoints_.clear();
+  to_erase_.clear();
+  VoxelBox box;
+  const std::size_t n_valid = collect_points(map, cloud, T_world_sensor, st, box);
+  number_voxels(n_valid, box);
+  accumulate_points<N>(map, cloud, n_valid, st);
+  store_voxels<N>(map, frame, st);
+  st.endpoints = endpoints_.size();
+  if (options_.ray_cast && !endpoints_.empty()) free_space(map, T_world_sensor, frame, st);
+  return st;
+}
+
+// 1. Per point: range checks and voxel. (The probability rows are read once, in accumulate_points.)
+//    A non-finite coordinate makes r² NaN or ∞, which fails the range test: the finite test runs only
+//    for the points that failed it. When every point in range lands well inside the key range (the
+//    sensor within ±50 km of the origin), the key range tests are skipped as well.
+std::size_t Integrator::collect_points(const VoxelMap& map, const SemanticCloud& cloud,
+                                       const Eigen::Isometry3d& T_world_sensor, IntegrationStats& st, VoxelBox& box) {
   const Eigen::Matrix3f R = T_world_sensor.rotation().cast<float>();
   const Eigen::Vector3f t = T_world_sensor.translation().cast<float>();
   const double inv_res = 1.0 / map.resolution();
   const float min2 = static_cast<float>(options_.min_range * options_.min_range);
   const float max2 = static_cast<float>(options_.max_range * options_.max_range);
-  const float floor_p = std::exp(map.options().log_prob_floor);
-  const double res = map.resolution();
-  const int person = options_.person_class < C ? options_.person_class : -1;
-  // Written by index (no per-point capacity checks); the first n_pts entries are this frame's.
+  // Written by index (no per-point capacity checks); the first n_valid entries are this frame's.
   grow(idx_, cloud.size());
   grow(pts_, cloud.size());
-  std::size_t n_pts = 0;
-  endpoints_.clear();
-  to_erase_.clear();
-  VoxelIndex lo = VoxelIndex::Constant(kIndexMax), hi = VoxelIndex::Constant(kIndexMin);
-
-  // 1. Per point: range checks and voxel. (The probability rows are read once, in pass 2.)
-  //    A non-finite coordinate makes r² NaN or ∞, which fails the range test: the finite test runs only
-  //    for the points that failed it. When every point in range lands well inside the key range (the
-  //    sensor within ±50 km of the origin), the key range tests are skipped as well.
-  const double key_reach = 0.5 * kIndexMax * res;  // half the key range, in m
+  std::size_t n_valid = 0, out_of_range = 0, nonfinite = 0;  // counted here, in registers
+  box.lo = VoxelIndex::Constant(kIndexMax);
+  box.hi = VoxelIndex::Constant(kIndexMin);
+  const double key_reach = 0.5 * kIndexMax * map.resolution();  // half the key range, in m
   const bool keys_safe = std::sqrt(max2) + t.cast<double>().norm() < key_reach;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3f& p = cloud.points[i];
     const float r2 = p.squaredNorm();
     if (!(r2 >= min2 && r2 <= max2)) {
-      ++(p.allFinite() ? st.out_of_range : st.nonfinite);
+      ++(p.allFinite() ? out_of_range : nonfinite);
       continue;
     }
     const Eigen::Vector3f w = R * p + t;
     VoxelIndex v;
     if (!(keys_safe ? world_voxel<false>(w, inv_res, &v) : world_voxel<true>(w, inv_res, &v))) {
-      ++st.out_of_range;
+      ++out_of_range;
       continue;
     }
-    lo = lo.cwiseMin(v);
-    hi = hi.cwiseMax(v);
-    idx_[n_pts] = v;
-    pts_[n_pts++] = {w.x(), w.y(), w.z(), static_cast<std::uint32_t>(i)};
+    box.lo = box.lo.cwiseMin(v);
+    box.hi = box.hi.cwiseMax(v);
+    idx_[n_valid] = v;
+    pts_[n_valid++] = {w.x(), w.y(), w.z(), static_cast<std::uint32_t>(i)};
   }
+  st.out_of_range += out_of_range;
+  st.nonfinite += nonfinite;
+  return n_valid;
+}
 
-  // 2. Bin by voxel (sort, no per-point hashing), then per voxel: the product of its points' floored
-  //    likelihoods (Bayes' rule: the normaliser is a constant, applied once by the fusion), one Bayesian
-  //    update, one occupancy hit, one merge of the point statistics. Products are rescaled every few
-  //    points so they cannot underflow. Person points only mark their voxel as a ray endpoint.
-  //    First the voxels are numbered: in order of first appearance through a dense grid over the frame's
-  //    voxel box when it is small enough (a 12 × 12 × 6 m box at 10 cm is 0.9 M cells, 3.5 MB; only
-  //    the cells used are reset), else in key order by a stable sort. Then the points are read in cloud
-  //    order (the probability rows, most of the frame's bytes, stream from memory) into per-voxel
-  //    accumulators, which stay in cache. Within a voxel the products are taken in cloud order either way.
-  const std::size_t n_valid = n_pts;
+// 2a. Bin by voxel without per-point hashing: number the voxels in order of first appearance through a
+//     dense grid over the frame's voxel box when it is small enough (a 12 × 12 × 6 m box at 10 cm is
+//     0.9 M cells, 3.5 MB; only the cells used are reset), else in key order by a stable sort. Fills
+//     rank_ (per valid point: its voxel's number) and first_ (per voxel: its first valid point).
+void Integrator::number_voxels(std::size_t n_valid, const VoxelBox& box) {
+  const VoxelIndex& lo = box.lo;
+  const VoxelIndex& hi = box.hi;
   grow(rank_, n_valid);
   first_.clear();
   const std::int64_t nx = std::int64_t{hi.x()} - lo.x() + 1, ny = std::int64_t{hi.y()} - lo.y() + 1,
@@ -186,6 +251,19 @@ IntegrationStats Integrator::run(VoxelMap& map, const SemanticCloud& cloud, cons
       rank_[j] = static_cast<std::uint32_t>(first_.size() - 1);
     }
   }
+}
+
+// 2b. The points in cloud order (the probability rows, most of the frame's bytes, stream from memory)
+//     into per-voxel accumulators, which stay in cache: the product of the floored likelihoods (Bayes'
+//     rule: the normaliser is a constant, applied once by the fusion) and the point statistics. Within
+//     a voxel the products are taken in cloud order. Person points only mark their voxel as an endpoint.
+template <int N>
+void Integrator::accumulate_points(const VoxelMap& map, const SemanticCloud& cloud, std::size_t n_valid,
+                                   IntegrationStats& st) {
+  const int C = N > 0 ? N : map.num_classes();
+  const float floor_p = std::exp(map.options().log_prob_floor);
+  const double res = map.resolution();
+  const int person = options_.person_class < C ? options_.person_class : -1;
   const std::size_t n_vox = first_.size();
   acc_.assign(n_vox * C, 1.f);
   geo_.assign(n_vox, VoxelSums{});
@@ -197,67 +275,27 @@ IntegrationStats Integrator::run(VoxelMap& map, const SemanticCloud& cloud, cons
     const std::uint32_t r = rank_[j];
     VoxelSums& g = geo_[r];
     float* a = acc_.data() + std::size_t{r} * C;
-    // The row's likelihoods clamped to [0, 1e30] (NaN and negatives count as 0), their sum and maximum,
-    // the person rule, then the floored normalised likelihoods into the voxel's product.
-    if constexpr (N == kFusedClasses) {
-      using simd::V4;
-      const V4 zero = simd::splat4(0.f), big = simd::splat4(1e30f);
-      V4 q[4];
-      for (int k = 0; k < 4; ++k) q[k] = simd::min4(simd::max4(simd::load4(prob + 4 * k), zero), big);
-      const float sum = simd::hsum4((q[0] + q[1]) + (q[2] + q[3]));
-      const float best = simd::hmax4(simd::max4(simd::max4(q[0], q[1]), simd::max4(q[2], q[3])));
-      if (person >= 0 && prob[person] > 0.f && prob[person] >= best) {
-        ++st.person_points;
-        continue;
-      }
-      if (sum > 1e-30f && sum < 1e30f) {
-        const V4 inv = simd::splat4(1.f / sum), fl = simd::splat4(floor_p);
-        for (int k = 0; k < 4; ++k) simd::store4(a + 4 * k, simd::load4(a + 4 * k) * simd::max4(q[k] * inv, fl));
-        if (++g.since_rescale == kRescaleEvery) {
-          V4 v[4];
-          for (int k = 0; k < 4; ++k) v[k] = simd::load4(a + 4 * k);
-          const V4 inv_m = simd::splat4(1.f / simd::hmax4(simd::max4(simd::max4(v[0], v[1]), simd::max4(v[2], v[3]))));
-          for (int k = 0; k < 4; ++k) simd::store4(a + 4 * k, v[k] * inv_m);
-          g.since_rescale = 0;
-        }
-      } else {
-        ++st.bad_probs;  // uniform likelihood: geometry only
-      }
-    } else {
-      float sum = 0, best = 0;
-#pragma omp simd reduction(+ : sum) reduction(max : best)
-      for (int c = 0; c < C; ++c) {
-        const float q = prob[c] > 0.f ? (prob[c] < 1e30f ? prob[c] : 1e30f) : 0.f;
-        sum += q;
-        best = q > best ? q : best;
-      }
-      if (person >= 0 && prob[person] > 0.f && prob[person] >= best) {
-        ++st.person_points;
-        continue;
-      }
-      if (sum > 1e-30f && sum < 1e30f) {
-        const float inv = 1.f / sum;
-        for (int c = 0; c < C; ++c) {
-          const float q = (prob[c] > 0.f ? (prob[c] < 1e30f ? prob[c] : 1e30f) : 0.f) * inv;
-          a[c] *= q > floor_p ? q : floor_p;
-        }
-        if (++g.since_rescale == kRescaleEvery) {
-          float m = 0.f;
-#pragma omp simd reduction(max : m)
-          for (int c = 0; c < C; ++c) m = a[c] > m ? a[c] : m;
-          const float inv_m = 1.f / m;
-          for (int c = 0; c < C; ++c) a[c] *= inv_m;
-          g.since_rescale = 0;
-        }
-      } else {
-        ++st.bad_probs;  // uniform likelihood: geometry only
-      }
+    RowFold fold;
+    if constexpr (N == kFusedClasses) fold = fold_row_fused(prob, person, floor_p, a, g.since_rescale);
+    else fold = fold_row(prob, C, person, floor_p, a, g.since_rescale);
+    if (fold == RowFold::kPerson) {
+      ++st.person_points;
+      continue;
     }
+    if (fold == RowFold::kUniform) ++st.bad_probs;  // uniform likelihood: geometry only
     const Eigen::Vector3f q = Eigen::Vector3f(vp.x, vp.y, vp.z) - g.corner;
     g.s[0] += 1.f, g.s[1] += q.x(), g.s[2] += q.y(), g.s[3] += q.z();
     g.s[4] += q.x() * q.x(), g.s[5] += q.x() * q.y(), g.s[6] += q.x() * q.z(), g.s[7] += q.y() * q.y(),
         g.s[8] += q.y() * q.z(), g.s[9] += q.z() * q.z();
   }
+}
+
+// 2c. Per voxel of the frame: a ray endpoint; unless it had person points only, one Bayesian update, one
+//     occupancy hit and one merge of its point statistics into the stored voxel.
+template <int N>
+void Integrator::store_voxels(VoxelMap& map, std::uint32_t frame, IntegrationStats& st) {
+  const int C = N > 0 ? N : map.num_classes();
+  const std::size_t n_vox = first_.size();
   float ll[1024];
   fused_slots_.clear();
   if (n_vox > 0) map.prefetch_key(pack_key(idx_[first_[0]]));
@@ -290,103 +328,6 @@ IntegrationStats Integrator::run(VoxelMap& map, const SemanticCloud& cloud, cons
     map.merge_points(s, static_cast<int>(n), g.corner + mean, scatter);
   }
   if constexpr (N == kFusedClasses) map.fuse_products(fused_slots_.data(), acc_.data(), fused_slots_.size());
-  st.endpoints = endpoints_.size();
-
-  // 3. Free space: one ray per unique endpoint voxel. Endpoints of this frame carry stamp == frame and
-  //    are never freed by it; every other stored voxel gets at most one free update per frame.
-  if (options_.ray_cast && !endpoints_.empty()) {
-    const Eigen::Vector3d origin = T_world_sensor.translation() * inv_res;  // voxel units
-    const float cos_limit = options_.grazing_cos, plane_tol = options_.grazing_plane_distance;
-    // Grazing-angle guard for a ray ending at `end` (world) and running along `dir`.
-    auto grazing = [&](VoxelMap::Slot s, const Eigen::Vector3f& n, const Eigen::Vector3f& dir, const Eigen::Vector3f& end) {
-      return std::abs(dir.dot(n)) < cos_limit && std::abs(n.dot(end - map.geometry(s).mean)) < plane_tol;
-    };
-    const FreeSpaceOptions& fs = options_.free_space;
-    bool crossings = fs.method != FreeSpaceOptions::Method::kWalks;
-    if (fs.method == FreeSpaceOptions::Method::kAuto) {
-      // Summed ray length in voxels (what the walks would step through), only as far as the decision needs.
-      const double needed = static_cast<double>(map.size()) / std::max(fs.auto_scan_factor, 1e-9);
-      double length = 0;
-      for (std::size_t i = 0; i < endpoints_.size() && length < needed; ++i)
-        length += (endpoints_[i].cast<double>() + Eigen::Vector3d::Constant(0.5) - origin).norm();
-      crossings = length >= needed;
-    }
-    if (crossings) crossings = bundle_.build(origin, endpoints_);
-    st.crossing_tests_used = crossings;
-    if (crossings) {
-      // Per stored voxel that this frame has not hit and that is not prior: is it crossed by a ray that
-      // does not end in it? The first such ray the guard lets through frees it once.
-      for (VoxelMap::Slot s = 0; s < map.size(); ++s) {
-        VoxelState& vs = map.state(s);
-        if (vs.stamp == frame || vs.prior()) continue;
-        const VoxelIndex v = map.index(s);
-        if (!bundle_.may_reach(v)) continue;  // out of every ray's reach: the common case in a large map
-        ++st.probes;
-        int normal = -1;  // unknown / 0 none / 1 in n
-        Eigen::Vector3f n;
-        st.visits += bundle_.for_each_crossing(v, [&](std::uint32_t i) {
-          if (options_.grazing_guard) {
-            if (normal < 0) normal = map.normal(s, &n) ? 1 : 0;
-            if (normal == 1) {
-              const Eigen::Vector3d e = (endpoints_[i].cast<double>() + Eigen::Vector3d::Constant(0.5)) * res;
-              const Eigen::Vector3f dir = (e - T_world_sensor.translation()).normalized().cast<float>();
-              if (grazing(s, n, dir, e.cast<float>())) {
-                ++st.grazing_skipped;
-                return true;  // another ray may still clearly pass through
-              }
-            }
-          }
-          vs.stamp = frame;
-          if (map.miss(s)) to_erase_.push_back(s);
-          return false;
-        });
-      }
-    } else {
-      Eigen::Vector3f ray_dir = Eigen::Vector3f::UnitX(), ray_end = Eigen::Vector3f::Zero();
-      // A voxel gets at most one free update per frame (it is stamped when freed). A ray that the guard
-      // stops leaves it unstamped: another ray of the frame that clearly passes through may still free it.
-      // The ray being walked: its direction and endpoint feed the grazing guard of the stored voxels it meets.
-      auto visit_stored = [&](std::int32_t x, std::int32_t y, std::int32_t z) {
-        ++st.probes;
-        const VoxelMap::Slot s = map.find_key(pack_key(x, y, z));
-        if (s == VoxelMap::kNoSlot) return true;
-        VoxelState& vs = map.state(s);
-        if (vs.stamp == frame) return true;
-        if (vs.prior()) {  // prior voxels are never cleared by free space
-          vs.stamp = frame;
-          return true;
-        }
-        if (options_.grazing_guard) {
-          Eigen::Vector3f n;
-          if (map.normal(s, &n) && grazing(s, n, ray_dir, ray_end)) {
-            ++st.grazing_skipped;
-            return true;
-          }
-        }
-        vs.stamp = frame;
-        if (map.miss(s)) to_erase_.push_back(s);
-        return true;
-      };
-      st.visits += cast_free_space<OccupancyFilter::kBlockShift>(
-          origin, endpoints_, fs, walked_,
-          [&](const VoxelIndex& end) {
-            const Eigen::Vector3d e = (end.cast<double>() + Eigen::Vector3d::Constant(0.5)) * res;
-            ray_end = e.cast<float>();
-            ray_dir = (e - T_world_sensor.translation()).normalized().cast<float>();
-          },
-          [&](std::int32_t bx, std::int32_t by, std::int32_t bz) { return map.filter().block_empty(bx, by, bz); },
-          [&](std::int32_t x, std::int32_t y, std::int32_t z) {
-            if (!map.maybe_stored(x, y, z)) return true;  // the common case: certainly free space
-            return visit_stored(x, y, z);
-          });
-    }
-    // Occupied → free: erase (the voxel's semantics are gone). Descending order keeps the pending
-    // slot ids valid under swap-remove.
-    std::sort(to_erase_.begin(), to_erase_.end(), std::greater<>());
-    for (const VoxelMap::Slot s : to_erase_) map.erase(s);
-    st.freed = to_erase_.size();
-  }
-  return st;
 }
 
 IntegrationStats integrate(VoxelMap& map, const SemanticCloud& cloud, const Eigen::Isometry3d& T_world_sensor,

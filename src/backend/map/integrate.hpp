@@ -61,8 +61,27 @@ class Integrator {
   IntegrationStats integrate(VoxelMap& map, const SemanticCloud& cloud, const Eigen::Isometry3d& T_world_sensor);
 
  private:
-  template <int N>  // N > 0: the class count fixed at compile time (unrolled loops); 0: map.num_classes()
+  // The steps of one integration, in order (integrate.cpp; the free-space pass in integrate_free_space.cpp).
+  // N > 0: the class count fixed at compile time (unrolled loops); 0: map.num_classes().
+  template <int N>
   IntegrationStats run(VoxelMap& map, const SemanticCloud& cloud, const Eigen::Isometry3d& T_world_sensor);
+  struct VoxelBox {
+    VoxelIndex lo, hi;  ///< the frame's voxels lie in [lo, hi]
+  };
+  /// The points in range, transformed, with their voxels (idx_, pts_); returns their count.
+  std::size_t collect_points(const VoxelMap& map, const SemanticCloud& cloud, const Eigen::Isometry3d& T_world_sensor,
+                             IntegrationStats& st, VoxelBox& box);
+  void number_voxels(std::size_t n_valid, const VoxelBox& box);  ///< rank_, first_
+  template <int N>  ///< acc_, geo_
+  void accumulate_points(const VoxelMap& map, const SemanticCloud& cloud, std::size_t n_valid, IntegrationStats& st);
+  template <int N>  ///< endpoints_ and the map's stored voxels
+  void store_voxels(VoxelMap& map, std::uint32_t frame, IntegrationStats& st);
+  void free_space(VoxelMap& map, const Eigen::Isometry3d& T_world_sensor, std::uint32_t frame, IntegrationStats& st);
+  bool prefer_crossing_tests(const VoxelMap& map, const Eigen::Vector3d& origin) const;
+  void free_by_crossing_tests(VoxelMap& map, const Eigen::Isometry3d& T_world_sensor, std::uint32_t frame,
+                              IntegrationStats& st);
+  void free_by_walks(VoxelMap& map, const Eigen::Isometry3d& T_world_sensor, const Eigen::Vector3d& origin,
+                     std::uint32_t frame, IntegrationStats& st);
   IntegrateOptions options_;
   // Per valid point, in cloud order: voxel index, and its world position and cloud row.
   std::vector<VoxelIndex> idx_;
