@@ -73,58 +73,12 @@ struct SensorNode::Impl {
     const int W = f.image_width > 0 ? f.image_width : camera.image_size.x();
     const int H = f.image_height > 0 ? f.image_height : camera.image_size.y();
     auto t0 = clock_type::now();
-    // Feedback association and heatmap fusion.
-    std::vector<JointHeatmaps> hms, own;  // own: before fusion, when localise_on_own_heatmap
-    hms.reserve(f.persons.size());
-    for (const auto& h : f.persons) {
-      if (h.consistent() && h.width > 0 && h.height > 0) hms.push_back(h);
-      else ++counters.bad_heatmaps;
-    }
-    const Feedback* fb = usable_feedback(f.stamp);
-    std::vector<int> assign(hms.size(), -1);
-    if (fb) {
-      std::vector<Eigen::Vector4d> boxes;
-      for (const auto& h : hms) boxes.push_back(h.box);
-      assign = associate_feedback(boxes, *fb, options.feedback);
-      if (options.feedback.localise_on_own_heatmap) own.resize(hms.size());
-      for (std::size_t i = 0; i < hms.size(); ++i) {
-        if (assign[i] < 0) continue;
-        if (options.feedback.localise_on_own_heatmap) own[i] = hms[i];
-        fuse_feedback(hms[i], fb->persons[assign[i]], options.feedback);
-      }
-    }
-    // Decode, occlusion replacement, human NMS.
-    std::vector<Person2D> persons;
-    for (std::size_t i = 0; i < hms.size(); ++i) {
-      Person2D p = decode_heatmaps(hms[i], options.decoder);
-      if (i < own.size() && assign[i] >= 0) localise_on_own_heatmaps(p, own[i], options.decoder);
-      for (auto& k : p.keypoints) k.conf = std::min(1.0, k.conf);  // fused heat may exceed 1
-      if (assign[i] >= 0) {
-        p.track_id = fb->persons[assign[i]].track_id;
-        apply_occlusion(p, fb->persons[assign[i]]);
-      }
-      p.update_score_and_box();
-      p.score = visible_score(p);
-      persons.push_back(std::move(p));
-    }
-    std::vector<Person2D> kept;
-    for (int i : human_nms(persons, options.tracking)) {
-      Person2D& p = persons[i];
-      const bool any_occ = std::any_of(p.keypoints.begin(), p.keypoints.end(), [](const Keypoint2D& k) { return k.occluded; });
-      const bool confident = p.num_valid() >= options.tracking.min_valid_joints && p.score > options.tracking.min_person_score;
-      if (p.num_valid() > 0 && (confident || any_occ)) kept.push_back(std::move(p));
-    }
+    FusedHeatmaps fused = fuse_heatmaps(f);
+    const Feedback* fb = fused.feedback;
+    std::vector<Person2D> kept = confident_persons(decode_persons(fused));
     tracked = crops_from_keypoints(kept, options.tracking);
-    // Re-add fully occluded feedback persons that no crop took.
     if (fb) {
-      std::vector<char> used(fb->persons.size(), 0);
-      for (int a : assign)
-        if (a >= 0) used[a] = 1;
-      for (std::size_t j = 0; j < fb->persons.size(); ++j)
-        if (!used[j] && mostly_occluded(fb->persons[j], options.feedback)) {
-          kept.push_back(occluded_person(fb->persons[j]));
-          ++counters.readded;
-        }
+      readd_occluded(*fb, fused.assign, kept);
       out.poses.feedback_delay = feedback_delay;
       ++counters.feedback_used;
     }
@@ -138,48 +92,128 @@ struct SensorNode::Impl {
     // Semantic cloud when the segmentation came with this frame.
     if (!f.segmentation.empty() && ds > 0) {
       t0 = clock_type::now();
-      if (!f.segmentation.consistent()) {
-        ++counters.bad_logits;
-      } else {
-        Detections dets = f.objects;
-        for (const Person2D& p : out.poses.persons)
-          if (p.score > 0) {
-            Detection d;
-            d.box = p.box;
-            d.score = std::min(0.99, p.score);
-            d.cls = semantic::kPerson;
-            d.source = DetectionSource::kKeypoints;
-            dets.push_back(d);
-          }
-        Eigen::Matrix3d K = camera.K();
-        K.row(0) *= ds;
-        K.row(1) *= ds;
-        K(0, 2) = (camera.K()(0, 2) + 0.5) * ds - 0.5;
-        K(1, 2) = (camera.K()(1, 2) + 0.5) * ds - 0.5;
-        K(2, 2) = 1;
-        SemanticCloudInput in;
-        in.depth = &f.depth;
-        in.K = K;
-        in.logits = &f.segmentation;
-        in.detections = &dets;
-        if (options.ground_from_extrinsics) in.T_world_camera = camera.T_world_camera();
-        in.floor_z = options.floor_z;
-        in.colour_to_depth = ds;
-        SemanticCloudStats st;
-        try {
-          SemanticCloud c = build_semantic_cloud(in, options.cloud, &st);
-          c.sensor_id = out.poses.camera_id;
-          c.stamp = f.stamp;
-          counters.invalid_depth_px += static_cast<long>(st.invalid_depth);
-          out.cloud = std::move(c);
-          last_cloud = f.stamp;
-        } catch (const std::invalid_argument&) {
-          ++counters.bad_logits;
-        }
-      }
+      if (!f.segmentation.consistent()) ++counters.bad_logits;
+      else build_cloud(f, ds, out);
       out.timings.cloud_ms = ms_since(t0);
     }
     return out;
+  }
+
+  // The frame's usable heatmaps, fused with the feedback persons they were associated with.
+  struct FusedHeatmaps {
+    std::vector<JointHeatmaps> hms;
+    std::vector<JointHeatmaps> own;  ///< before fusion, when localise_on_own_heatmap (else empty)
+    std::vector<int> assign;         ///< per heatmap: its feedback person, or −1
+    const Feedback* feedback = nullptr;
+  };
+  FusedHeatmaps fuse_heatmaps(const HeatmapFrame& f) {
+    FusedHeatmaps r;
+    r.hms.reserve(f.persons.size());
+    for (const auto& h : f.persons) {
+      if (h.consistent() && h.width > 0 && h.height > 0) r.hms.push_back(h);
+      else ++counters.bad_heatmaps;
+    }
+    r.feedback = usable_feedback(f.stamp);
+    r.assign.assign(r.hms.size(), -1);
+    if (!r.feedback) return r;
+    std::vector<Eigen::Vector4d> boxes;
+    for (const auto& h : r.hms) boxes.push_back(h.box);
+    r.assign = associate_feedback(boxes, *r.feedback, options.feedback);
+    if (options.feedback.localise_on_own_heatmap) r.own.resize(r.hms.size());
+    for (std::size_t i = 0; i < r.hms.size(); ++i) {
+      if (r.assign[i] < 0) continue;
+      if (options.feedback.localise_on_own_heatmap) r.own[i] = r.hms[i];
+      fuse_feedback(r.hms[i], r.feedback->persons[r.assign[i]], options.feedback);
+    }
+    return r;
+  }
+
+  // One person per heatmap: decoded, with the occlusion replacement of its feedback person.
+  std::vector<Person2D> decode_persons(const FusedHeatmaps& fused) {
+    std::vector<Person2D> persons;
+    for (std::size_t i = 0; i < fused.hms.size(); ++i) {
+      Person2D p = decode_heatmaps(fused.hms[i], options.decoder);
+      if (i < fused.own.size() && fused.assign[i] >= 0) localise_on_own_heatmaps(p, fused.own[i], options.decoder);
+      for (auto& k : p.keypoints) k.conf = std::min(1.0, k.conf);  // fused heat may exceed 1
+      if (fused.assign[i] >= 0) {
+        const FeedbackPerson& from_feedback = fused.feedback->persons[fused.assign[i]];
+        p.track_id = from_feedback.track_id;
+        apply_occlusion(p, from_feedback);
+      }
+      p.update_score_and_box();
+      p.score = visible_score(p);
+      persons.push_back(std::move(p));
+    }
+    return persons;
+  }
+
+  // Human NMS, then the persons confident enough (or with occluded joints from feedback).
+  std::vector<Person2D> confident_persons(std::vector<Person2D> persons) const {
+    std::vector<Person2D> kept;
+    for (int i : human_nms(persons, options.tracking)) {
+      Person2D& p = persons[i];
+      const bool any_occ = std::any_of(p.keypoints.begin(), p.keypoints.end(), [](const Keypoint2D& k) { return k.occluded; });
+      const bool confident = p.num_valid() >= options.tracking.min_valid_joints && p.score > options.tracking.min_person_score;
+      if (p.num_valid() > 0 && (confident || any_occ)) kept.push_back(std::move(p));
+    }
+    return kept;
+  }
+
+  // Re-adds the fully occluded feedback persons that no heatmap took.
+  void readd_occluded(const Feedback& fb, const std::vector<int>& assign, std::vector<Person2D>& kept) {
+    std::vector<char> used(fb.persons.size(), 0);
+    for (int a : assign)
+      if (a >= 0) used[a] = 1;
+    for (std::size_t j = 0; j < fb.persons.size(); ++j)
+      if (!used[j] && mostly_occluded(fb.persons[j], options.feedback)) {
+        kept.push_back(occluded_person(fb.persons[j]));
+        ++counters.readded;
+      }
+  }
+
+  // The semantic cloud of a frame with consistent segmentation, the persons' boxes fused as detections.
+  void build_cloud(const HeatmapFrame& f, double ds, SensorOutput& out) {
+    Detections dets = f.objects;
+    for (const Person2D& p : out.poses.persons)
+      if (p.score > 0) {
+        Detection d;
+        d.box = p.box;
+        d.score = std::min(0.99, p.score);
+        d.cls = semantic::kPerson;
+        d.source = DetectionSource::kKeypoints;
+        dets.push_back(d);
+      }
+    SemanticCloudInput in;
+    in.depth = &f.depth;
+    in.K = depth_intrinsics(ds);
+    in.logits = &f.segmentation;
+    in.detections = &dets;
+    if (options.ground_from_extrinsics) in.T_world_camera = camera.T_world_camera();
+    in.floor_z = options.floor_z;
+    in.colour_to_depth = ds;
+    SemanticCloudStats st;
+    try {
+      SemanticCloud c = build_semantic_cloud(in, options.cloud, &st);
+      c.sensor_id = out.poses.camera_id;
+      c.stamp = f.stamp;
+      counters.invalid_depth_px += static_cast<long>(st.invalid_depth);
+      out.cloud = std::move(c);
+      last_cloud = f.stamp;
+    } catch (const std::invalid_argument&) {
+      ++counters.bad_logits;
+    }
+  }
+
+  // The colour camera's intrinsics scaled to the depth image (ds depth pixels per colour pixel;
+  // pixel centres at +0.5).
+  Eigen::Matrix3d depth_intrinsics(double ds) const {
+    Eigen::Matrix3d K = camera.K();
+    K.row(0) *= ds;
+    K.row(1) *= ds;
+    K(0, 2) = (camera.K()(0, 2) + 0.5) * ds - 0.5;
+    K(1, 2) = (camera.K()(1, 2) + 0.5) * ds - 0.5;
+    K(2, 2) = 1;
+    return K;
   }
 
   SensorOutput run_frame(const SensorFrame& f) {

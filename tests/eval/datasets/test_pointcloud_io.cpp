@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <cstring>
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include "eval/datasets/pointcloud_io.hpp"
 #include "test_data.hpp"
@@ -125,6 +127,38 @@ TEST(PointCloudIo, RealBinaryCompressedKinectPcd) {
   EXPECT_LT(zmin, 0.7);
   EXPECT_GT(zmax, 1.7);
   EXPECT_LT(worst, 1e-5);
+}
+
+
+// Files written on Windows: every line, the header's included, ends in "\r\n"; both readers share
+// one header-line reader, which drops the '\r'.
+TEST(PointCloudIo, CrlfLineEndingsReadLikeLf) {
+  const auto dir = std::filesystem::temp_directory_path();
+  const PointCloudData c = sample();
+  for (const char* name : {"es_test_crlf.ply", "es_test_crlf.pcd"}) {
+    const std::filesystem::path path = dir / name;
+    if (path.extension() == ".ply") write_ply(path, c, Encoding::kAscii);
+    else write_pcd(path, c, Encoding::kAscii);
+    const PointCloudData lf = read_point_cloud(path);
+    std::string text;
+    {
+      std::ifstream in(path, std::ios::binary);
+      text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    std::string crlf;
+    for (char ch : text) crlf += ch == '\n' ? std::string("\r\n") : std::string(1, ch);
+    ASSERT_GT(crlf.size(), text.size());
+    std::ofstream(path, std::ios::binary) << crlf;
+    const PointCloudData read = read_point_cloud(path);
+    EXPECT_EQ(read.width, lf.width);
+    EXPECT_EQ(read.height, lf.height);
+    EXPECT_EQ(read.points.size(), c.points.size());
+    EXPECT_TRUE(read.points == lf.points);  // bit for bit: the same values parsed
+    EXPECT_EQ(read.colors, lf.colors);
+    EXPECT_EQ(read.labels, lf.labels);
+    EXPECT_EQ(read.probs, lf.probs);
+    std::filesystem::remove(path);
+  }
 }
 
 }  // namespace
