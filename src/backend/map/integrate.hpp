@@ -71,11 +71,15 @@ class Integrator {
   /// The points in range, transformed, with their voxels (idx_, pts_); returns their count.
   std::size_t collect_points(const VoxelMap& map, const SemanticCloud& cloud, const Eigen::Isometry3d& T_world_sensor,
                              IntegrationStats& st, VoxelBox& box);
-  void number_voxels(std::size_t n_valid, const VoxelBox& box);  ///< rank_, first_
-  template <int N>  ///< acc_, geo_
+  /// Numbers the frame's voxels: rank_ (per valid point) and first_ (per voxel).
+  void number_voxels(std::size_t n_valid, const VoxelBox& box);
+  /// Per voxel: the product of its points' likelihoods (acc_) and their statistics (geo_).
+  template <int N>
   void accumulate_points(const VoxelMap& map, const SemanticCloud& cloud, std::size_t n_valid, IntegrationStats& st);
-  template <int N>  ///< endpoints_ and the map's stored voxels
+  /// The frame's voxels into the map, and into endpoints_.
+  template <int N>
   void store_voxels(VoxelMap& map, std::uint32_t frame, IntegrationStats& st);
+  /// Free space along the rays to endpoints_: crossing tests or walks, then the erasures.
   void free_space(VoxelMap& map, const Eigen::Isometry3d& T_world_sensor, std::uint32_t frame, IntegrationStats& st);
   bool prefer_crossing_tests(const VoxelMap& map, const Eigen::Vector3d& origin) const;
   void free_by_crossing_tests(VoxelMap& map, const Eigen::Isometry3d& T_world_sensor, std::uint32_t frame,
