@@ -41,6 +41,8 @@ target_link_libraries(test_net PRIVATE flatbuffers::flatbuffers)
 # and the distributed playback of the demo videos (4 sensor processes + backend), poses3d JSON lines.
 edgescene_test(test_io io edgescene_io edgescene_core nlohmann_json::nlohmann_json)
 add_dependencies(test_io edgescene)
+# runtime: the running system's pieces in process (networked sensor step against an in-process backend, loop metrics).
+edgescene_test(test_runtime runtime edgescene_runtime edgescene_net edgescene_sim edgescene_core nlohmann_json::nlohmann_json)
 
 # scripts/test-tsan: ThreadSanitizer on the layers that start threads (net, viewer) and on their two test
 # binaries. The algorithm layers they link start no threads and compile exactly as in build/ (ccache hits),

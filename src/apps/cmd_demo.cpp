@@ -30,42 +30,19 @@ struct DemoArgs {
   bool json_out = false;
 };
 
-void run(const DemoArgs& a) {
-  install_stop_signals();
-  std::cerr << "demo: building the simulated hall (" << a.cameras << " sensors, " << a.persons << " people)…\n";
-  DemoWorldOptions wo;
-  wo.cameras = a.cameras;
-  wo.persons = a.persons;
-  wo.seed = a.seed;
-  DemoWorld world = make_demo_world(wo);
-  const map::VoxelMap prior = sim::make_prior_map(world.network->scene());  // the viewer shows it dimmed
+LiveBackendOptions backend_options(const DemoArgs& a) {
+  LiveBackendOptions options;
+  options.service.listen = "tcp://127.0.0.1:" + std::to_string(a.port);
+  options.viewer_port = a.viewer_port;
+  options.mcap = a.mcap;
+  options.foxglove_port = a.foxglove_port;
+  options.viewer_bind = a.viewer_bind;
+  options.viewer_token = a.viewer_token;
+  return options;
+}
 
-  LiveBackendOptions bo;
-  bo.service.listen = "tcp://127.0.0.1:" + std::to_string(a.port);
-  bo.viewer_port = a.viewer_port;
-  bo.mcap = a.mcap;
-  bo.foxglove_port = a.foxglove_port;
-  bo.viewer_bind = a.viewer_bind;
-  bo.viewer_token = a.viewer_token;
-  LiveBackend backend(world.rig, bo, &prior);
-  TruthMetrics truth(world, 2.0);
-  std::mutex truth_mutex;
-  backend.on_result([&](const pose3d::PoseFrameResult& r) {
-    std::lock_guard lock(truth_mutex);
-    truth.add(r);
-  });
-  backend.start();
-  if (backend.viewer_port() >= 0)
-    std::cerr << "demo: open the viewer at " << backend.viewer_url() << '\n';
-  if (!backend.foxglove_url().empty()) std::cerr << "demo: Foxglove at " << backend.foxglove_url() << '\n';
-  std::atomic<bool> stop{false};
-  SimSensorRunOptions so;
-  so.duration_s = 0;
-  so.warmup_s = 2;
-  so.stop = &stop;
-  so.link.backend = bo.service.listen;
-  SimSensorReport report;
-  std::thread sensors([&] { report = run_sim_sensors(world, so); });
+/// Progress on stderr until Ctrl-C or --duration.
+void watch(const DemoArgs& a, const LiveBackend& backend) {
   const auto t0 = std::chrono::steady_clock::now();
   while (!stop_requested()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
@@ -79,22 +56,9 @@ void run(const DemoArgs& a) {
                  lat + " ms, " + std::to_string(s.voxels) + " voxels, s",
              static_cast<long>(t), static_cast<long>(a.duration));
   }
-  stop = true;
-  sensors.join();
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the last feedback in flight
-  backend.stop();
-  nlohmann::json j = loop_report(report);
-  j["sensors"] = a.cameras;
-  j["persons"] = a.persons;
-  {
-    std::lock_guard lock(truth_mutex);
-    j["accuracy"] = truth.json();
-  }
-  j["backend"] = backend.summary();
-  if (a.json_out) {
-    print_json(j);
-    return;
-  }
+}
+
+void print_text(const DemoArgs& a, const nlohmann::json& j) {
   auto v = [&](const nlohmann::json& x) { return x.is_number() ? fmt(x.get<double>(), 2) : std::string("—"); };
   std::cerr << '\n';
   print_table({"figure", "value"},
@@ -114,6 +78,51 @@ void run(const DemoArgs& a) {
                {"people found (%)", v(j["accuracy"]["detected_pct"])},
                {"messages lost / bad", std::to_string(j["backend"].value("lost", 0L)) + " / " +
                                            std::to_string(j["backend"].value("bad", 0L))}});
+}
+
+void run(const DemoArgs& a) {
+  install_stop_signals();
+  std::cerr << "demo: building the simulated hall (" << a.cameras << " sensors, " << a.persons << " people)…\n";
+  DemoWorldOptions world_options;
+  world_options.cameras = a.cameras;
+  world_options.persons = a.persons;
+  world_options.seed = a.seed;
+  DemoWorld world = make_demo_world(world_options);
+  const map::VoxelMap prior = sim::make_prior_map(world.network->scene());  // the viewer shows it dimmed
+  const LiveBackendOptions live_options = backend_options(a);
+  LiveBackend backend(world.rig, live_options, &prior);
+  TruthMetrics truth(world, 2.0);
+  std::mutex truth_mutex;
+  backend.on_result([&](const pose3d::PoseFrameResult& r) {
+    std::lock_guard lock(truth_mutex);
+    truth.add(r);
+  });
+  backend.start();
+  if (backend.viewer_port() >= 0) std::cerr << "demo: open the viewer at " << backend.viewer_url() << '\n';
+  if (!backend.foxglove_url().empty()) std::cerr << "demo: Foxglove at " << backend.foxglove_url() << '\n';
+  std::atomic<bool> stop{false};
+  SimSensorRunOptions sensor_options;
+  sensor_options.duration_s = 0;
+  sensor_options.warmup_s = 2;
+  sensor_options.stop = &stop;
+  sensor_options.link.backend = live_options.service.listen;
+  SimSensorReport report;
+  std::thread sensors([&] { report = run_sim_sensors(world, sensor_options); });
+  watch(a, backend);
+  stop = true;
+  sensors.join();
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the last feedback in flight
+  backend.stop();
+  nlohmann::json j = loop_report(report);
+  j["sensors"] = a.cameras;
+  j["persons"] = a.persons;
+  {
+    std::lock_guard lock(truth_mutex);
+    j["accuracy"] = truth.json();
+  }
+  j["backend"] = backend.summary();
+  if (a.json_out) print_json(j);
+  else print_text(a, j);
 }
 
 const CommandRegistrar reg([](CLI::App& root) {

@@ -70,22 +70,7 @@ int count_switches(const std::vector<eval::PcpFrame>& frames) {
   return eval::count_id_switches(idf).switches;
 }
 
-void run(const EvalShelfArgs& args) {
-  const fs::path dir(args.data);
-  if (!fs::is_directory(dir)) throw std::runtime_error("eval shelf: not a folder: " + args.data);
-  const eval::HeadRule rule = args.head_rule == "voxelpose" ? eval::HeadRule::kVoxelPose : eval::HeadRule::kFourDA;
-  if (args.head_rule != "4da" && args.head_rule != "voxelpose")
-    throw std::runtime_error("eval shelf: --head-rule must be 4da or voxelpose");
-
-  const Rig rig = import_4da(dir / "calibration.json");
-  std::fprintf(stderr, "eval shelf: %zu cameras, reading detections…\n", rig.size());
-  const auto frames = eval::read_fourda_shelf(dir, rig);
-  std::vector<std::vector<eval::ShelfPose>> gt;
-  if (fs::exists(dir / "gt.txt")) gt = eval::to_shelf14_frames(eval::read_skeleton_text(dir / "gt.txt"));
-  std::vector<std::vector<eval::ShelfPose>> fourda;
-  if (fs::exists(dir / "skel_4da.txt"))
-    fourda = eval::to_shelf14_frames(eval::read_skeleton_text(dir / "skel_4da.txt"));
-
+pose3d::PosePipelineOptions pipeline_options(const EvalShelfArgs& args) {
   pose3d::PosePipelineOptions options;
   options.skeleton.enabled = !args.no_skeleton;
   options.skeleton.temporal = !args.no_temporal;
@@ -97,57 +82,63 @@ void run(const EvalShelfArgs& args) {
   if (args.solver != "tree" && args.solver != "ceres")
     throw std::runtime_error("eval shelf: --skeleton-solver must be tree or ceres");
   options.skeleton.solver = args.solver == "ceres" ? pose3d::SkeletonSolver::kCeres : pose3d::SkeletonSolver::kTreeGaussNewton;
-  pose3d::PosePipeline pipeline(rig, options);
+  return options;
+}
 
+std::vector<std::vector<eval::ShelfPose>> read_poses_if_present(const fs::path& path) {
+  return fs::exists(path) ? eval::to_shelf14_frames(eval::read_skeleton_text(path)) : std::vector<std::vector<eval::ShelfPose>>{};
+}
+
+/// One line of --out: the frame's fused Shelf-14 poses.
+json frame_json(std::size_t frame, const std::vector<eval::ShelfPose>& poses) {
+  json persons = json::array();
+  for (const auto& pose : poses) {
+    json joints = json::array();
+    for (int j = 0; j < eval::kShelfJoints; ++j)
+      joints.push_back(pose.valid[j] ? json{pose.joints(0, j), pose.joints(1, j), pose.joints(2, j)} : json(nullptr));
+    persons.push_back({{"id", pose.id}, {"shelf14", joints}});
+  }
+  return {{"frame", frame}, {"persons", persons}};
+}
+
+/// Our fused poses and 4DA's shipped ones, each paired with the ground truth of its frame.
+struct ScoredFrames {
+  std::size_t frames = 0;  ///< frame sets run (with or without ground truth)
+  std::vector<eval::PcpFrame> ours, theirs;
+};
+
+ScoredFrames run_frames(const EvalShelfArgs& args, const fs::path& dir, const Rig& rig, eval::HeadRule rule,
+                        OfflineRunner& runner) {
+  std::fprintf(stderr, "eval shelf: %zu cameras, reading detections…\n", rig.size());
+  const auto frames = eval::read_fourda_shelf(dir, rig);
+  const auto gt = read_poses_if_present(dir / "gt.txt");
+  const auto fourda = read_poses_if_present(dir / "skel_4da.txt");
   std::ofstream out;
   if (!args.out.empty()) {
     out.open(args.out);
     if (!out) throw std::runtime_error("eval shelf: cannot write " + args.out);
   }
-  std::vector<eval::PcpFrame> ours, theirs;
-  OfflineRunner runner(pipeline);
+  ScoredFrames scored;
+  scored.frames = frames.size();
   for (std::size_t k = 0; k < frames.size(); ++k) {
     const pose3d::PoseFrameResult r = runner.process(frames[k]);
     std::vector<eval::ShelfPose> pred;
     for (const Person3D& p : r.fused.persons) {
-      eval::ShelfPose s = eval::to_shelf14(p, rule);
-      s.id = p.id;
-      pred.push_back(s);
+      eval::ShelfPose pose = eval::to_shelf14(p, rule);
+      pose.id = p.id;
+      pred.push_back(pose);
     }
-    if (out) {
-      json persons = json::array();
-      for (const auto& s : pred) {
-        json joints = json::array();
-        for (int j = 0; j < eval::kShelfJoints; ++j)
-          joints.push_back(s.valid[j] ? json{s.joints(0, j), s.joints(1, j), s.joints(2, j)} : json(nullptr));
-        persons.push_back({{"id", s.id}, {"shelf14", joints}});
-      }
-      out << json{{"frame", k}, {"persons", persons}}.dump() << '\n';
-    }
+    if (out) out << frame_json(k, pred).dump() << '\n';
     if (k < gt.size()) {
-      ours.push_back({gt[k], pred});
-      if (k < fourda.size()) theirs.push_back({gt[k], fourda[k]});
+      scored.ours.push_back({gt[k], pred});
+      if (k < fourda.size()) scored.theirs.push_back({gt[k], fourda[k]});
     }
     progress("eval shelf", static_cast<long>(k + 1), static_cast<long>(frames.size()));
   }
-  const double mean_ms = runner.mean_ms();
+  return scored;
+}
 
-  const auto ours_r = eval::evaluate_shelf_pcp(ours);
-  const int ours_sw = count_switches(ours);
-  json j = details_json(ours_r, ours_sw);
-  j["frames"] = frames.size();
-  j["gt_frames"] = ours.size();
-  j["ms_per_frame"] = mean_ms;
-  j["median_ms"] = runner.median_ms();
-  j["head_rule"] = eval::head_rule_name(rule);
-  j["input"] = "OpenPose BODY_25 bottom-up candidates (4DA package), grouped by greedy PAF parsing";
-  j["tracks"] = pipeline.tracks_born();
-  if (!theirs.empty()) j["baseline_4da"] = details_json(eval::evaluate_shelf_pcp(theirs), count_switches(theirs));
-
-  if (args.json_out) {
-    print_json(j);
-    return;
-  }
+void print_text(const json& j, std::size_t gt_frames, eval::HeadRule rule) {
   auto row = [&](const std::string& name, const json& d) {
     std::vector<std::string> r = {name};
     for (const char* a : {"actor1", "actor2", "actor3", "avg"})
@@ -164,11 +155,35 @@ void run(const EvalShelfArgs& args) {
   };
   std::vector<std::vector<std::string>> rows = {row("edgescene", j)};
   if (j.contains("baseline_4da")) rows.push_back(row("4D Association (shipped output)", j["baseline_4da"]));
-  std::printf("Shelf PCP (%%), %zu frames with GT, head rule %s, average part test α = 0.5\n", ours.size(),
+  std::printf("Shelf PCP (%%), %zu frames with GT, head rule %s, average part test α = 0.5\n", gt_frames,
               eval::head_rule_name(rule));
   print_table({"method", "actor 1", "actor 2", "actor 3", "avg", "MPJPE mm (per actor)", "ID switches"}, rows);
-  std::printf("backend: %.3f ms per frame set (mean), %.3f ms median, %ld tracks\n", mean_ms,
-              runner.median_ms(), pipeline.tracks_born());
+  std::printf("backend: %.3f ms per frame set (mean), %.3f ms median, %ld tracks\n", j["ms_per_frame"].get<double>(),
+              j["median_ms"].get<double>(), j["tracks"].get<long>());
+}
+
+void run(const EvalShelfArgs& args) {
+  const fs::path dir(args.data);
+  if (!fs::is_directory(dir)) throw std::runtime_error("eval shelf: not a folder: " + args.data);
+  const eval::HeadRule rule = args.head_rule == "voxelpose" ? eval::HeadRule::kVoxelPose : eval::HeadRule::kFourDA;
+  if (args.head_rule != "4da" && args.head_rule != "voxelpose")
+    throw std::runtime_error("eval shelf: --head-rule must be 4da or voxelpose");
+  const Rig rig = import_4da(dir / "calibration.json");
+  pose3d::PosePipeline pipeline(rig, pipeline_options(args));
+  OfflineRunner runner(pipeline);
+  const ScoredFrames scored = run_frames(args, dir, rig, rule, runner);
+  json j = details_json(eval::evaluate_shelf_pcp(scored.ours), count_switches(scored.ours));
+  j["frames"] = scored.frames;
+  j["gt_frames"] = scored.ours.size();
+  j["ms_per_frame"] = runner.mean_ms();
+  j["median_ms"] = runner.median_ms();
+  j["head_rule"] = eval::head_rule_name(rule);
+  j["input"] = "OpenPose BODY_25 bottom-up candidates (4DA package), grouped by greedy PAF parsing";
+  j["tracks"] = pipeline.tracks_born();
+  if (!scored.theirs.empty())
+    j["baseline_4da"] = details_json(eval::evaluate_shelf_pcp(scored.theirs), count_switches(scored.theirs));
+  if (args.json_out) print_json(j);
+  else print_text(j, scored.ours.size(), rule);
 }
 
 const CommandRegistrar reg([](CLI::App& root) {

@@ -35,136 +35,149 @@ struct Args {
 
 json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-void run(const Args& a) {
-  if (a.frames < 1) throw std::runtime_error("eval table1: --frames must be ≥ 1");
-  if (a.persons < 0) throw std::runtime_error("eval table1: --persons must be ≥ 0");
-  const auto t_start = std::chrono::steady_clock::now();
-  sim::HallScene scene = a.scene.empty() ? sim::default_hall() : sim::load_hall_scene(a.scene);
-  RigExtras extras;
-  Rig rig = a.rig.empty() ? sim::make_hall_rig(scene, {}, &extras) : load_rig_yaml(a.rig, &extras);
-  if (!a.save_rig.empty()) save_rig_yaml(rig, a.save_rig, extras);
-  sim::VirtualNetworkOptions no;
-  no.seed = a.seed;
-  no.thermal = false;  // the loop enters at the heatmap stage; thermal images feed only the CNN path
-  no.people.persons = a.persons;
-  no.people.seed = a.seed;
-  no.people.min_separation_m = a.separation;
-  no.people.duration_s = a.frames / no.frame_rate + 5;
-  sim::VirtualSensorNetwork net(scene, rig, extras, no);
-  sim::ClosedLoopOptions lo;
-  lo.frames = a.frames;
-  lo.feedback_delay_s = a.delay;
-  lo.progress = [](int done, int total) { progress("eval table1", done, total); };
-  lo.backend.pose.skeleton.ground_contact = !a.no_ground_contact;
-  if (a.no_person_mask) lo.backend.person_mask.radius = 0;
-  if (a.no_birth_support) lo.backend.pose.min_birth_support = 0;
-  if (a.no_pelvis_gate) lo.backend.pose.tracker.min_separation = 0;
-  if (a.no_merge_unseen) lo.backend.pose.tracker.merge_unseen = false;
-  if (a.no_motion_filter) lo.backend.pose.tracker.motion_filter = false;
-  lo.backend.pose.tracker.body.absolute_bone_priors = a.absolute_bone_priors;
-  if (a.deferred_occlusion) lo.backend.pose.deferred_occlusion = true;
-  lo.sensor.feedback.localise_on_own_heatmap = a.own_localisation;
+sim::VirtualNetworkOptions network_options(const Args& a) {
+  sim::VirtualNetworkOptions options;
+  options.seed = a.seed;
+  options.thermal = false;  // the loop enters at the heatmap stage; thermal images feed only the CNN path
+  options.people.persons = a.persons;
+  options.people.seed = a.seed;
+  options.people.min_separation_m = a.separation;
+  options.people.duration_s = a.frames / options.frame_rate + 5;
+  return options;
+}
+
+/// The loop's options: the ablation flags and the rows to run.
+sim::ClosedLoopOptions loop_options(const Args& a) {
+  sim::ClosedLoopOptions options;
+  options.frames = a.frames;
+  options.feedback_delay_s = a.delay;
+  options.progress = [](int done, int total) { progress("eval table1", done, total); };
+  options.backend.pose.skeleton.ground_contact = !a.no_ground_contact;
+  if (a.no_person_mask) options.backend.person_mask.radius = 0;
+  if (a.no_birth_support) options.backend.pose.min_birth_support = 0;
+  if (a.no_pelvis_gate) options.backend.pose.tracker.min_separation = 0;
+  if (a.no_merge_unseen) options.backend.pose.tracker.merge_unseen = false;
+  if (a.no_motion_filter) options.backend.pose.tracker.motion_filter = false;
+  options.backend.pose.tracker.body.absolute_bone_priors = a.absolute_bone_priors;
+  if (a.deferred_occlusion) options.backend.pose.deferred_occlusion = true;
+  options.sensor.feedback.localise_on_own_heatmap = a.own_localisation;
   if (!a.only_row.empty()) {
-    std::erase_if(lo.rows, [&](const sim::LoopRow& r) { return r.name != a.only_row; });
-    if (lo.rows.empty()) throw std::runtime_error("eval table1: unknown --row '" + a.only_row + "'");
+    std::erase_if(options.rows, [&](const sim::LoopRow& r) { return r.name != a.only_row; });
+    if (options.rows.empty()) throw std::runtime_error("eval table1: unknown --row '" + a.only_row + "'");
   }
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> trace(nullptr, &std::fclose);
+  return options;
+}
+
+using File = std::unique_ptr<std::FILE, int (*)(std::FILE*)>;
+
+File open_csv(const std::string& path, const char* header) {
+  File file(std::fopen(path.c_str(), "w"), &std::fclose);
+  if (!file) throw std::runtime_error("eval table1: cannot write " + path);
+  std::fputs(header, file.get());
+  return file;
+}
+
+/// --trace and --person-trace: CSV lines written by the loop's trace callback.
+struct TraceFiles {
+  File frames{nullptr, &std::fclose}, persons{nullptr, &std::fclose};
+};
+
+void attach_traces(const Args& a, sim::ClosedLoopOptions& options, TraceFiles& files) {
+  std::vector<std::string> row_names;
+  for (const sim::LoopRow& r : options.rows) row_names.push_back(r.name);
   if (!a.trace.empty()) {
-    trace.reset(std::fopen(a.trace.c_str(), "w"));
-    if (!trace) throw std::runtime_error("eval table1: cannot write " + a.trace);
-    std::fprintf(trace.get(), "row,frame,t,min_gt_distance_m,gt,pred,matched,mpjpe_mm,joints,switches,switches_to_new_id,switch_min_distance_m,duplicates\n");
-    lo.trace = [&, f = trace.get()](const sim::FrameTrace& t) {
-      std::fprintf(f, "%s,%d,%.3f,%.3f,%d,%d,%d,%.1f,%d,%d,%d,%.3f,%d\n", lo.rows[t.row].name.c_str(), t.frame, t.t,
+    files.frames = open_csv(a.trace, "row,frame,t,min_gt_distance_m,gt,pred,matched,mpjpe_mm,joints,switches,switches_to_new_id,"
+                                     "switch_min_distance_m,duplicates\n");
+    options.trace = [row_names, f = files.frames.get()](const sim::FrameTrace& t) {
+      std::fprintf(f, "%s,%d,%.3f,%.3f,%d,%d,%d,%.1f,%d,%d,%d,%.3f,%d\n", row_names[t.row].c_str(), t.frame, t.t,
                    t.min_gt_distance_m, t.gt, t.pred, t.matched, t.joints ? 1000 * t.err_sum_m / t.joints : 0.0, t.joints,
                    t.switches, t.switches_to_new_id, t.switches ? t.switch_min_distance_m : -1.0, t.duplicates);
     };
   }
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> ptrace(nullptr, &std::fclose);
-  if (!a.person_trace.empty()) {
-    ptrace.reset(std::fopen(a.person_trace.c_str(), "w"));
-    if (!ptrace) throw std::runtime_error("eval table1: cannot write " + a.person_trace);
-    std::fprintf(ptrace.get(), "row,frame,gt_id,fused_id,mean_err_mm,worst_joint,worst_err_mm,activity,nearest_m,x,y,"
-                               "hip_dx_mm,hip_dy_mm,hip_dz_mm,views\n");
-    auto frame_trace = std::move(lo.trace);
-    lo.trace = [&, frame_trace, f = ptrace.get()](const sim::FrameTrace& t) {
-      if (frame_trace) frame_trace(t);
-      for (const sim::PersonTrace& p : t.persons)
-        std::fprintf(f, "%s,%d,%d,%d,%.1f,%d,%.1f,%d,%.3f,%.3f,%.3f,%.1f,%.1f,%.1f,%d\n", lo.rows[t.row].name.c_str(), t.frame,
-                     p.gt_id, p.fused_id, p.mean_err_m < 0 ? -1.0 : 1000 * p.mean_err_m, p.worst_joint, 1000 * p.worst_err_m,
-                     p.activity, p.nearest_m, p.mid_hip.x(), p.mid_hip.y(), 1000 * p.mid_hip_error.x(), 1000 * p.mid_hip_error.y(),
-                     1000 * p.mid_hip_error.z(), p.views);
-    };
-  }
-  std::fprintf(stderr, "eval table1: %zu cameras, %d persons, %d frames, seed %llu\n", rig.size(), a.persons, a.frames,
-               static_cast<unsigned long long>(a.seed));
-  const sim::ClosedLoopResult res = sim::run_closed_loop(net, lo);
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  if (a.person_trace.empty()) return;
+  files.persons = open_csv(a.person_trace, "row,frame,gt_id,fused_id,mean_err_mm,worst_joint,worst_err_mm,activity,nearest_m,x,y,"
+                                           "hip_dx_mm,hip_dy_mm,hip_dz_mm,views\n");
+  auto frame_trace = std::move(options.trace);
+  options.trace = [row_names, frame_trace, f = files.persons.get()](const sim::FrameTrace& t) {
+    if (frame_trace) frame_trace(t);
+    for (const sim::PersonTrace& p : t.persons)
+      std::fprintf(f, "%s,%d,%d,%d,%.1f,%d,%.1f,%d,%.3f,%.3f,%.3f,%.1f,%.1f,%.1f,%d\n", row_names[t.row].c_str(), t.frame,
+                   p.gt_id, p.fused_id, p.mean_err_m < 0 ? -1.0 : 1000 * p.mean_err_m, p.worst_joint, 1000 * p.worst_err_m,
+                   p.activity, p.nearest_m, p.mid_hip.x(), p.mid_hip.y(), 1000 * p.mid_hip_error.x(), 1000 * p.mid_hip_error.y(),
+                   1000 * p.mid_hip_error.z(), p.views);
+  };
+}
 
-  const JointClass classes[] = {JointClass::kHead, JointClass::kHips, JointClass::kKnees, JointClass::kAnkles,
-                                JointClass::kShoulders, JointClass::kElbows, JointClass::kWrists};
+constexpr JointClass kClasses[] = {JointClass::kHead, JointClass::kHips, JointClass::kKnees, JointClass::kAnkles,
+                                   JointClass::kShoulders, JointClass::kElbows, JointClass::kWrists};
+
+json updates_to_clear(const sim::RowResult& r) {
+  return r.moved_object_updates_to_clear >= 0 ? json(r.moved_object_updates_to_clear) : json(nullptr);
+}
+
+json row_json(const sim::RowResult& r) {
+  json reproj = json::object();
+  for (JointClass c : kClasses) reproj[joint_class_name(c)] = number_or_null(r.reprojection.mean_px(c));
+  reproj["avg"] = number_or_null(r.reprojection.avg_px());
+  json mpjpe_class = json::object();
+  for (JointClass c : kClasses) mpjpe_class[joint_class_name(c)] = r.mpjpe_class_mm[static_cast<int>(c)];
+  return {{"name", r.row.name},
+          {"mpjpe_class_mm", mpjpe_class},
+          {"median_joint_error_mm", r.median_joint_error_mm},
+          {"mpjpe_measured_mm", r.mpjpe_measured_mm},
+          {"carried_share", r.carried_share},
+          {"mpjpe_seated_mm", r.mpjpe_seated_mm},
+          {"mpjpe_not_seated_mm", r.mpjpe_not_seated_mm},
+          {"seated_share", r.seated_share},
+          {"joints_over_100mm", r.joints_over_100mm},
+          {"moved_object_residual", r.moved_object_residual},
+          {"moved_object_voxels_before", r.moved_object_voxels_before},
+          {"reproj_px", reproj},
+          {"mpjpe_mm", r.mpjpe_mm},
+          {"id_switches", r.id_switches},
+          {"recall", r.recall},
+          {"fused_frames", r.results},
+          {"persons_2d", r.reprojection.persons_2d},
+          {"persons_2d_associated", r.reprojection.associated},
+          {"occluded_joints_reported", r.occluded_joints_reported},
+          {"readded_persons", r.readded},
+          {"map_class_accuracy", r.map.accuracy()},
+          {"map_class_accuracy_observed", r.map.observed_accuracy()},
+          {"map_voxels", r.map.voxels},
+          {"map_phantom_voxels", r.map.phantom},
+          {"moved_object_updates_to_clear", updates_to_clear(r)},
+          {"ms_per_frame",
+           {{"sim", r.ms_per_frame.sim_ms},
+            {"sensors", r.ms_per_frame.sensor_ms},
+            {"feedback_apply", r.ms_per_frame.feedback_ms},
+            {"backend_pose", r.ms_per_frame.pose_ms},
+            {"backend_map", r.ms_per_frame.map_ms}}}};
+}
+
+json result_json(const Args& a, const sim::ClosedLoopResult& res, std::size_t cameras, double wall_s) {
   json rows = json::array();
-  for (const auto& r : res.rows) {
-    json reproj = json::object();
-    for (JointClass c : classes) reproj[joint_class_name(c)] = number_or_null(r.reprojection.mean_px(c));
-    reproj["avg"] = number_or_null(r.reprojection.avg_px());
-    json mpjpe_class = json::object();
-    for (JointClass c : classes) mpjpe_class[joint_class_name(c)] = r.mpjpe_class_mm[static_cast<int>(c)];
-    rows.push_back({{"name", r.row.name},
-                    {"mpjpe_class_mm", mpjpe_class},
-                    {"median_joint_error_mm", r.median_joint_error_mm},
-                    {"mpjpe_measured_mm", r.mpjpe_measured_mm},
-                    {"carried_share", r.carried_share},
-                    {"mpjpe_seated_mm", r.mpjpe_seated_mm},
-                    {"mpjpe_not_seated_mm", r.mpjpe_not_seated_mm},
-                    {"seated_share", r.seated_share},
-                    {"joints_over_100mm", r.joints_over_100mm},
-                    {"moved_object_residual", r.moved_object_residual},
-                    {"moved_object_voxels_before", r.moved_object_voxels_before},
-                    {"reproj_px", reproj},
-                    {"mpjpe_mm", r.mpjpe_mm},
-                    {"id_switches", r.id_switches},
-                    {"recall", r.recall},
-                    {"fused_frames", r.results},
-                    {"persons_2d", r.reprojection.persons_2d},
-                    {"persons_2d_associated", r.reprojection.associated},
-                    {"occluded_joints_reported", r.occluded_joints_reported},
-                    {"readded_persons", r.readded},
-                    {"map_class_accuracy", r.map.accuracy()},
-                    {"map_class_accuracy_observed", r.map.observed_accuracy()},
-                    {"map_voxels", r.map.voxels},
-                    {"map_phantom_voxels", r.map.phantom},
-                    {"moved_object_updates_to_clear",
-                     r.moved_object_updates_to_clear >= 0 ? json(r.moved_object_updates_to_clear) : json(nullptr)},
-                    {"ms_per_frame",
-                     {{"sim", r.ms_per_frame.sim_ms},
-                      {"sensors", r.ms_per_frame.sensor_ms},
-                      {"feedback_apply", r.ms_per_frame.feedback_ms},
-                      {"backend_pose", r.ms_per_frame.pose_ms},
-                      {"backend_map", r.ms_per_frame.map_ms}}}});
-  }
+  for (const auto& r : res.rows) rows.push_back(row_json(r));
   const auto& last = res.rows.back();
-  const json j = {{"rows", rows},
-                  {"map_class_accuracy", last.map.accuracy()},
-                  {"map_class_accuracy_observed", last.map.observed_accuracy()},
-                  {"moved_object", res.moved_object},
-                  {"moved_object_updates_to_clear",
-                   last.moved_object_updates_to_clear >= 0 ? json(last.moved_object_updates_to_clear) : json(nullptr)},
-                  {"frames", res.frames},
-                  {"cameras", rig.size()},
-                  {"persons", a.persons},
-                  {"seed", a.seed},
-                  {"sim_ms_per_frame", res.sim_ms_per_frame},
-                  {"wall_s", wall_s}};
-  if (a.json_out) {
-    print_json(j);
-    return;
-  }
-  std::printf("Table 1 in simulation: %zu cameras, %d persons, %d frames (seed %llu)\n", rig.size(), a.persons, res.frames,
+  return {{"rows", rows},
+          {"map_class_accuracy", last.map.accuracy()},
+          {"map_class_accuracy_observed", last.map.observed_accuracy()},
+          {"moved_object", res.moved_object},
+          {"moved_object_updates_to_clear", updates_to_clear(last)},
+          {"frames", res.frames},
+          {"cameras", cameras},
+          {"persons", a.persons},
+          {"seed", a.seed},
+          {"sim_ms_per_frame", res.sim_ms_per_frame},
+          {"wall_s", wall_s}};
+}
+
+void print_text(const Args& a, const sim::ClosedLoopResult& res, std::size_t cameras, double wall_s) {
+  std::printf("Table 1 in simulation: %zu cameras, %d persons, %d frames (seed %llu)\n", cameras, a.persons, res.frames,
               static_cast<unsigned long long>(a.seed));
   std::vector<std::vector<std::string>> table;
   for (const auto& r : res.rows) {
     std::vector<std::string> row{r.row.name};
-    for (JointClass c : classes) row.push_back(fmt(r.reprojection.mean_px(c), 2));
+    for (JointClass c : kClasses) row.push_back(fmt(r.reprojection.mean_px(c), 2));
     row.push_back(fmt(r.reprojection.avg_px(), 2));
     row.push_back(fmt(r.mpjpe_mm, 1));
     row.push_back(std::to_string(r.id_switches));
@@ -174,6 +187,7 @@ void run(const Args& a) {
   print_table({"row", "head", "hips", "knees", "ankles", "shoulders", "elbows", "wrists", "avg px", "MPJPE mm", "ID sw",
                "recall %"},
               table);
+  const auto& last = res.rows.back();
   std::printf("map class accuracy (occupied voxels): %.1f %% (observed only: %.1f %%, %ld voxels, %ld phantom)\n",
               last.map.accuracy(), last.map.observed_accuracy(), last.map.voxels, last.map.phantom);
   if (!res.moved_object.empty())
@@ -187,6 +201,26 @@ void run(const Args& a) {
                      fmt(r.ms_per_frame.feedback_ms, 2), fmt(r.ms_per_frame.pose_ms, 2), fmt(r.ms_per_frame.map_ms, 2)});
   print_table({"ms per frame", "sim (shared)", "20 sensors", "feedback apply", "backend pose", "backend map"}, times);
   std::printf("wall time %.1f s\n", wall_s);
+}
+
+void run(const Args& a) {
+  if (a.frames < 1) throw std::runtime_error("eval table1: --frames must be ≥ 1");
+  if (a.persons < 0) throw std::runtime_error("eval table1: --persons must be ≥ 0");
+  const auto t_start = std::chrono::steady_clock::now();
+  sim::HallScene scene = a.scene.empty() ? sim::default_hall() : sim::load_hall_scene(a.scene);
+  RigExtras extras;
+  Rig rig = a.rig.empty() ? sim::make_hall_rig(scene, {}, &extras) : load_rig_yaml(a.rig, &extras);
+  if (!a.save_rig.empty()) save_rig_yaml(rig, a.save_rig, extras);
+  sim::VirtualSensorNetwork network(scene, rig, extras, network_options(a));
+  sim::ClosedLoopOptions options = loop_options(a);
+  TraceFiles traces;
+  attach_traces(a, options, traces);
+  std::fprintf(stderr, "eval table1: %zu cameras, %d persons, %d frames, seed %llu\n", rig.size(), a.persons, a.frames,
+               static_cast<unsigned long long>(a.seed));
+  const sim::ClosedLoopResult res = sim::run_closed_loop(network, options);
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  if (a.json_out) print_json(result_json(a, res, rig.size(), wall_s));
+  else print_text(a, res, rig.size(), wall_s);
 }
 
 const CommandRegistrar reg([](CLI::App& root) {

@@ -1,7 +1,7 @@
 // `edgescene sensor --input sim --id ID [--id ID…] --backend tcp://HOST:PORT [--rig sim[:C]] [--persons P]
 // [--seed S] [--duration S] [--curve-key FILE --server-key FILE] [--json]`: simulated smart edge sensors
-// of the shared scene (apps/demo_world), talking to a backend over ZeroMQ (apps/networked_sensor).
-// Real inputs (images, the CNNs) are the sensor issue's; they reuse run_sim_sensors' network loop shape.
+// of the shared scene (runtime/demo_world), talking to a backend over ZeroMQ (runtime/networked_sensor).
+// Real inputs (runtime/input_sensor) run the same networked sensor step (runtime/networked_sensor_loop).
 #include "apps/sim_sensor_command.hpp"
 
 #include <iostream>

@@ -32,52 +32,21 @@ LiveBackend::~LiveBackend() { stop(); }
 
 void LiveBackend::start() {
   ctx_ = std::make_unique<net::Context>();
-  net::BackendServiceOptions so = options_.service;
-  if (so.sockets.curve) {
+  net::BackendServiceOptions service_options = options_.service;
+  if (service_options.sockets.curve) {
     std::vector<std::string> keys;
     for (const net::AuthorisedKey& k : options_.authorised_keys) {
       keys.push_back(k.public_key);
-      auto& ids = so.camera_ids_by_key[k.public_key];
+      auto& ids = service_options.camera_ids_by_key[k.public_key];
       ids.insert(ids.end(), k.camera_ids.begin(), k.camera_ids.end());
       if (k.camera_ids.empty()) ids.clear(), ids.shrink_to_fit();  // a bare key line: any id
     }
     ctx_->authorise(std::move(keys));
   }
-  service_ = std::make_unique<net::BackendService>(node_, ctx_.get(), so);
-  if (options_.viewer_port >= 0) {
-    viewer::ViewerOptions vo;
-    vo.port = options_.viewer_port;
-    vo.bind = options_.viewer_bind;
-    vo.token = options_.viewer_token;
-    viewer_ = std::make_unique<Viewer>(vo);
-    viewer_->server.start();
-    if (!viewer_->server.has_three())
-      std::cerr << "viewer: three.js not found (run scripts/fetch_web); the page will not render\n";
-    const std::string scene = viewer::scene_json(rig_);
-    viewer_->server.set_greeting([this, scene] {
-      std::lock_guard lock(mutex_);
-      std::vector<std::string> first{scene};
-      if (!last_map_json_.empty()) first.push_back(last_map_json_);
-      return first;
-    });
-  }
-  std::shared_ptr<net::Recorder> recorder;
-  if (!options_.record.empty()) recorder = std::make_shared<net::Recorder>(options_.record);
+  service_ = std::make_unique<net::BackendService>(node_, ctx_.get(), service_options);
+  if (options_.viewer_port >= 0) start_viewer();
   started_ns_ = net::steady_ns();
-  if (options_.foxglove_port >= 0) {
-    viewer::FoxgloveOptions fo;
-    fo.port = options_.foxglove_port;
-    fo.bind = options_.viewer_bind;
-    fo.token = options_.viewer_token;
-    foxglove_ = std::make_unique<FoxgloveOutput>(fo);
-  }
-  if (!options_.mcap.empty() || foxglove_)
-    mcap_ = std::make_shared<McapOutput>(options_.mcap, rig_, McapOutputOptions{}, foxglove_.get());
-  if (recorder || mcap_)
-    service_->set_tap([recorder, mcap = mcap_, t0 = started_ns_](const net::Received& m) {
-      if (recorder) recorder->write(net::steady_ns() - t0, m);
-      if (mcap) mcap->on_raw(m);
-    });
+  const std::shared_ptr<net::Recorder> recorder = start_outputs();
   service_->on_result = [this](const pose3d::PoseFrameResult& r) {
     if (extra_result_) extra_result_(r);
     if (mcap_) mcap_->on_result(r);
@@ -110,6 +79,45 @@ void LiveBackend::start() {
     if (recorder) recorder->flush();
     if (mcap_) mcap_->close();
   });
+}
+
+void LiveBackend::start_viewer() {
+  viewer::ViewerOptions viewer_options;
+  viewer_options.port = options_.viewer_port;
+  viewer_options.bind = options_.viewer_bind;
+  viewer_options.token = options_.viewer_token;
+  viewer_ = std::make_unique<Viewer>(viewer_options);
+  viewer_->server.start();
+  if (!viewer_->server.has_three())
+    std::cerr << "viewer: three.js not found (run scripts/fetch_web); the page will not render\n";
+  const std::string scene = viewer::scene_json(rig_);
+  viewer_->server.set_greeting([this, scene] {
+    std::lock_guard lock(mutex_);
+    std::vector<std::string> first{scene};
+    if (!last_map_json_.empty()) first.push_back(last_map_json_);
+    return first;
+  });
+}
+
+/// The recorder, the Foxglove server and the MCAP output, tapped into every incoming message.
+std::shared_ptr<net::Recorder> LiveBackend::start_outputs() {
+  std::shared_ptr<net::Recorder> recorder;
+  if (!options_.record.empty()) recorder = std::make_shared<net::Recorder>(options_.record);
+  if (options_.foxglove_port >= 0) {
+    viewer::FoxgloveOptions foxglove_options;
+    foxglove_options.port = options_.foxglove_port;
+    foxglove_options.bind = options_.viewer_bind;
+    foxglove_options.token = options_.viewer_token;
+    foxglove_ = std::make_unique<FoxgloveOutput>(foxglove_options);
+  }
+  if (!options_.mcap.empty() || foxglove_)
+    mcap_ = std::make_shared<McapOutput>(options_.mcap, rig_, McapOutputOptions{}, foxglove_.get());
+  if (recorder || mcap_)
+    service_->set_tap([recorder, mcap = mcap_, t0 = started_ns_](const net::Received& m) {
+      if (recorder) recorder->write(net::steady_ns() - t0, m);
+      if (mcap) mcap->on_raw(m);
+    });
+  return recorder;
 }
 
 void LiveBackend::save_periodic_snapshot() {  // backend thread: the map is not being written now
@@ -159,16 +167,12 @@ std::string LiveBackend::viewer_url() const {
   return url;
 }
 
-void LiveBackend::make_status() {  // backend thread
-  const std::int64_t now = net::steady_ns();
-  const double dt = last_status_ns_ ? to_seconds(now - last_status_ns_) : to_seconds(now - started_ns_);
-  viewer::Status s;
+nlohmann::json LiveBackend::sensor_status(std::int64_t now, double dt, viewer::Status& status) {
   nlohmann::json sensors = nlohmann::json::object();
-  const double run_s = std::max(1e-9, to_seconds(now - started_ns_));
   for (const auto& [id, t] : service_->sensors()) {
     viewer::SensorStatus x;
     x.id = id;
-    x.connected = to_seconds(now - t.last_seen_ns) <= 2.0;
+    x.connected = to_seconds(now - t.last_seen_ns) <= options_.service.connected_timeout_s;
     auto& [p0, c0] = last_counts_[id];
     auto& b0 = last_bytes_[id];
     const std::uint64_t bytes = t.pose_bytes + t.cloud_bytes;
@@ -178,11 +182,58 @@ void LiveBackend::make_status() {  // backend thread
       x.kBps = static_cast<double>(bytes - b0) / 1e3 / dt;
     }
     p0 = t.poses, c0 = t.clouds, b0 = bytes;
-    s.sensors.push_back(x);
+    status.sensors.push_back(x);
     const double life = std::max(1e-9, to_seconds(t.last_seen_ns - t.first_seen_ns));
     sensors[id] = {{"poses", t.poses}, {"clouds", t.clouds}, {"pose_bytes", t.pose_bytes},
                    {"cloud_bytes", t.cloud_bytes}, {"kBps", static_cast<double>(bytes) / 1e3 / life}};
   }
+  return sensors;
+}
+
+nlohmann::json LiveBackend::run_summary(std::int64_t now, double run_s, nlohmann::json sensors, nlohmann::json rejected,
+                                        long dropped) const {
+  const net::ReceiverStats& rs = service_->receiver_stats();
+  return {{"run_s", run_s},
+          {"sensors", std::move(sensors)},
+          {"received", rs.received},
+          {"bad", rs.bad},
+          {"lost", rs.lost},
+          {"restarts", rs.restarts},
+          {"fused_frames", service_->fused_frames()},
+          {"stale_at_start", service_->stale_at_start()},
+          {"feedback_sent", service_->feedback_sent()},
+          {"output_dropped", service_->output_dropped()},
+          {"clouds_integrated", service_->clouds_integrated()},
+          {"clouds_superseded", service_->clouds_superseded()},
+          {"clouds_dropped", service_->clouds_superseded()},
+          {"cloud_gap_max_s", service_->cloud_gap_max_s(now)},
+          {"stale_views", service_->stale_views()},
+          {"seq_jumps", rs.seq_jumps},
+          {"dropped", dropped},
+          {"rejected", std::move(rejected)},
+          {"curve_accepted", ctx_->zap_accepted()},
+          {"curve_refused", ctx_->zap_refused()},
+          {"integrate_ms_total", service_->integrate_ms_total()},
+          {"cloud_points_masked", service_->masked_points()},
+          {"integrate_ms_max", service_->integrate_ms_max()},
+          {"map_updates", service_->map_updates()},
+          {"map_update_ms_max", service_->map_update_ms_max()},
+          {"deferred_occlusion_ms_total", service_->occlusion_ms_total()},
+          {"deferred_occlusion_ms_max", service_->occlusion_ms_max()},
+          {"map_voxels", node_.map().size()},
+          {"rejected_views", node_.rejected_views()},
+          {"rejected_clouds", node_.rejected_clouds()},
+          {"snapshots", snapshots_.load()},
+          {"snapshot_errors", snapshot_errors_.load()},
+          {"snapshot_ms_max", snapshot_ms_max_}};
+}
+
+void LiveBackend::make_status() {  // backend thread
+  const std::int64_t now = net::steady_ns();
+  const double dt = last_status_ns_ ? to_seconds(now - last_status_ns_) : to_seconds(now - started_ns_);
+  viewer::Status s;
+  nlohmann::json sensors = sensor_status(now, dt, s);
+  const double run_s = std::max(1e-9, to_seconds(now - started_ns_));
   s.fused_hz = dt > 0 ? (service_->fused_frames() - last_fused_) / dt : 0;
   last_fused_ = service_->fused_frames();
   s.latency_p50_ms = service_->reported_delay_ms(0.5);
@@ -203,39 +254,7 @@ void LiveBackend::make_status() {  // backend thread
   s.dropped = dropped;
   s.voxels = static_cast<long>(node_.map().size());
   last_status_ns_ = now;
-  nlohmann::json sum{{"run_s", run_s},
-                     {"sensors", sensors},
-                     {"received", rs.received},
-                     {"bad", rs.bad},
-                     {"lost", rs.lost},
-                     {"restarts", rs.restarts},
-                     {"fused_frames", service_->fused_frames()},
-                     {"stale_at_start", service_->stale_at_start()},
-                     {"feedback_sent", service_->feedback_sent()},
-                     {"output_dropped", service_->output_dropped()},
-                     {"clouds_integrated", service_->clouds_integrated()},
-                     {"clouds_superseded", service_->clouds_superseded()},
-                     {"clouds_dropped", service_->clouds_superseded()},
-                     {"cloud_gap_max_s", service_->cloud_gap_max_s(now)},
-                     {"stale_views", service_->stale_views()},
-                     {"seq_jumps", rs.seq_jumps},
-                     {"dropped", dropped},
-                     {"rejected", rejected_json},
-                     {"curve_accepted", ctx_->zap_accepted()},
-                     {"curve_refused", ctx_->zap_refused()},
-                     {"integrate_ms_total", service_->integrate_ms_total()},
-                     {"cloud_points_masked", service_->masked_points()},
-                     {"integrate_ms_max", service_->integrate_ms_max()},
-                     {"map_updates", service_->map_updates()},
-                     {"map_update_ms_max", service_->map_update_ms_max()},
-                     {"deferred_occlusion_ms_total", service_->occlusion_ms_total()},
-                     {"deferred_occlusion_ms_max", service_->occlusion_ms_max()},
-                     {"map_voxels", node_.map().size()},
-                     {"rejected_views", node_.rejected_views()},
-                     {"rejected_clouds", node_.rejected_clouds()},
-                     {"snapshots", snapshots_.load()},
-                     {"snapshot_errors", snapshot_errors_.load()},
-                     {"snapshot_ms_max", snapshot_ms_max_}};
+  nlohmann::json sum = run_summary(now, run_s, std::move(sensors), std::move(rejected_json), dropped);
   if (service_->stale_at_start() > 0 && !said_stale_) {
     said_stale_ = true;
     std::cerr << "backend: dropping frames stamped before it started (queued while it was down; stale_at_start "

@@ -18,6 +18,10 @@
 #include "net/backend_service.hpp"
 #include "viewer/scene_json.hpp"
 
+namespace edgescene::net {
+class Recorder;
+}
+
 namespace edgescene::runtime {
 
 struct LiveBackendOptions {
@@ -68,6 +72,11 @@ class LiveBackend {
 
  private:
   void make_status();
+  void start_viewer();
+  std::shared_ptr<net::Recorder> start_outputs();
+  /// Per sensor: its viewer status (rates since the last status, connected) into `status`; returns the summary's "sensors".
+  nlohmann::json sensor_status(std::int64_t now, double dt, viewer::Status& status);
+  nlohmann::json run_summary(std::int64_t now, double run_s, nlohmann::json sensors, nlohmann::json rejected, long dropped) const;
   Rig rig_;
   LiveBackendOptions options_;
   BackendNode node_;

@@ -4,12 +4,14 @@
 // camera's network outputs (HeatmapFrame), each simulated sensor runs them through its real
 // sensor::SensorNode and publishes the node's 2.5D pose list every frame and its semantic cloud when
 // one was due (RGB-D, ~1 Hz), and in between collects its feedback (SensorNode::apply) and measures
-// the loop latency. One thread drives all the sensors it is given (each with its own sockets).
+// the loop latency. One thread drives all the sensors it is given (each with its own sockets); each
+// runs the same step as a real sensor (runtime/networked_sensor_loop.hpp).
 #include <atomic>
 #include <string>
 #include <vector>
 
 #include "runtime/demo_world.hpp"
+#include "runtime/networked_sensor_loop.hpp"
 #include "net/sensor_link.hpp"
 #include "sensor/sensor_node_options.hpp"
 
@@ -32,14 +34,7 @@ struct SimSensorRunOptions {
 };
 
 struct SimSensorReport {
-  struct Sensor {
-    std::string id;
-    bool rgbd = false;
-    net::SensorLinkStats stats;
-    long bad_feedback = 0, lost_feedback = 0;
-    std::vector<double> round_trips_ms;
-    std::vector<net::LoopSample> loops;  ///< the same loops with stamps and clock readings (stage breakdown)
-  };
+  using Sensor = NetworkedSensorReport;
   std::vector<Sensor> sensors;
   double elapsed_s = 0;    ///< measured part (after warm-up)
   double total_s = 0;      ///< whole run (the byte counters cover it)
