@@ -100,6 +100,7 @@ TEST(NetworkedSensorLoop, ADroppedBackendIsCountedAndARestartedOneIsRejoined) {
   Sensors sensors(world, listen);
   ASSERT_TRUE((run_frames(world, sensors, kMaxFrames, [&] { return sensors.feedback(0) > 0; }), sensors.feedback(0) > 0));
   backend.reset();  // stopped and gone: nothing answers
+  while (sensors.all[0].take_feedback(300) > 0) {}  // feedback already on its way when it went
   const NetworkedSensorReport before = sensors.all[0].report();
   constexpr int kDropped = 30;
   EXPECT_EQ(run_frames(world, sensors, kDropped, [] { return false; }), kDropped);  // publishing goes on: no throw, no stall
