@@ -37,15 +37,15 @@ struct SensorArgs {
 };
 
 io::FrameSourceOptions source_options(const SensorArgs& a) {
-  io::FrameSourceOptions o;
-  o.max_frames = a.max_frames;
-  o.skip = a.skip;
-  o.playback.paced = !a.backend_url.empty() || a.start_at != 0 || a.speed != 1;
-  o.playback.start_at_ns = a.start_at;
-  o.playback.speed = a.speed;
-  o.live.max_reconnect_s = a.max_reconnect_s;
-  o.live.stop = &stop_requested();
-  return o;
+  io::FrameSourceOptions options;
+  options.max_frames = a.max_frames;
+  options.skip = a.skip;
+  options.playback.paced = !a.backend_url.empty() || a.start_at != 0 || a.speed != 1;
+  options.playback.start_at_ns = a.start_at;
+  options.playback.speed = a.speed;
+  options.live.max_reconnect_s = a.max_reconnect_s;
+  options.live.stop = &stop_requested();
+  return options;
 }
 
 InputSensorOptions input_sensor_options(const SensorArgs& a) {

@@ -231,28 +231,28 @@ nlohmann::json LiveBackend::run_summary(std::int64_t now, double run_s, nlohmann
 void LiveBackend::make_status() {  // backend thread
   const std::int64_t now = net::steady_ns();
   const double dt = last_status_ns_ ? to_seconds(now - last_status_ns_) : to_seconds(now - started_ns_);
-  viewer::Status s;
-  nlohmann::json sensors = sensor_status(now, dt, s);
+  viewer::Status status;
+  nlohmann::json sensors = sensor_status(now, dt, status);
   const double run_s = std::max(1e-9, to_seconds(now - started_ns_));
-  s.fused_hz = dt > 0 ? (service_->fused_frames() - last_fused_) / dt : 0;
+  status.fused_hz = dt > 0 ? (service_->fused_frames() - last_fused_) / dt : 0;
   last_fused_ = service_->fused_frames();
-  s.latency_p50_ms = service_->reported_delay_ms(0.5);
-  s.latency_p99_ms = service_->reported_delay_ms(0.99);
+  status.latency_p50_ms = service_->reported_delay_ms(0.5);
+  status.latency_p99_ms = service_->reported_delay_ms(0.99);
   const net::ReceiverStats& rs = service_->receiver_stats();
   const net::Rejections rejected = service_->rejections();
   nlohmann::json rejected_json = nlohmann::json::object();
   for (const auto& [reason, n] : rejected.items()) {
     rejected_json[std::string(reason)] = n;
-    s.rejected[std::string(reason)] = n;
+    status.rejected[std::string(reason)] = n;
   }
   rejected_json["total"] = rejected.total();
-  s.lost = rs.lost;
-  s.bad = rejected.total();
+  status.lost = rs.lost;
+  status.bad = rejected.total();
   // Every message that was valid but did not get through: lost on the way in, outputs refused at the HWM,
   // clouds replaced by a newer one before the map took them, pose lists too late for their frame set.
   const long dropped = rs.lost + service_->output_dropped() + service_->clouds_superseded() + service_->stale_views();
-  s.dropped = dropped;
-  s.voxels = static_cast<long>(node_.map().size());
+  status.dropped = dropped;
+  status.voxels = static_cast<long>(node_.map().size());
   last_status_ns_ = now;
   nlohmann::json sum = run_summary(now, run_s, std::move(sensors), std::move(rejected_json), dropped);
   if (service_->stale_at_start() > 0 && !said_stale_) {
@@ -260,9 +260,9 @@ void LiveBackend::make_status() {  // backend thread
     std::cerr << "backend: dropping frames stamped before it started (queued while it was down; stale_at_start "
                  "in the summary)\n";
   }
-  if (viewer_) viewer_->server.broadcast(viewer::status_json(s));
+  if (viewer_) viewer_->server.broadcast(viewer::status_json(status));
   std::lock_guard lock(mutex_);
-  status_ = std::move(s);
+  status_ = std::move(status);
   summary_ = std::move(sum);
 }
 
