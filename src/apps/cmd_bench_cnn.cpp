@@ -1,6 +1,7 @@
-// `edgescene bench cnn`: the paper's Tables 2 and 3 on this CPU. Per network and backend the median
-// time of one inference (input packed, outputs copied out; ONNX Runtime on both its own and the portable
-// file); and the top-down pose step (warp crops + MoveNet + copy the heads) for 1..6 person crops,
+// `edgescene bench cnn`: the paper's Tables 2 and 3 on this CPU. Per network (CenterNet and every
+// selectable pose model) and backend the median time of one inference (input packed, outputs copied
+// out; ONNX Runtime on both its own and the portable file); and the top-down pose step (warp crops +
+// MoveNet `--pose-model` + copy the heads) for 1..6 person crops,
 // batched in one run vs one run per crop, alternating, with the machine's load average recorded.
 #include <algorithm>
 #include <chrono>
@@ -15,6 +16,7 @@
 #include "apps/output.hpp"
 #include "sensor/inference_engine.hpp"
 #include "sensor/movenet_pose.hpp"
+#include "sensor/pose_model.hpp"
 
 namespace edgescene::apps {
 namespace {
@@ -26,6 +28,7 @@ struct BenchCnnArgs {
   bool spin = false;
   bool intra_op = false;  // the pose step on one session with intra-op threads instead of split crops
   std::string backend = "auto";
+  std::string pose_model = sensor::kLivePoseModel;  // the batched pose step's network
   bool json_out = false;
 };
 
@@ -64,30 +67,29 @@ ImageU8 test_image(int w, int h) {
   return img;
 }
 
-void run(const BenchCnnArgs& a) {
+/// The backends to time: all built in (auto) or the one asked for.
+std::vector<sensor::EngineBackend> select_backends(const std::string& name) {
+  using sensor::EngineBackend;
+  std::vector<EngineBackend> backends;
+  if (name == "auto" || name == "onnxruntime") {
+    if (sensor::onnxruntime_available()) backends.push_back(EngineBackend::kOnnxRuntime);
+    else if (name == "onnxruntime") throw std::runtime_error("ONNX Runtime backend not built in");
+  }
+  if (name == "auto" || name == "opencv") backends.push_back(EngineBackend::kOpenCv);
+  return backends;
+}
+
+/// One inference of every network (CenterNet and every selectable pose model) on every backend;
+/// ONNX Runtime on both its own file (ReLU6 as Clip) and the portable one, side by side.
+nlohmann::json time_networks(const BenchCnnArgs& a, const std::string& dir, const std::vector<sensor::EngineBackend>& backends) {
   using namespace sensor;
   namespace fs = std::filesystem;
-  const std::string dir = models_dir(a.models);
-  std::vector<EngineBackend> backends;
-  if (a.backend == "auto" || a.backend == "onnxruntime") {
-    if (onnxruntime_available()) backends.push_back(EngineBackend::kOnnxRuntime);
-    else if (a.backend == "onnxruntime") throw std::runtime_error("ONNX Runtime backend not built in");
-  }
-  if (a.backend == "auto" || a.backend == "opencv") backends.push_back(EngineBackend::kOpenCv);
-
-  nlohmann::json out;
-  out["cpu"] = cpu_model();
-  out["threads"] = a.threads;
-  out["spin"] = a.spin;
-  out["pose_parallelism"] = a.intra_op ? "intra_op" : "split_batch";  // MoveNetOptions::split_batch
-  out["runs"] = a.runs;
-  out["load_avg_start"] = load_average();
-  out["models"] = nlohmann::json::array();
   struct Net { std::string name; int size; };
-  const std::vector<Net> nets{{"centernet", 512}, {"movenet-lightning", 192}};
+  std::vector<Net> nets{{"centernet", 512}};
+  for (const PoseModelInfo& m : pose_models()) nets.push_back({m.file, m.input_size});
+  nlohmann::json models = nlohmann::json::array();
   for (EngineBackend b : backends)
     for (const Net& n : nets) {
-      // ONNX Runtime: its own file (ReLU6 as Clip) and the portable one, side by side.
       std::vector<std::string> files{model_file(dir, n.name, b)};
       if (files[0] != dir + "/" + n.name + ".onnx") files.push_back(dir + "/" + n.name + ".onnx");
       for (const std::string& file : files) {
@@ -96,35 +98,34 @@ void run(const BenchCnnArgs& a) {
         for (std::size_t i = 0; i < input.size(); ++i) input.data[i] = float((i * 2654435761u >> 9) & 0xff);
         progress("bench cnn " + n.name + " " + engine->backend_name(), 0, 1);
         const double ms = median_ms(a.runs, [&] { engine->run(input); });
-        out["models"].push_back({{"name", n.name}, {"backend", engine->backend_name()}, {"file", fs::path(file).filename().string()},
-                                 {"input", std::to_string(n.size) + "x" + std::to_string(n.size)}, {"ms", ms}});
+        models.push_back({{"name", n.name}, {"backend", engine->backend_name()}, {"file", fs::path(file).filename().string()},
+                          {"input", std::to_string(n.size) + "x" + std::to_string(n.size)}, {"ms", ms}});
       }
     }
+  return models;
+}
 
-  // Pose step for 1..6 crops on the first backend (ONNX Runtime when built in). Batched and one by
-  // one alternate within each run, so that a change of the machine's load hits both alike.
-  MoveNetOptions po;
-  po.model = model_file(dir, "movenet-lightning", backends.front());
-  po.engine = {backends.front(), a.threads, a.spin};
+/// The pose step (warp + network + copy) for 1..6 crops, batched and one by one alternating within
+/// each run, so that a change of the machine's load hits both alike. Writes the pose_* keys into out.
+void time_pose_step(const BenchCnnArgs& a, const std::string& dir, sensor::EngineBackend backend, nlohmann::json& out) {
+  using namespace sensor;
+  MoveNetOptions po = movenet_options(dir, a.pose_model, {backend, a.threads, a.spin});
   po.split_batch = !a.intra_op;
   MoveNetPose pose(po);
   const ImageU8 img = test_image(848, 480);
   std::vector<Eigen::Vector4d> boxes;
   for (int i = 0; i < 6; ++i) boxes.emplace_back(40 + 130 * i, 60 + 10 * i, 140 + 130 * i, 380 + 10 * i);
+  const auto first = [&](int n) { return std::vector<Eigen::Vector4d>(boxes.begin(), boxes.begin() + n); };
+  for (int n = 1; n <= 6; ++n) pose.estimate(img, first(n));  // warm-up of every batch size
   std::vector<std::vector<double>> tb(7), ts(7);
-  for (int n = 1; n <= 6; ++n) {  // warm-up of every batch size
-    const std::vector<Eigen::Vector4d> b(boxes.begin(), boxes.begin() + n);
-    pose.estimate(img, b);
-  }
   for (int r = 0; r < a.runs; ++r) {
     progress("bench cnn pose crops", r + 1, a.runs);
     for (int n = 1; n <= 6; ++n) {
-      const std::vector<Eigen::Vector4d> b(boxes.begin(), boxes.begin() + n);
       auto t0 = clock_type::now();
-      pose.estimate(img, b);
+      pose.estimate(img, first(n));
       tb[n].push_back(ms_since(t0));
       t0 = clock_type::now();
-      pose.estimate_one_by_one(img, b);
+      pose.estimate_one_by_one(img, first(n));
       ts[n].push_back(ms_since(t0));
     }
   }
@@ -132,23 +133,20 @@ void run(const BenchCnnArgs& a) {
   for (int n = 1; n <= 6; ++n) {
     batch[std::to_string(n)] = quantile(tb[n], 0.5);
     single[std::to_string(n)] = quantile(ts[n], 0.5);
-    batch_min[std::to_string(n)] = quantile(tb[n], 0.0);
+    batch_min[std::to_string(n)] = quantile(tb[n], 0.0);  // the least contended run of each
   }
-  out["pose_backend"] = backend_name(backends.front());
-  out["pose_file"] = fs::path(po.model).filename().string();
+  out["pose_model"] = a.pose_model;
+  out["pose_backend"] = backend_name(backend);
+  out["pose_file"] = std::filesystem::path(po.model).filename().string();
   out["pose_batch_ms"] = batch;
   out["pose_single_ms"] = single;
-  out["pose_batch_min_ms"] = batch_min;  // the least contended run of each
-  const double ratio = batch["6"].get<double>() / batch["1"].get<double>();
-  out["pose_batch_ratio_6_1"] = ratio;
+  out["pose_batch_min_ms"] = batch_min;
+  out["pose_batch_ratio_6_1"] = batch["6"].get<double>() / batch["1"].get<double>();
   out["pose_batch_ratio_6_1_min"] = batch_min["6"].get<double>() / batch_min["1"].get<double>();
   out["pose_single_ratio_6_1"] = single["6"].get<double>() / single["1"].get<double>();
-  out["load_avg_end"] = load_average();
-  out["acceptance"] = {{"target_ratio", 3.0}, {"met", ratio <= 3.0}};
-  if (a.json_out) {
-    print_json(out);
-    return;
-  }
+}
+
+void print_text(const BenchCnnArgs& a, const nlohmann::json& out) {
   std::printf("CPU: %s, %d intra-op threads%s, median of %d runs, load average %.1f -> %.1f\n", out["cpu"].get<std::string>().c_str(),
               a.threads, a.spin ? " (spinning)" : "", a.runs, out["load_avg_start"].get<double>(), out["load_avg_end"].get<double>());
   std::vector<std::vector<std::string>> rows;
@@ -158,11 +156,33 @@ void run(const BenchCnnArgs& a) {
   rows.clear();
   for (int n = 1; n <= 6; ++n) {
     const std::string k = std::to_string(n);
-    rows.push_back({k, fmt(batch[k].get<double>()), fmt(batch_min[k].get<double>()), fmt(single[k].get<double>())});
+    rows.push_back({k, fmt(out["pose_batch_ms"][k].get<double>()), fmt(out["pose_batch_min_ms"][k].get<double>()),
+                    fmt(out["pose_single_ms"][k].get<double>())});
   }
+  std::printf("pose step: %s (%s)\n", out["pose_model"].get<std::string>().c_str(), out["pose_file"].get<std::string>().c_str());
   print_table({"crops", "batched ms", "batched min ms", "one by one ms"}, rows);
+  const double ratio = out["pose_batch_ratio_6_1"].get<double>();
   std::printf("6 crops batched / 1 crop: %.2f (min: %.2f; target <= 3.0, paper's Jetson 3.2): %s\n", ratio,
               out["pose_batch_ratio_6_1_min"].get<double>(), ratio <= 3.0 ? "met" : "NOT met");
+}
+
+void run(const BenchCnnArgs& a) {
+  const std::string dir = models_dir(a.models);
+  const std::vector<sensor::EngineBackend> backends = select_backends(a.backend);
+  nlohmann::json out;
+  out["cpu"] = cpu_model();
+  out["threads"] = a.threads;
+  out["spin"] = a.spin;
+  out["pose_parallelism"] = a.intra_op ? "intra_op" : "split_batch";  // MoveNetOptions::split_batch
+  out["runs"] = a.runs;
+  out["load_avg_start"] = load_average();
+  out["models"] = time_networks(a, dir, backends);
+  time_pose_step(a, dir, backends.front(), out);  // ONNX Runtime when built in
+  out["load_avg_end"] = load_average();
+  const double ratio = out["pose_batch_ratio_6_1"].get<double>();
+  out["acceptance"] = {{"target_ratio", 3.0}, {"met", ratio <= 3.0}};
+  if (a.json_out) return print_json(out);
+  print_text(a, out);
 }
 
 const CommandRegistrar reg([](CLI::App& root) {
@@ -175,6 +195,8 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_flag("--intra-op", a->intra_op,
               "Pose step: one session using all threads inside each layer (default: the crops split over one-thread sessions)");
   c->add_flag("--spin", a->spin, "Let ONNX Runtime's pool threads spin while waiting (default off)");
+  c->add_option("--pose-model", a->pose_model, "The batched pose step's network: lightning (default) or thunder")
+      ->check(CLI::IsMember(sensor::pose_model_names()));
   c->add_option("--backend", a->backend, "auto (all built in), onnxruntime or opencv")
       ->check(CLI::IsMember({"auto", "onnxruntime", "opencv"}));
   c->add_flag("--json", a->json_out, "Print one JSON object with the results on stdout");

@@ -14,12 +14,14 @@
 #include "runtime/mcap_output.hpp"
 #include "runtime/mocap_runner.hpp"
 #include "runtime/video_matching.hpp"
+#include "sensor/pose_model.hpp"
 
 namespace edgescene::apps {
 namespace {
 
 struct MocapArgs {
   std::string calib, format = "auto", out, models, engine = "auto", mcap, bind = "127.0.0.1", token;
+  std::string pose_model = runtime::kMocapPoseModel;
   int foxglove_port = -1;
   std::vector<std::string> videos;
   long frames = 0;
@@ -56,6 +58,7 @@ void run(const MocapArgs& a) {
   o.engine.backend = a.engine == "opencv"        ? sensor::EngineBackend::kOpenCv
                      : a.engine == "onnxruntime" ? sensor::EngineBackend::kOnnxRuntime
                                                  : sensor::EngineBackend::kAuto;
+  o.pose_model = a.pose_model;
   o.max_frames = a.frames;
   o.out_dir = a.out;
   o.overlays = a.overlays;
@@ -110,6 +113,9 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--models", a->models, "Directory of the converted networks (default: third_party/models)");
   c->add_option("--engine", a->engine, "Inference backend: auto, onnxruntime or opencv")
       ->check(CLI::IsMember({"auto", "onnxruntime", "opencv"}));
+  c->add_option("--pose-model", a->pose_model, std::string("Top-down pose network: ") + "lightning or thunder (default " +
+                runtime::kMocapPoseModel + ", chosen on real video: docs/cameras.md)")
+      ->check(CLI::IsMember(sensor::pose_model_names()));
   c->add_option("--mcap", a->mcap, "Record the sensors' pose lists and the fused skeletons as MCAP (ROS 2 messages; docs/interop.md)");
   c->add_option("--foxglove-port", a->foxglove_port, runtime::kFoxglovePortHelp)->check(CLI::Range(-1, 65535));
   c->add_option("--bind", a->bind, "Address the Foxglove server listens on (default 127.0.0.1; non-loopback needs --viewer-token)");

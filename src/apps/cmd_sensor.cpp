@@ -30,6 +30,7 @@
 #include "sensor/centernet_detector.hpp"
 #include "sensor/cloud/ground_plane.hpp"
 #include "sensor/movenet_pose.hpp"
+#include "sensor/pose_model.hpp"
 #include "sensor/sensor_node.hpp"
 #include "sensor/sensor_node_options.hpp"
 
@@ -41,7 +42,7 @@ namespace fs = std::filesystem;
 
 struct SensorArgs {
   std::vector<std::string> inputs;
-  std::string out_dir, models, backend_url, engine = "auto";
+  std::string out_dir, models, backend_url, engine = "auto", pose_model = sensor::kLivePoseModel;
   int max_frames = 0;  // 0 = all (video: 100; live: until SIGINT/SIGTERM)
   double cloud_period = -1;  // s; < 0: the node's default (1 Hz)
   int skip = 0;        // video frames dropped before the first one processed
@@ -161,10 +162,7 @@ sensor::SensorNode make_node(const SensorArgs& a, const Camera& camera) {
   det.model = sensor::model_file(dir, "centernet", engine.backend);
   det.engine = engine;
   models.detector = std::make_unique<sensor::CenterNetDetector>(det);
-  sensor::MoveNetOptions pose;
-  pose.model = sensor::model_file(dir, "movenet-lightning", engine.backend);
-  pose.engine = engine;
-  models.pose = std::make_unique<sensor::MoveNetPose>(pose);
+  models.pose = std::make_unique<sensor::MoveNetPose>(sensor::movenet_options(dir, a.pose_model, engine));
   sensor::SensorNodeOptions options;
   if (a.cloud_period >= 0) options.cloud_period = a.cloud_period;
   return sensor::SensorNode(camera, options, std::move(models));
@@ -320,6 +318,8 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--models", a->models, "Directory of the converted networks (default: third_party/models)");
   c->add_option("--engine", a->engine, "Inference backend: auto, onnxruntime or opencv")
       ->check(CLI::IsMember({"auto", "onnxruntime", "opencv"}));
+  c->add_option("--pose-model", a->pose_model, "Top-down pose network: lightning (default: fastest) or thunder (more accurate, slower; docs/cameras.md)")
+      ->check(CLI::IsMember(sensor::pose_model_names()));
   c->add_option("--backend", a->backend_url, "Backend address tcp://HOST:PORT: publish every output, apply the feedback (any input)");
   c->add_option("--id", a->sim.ids, "--input sim: camera id(s) to run (default: all of the rig); real input: this sensor's rig id (default sensor)");
   c->add_option("--rig", a->sim.rig, "--input sim: sim or sim:C (the simulated hall with 20 or C cameras); real input: a rig file whose camera --id gives this sensor's intrinsics and extrinsics");

@@ -1,5 +1,7 @@
 #include "runtime/mocap_runner.hpp"
 
+#include <time.h>
+
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -16,6 +18,7 @@
 #include "runtime/mocap_metrics.hpp"
 #include "sensor/centernet_detector.hpp"
 #include "sensor/movenet_pose.hpp"
+#include "sensor/pose_model.hpp"
 #include "sensor/sensor_node.hpp"
 
 namespace edgescene::runtime {
@@ -26,24 +29,19 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using clock_type = std::chrono::steady_clock;
 
+/// CPU time of the whole process (every thread, ONNX Runtime's included), ms: unlike wall time, it
+/// does not grow with the other work on a shared machine.
+double process_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * double(t.tv_sec) + 1e-6 * double(t.tv_nsec);
+}
+
 double ms_since(clock_type::time_point t0) {
   return std::chrono::duration<double, std::milli>(clock_type::now() - t0).count();
 }
 
 json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
-sensor::SensorModels make_models(const MocapOptions& o) {
-  sensor::SensorModels m;
-  sensor::CenterNetOptions det;
-  det.model = sensor::model_file(o.models_dir, "centernet", o.engine.backend);
-  det.engine = o.engine;
-  m.detector = std::make_unique<sensor::CenterNetDetector>(det);
-  sensor::MoveNetOptions pose;
-  pose.model = sensor::model_file(o.models_dir, "movenet-lightning", o.engine.backend);
-  pose.engine = o.engine;
-  m.pose = std::make_unique<sensor::MoveNetPose>(pose);
-  return m;
-}
 
 struct CameraRun {
   io::VideoReader reader;
@@ -54,7 +52,43 @@ struct CameraRun {
 /// Milliseconds per frame set, summed over the run.
 struct Totals {
   double decode = 0, cnn = 0, sensor_other = 0, backend = 0, outputs = 0, wall = 0;
+  double pose = 0;  ///< the pose network's part of cnn
 };
+
+/// Process CPU ms spent in the pose network's calls and the crops it ran, over all cameras.
+struct PoseCpuTally {
+  double cpu_ms = 0;
+  long crops = 0;
+};
+
+/// The pose network with its CPU time counted (the tally is the run's; single-threaded caller).
+class CpuCountedPose final : public sensor::PoseEstimator {
+ public:
+  CpuCountedPose(std::unique_ptr<sensor::PoseEstimator> inner, std::shared_ptr<PoseCpuTally> tally)
+      : inner_(std::move(inner)), tally_(std::move(tally)) {}
+  std::vector<sensor::JointHeatmaps> estimate(const ImageU8& rgb, const std::vector<Eigen::Vector4d>& boxes) override {
+    const double t0 = process_cpu_ms();
+    auto maps = inner_->estimate(rgb, boxes);
+    tally_->cpu_ms += process_cpu_ms() - t0;
+    tally_->crops += long(boxes.size());
+    return maps;
+  }
+
+ private:
+  std::unique_ptr<sensor::PoseEstimator> inner_;
+  std::shared_ptr<PoseCpuTally> tally_;
+};
+
+sensor::SensorModels make_models(const MocapOptions& o, const std::shared_ptr<PoseCpuTally>& tally) {
+  sensor::SensorModels m;
+  sensor::CenterNetOptions det;
+  det.model = sensor::model_file(o.models_dir, "centernet", o.engine.backend);
+  det.engine = o.engine;
+  m.detector = std::make_unique<sensor::CenterNetDetector>(det);
+  m.pose = std::make_unique<CpuCountedPose>(
+      std::make_unique<sensor::MoveNetPose>(sensor::movenet_options(o.models_dir, o.pose_model, o.engine)), tally);
+  return m;
+}
 
 std::vector<std::string> joint_names() {
   std::vector<std::string> n;
@@ -130,7 +164,7 @@ class MocapRun {
                                std::to_string(reader.height()) + ", the calibration's camera '" + cam.id + "' " +
                                std::to_string(cam.image_size.x()) + "x" + std::to_string(cam.image_size.y()));
     if (reader.frame_count() > 0) expected_ = expected_ ? std::min(expected_, reader.frame_count()) : reader.frame_count();
-    cams_.push_back({std::move(reader), sensor::SensorNode(cam, o_.sensor, make_models(o_)), std::nullopt});
+    cams_.push_back({std::move(reader), sensor::SensorNode(cam, o_.sensor, make_models(o_, pose_cpu_)), std::nullopt});
   }
 
   /// Frame k of every video; false (with a notice when the videos differ in length) when one has ended.
@@ -173,6 +207,7 @@ class MocapRun {
       sensor::SensorOutput out = cams_[c].node.process(frames[c]);
       const double sensor_ms = ms_since(t0), cnn_ms = out.timings.detect_ms + out.timings.pose_ms;
       tot_.cnn += cnn_ms;
+      tot_.pose += out.timings.pose_ms;
       tot_.sensor_other += std::max(0.0, sensor_ms - cnn_ms);
       views[c] = std::move(out.poses);
       if (o_.on_view) o_.on_view(views[c]);
@@ -225,6 +260,7 @@ class MocapRun {
   std::map<int, TrackHistory> tracks_;
   std::vector<Stamp> stamps_;
   Totals tot_;
+  std::shared_ptr<PoseCpuTally> pose_cpu_ = std::make_shared<PoseCpuTally>();
   long frames_without_result_ = 0;
   std::string stop_reason_ = "end of the videos";
 };
@@ -251,6 +287,7 @@ json MocapRun::summary() {
   return {{"frames", stamps_.size()},
           {"cameras", cameras},
           {"fps", cams_[0].reader.fps()},
+          {"pose_model", o_.pose_model},
           {"stopped", stop_reason_},
           {"joint_names", joint_names()},
           {"tracks", track_list},
@@ -264,7 +301,10 @@ json MocapRun::summary() {
           {"bone_cv", number_or_null(longest ? bone_cv(*longest) : std::numeric_limits<double>::quiet_NaN())},
           {"ms_per_frame", tot_.wall / nf},
           {"ms_split", {{"cnn", tot_.cnn / nf}, {"sensor_other", tot_.sensor_other / nf}, {"backend", tot_.backend / nf},
-                        {"decode", tot_.decode / nf}, {"outputs", tot_.outputs / nf}}}};
+                        {"decode", tot_.decode / nf}, {"outputs", tot_.outputs / nf}, {"pose", tot_.pose / nf}}},
+          {"pose_ms_per_crop", pose_cpu_->crops ? json(tot_.pose / double(pose_cpu_->crops)) : json(nullptr)},
+          {"pose_crops", pose_cpu_->crops},
+          {"pose_cpu_ms_per_crop", pose_cpu_->crops ? json(pose_cpu_->cpu_ms / double(pose_cpu_->crops)) : json(nullptr)}};
 }
 
 }  // namespace

@@ -19,9 +19,15 @@
 
 namespace edgescene::runtime {
 
+/// Recordings: MoveNet Thunder, chosen on pose2sim-video (docs/cameras.md): reprojection median
+/// 13.6 px against Lightning's 15.8 (p90 36.4 against 43.6), both participants tracked, bone CV within
+/// 5 %, for ≈ 2.5× the CPU time per crop; offline, accuracy is worth that.
+inline constexpr const char* kMocapPoseModel = "thunder";
+
 struct MocapOptions {
   std::string models_dir;            ///< the converted networks (apps: --models, else third_party/models)
   sensor::EngineOptions engine;      ///< inference backend and threads (default: ONNX Runtime, 2 threads)
+  std::string pose_model = kMocapPoseModel;  ///< sensor/pose_model.hpp name
   long max_frames = 0;               ///< 0: until the shortest video ends
   std::filesystem::path out_dir;     ///< empty: no files written
   bool overlays = false;             ///< PNG per view and frame in out_dir/overlays

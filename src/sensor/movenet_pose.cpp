@@ -117,6 +117,9 @@ std::vector<JointHeatmaps> MoveNetPose::run_on(InferenceEngine& engine, const Im
   if (heat.shape.size() != 4 || heat.shape[0] != std::int64_t(boxes.size()) || heat.shape[1] != kCocoJoints)
     throw std::runtime_error("MoveNetPose: unexpected output shapes from " + options_.model);
   const int H = int(heat.shape[2]), W = int(heat.shape[3]);
+  if (4 * H != S || 4 * W != S)  // MoveNet's stride is 4: another model's file with this input size
+    throw std::runtime_error("MoveNetPose: " + options_.model + " gives a " + std::to_string(W) + "x" + std::to_string(H) +
+                             " grid, not " + std::to_string(S / 4) + " for input size " + std::to_string(S));
   const std::size_t plane = std::size_t(H) * W;
 
   std::vector<JointHeatmaps> result(boxes.size());

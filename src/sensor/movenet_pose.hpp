@@ -1,5 +1,5 @@
 #pragma once
-// MoveNet SinglePose (Lightning 192 × 192, from @vladmandic/human) as the top-down pose network: each
+// MoveNet SinglePose (Lightning 192 × 192 or Thunder 256 × 256, sensor/pose_model.hpp) as the top-down pose network: each
 // person box enlarged 1.25 and fixed to the square input, one affine warp per crop, ALL crops in one
 // batched run, the raw heads handed over as JointHeatmaps (heat, offsets, coarse joint locations from
 // the centre + regression heads, grid_to_image). Decoding is decode_heatmaps().
@@ -14,7 +14,7 @@ namespace edgescene::sensor {
 struct MoveNetOptions {
   std::string model = "third_party/models/movenet-lightning.onnx";  ///< scripts/fetch_models
   EngineOptions engine{};
-  int input_size = 192;        ///< Lightning's square input (Thunder: 256)
+  int input_size = 192;        ///< Lightning's square input (Thunder: 256); the output grid is input / 4
   double crop_factor = 1.25;   ///< docs/reference/original-system.md §3.3: box enlarged by 1.25 (prev_crop_factor, calc_crop_info)
   int max_batch = 16;          ///< crops per network run (the original's largest engine: 15)
   /// How one call's crops use the engine's `threads` cores. true (default, ONNX Runtime only): `threads`

@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 
 #define REQUIRE_MOCAP_INPUTS()                                                                   \
   ES_REQUIRE_FILE(det_model, edgescene::test::model_path("centernet"));                         \
-  ES_REQUIRE_FILE(pose_model, edgescene::test::model_path("movenet-lightning"));                \
+  ES_REQUIRE_FILE(pose_model, edgescene::test::model_path("movenet-thunder")); /* the default */ \
   ES_REQUIRE_DATA(calib, "pose2sim-video/calibration/Calib.qca.txt");                          \
   ES_REQUIRE_DATA(videos, "pose2sim-video/videos")
 

@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 TEST(CmdMocapMcap, TheFileHoldsTheSensorsPoseListsAndTheJsonlSkeletons) {
   ES_REQUIRE_JS();
   ES_REQUIRE_FILE(det_model, edgescene::test::model_path("centernet"));
-  ES_REQUIRE_FILE(pose_model, edgescene::test::model_path("movenet-lightning"));
+  ES_REQUIRE_FILE(pose_model, edgescene::test::model_path("movenet-thunder"));  // mocap's default
   ES_REQUIRE_DATA(calib, "pose2sim-video/calibration/Calib.qca.txt");
   ES_REQUIRE_DATA(videos, "pose2sim-video/videos");
   const fs::path dir = edgescene::test::binary_dir() / ("test_mocap_mcap_" + std::to_string(getpid()));

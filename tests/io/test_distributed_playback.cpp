@@ -1,7 +1,8 @@
 // The distributed path on recordings: four `sensor --input VIDEO --backend …` processes (one per
 // camera of pose2sim-video, all given the same --start-at) and one `backend` on loopback. Each sensor
 // plays its video in real time and stamps frame i with start + t_i / speed, so the backend's sync pairs
-// the same instant of every camera; both participants must then be tracked through the fused sets.
+// the same instant of every camera; both participants must then be tracked through the fused sets, and
+// the fused skeletons must be `mocap`'s on the same frames (one process, same networks, same backend).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -70,6 +71,16 @@ class CliProcess {
 
 fs::path tmp(const std::string& name) { return test::binary_dir() / ("test_io_" + std::to_string(getpid()) + "_" + name); }
 
+/// `mocap` on the first `frames` frame sets of the same videos and calibration; its poses3d.jsonl.
+fs::path run_mocap(const fs::path& rig, const fs::path& videos, const std::string& frames, const std::string& pose_model) {
+  const fs::path dir = tmp("mocap");
+  fs::remove_all(dir);
+  CliProcess mocap({"mocap", "--calib", rig.string(), "--videos", videos.string(), "--frames", frames, "--pose-model", pose_model,
+                    "--out", dir.string(), "--json"}, tmp("mocap.json"), tmp("mocap.err"));
+  EXPECT_EQ(mocap.wait(600), 0) << "mocap failed: see " << tmp("mocap.err");
+  return dir / "poses3d.jsonl";
+}
+
 TEST(DistributedPlayback, FourRecordedSensorsAndABackendTrackBothParticipants) {
   ES_REQUIRE_FILE(det_model, test::model_path("centernet"));
   ES_REQUIRE_FILE(pose_model, test::model_path("movenet-lightning"));
@@ -84,6 +95,7 @@ TEST(DistributedPlayback, FourRecordedSensorsAndABackendTrackBothParticipants) {
   const double speed_factor = 0.01;
   const long n = 24;
   const std::string speed = "0.01", frames = std::to_string(n);
+  const std::string model_name = "lightning";  // the live sensors' default, given to both sides
   CliProcess backend({"backend", "--rig", rig.string(), "--listen", endpoint, "--viewer-port", "-1", "--poses-out",
                       poses.string(), "--json"}, be_out, be_err);
   // Every sensor connects and loads its networks before the common start (no frame lost to the
@@ -97,7 +109,7 @@ TEST(DistributedPlayback, FourRecordedSensorsAndABackendTrackBothParticipants) {
     sensors.push_back(std::make_unique<CliProcess>(
         std::vector<std::string>{"sensor", "--input", (videos / ("cam0" + std::to_string(k) + ".mp4")).string(), "--rig",
                                  rig.string(), "--id", id, "--backend", endpoint, "--start-at", std::to_string(start), "--speed",
-                                 speed, "--frames", frames, "--threads", "1", "--json"},
+                                 speed, "--frames", frames, "--threads", "1", "--pose-model", model_name, "--json"},
         outs.back(), tmp(id + ".err")));
   }
   for (auto& s : sensors) EXPECT_EQ(s->wait(600), 0);
@@ -137,8 +149,24 @@ TEST(DistributedPlayback, FourRecordedSensorsAndABackendTrackBothParticipants) {
     const double k = to_seconds(f.stamp - start) * 60 * speed_factor;  // the frame index of the set's stamp
     EXPECT_NEAR(k, std::round(k), 1e-3) << "a fused set off the frame grid: " << f.stamp;
   }
+
+  // The same frames through `mocap`: its video-time stamps t against the sensors' start + t / speed.
+  const fs::path mocap_poses = run_mocap(rig, videos, frames, model_name);
+  Poses3dCompareOptions co;
+  co.b_offset_ns = start;
+  co.b_scale = speed_factor;
+  const Poses3dComparison c = compare_poses3d(read_poses3d(mocap_poses), fused, co);
+  std::printf("vs mocap: %ld of %ld / %ld frames matched, %ld person pairs, %ld joint pairs, median %.4f m; long tracks %d / %d\n",
+              c.matched_frames, c.frames_a, c.frames_b, c.person_pairs, c.joint_pairs, c.median_joint_distance_m, c.long_tracks_a,
+              c.long_tracks_b);
+  EXPECT_EQ(c.frames_a, n);
+  EXPECT_GE(c.matched_frames, long(fused.size()) - 1) << "fused sets without a mocap frame at their instant";
+  EXPECT_GE(c.person_pairs, 2 * c.matched_frames * 8 / 10) << "both participants paired in most frames";
+  EXPECT_LE(c.median_joint_distance_m, 0.03) << "the distributed 3D joints are not mocap's";
+  EXPECT_EQ(c.long_tracks_b, c.long_tracks_a) << "a different number of long tracks than mocap";
+  fs::remove_all(mocap_poses.parent_path());
   for (const auto& f : outs) fs::remove(f);
-  for (const auto& f : {poses, be_out, be_err}) fs::remove(f);
+  for (const auto& f : {poses, be_out, be_err, tmp("mocap.json"), tmp("mocap.err")}) fs::remove(f);
 }
 
 }  // namespace

@@ -88,6 +88,8 @@ void check_golden(const std::string& model, const std::string& variant = "") {
 
 TEST(InferenceEngine, MoveNetMatchesTfjsGolden) { check_golden("movenet-lightning"); }
 TEST(InferenceEngine, MoveNetOrtVariantMatchesTfjsGolden) { check_golden("movenet-lightning", "ort"); }
+TEST(InferenceEngine, MoveNetThunderMatchesTfjsGolden) { check_golden("movenet-thunder"); }
+TEST(InferenceEngine, MoveNetThunderOrtVariantMatchesTfjsGolden) { check_golden("movenet-thunder", "ort"); }
 TEST(InferenceEngine, CenterNetOrtVariantMatchesTfjsGolden) { check_golden("centernet", "ort"); }
 TEST(InferenceEngine, CenterNetMatchesTfjsGolden) { check_golden("centernet"); }
 
