@@ -165,6 +165,9 @@ sensor::SensorNode make_node(const SensorArgs& a, const Camera& camera) {
   models.pose = std::make_unique<sensor::MoveNetPose>(sensor::movenet_options(dir, a.pose_model, engine));
   sensor::SensorNodeOptions options;
   if (a.cloud_period >= 0) options.cloud_period = a.cloud_period;
+  // The detector's ~1 Hz is of the recording's time: a video played at --speed F is stamped t / F, so
+  // the period in stamps is 1 / F s (the same frames as `mocap`, which stamps t itself).
+  options.detector_period /= a.speed;
   return sensor::SensorNode(camera, options, std::move(models));
 }
 

@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -34,6 +35,7 @@ using test::read_json;
 class CliProcess {
  public:
   CliProcess(const std::vector<std::string>& args, const fs::path& out, const fs::path& err) {
+    std::fflush(nullptr);  // else the child's freopen writes the parent's buffered output a second time
     pid_ = fork();
     if (pid_ == 0) {
       const std::string bin = test::cli_binary().string();
@@ -79,6 +81,27 @@ fs::path run_mocap(const fs::path& rig, const fs::path& videos, const std::strin
                     "--out", dir.string(), "--json"}, tmp("mocap.json"), tmp("mocap.err"));
   EXPECT_EQ(mocap.wait(600), 0) << "mocap failed: see " << tmp("mocap.err");
   return dir / "poses3d.jsonl";
+}
+
+/// The distributed run's fused sets against `mocap` on the same first n frame sets: its video-time
+/// stamps t against the sensors' start + t / speed, the 3D joints within 3 cm (median), as many long tracks.
+void expect_as_mocap(const std::vector<Poses3dFrame>& fused, const fs::path& rig, const fs::path& videos, long n,
+                     const std::string& pose_model, Stamp start, double speed_factor) {
+  const fs::path mocap_poses = run_mocap(rig, videos, std::to_string(n), pose_model);
+  Poses3dCompareOptions co;
+  co.b_offset_ns = start;
+  co.b_scale = speed_factor;
+  const Poses3dComparison c = compare_poses3d(read_poses3d(mocap_poses), fused, co);
+  std::printf("vs mocap: %ld of %ld / %ld frames matched, %ld person pairs, %ld joint pairs, median %.4f m; long tracks %d / %d\n",
+              c.matched_frames, c.frames_a, c.frames_b, c.person_pairs, c.joint_pairs, c.median_joint_distance_m, c.long_tracks_a,
+              c.long_tracks_b);
+  EXPECT_EQ(c.frames_a, n);
+  EXPECT_GE(c.matched_frames, long(fused.size()) - 1) << "fused sets without a mocap frame at their instant";
+  EXPECT_GE(c.person_pairs, 2 * c.matched_frames * 8 / 10) << "both participants paired in most frames";
+  EXPECT_LE(c.median_joint_distance_m, 0.03) << "the distributed 3D joints are not mocap's";
+  EXPECT_EQ(c.long_tracks_b, c.long_tracks_a) << "a different number of long tracks than mocap";
+  fs::remove_all(mocap_poses.parent_path());
+  for (const auto& f : {tmp("mocap.json"), tmp("mocap.err")}) fs::remove(f);
 }
 
 TEST(DistributedPlayback, FourRecordedSensorsAndABackendTrackBothParticipants) {
@@ -149,24 +172,9 @@ TEST(DistributedPlayback, FourRecordedSensorsAndABackendTrackBothParticipants) {
     const double k = to_seconds(f.stamp - start) * 60 * speed_factor;  // the frame index of the set's stamp
     EXPECT_NEAR(k, std::round(k), 1e-3) << "a fused set off the frame grid: " << f.stamp;
   }
-
-  // The same frames through `mocap`: its video-time stamps t against the sensors' start + t / speed.
-  const fs::path mocap_poses = run_mocap(rig, videos, frames, model_name);
-  Poses3dCompareOptions co;
-  co.b_offset_ns = start;
-  co.b_scale = speed_factor;
-  const Poses3dComparison c = compare_poses3d(read_poses3d(mocap_poses), fused, co);
-  std::printf("vs mocap: %ld of %ld / %ld frames matched, %ld person pairs, %ld joint pairs, median %.4f m; long tracks %d / %d\n",
-              c.matched_frames, c.frames_a, c.frames_b, c.person_pairs, c.joint_pairs, c.median_joint_distance_m, c.long_tracks_a,
-              c.long_tracks_b);
-  EXPECT_EQ(c.frames_a, n);
-  EXPECT_GE(c.matched_frames, long(fused.size()) - 1) << "fused sets without a mocap frame at their instant";
-  EXPECT_GE(c.person_pairs, 2 * c.matched_frames * 8 / 10) << "both participants paired in most frames";
-  EXPECT_LE(c.median_joint_distance_m, 0.03) << "the distributed 3D joints are not mocap's";
-  EXPECT_EQ(c.long_tracks_b, c.long_tracks_a) << "a different number of long tracks than mocap";
-  fs::remove_all(mocap_poses.parent_path());
+  expect_as_mocap(fused, rig, videos, n, model_name, start, speed_factor);
   for (const auto& f : outs) fs::remove(f);
-  for (const auto& f : {poses, be_out, be_err, tmp("mocap.json"), tmp("mocap.err")}) fs::remove(f);
+  for (const auto& f : {poses, be_out, be_err}) fs::remove(f);
 }
 
 }  // namespace
