@@ -21,7 +21,7 @@ namespace edgescene::runtime {
 
 /// Recordings: MoveNet Thunder, chosen on pose2sim-video (docs/cameras.md): reprojection median
 /// 13.6 px against Lightning's 15.8 (p90 36.4 against 43.6), both participants tracked, bone CV within
-/// 5 %, for 3.5× the CPU time per crop (26.8 against 7.6 ms); offline, accuracy is worth that.
+/// 5 %, for 3.5–3.8× the CPU time per crop (22.0–26.8 against 5.8–7.6 ms); offline, accuracy is worth that.
 inline constexpr const char* kMocapPoseModel = "thunder";
 
 struct MocapOptions {
