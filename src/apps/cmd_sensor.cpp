@@ -23,7 +23,7 @@ namespace {
 
 struct SensorArgs {
   std::vector<std::string> inputs;
-  std::string out_dir, models, backend_url, engine = "auto";
+  std::string out_dir, models, backend_url, engine = "auto", pose_model = sensor::kLivePoseModel;
   int max_frames = 0;  // 0 = all (video: 100; live: until SIGINT/SIGTERM)
   double cloud_period = -1;  // s; < 0: the node's default (1 Hz)
   int skip = 0;        // video frames dropped before the first one processed
@@ -60,6 +60,7 @@ InputSensorOptions input_sensor_options(const SensorArgs& a) {
                            : a.engine == "onnxruntime" ? sensor::EngineBackend::kOnnxRuntime
                                                        : sensor::EngineBackend::kAuto;
   if (a.threads > 0) options.engine.threads = a.threads;
+  options.pose_model = a.pose_model;
   options.cloud_period = a.cloud_period;
   options.out_dir = a.out_dir;
   options.networked = !a.backend_url.empty();
@@ -117,6 +118,8 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--models", a->models, "Directory of the converted networks (default: third_party/models)");
   c->add_option("--engine", a->engine, "Inference backend: auto, onnxruntime or opencv")
       ->check(CLI::IsMember({"auto", "onnxruntime", "opencv"}));
+  c->add_option("--pose-model", a->pose_model, "Top-down pose network: lightning (default: fastest) or thunder (more accurate, slower; docs/cameras.md)")
+      ->check(CLI::IsMember(sensor::pose_model_names()));
   c->add_option("--backend", a->backend_url, "Backend address tcp://HOST:PORT: publish every output, apply the feedback (any input)");
   c->add_option("--id", a->sim.ids, "--input sim: camera id(s) to run (default: all of the rig); real input: this sensor's rig id (default sensor)");
   c->add_option("--rig", a->sim.rig, "--input sim: sim or sim:C (the simulated hall with 20 or C cameras); real input: a rig file whose camera --id gives this sensor's intrinsics and extrinsics");

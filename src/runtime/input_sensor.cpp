@@ -127,12 +127,13 @@ sensor::SensorNode make_node(const InputSensorOptions& options, const Camera& ca
   detector.model = sensor::model_file(options.models_dir, "centernet", options.engine.backend);
   detector.engine = options.engine;
   models.detector = std::make_unique<sensor::CenterNetDetector>(detector);
-  sensor::MoveNetOptions pose;
-  pose.model = sensor::model_file(options.models_dir, "movenet-lightning", options.engine.backend);
-  pose.engine = options.engine;
-  models.pose = std::make_unique<sensor::MoveNetPose>(pose);
+  models.pose = std::make_unique<sensor::MoveNetPose>(
+      sensor::movenet_options(options.models_dir, options.pose_model, options.engine));
   sensor::SensorNodeOptions node_options;
   if (options.cloud_period >= 0) node_options.cloud_period = options.cloud_period;
+  // The detector's ~1 Hz is of the recording's time: a video played at speed F is stamped t / F, so
+  // the period in stamps is 1 / F s (the same frames as `mocap`, which stamps t itself).
+  if (options.source.playback.paced) node_options.detector_period /= options.source.playback.speed;
   return sensor::SensorNode(camera, node_options, std::move(models));
 }
 

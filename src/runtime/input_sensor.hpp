@@ -16,6 +16,7 @@
 #include "io/frame_source.hpp"
 #include "net/sensor_link.hpp"
 #include "sensor/inference_engine.hpp"
+#include "sensor/pose_model.hpp"
 
 namespace edgescene::runtime {
 
@@ -26,6 +27,7 @@ struct InputSensorOptions {
   std::string rig_file;             ///< empty: no rig (posed folder or RANSAC floor)
   std::string models_dir;           ///< the converted networks (sensor::model_file)
   sensor::EngineOptions engine;
+  std::string pose_model = sensor::kLivePoseModel;  ///< sensor/pose_model.hpp: lightning (fastest) or thunder
   double cloud_period = -1;         ///< s; < 0: SensorNodeOptions' default (1 Hz)
   std::string out_dir;              ///< empty: no files
   /// true: every output goes to link.backend and its feedback is applied (runtime/networked_sensor_loop.hpp).
