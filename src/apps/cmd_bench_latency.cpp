@@ -26,6 +26,7 @@ struct LatencyArgs {
   double duration = 10, warmup = 2;
   int realtime = 0;  // SCHED_FIFO priority, 0 = off
   std::string mcap;  // record each run as MCAP (the file is overwritten per run)
+  std::string record;  // every message the backend takes, for `replay` (the file is overwritten per run)
   bool json_out = false, no_clouds = false, deferred_occlusion = false;
 };
 
@@ -41,6 +42,7 @@ nlohmann::json run_one(const LatencyArgs& a, int n) {
   bo.service.listen = "tcp://127.0.0.1:" + std::to_string(a.port);
   bo.service.trace_loops = 1 << 18;  // every loop of a run (≈ 30 Hz × N × (warm-up + duration)) for the stage breakdown
   bo.mcap = a.mcap;
+  bo.record = a.record;
   LiveBackend backend(world.rig, bo);
   // The pose pipeline's own stage timings of every fused frame set (what "fusion" in the breakdown is made of).
   auto timings = std::make_shared<std::vector<pose3d::StageTimings>>();
@@ -137,6 +139,9 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->add_flag("--deferred-occlusion", a->deferred_occlusion, kDeferredOcclusionHelp);
   cmd->add_option("--realtime", a->realtime, kRealtimeHelp);
   cmd->add_option("--mcap", a->mcap, "Record each run as MCAP while measuring (what recording costs the loop)");
+  cmd->add_option("--record", a->record,
+                  "Record the messages the backend takes (edgescene replay F --rig sim:N: the backend's work on the "
+                  "same input again, e.g. under callgrind to compare two builds' instruction counts)");
   cmd->add_flag("--json", a->json_out, "Print one JSON object on stdout");
   cmd->callback([a] { run(*a); });
 });

@@ -196,6 +196,24 @@ TEST(Processes, BenchLatencyReportsTheDesignKeys) {
   EXPECT_EQ(j["dropped"].get<long>(), 0);
 }
 
+// bench latency --record: the file holds every message the backend took, and replaying it fuses the same
+// frame sets (what makes the backend's per-message work comparable between two builds without a clock).
+TEST(Processes, BenchLatencyRecordReplaysTheSameFrameSets) {
+  const fs::path rec = tmp("bench_latency.esrec");
+  const auto r = test::run_cli("bench latency --sensors 4 --duration 1 --warmup 1 --port " +
+                               std::to_string(23980 + getpid() % 40 * 2) + " --record " + rec.string() + " --json");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_GT(j["fused_frames"].get<long>(), 0);
+  const auto rp = test::run_cli("replay " + rec.string() + " --rig sim:4 --json");
+  ASSERT_EQ(rp.rc, 0) << rp.err;
+  const json jr = json::parse(rp.out);
+  EXPECT_EQ(jr["records"].get<long>(), j["backend"]["received"].get<long>() + j["backend"]["bad"].get<long>());
+  EXPECT_EQ(jr["fused_frames"].get<long>(), j["fused_frames"].get<long>());
+  EXPECT_EQ(jr["damaged_records"].get<long>(), 0);
+  fs::remove(rec);
+}
+
 TEST(Recorder, RoundTripAndTornTail) {
   const fs::path f = tmp("torn.esrec");
   {
