@@ -36,15 +36,14 @@ TEST(CmdEvalPose2Sim, ReportsTheSideBySideWithPose2Sim) {
     EXPECT_NEAR(peer, p["peer_person"] == "P1" ? 12.5 : 10.3, 0.5);
     EXPECT_LT(p["distance_median_m"].get<double>(), p["distance_p90_m"].get<double>() + 1e-9);
     EXPECT_EQ(p["bones"].size(), 10u);
-    // The child is fitted at least as well as by Pose2Sim; the adult better than with the absolute
-    // priors but not yet as well as by Pose2Sim (12.8 against 10.3 px: the size-scaled limb check still
-    // inflates the adult's shanks, docs/pose.md "Body model"). Bone lengths within 1.5 cm of the peer's,
-    // except the adult's left shank, 1.8 cm shorter than Pose2Sim's, hence 2 cm there.
+    // Both participants are fitted at least as well as by Pose2Sim (docs/pose.md "Body model": the
+    // limb check against each track's own lengths, the 20 px view gate), and better than with the
+    // absolute priors; every bone within 1.5 cm of the peer's mean.
     const double ours = p["reprojection_median_px"]["ours"].get<double>();
-    if (p["peer_person"] == "P1") EXPECT_LE(ours, peer);
+    EXPECT_LE(ours, peer) << p["peer_person"];
     for (const json& a : absolute)
       if (a["peer_person"] == p["peer_person"]) EXPECT_LT(ours, a["reprojection_median_px"]["ours"].get<double>() - 1.0);
-    const double tolerance = p["peer_person"] == "P1" ? 0.015 : 0.02;
+    const double tolerance = 0.015;
     for (auto& [name, b] : p["bones"].items())
       EXPECT_NEAR(b["ours_m"].get<double>(), b["peer_m"].get<double>(), tolerance) << name;
   }

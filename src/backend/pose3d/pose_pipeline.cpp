@@ -44,6 +44,15 @@ struct PosePipeline::Impl {
   double pending_sync_ms = 0;
 
   PoseFrameResult process(const FrameSet& frames);
+
+  // The steps of process(), in order.
+  std::vector<PreparedView> prepare_views(const FrameSet& frames, std::vector<double>* reported,
+                                          std::vector<Stamp>* stamps);
+  std::vector<Person3D> triangulate(const std::vector<PreparedView>& views, PoseFrameResult* result);
+  std::vector<int> assign_tracks(std::vector<Person3D>* persons, Stamp stamp);
+  void check_limbs(std::vector<Person3D>* persons, const std::vector<int>& assignment) const;
+  void refine_skeletons(std::vector<Person3D>* persons, const std::vector<int>& assignment, Stamp stamp) const;
+  void build_all_feedback(const std::vector<Stamp>& stamps, PoseFrameResult* result);
 };
 
 PoseFrameResult PosePipeline::Impl::process(const FrameSet& frames) {
@@ -53,70 +62,17 @@ PoseFrameResult PosePipeline::Impl::process(const FrameSet& frames) {
   pending_sync_ms = 0;
   auto t = Clock::now();
 
-  // Views → rig cameras (by id when given, else by position).
-  std::vector<PreparedView> views;
-  views.reserve(frames.views.size());
   std::vector<double> reported(rig.size(), -1);
   std::vector<Stamp> stamps(rig.size(), frames.stamp);
-  for (std::size_t i = 0; i < frames.views.size(); ++i) {
-    const PoseView& v = frames.views[i];
-    const int cam = v.camera_id.empty() ? (i < rig.size() ? static_cast<int>(i) : -1) : rig.index_of(v.camera_id);
-    if (cam < 0) {
-      ++rejected;
-      continue;
-    }
-    reported[cam] = v.feedback_delay;
-    if (v.stamp) stamps[cam] = v.stamp;
-    if (v.persons.empty()) continue;
-    views.push_back(prepare_view(v, rig.cameras[cam], cam, options.prepare));
-  }
-  const std::vector<Hypothesis> hyps = associate(views, geometry, options.association);
-  for (const auto& h : hyps) result.hypotheses += h.observations.size() >= 2;
-  result.timings.associate_ms = ms_since(t);
+  const std::vector<PreparedView> views = prepare_views(frames, &reported, &stamps);
+  std::vector<Person3D> persons = triangulate(views, &result);
+  result.timings.associate_ms = ms_since(t) - result.timings.triangulate_ms;
 
-  // The triangulation's limb check inflates the covariance of joints whose bones differ from the
-  // absolute adult priors. With each person's own lengths (body_model.hpp) it only weakens a child's
-  // or a tall adult's measurements against the bone factors: measured on the Pose2Sim demo, the
-  // adult's reprojection median 13.5 px with it, 9.8 px without (docs/pose.md "Body model").
-  TriangulationOptions triangulation = options.triangulation;
-  if (!options.tracker.body.absolute_bone_priors) triangulation.limb_check_scaled = true;
-  std::vector<Person3D> persons = triangulate_all(hyps, views, rig, triangulation);
-  result.timings.triangulate_ms = ms_since(t);
-
-  std::vector<int> assignment = tracker.assign(persons, frames.stamp);
-  {
-    // Drop duplicates of persons a track claims, and births too few of the cameras in view support.
-    std::size_t kept = 0;
-    for (std::size_t i = 0; i < persons.size(); ++i) {
-      if (assignment[i] == Tracker::kDuplicate) continue;
-      const bool ghost = assignment[i] < 0 && options.min_birth_support > 0 &&
-                         persons[i].views < options.min_birth_support * cameras_in_view(persons[i], rig);
-      if (ghost) continue;
-      persons[kept] = std::move(persons[i]);
-      assignment[kept++] = assignment[i];
-    }
-    persons.resize(kept);
-    assignment.resize(kept);
-  }
+  std::vector<int> assignment = assign_tracks(&persons, frames.stamp);
+  check_limbs(&persons, assignment);
   result.timings.track_ms = ms_since(t);
   const std::vector<Person3D> measured = persons;  // before the skeleton model: the body models' input
-  for (std::size_t i = 0; i < persons.size(); ++i) {
-    if (assignment[i] >= 0) {
-      const SkeletonPrior prior = tracker.prior(assignment[i], frames.stamp);
-      refine_skeleton(persons[i], &prior, options.skeleton);
-    } else if (!options.tracker.body.absolute_bone_priors) {
-      // A new person: the priors scaled to its size, as its track will start from.
-      BodyModel body;
-      body.initialise(persons[i], options.tracker.body);
-      body.update(persons[i], options.tracker.body);
-      const BoneLengths bones = body.lengths(options.tracker.body);
-      SkeletonPrior prior;
-      prior.bones = &bones;
-      refine_skeleton(persons[i], &prior, options.skeleton);
-    } else {
-      refine_skeleton(persons[i], nullptr, options.skeleton);
-    }
-  }
+  refine_skeletons(&persons, assignment, frames.stamp);
   result.timings.skeleton_ms = ms_since(t);
 
   result.fused.stamp = frames.stamp;
@@ -129,13 +85,109 @@ PoseFrameResult PosePipeline::Impl::process(const FrameSet& frames) {
       predict_persons(result.fused.persons, tracker, frames.stamp, delays.mean_delay(), options.predictor);
   result.timings.predict_ms = ms_since(t);
 
-  result.feedback.reserve(rig.size());
+  build_all_feedback(stamps, &result);
+  result.timings.feedback_ms = ms_since(t);
+  return result;
+}
+
+// Views → rig cameras (by id when given, else by position); each camera's reported feedback delay and stamp.
+std::vector<PreparedView> PosePipeline::Impl::prepare_views(const FrameSet& frames, std::vector<double>* reported,
+                                                            std::vector<Stamp>* stamps) {
+  std::vector<PreparedView> views;
+  views.reserve(frames.views.size());
+  for (std::size_t i = 0; i < frames.views.size(); ++i) {
+    const PoseView& v = frames.views[i];
+    const int cam = v.camera_id.empty() ? (i < rig.size() ? static_cast<int>(i) : -1) : rig.index_of(v.camera_id);
+    if (cam < 0) {
+      ++rejected;
+      continue;
+    }
+    (*reported)[cam] = v.feedback_delay;
+    if (v.stamp) (*stamps)[cam] = v.stamp;
+    if (v.persons.empty()) continue;
+    views.push_back(prepare_view(v, rig.cameras[cam], cam, options.prepare));
+  }
+  return views;
+}
+
+// Association and triangulation; result->timings.triangulate_ms receives the triangulation's share.
+std::vector<Person3D> PosePipeline::Impl::triangulate(const std::vector<PreparedView>& views, PoseFrameResult* result) {
+  const std::vector<Hypothesis> hyps = associate(views, geometry, options.association);
+  for (const auto& h : hyps) result->hypotheses += h.observations.size() >= 2;
+  auto t = Clock::now();
+  TriangulationOptions triangulation = options.triangulation;
+  if (!options.tracker.body.absolute_bone_priors) {
+    triangulation.limb_check_scaled = true;
+    // With each track's own lengths the limb check runs after assignment (check_limbs).
+    if (options.limb_check_own_lengths) triangulation.limb_check = false;
+  }
+  std::vector<Person3D> persons = triangulate_all(hyps, views, rig, triangulation);
+  result->timings.triangulate_ms = ms_since(t);
+  return persons;
+}
+
+// Tracker assignment; drops duplicates of persons a track claims, and births too few of the cameras
+// in view see (view_support.hpp).
+std::vector<int> PosePipeline::Impl::assign_tracks(std::vector<Person3D>* persons, Stamp stamp) {
+  std::vector<int> assignment = tracker.assign(*persons, stamp);
+  std::vector<Person3D>& P = *persons;
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    if (assignment[i] == Tracker::kDuplicate) continue;
+    const bool ghost = assignment[i] < 0 && options.min_birth_support > 0 &&
+                       P[i].views < options.min_birth_support * cameras_in_view(P[i], rig);
+    if (ghost) continue;
+    P[kept] = std::move(P[i]);
+    assignment[kept++] = assignment[i];
+  }
+  P.resize(kept);
+  assignment.resize(kept);
+  return assignment;
+}
+
+// The limb check against each track's own bone lengths (a new person: the priors scaled to its size),
+// when triangulate() left it out.
+void PosePipeline::Impl::check_limbs(std::vector<Person3D>* persons, const std::vector<int>& assignment) const {
+  if (options.tracker.body.absolute_bone_priors || !options.limb_check_own_lengths) return;
+  TriangulationOptions triangulation = options.triangulation;
+  triangulation.limb_check_scaled = true;
+  for (std::size_t i = 0; i < persons->size(); ++i) {
+    const BoneLengths* own = assignment[i] >= 0 ? &tracker.tracks()[assignment[i]].bones : nullptr;
+    inflate_limb_violations((*persons)[i], triangulation, own);
+  }
+}
+
+void PosePipeline::Impl::refine_skeletons(std::vector<Person3D>* persons, const std::vector<int>& assignment,
+                                          Stamp stamp) const {
+  for (std::size_t i = 0; i < persons->size(); ++i) {
+    Person3D& p = (*persons)[i];
+    if (assignment[i] >= 0) {
+      const SkeletonPrior prior = tracker.prior(assignment[i], stamp);
+      refine_skeleton(p, &prior, options.skeleton);
+    } else if (!options.tracker.body.absolute_bone_priors) {
+      // A new person: the priors scaled to its size, as its track will start from.
+      BodyModel body;
+      body.initialise(p, options.tracker.body);
+      body.update(p, options.tracker.body);
+      const BoneLengths bones = body.lengths(options.tracker.body);
+      SkeletonPrior prior;
+      prior.bones = &bones;
+      refine_skeleton(p, &prior, options.skeleton);
+    } else {
+      refine_skeleton(p, nullptr, options.skeleton);
+    }
+  }
+}
+
+// One feedback message per camera from the prediction at that camera's own delay.
+void PosePipeline::Impl::build_all_feedback(const std::vector<Stamp>& stamps, PoseFrameResult* result) {
+  result->feedback.reserve(rig.size());
   const bool defer = options.deferred_occlusion && occlusion;
   // A caller that never calls refresh_occlusion() still gets flags, one frame set old, at this cost here.
   if (defer && !refreshed) refresh();
   refreshed = !defer;
   if (defer) {
-    last_predicted = result.predicted.persons;
+    last_predicted = result->predicted.persons;
     last_own.assign(rig.size(), {});
   }
   for (std::size_t c = 0; c < rig.size(); ++c) {
@@ -143,18 +195,16 @@ PoseFrameResult PosePipeline::Impl::process(const FrameSet& frames) {
     // Per-camera prediction only when this camera's delay differs from the shared one.
     const bool own = std::abs(d - delays.mean_delay()) > 1e-4;
     std::vector<Person3D> own_pred;  // a reference to the shared prediction otherwise: no copy per camera
-    if (own) own_pred = predict_persons(result.fused.persons, tracker, frames.stamp, d, options.predictor);
-    const std::vector<Person3D>& pred = own ? own_pred : result.predicted.persons;
+    if (own) own_pred = predict_persons(result->fused.persons, tracker, result->stamp, d, options.predictor);
+    const std::vector<Person3D>& pred = own ? own_pred : result->predicted.persons;
     if (!defer) {
-      result.feedback.push_back(build_feedback(pred, rig.cameras[c], stamps[c], d, occlusion, options.feedback));
+      result->feedback.push_back(build_feedback(pred, rig.cameras[c], stamps[c], d, occlusion, options.feedback));
       continue;
     }
-    result.feedback.push_back(build_feedback(pred, rig.cameras[c], stamps[c], d, {}, options.feedback));
-    deferred.apply(static_cast<int>(c), result.feedback.back());
+    result->feedback.push_back(build_feedback(pred, rig.cameras[c], stamps[c], d, {}, options.feedback));
+    deferred.apply(static_cast<int>(c), result->feedback.back());
     if (own) last_own[c] = pred;
   }
-  result.timings.feedback_ms = ms_since(t);
-  return result;
 }
 
 PosePipeline::PosePipeline(Rig rig) : PosePipeline(std::move(rig), PosePipelineOptions{}) {}

@@ -28,6 +28,10 @@ struct PosePipelineOptions {
   /// feedback went out (deferred_occlusion.hpp): the ray casts leave the loop's critical path and the
   /// flags are one frame set old. Off: computed in process(), for this frame set's prediction.
   bool deferred_occlusion = false;
+  /// With the body model (not absolute_bone_priors): the triangulation's limb check compares a tracked
+  /// person's bones with its track's own lengths, after assignment (a new person: the priors scaled to
+  /// its size). false: with the priors scaled to the person, inside the triangulation.
+  bool limb_check_own_lengths = true;
 };
 
 }  // namespace edgescene::pose3d

@@ -137,12 +137,18 @@ JointEstimate triangulate_joint(const std::vector<JointObservation>& obs, const 
   const double inv_c2 = o.robust_scale > 0 ? 1.0 / (o.robust_scale * o.robust_scale) : 0.0;
   double err = 0;
   NormalEquations ne = normal_equations(obs, use, X, inv_c2, &err);  // the first step's system, and the error
+  double max_err = o.max_reprojection;
+  if (o.max_reprojection_px > 0) {
+    double f = 0;
+    for (const JointObservation& ob : obs) f += 0.5 * (ob.camera->K()(0, 0) + ob.camera->K()(1, 1));
+    max_err = std::min(max_err, o.max_reprojection_px * static_cast<double>(obs.size()) / f);
+  }
   int n = static_cast<int>(obs.size());
   // Leave-one-out pruning while the error is too large and ≥ 3 views remain. Only the views with the
   // largest residuals are tried (an outlier view is almost always among them): O(views) per step
   // instead of the original's O(views²), which made 31-camera rigs super-linear.
   std::vector<std::pair<double, int>> residuals;
-  while (err > o.max_reprojection && n >= 3) {
+  while (err > max_err && n >= 3) {
     residuals.clear();
     for (std::size_t i = 0; i < obs.size(); ++i) {
       if (!use[i]) continue;
@@ -192,6 +198,43 @@ JointEstimate triangulate_joint(const std::vector<JointObservation>& obs, const 
   return out;
 }
 
+void inflate_limb_violations(Person3D& person, const TriangulationOptions& o, const BoneLengths* own) {
+  auto& J = person.joints;
+  const auto priors = bone_priors();
+  // Each bone's expected length: the track's own, else the priors (scaled to this person's size when
+  // limb_check_scaled). σ is the prior's, scaled alike, so the check's strength does not change.
+  std::array<double, kNumBones> scale{};
+  const double person_scale = o.limb_check_scaled ? body_scale(J) : 1.0;
+  std::vector<double> ratios;
+  for (int b = 0; b < kNumBones; ++b) {
+    scale[b] = own ? (*own)[b].length / priors[b].length : person_scale;
+    if (own && priors[b].length >= 0.13) ratios.push_back(scale[b]);
+  }
+  double shoulder_scale = person_scale;
+  if (own && !ratios.empty()) {
+    std::nth_element(ratios.begin(), ratios.begin() + static_cast<long>(ratios.size() / 2), ratios.end());
+    shoulder_scale = ratios[ratios.size() / 2];
+  }
+  for (int b = 0; b < kNumBones; ++b) {
+    const Bone& bone = priors[b];
+    if (!J[bone.a].valid() || !J[bone.b].valid()) continue;
+    const double d = (J[bone.a].pos - J[bone.b].pos).norm();
+    double dev = d - scale[b] * bone.length;
+    if (own) dev = std::copysign(std::max(0.0, std::abs(dev) - o.limb_dead_zone * scale[b] * bone.sigma), dev);
+    const double s = o.limb_penalty * dev / (scale[b] * bone.sigma);
+    J[bone.b].cov.diagonal().array() += s * s;
+  }
+  if (J[kLShoulder].valid() && J[kRShoulder].valid()) {
+    const double d = (J[kLShoulder].pos - J[kRShoulder].pos).norm();
+    const double sigma = shoulder_scale * o.shoulder_width_sigma;
+    double dev = d - shoulder_scale * o.shoulder_width;
+    if (own) dev = std::copysign(std::max(0.0, std::abs(dev) - o.limb_dead_zone * sigma), dev);
+    const double s = o.limb_penalty * dev / sigma;
+    J[kLShoulder].cov.diagonal().array() += s * s;
+    J[kRShoulder].cov.diagonal().array() += s * s;
+  }
+}
+
 Person3D triangulate_person(const Hypothesis& hyp, const std::vector<PreparedView>& views, const Rig& rig,
                             const TriangulationOptions& o) {
   Person3D person;
@@ -236,20 +279,7 @@ Person3D triangulate_person(const Hypothesis& hyp, const std::vector<PreparedVie
   for (int a : {kLAnkle, kRAnkle})
     if (J[a].valid()) az += J[a].pos.z(), ++na;
   if (na && (az / na < o.ankle_z_min || az / na > o.ankle_z_max)) return person;
-  // Bone-length violations inflate the child joint's covariance (docs/reference/original-system.md §4.1).
-  const double scale = o.limb_check_scaled ? body_scale(J) : 1.0;
-  for (const Bone& b : bone_priors()) {
-    if (!J[b.a].valid() || !J[b.b].valid()) continue;
-    const double d = (J[b.a].pos - J[b.b].pos).norm();
-    const double s = o.limb_penalty * (d - scale * b.length) / (scale * b.sigma);
-    J[b.b].cov.diagonal().array() += s * s;
-  }
-  if (J[kLShoulder].valid() && J[kRShoulder].valid()) {
-    const double d = (J[kLShoulder].pos - J[kRShoulder].pos).norm();
-    const double s = o.limb_penalty * (d - scale * o.shoulder_width) / (scale * o.shoulder_width_sigma);
-    J[kLShoulder].cov.diagonal().array() += s * s;
-    J[kRShoulder].cov.diagonal().array() += s * s;
-  }
+  if (o.limb_check) inflate_limb_violations(person, o);
   int valid = 0;
   for (const auto& j : J)
     if (j.valid()) ++valid, score_sum += j.conf;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "backend/pose3d/association.hpp"
+#include "backend/pose3d/body_model.hpp"
 #include "core/person.hpp"
 #include "core/rig.hpp"
 
@@ -13,6 +14,10 @@ namespace edgescene::pose3d {
 
 struct TriangulationOptions {
   double max_reprojection = 0.05;   ///< normalised units; above it views are pruned (original 0.05)
+  /// px (0 = off): the pruning threshold is also at most this many pixels, converted with the views'
+  /// mean focal length — Pose2Sim's view exclusion by reprojection error (its demo: 15 px). 20 px:
+  /// measured on the Pose2Sim demo, Shelf and Table 1 (docs/pose.md "Body model"); 15 px cost Shelf.
+  double max_reprojection_px = 20;
   double loo_improvement = 0.9;     ///< a leave-one-out subset is taken if its error < 0.9× (original)
   int loo_candidates = 3;           ///< views tried per pruning step: those with the largest residuals (ours)
   int refine_iterations = 1;        ///< Gauss–Newton steps after the DLT (0 = pure DLT as the original)
@@ -37,6 +42,13 @@ struct TriangulationOptions {
   /// instead of the absolute adult priors: a bone inconsistent with the rest of the body is still a
   /// violation, a child's or a tall adult's whole skeleton is not (the body model's setting).
   bool limb_check_scaled = false;
+  /// triangulate_person applies the limb check; false: the caller does (inflate_limb_violations), e.g.
+  /// once the person is assigned to a track whose own bone lengths it can be checked against.
+  bool limb_check = true;
+  /// Against a track's own lengths, deviations up to this many (scaled prior) σ are not violations:
+  /// the check then catches a wrong joint, not a real body's frame-to-frame jitter (ours; measured on
+  /// the Pose2Sim demo, docs/pose.md "Body model").
+  double limb_dead_zone = 3.0;
 };
 
 /// Triangulated joint with the views that supported it.
@@ -69,6 +81,13 @@ JointEstimate triangulate_joint(const std::vector<JointObservation>& obs, const 
 /// Returns a person with score 0 when it fails the checks. `views_used` receives the number of views.
 Person3D triangulate_person(const Hypothesis& hyp, const std::vector<PreparedView>& views, const Rig& rig,
                             const TriangulationOptions& options = {});
+
+/// The limb check (docs/reference/original-system.md §4.1): each bone's deviation from its expected
+/// length inflates its child joint's covariance by (limb_penalty · deviation / σ)². Expected: `own`
+/// (a track's lengths; σ the prior's, scaled alike) when given, else the priors (scaled to the
+/// person's size when limb_check_scaled).
+void inflate_limb_violations(Person3D& person, const TriangulationOptions& options = {},
+                             const BoneLengths* own = nullptr);
 
 /// All hypotheses with ≥ 2 views → checked, merged 3D persons (ids unset).
 std::vector<Person3D> triangulate_all(const std::vector<Hypothesis>& hyps, const std::vector<PreparedView>& views,

@@ -133,5 +133,44 @@ TEST(BodyModel, ChildAndTallAdultConvergeToTheirTrueBoneLengths) {
   EXPECT_GT(abs[2] - L[2], 0.01);  // right thigh
 }
 
+// End to end: in one frame one camera puts the left wrist and knee 60 px off (another person's limb).
+// The fused skeleton's lengths then and afterwards stay those of the same run without the outlier.
+std::vector<std::array<double, kNumBones>> fused_lengths_per_frame(int outlier_frame) {
+  const Rig rig = test::ring_rig(6);
+  PosePipeline pipeline(rig, PosePipelineOptions{});
+  std::mt19937 rng(5);
+  std::vector<std::array<double, kNumBones>> out;
+  for (int k = 0; k < 45; ++k) {
+    const Person3D truth = scaled_person(1.7, 0.3 * k / 30.0);
+    FrameSet fs;
+    fs.stamp = from_seconds(k / 30.0);
+    for (const Camera& c : rig.cameras) fs.views.push_back(test::project_view(c, {truth}, fs.stamp, 2.0, &rng));
+    if (k == outlier_frame)
+      for (int j : {kLWrist, kLKnee}) fs.views[0].persons[0].keypoints[j].px += Eigen::Vector2d(60, 0);
+    const PoseFrameResult r = pipeline.process(fs);
+    std::array<double, kNumBones> L{};
+    L.fill(-1);
+    if (r.fused.persons.size() == 1) {
+      const auto bones = bone_priors();
+      const Person3D& p = r.fused.persons[0];
+      for (int b = 0; b < kNumBones; ++b) L[b] = (p.joints[bones[b].a].pos - p.joints[bones[b].b].pos).norm();
+    }
+    out.push_back(L);
+  }
+  return out;
+}
+
+TEST(BodyModel, FusedLengthsDoNotJumpWithOneOutlierView) {
+  const int outlier = 35;  // after a second of good frames
+  const auto clean = fused_lengths_per_frame(-1);
+  const auto bad = fused_lengths_per_frame(outlier);
+  for (int k = outlier; k < 45; ++k)
+    for (int b = 0; b < kNumBones; ++b) {
+      ASSERT_GT(clean[k][b], 0);
+      ASSERT_GT(bad[k][b], 0);
+      EXPECT_NEAR(bad[k][b], clean[k][b], k == outlier ? 0.01 : 0.003) << "frame " << k << " " << joint_name(bone_priors()[b].b);
+    }
+}
+
 }  // namespace
 }  // namespace edgescene::pose3d

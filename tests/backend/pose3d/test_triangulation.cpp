@@ -35,6 +35,7 @@ TEST(Triangulation, OutlierViewIsRemoved) {
   obs[3].xn += Eigen::Vector2d(0.25, -0.1);  // ~200 px off: a wrong detection
   TriangulationOptions plain;
   plain.max_reprojection = 1e9;  // no pruning
+  plain.max_reprojection_px = 0;
   plain.robust_scale = 0;        // and least squares
   const JointEstimate bad = triangulate_joint(obs, plain);
   const JointEstimate good = triangulate_joint(obs);
@@ -70,6 +71,26 @@ TEST(Triangulation, CollapsedViewsBelowThePruningThresholdPullTheRobustPointLess
   }
   EXPECT_LT(robust_err * 3, ls_err) << robust_err / 200 << " vs " << ls_err / 200 << " m";
   EXPECT_LT(robust_clean, 1.1 * ls_clean) << robust_clean / 200 << " vs " << ls_clean / 200 << " m";
+}
+
+TEST(Triangulation, PixelGatePrunesAViewTheNormalisedThresholdKeeps) {
+  // One of 5 views 0.1 normalised (80 px at f = 800) off: the mean reprojection error lies between the
+  // 20 px gate (0.025) and the normalised threshold (0.05, 40 px), so only the pixel gate prunes it.
+  const Rig rig = test::ring_rig(5);
+  std::mt19937 rng(7);
+  const Eigen::Vector3d X(0.1, 0.4, 1.3);
+  auto obs = observe(rig, X, 0.001, rng);
+  obs[2].xn += Eigen::Vector2d(0.1, 0);
+  TriangulationOptions normalised_only;
+  normalised_only.max_reprojection_px = 0;
+  const JointEstimate kept = triangulate_joint(obs, normalised_only);
+  ASSERT_EQ(kept.views, 5);
+  ASSERT_GT(kept.reprojection, 20.0 / 800);
+  ASSERT_LT(kept.reprojection, 0.05);
+  const JointEstimate pruned = triangulate_joint(obs);  // max_reprojection_px = 20 by default
+  EXPECT_EQ(pruned.views, 4);
+  EXPECT_LT(pruned.reprojection, 20.0 / 800);
+  EXPECT_LT((pruned.pos - X).norm(), (kept.pos - X).norm());
 }
 
 TEST(Triangulation, CovarianceMatchesEmpiricalScatter) {
