@@ -226,10 +226,9 @@ void inflate_limb_violations(Person3D& person, const TriangulationOptions& o, co
   }
   if (J[kLShoulder].valid() && J[kRShoulder].valid()) {
     const double d = (J[kLShoulder].pos - J[kRShoulder].pos).norm();
-    const double sigma = shoulder_scale * o.shoulder_width_sigma;
-    double dev = d - shoulder_scale * o.shoulder_width;
-    if (own) dev = std::copysign(std::max(0.0, std::abs(dev) - o.limb_dead_zone * sigma), dev);
-    const double s = o.limb_penalty * dev / sigma;
+    // No dead zone here: measured on the real videos (mocap), with one the adult lost 2 more frames.
+    const double s =
+        o.limb_penalty * (d - shoulder_scale * o.shoulder_width) / (shoulder_scale * o.shoulder_width_sigma);
     J[kLShoulder].cov.diagonal().array() += s * s;
     J[kRShoulder].cov.diagonal().array() += s * s;
   }

@@ -35,7 +35,11 @@ TEST(LimbCheck, AChildAgainstItsOwnLengthsIsNotAViolation) {
   inflate_limb_violations(absolute, o);  // the adult priors: the child's shins are 15 cm short
   inflate_limb_violations(against_own, o, &own);
   EXPECT_GT(inflation(p, absolute, kLAnkle), 1e-3);  // σ grows by more than 3 cm
-  for (int j = 0; j < kNumJoints; ++j) EXPECT_NEAR(inflation(p, against_own, j), 0, 1e-12) << joint_name(j);
+  // Every bone's child joint uninflated (the shoulders also carry the shoulder-width check, which
+  // has no dead zone).
+  for (int j = 0; j < kNumJoints; ++j)
+    if (j != kLShoulder && j != kRShoulder) EXPECT_NEAR(inflation(p, against_own, j), 0, 1e-12) << joint_name(j);
+  EXPECT_LT(inflation(p, against_own, kLShoulder), inflation(p, absolute, kLShoulder) + 1e-12);
 }
 
 TEST(LimbCheck, OwnLengthsIgnoreJitterWithinTheDeadZoneButCatchAWrongJoint) {
