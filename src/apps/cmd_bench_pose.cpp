@@ -168,104 +168,126 @@ struct Accuracy {
   }
 };
 
-json run_point(const BenchPoseArgs& a, const Setup& setup, int cameras, int persons) {
-  Rig rig;
-  sim::SceneArea area;
-  if (setup.rig_name == "panoptic") {
-    if (cameras > static_cast<int>(setup.rig.size()))
-      throw std::runtime_error("bench pose: the Panoptic rig has only " + std::to_string(setup.rig.size()) +
-                               " HD cameras");
-    rig = sim::select_cameras(setup.rig, cameras);
-    area = setup.area;
-  } else {
-    rig = sim::make_ceiling_ring_rig(cameras);
-    area = sim::ceiling_ring_area(cameras);
-  }
-  sim::PoseSceneOptions so;
-  so.persons = persons;
-  so.seed = a.seed;
-  so.clip_fraction = setup.clip_fraction;
-  so.detection.pixel_sigma = a.pixel_sigma;
-  so.detection.miss_probability = a.miss_probability;
-  so.detection.false_positive_rate = a.false_positive_rate;
-  const sim::PoseScene scene(rig, area, setup.clips, so);
-  pose3d::PosePipelineOptions po;
-  po.tracker.motion_filter = !a.no_motion_filter;
-  po.tracker.body.absolute_bone_priors = a.absolute_bone_priors;
-  pose3d::PosePipeline pipeline(rig, po);
+// The rig and floor area of one measured point: the Panoptic rig's first `cameras`, or a ceiling ring.
+std::pair<Rig, sim::SceneArea> point_rig(const Setup& setup, int cameras) {
+  if (setup.rig_name != "panoptic") return {sim::make_ceiling_ring_rig(cameras), sim::ceiling_ring_area(cameras)};
+  if (cameras > static_cast<int>(setup.rig.size()))
+    throw std::runtime_error("bench pose: the Panoptic rig has only " + std::to_string(setup.rig.size()) +
+                             " HD cameras");
+  return {sim::select_cameras(setup.rig, cameras), setup.area};
+}
 
-  std::vector<double> ms;
-  ms.reserve(static_cast<std::size_t>(a.frames));
+sim::PoseSceneOptions scene_options(const BenchPoseArgs& a, const Setup& setup, int persons) {
+  sim::PoseSceneOptions scene;
+  scene.persons = persons;
+  scene.seed = a.seed;
+  scene.clip_fraction = setup.clip_fraction;
+  scene.detection.pixel_sigma = a.pixel_sigma;
+  scene.detection.miss_probability = a.miss_probability;
+  scene.detection.false_positive_rate = a.false_positive_rate;
+  return scene;
+}
+
+// What the timed frames of one point add up to.
+struct PointTimings {
+  std::vector<double> ms;  // whole backend step per frame
   pose3d::StageTimings stage_sum;
-  Accuracy acc;
   long sets = 0, hypotheses = 0, detections = 0;
+
+  void add(const pose3d::StageTimings& t) {
+    stage_sum.sync_ms += t.sync_ms;
+    stage_sum.associate_ms += t.associate_ms;
+    stage_sum.triangulate_ms += t.triangulate_ms;
+    stage_sum.skeleton_ms += t.skeleton_ms;
+    stage_sum.track_ms += t.track_ms;
+    stage_sum.predict_ms += t.predict_ms;
+    stage_sum.feedback_ms += t.feedback_ms;
+  }
+};
+
+// Pushes one frame's views in stamp order, as they would arrive; returns the fused sets and the time.
+std::vector<pose3d::PoseFrameResult> push_frame(pose3d::PosePipeline& pipeline, const sim::SceneFrame& frame,
+                                                double& ms) {
+  std::vector<const PoseView*> order;
+  for (const auto& v : frame.views) order.push_back(&v);
+  std::stable_sort(order.begin(), order.end(), [](const PoseView* x, const PoseView* y) { return x->stamp < y->stamp; });
+  std::vector<pose3d::PoseFrameResult> results;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const PoseView* v : order)
+    if (auto r = pipeline.push(*v)) results.push_back(std::move(*r));
+  ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return results;
+}
+
+json point_json(const BenchPoseArgs& a, const PointTimings& t, const Accuracy& acc, const sim::SceneArea& area,
+                long tracks_born, int cameras, int persons) {
+  const double n_sets = std::max(1L, t.sets);
+  const double median = percentile(t.ms, 0.5);
+  double mean = 0;
+  for (double x : t.ms) mean += x / static_cast<double>(t.ms.size());
+  const auto& stage = t.stage_sum;
+  json j = {
+      {"cameras", cameras},
+      {"persons", persons},
+      {"median_ms", median},
+      {"p99_ms", percentile(t.ms, 0.99)},
+      {"mean_ms", mean},
+      {"max_ms", percentile(t.ms, 1.0)},
+      {"ms_per_camera", median / cameras},
+      {"frames", a.frames},
+      {"frame_sets", t.sets},
+      {"stages_ms",
+       {{"sync", stage.sync_ms / n_sets},
+        {"associate", stage.associate_ms / n_sets},
+        {"triangulate", stage.triangulate_ms / n_sets},
+        {"skeleton", stage.skeleton_ms / n_sets},
+        {"track", stage.track_ms / n_sets},
+        {"predict", stage.predict_ms / n_sets},
+        {"feedback", stage.feedback_ms / n_sets},
+        {"total", stage.total_ms() / n_sets}}},
+      {"detections_per_frame", static_cast<double>(t.detections) / std::max(1, a.frames)},
+      {"hypotheses_per_set", static_cast<double>(t.hypotheses) / n_sets},
+      {"mpjpe_mm", acc.matched ? json(1000.0 * acc.error_sum / static_cast<double>(acc.matched)) : json(nullptr)},
+      {"recall", acc.gt ? static_cast<double>(acc.matched) / static_cast<double>(acc.gt) : 0.0},
+      {"extra_persons_per_set", static_cast<double>(acc.extra) / n_sets},
+      {"extra_nearest_gt_m", acc.extra ? json(acc.extra_distance_sum / static_cast<double>(acc.extra)) : json(nullptr)},
+      {"tracks_born", tracks_born},
+      {"area_m", {2 * area.half_extent.x(), 2 * area.half_extent.y()}}};
+  j["ratio_chen2020"] = cameras == kPeerCameras ? json(1000.0 / kPeerFps / median) : json(nullptr);
+  return j;
+}
+
+json run_point(const BenchPoseArgs& a, const Setup& setup, int cameras, int persons) {
+  const auto [rig, area] = point_rig(setup, cameras);
+  const sim::PoseScene scene(rig, area, setup.clips, scene_options(a, setup, persons));
+  pose3d::PosePipelineOptions pipeline_options;
+  pipeline_options.tracker.motion_filter = !a.no_motion_filter;
+  pipeline_options.tracker.body.absolute_bone_priors = a.absolute_bone_priors;
+  pose3d::PosePipeline pipeline(rig, pipeline_options);
+
+  PointTimings timings;
+  timings.ms.reserve(static_cast<std::size_t>(a.frames));
+  Accuracy acc;
   const int total = a.warmup + a.frames;
   const std::string label =
       "bench pose " + std::to_string(cameras) + " cams × " + std::to_string(persons) + " persons";
-  std::vector<const PoseView*> order;
   for (int k = 0; k < total; ++k) {
-    const sim::SceneFrame f = scene.frame(k);
-    order.clear();
-    for (const auto& v : f.views) order.push_back(&v);
-    std::stable_sort(order.begin(), order.end(),
-                     [](const PoseView* x, const PoseView* y) { return x->stamp < y->stamp; });
-    std::vector<pose3d::PoseFrameResult> results;
-    const auto t0 = std::chrono::steady_clock::now();
-    for (const PoseView* v : order)
-      if (auto r = pipeline.push(*v)) results.push_back(std::move(*r));
-    const double dt = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const sim::SceneFrame frame = scene.frame(k);
+    double ms = 0;
+    const std::vector<pose3d::PoseFrameResult> results = push_frame(pipeline, frame, ms);
     if (k >= a.warmup) {
-      ms.push_back(dt);
-      for (const auto& v : f.views) detections += static_cast<long>(v.persons.size());
+      timings.ms.push_back(ms);
+      for (const auto& v : frame.views) timings.detections += static_cast<long>(v.persons.size());
       for (const auto& r : results) {
-        ++sets;
-        hypotheses += r.hypotheses;
-        const auto& t = r.timings;
-        stage_sum.sync_ms += t.sync_ms;
-        stage_sum.associate_ms += t.associate_ms;
-        stage_sum.triangulate_ms += t.triangulate_ms;
-        stage_sum.skeleton_ms += t.skeleton_ms;
-        stage_sum.track_ms += t.track_ms;
-        stage_sum.predict_ms += t.predict_ms;
-        stage_sum.feedback_ms += t.feedback_ms;
+        ++timings.sets;
+        timings.hypotheses += r.hypotheses;
+        timings.add(r.timings);
         acc.add(scene.truth_at(scene.frame_stamp(scene.frame_index(r.stamp))), r.fused);
       }
     }
     progress(label, k + 1, total);
   }
-  const double n_sets = std::max(1L, sets);
-  const double median = percentile(ms, 0.5);
-  double mean = 0;
-  for (double x : ms) mean += x / static_cast<double>(ms.size());
-  json j = {
-      {"cameras", cameras},
-      {"persons", persons},
-      {"median_ms", median},
-      {"p99_ms", percentile(ms, 0.99)},
-      {"mean_ms", mean},
-      {"max_ms", percentile(ms, 1.0)},
-      {"ms_per_camera", median / cameras},
-      {"frames", a.frames},
-      {"frame_sets", sets},
-      {"stages_ms",
-       {{"sync", stage_sum.sync_ms / n_sets},
-        {"associate", stage_sum.associate_ms / n_sets},
-        {"triangulate", stage_sum.triangulate_ms / n_sets},
-        {"skeleton", stage_sum.skeleton_ms / n_sets},
-        {"track", stage_sum.track_ms / n_sets},
-        {"predict", stage_sum.predict_ms / n_sets},
-        {"feedback", stage_sum.feedback_ms / n_sets},
-        {"total", stage_sum.total_ms() / n_sets}}},
-      {"detections_per_frame", static_cast<double>(detections) / std::max(1, a.frames)},
-      {"hypotheses_per_set", static_cast<double>(hypotheses) / n_sets},
-      {"mpjpe_mm", acc.matched ? json(1000.0 * acc.error_sum / static_cast<double>(acc.matched)) : json(nullptr)},
-      {"recall", acc.gt ? static_cast<double>(acc.matched) / static_cast<double>(acc.gt) : 0.0},
-      {"extra_persons_per_set", static_cast<double>(acc.extra) / n_sets},
-      {"extra_nearest_gt_m", acc.extra ? json(acc.extra_distance_sum / static_cast<double>(acc.extra)) : json(nullptr)},
-      {"tracks_born", pipeline.tracks_born()},
-      {"area_m", {2 * area.half_extent.x(), 2 * area.half_extent.y()}}};
-  j["ratio_chen2020"] = cameras == kPeerCameras ? json(1000.0 / kPeerFps / median) : json(nullptr);
-  return j;
+  return point_json(a, timings, acc, area, pipeline.tracks_born(), cameras, persons);
 }
 
 bool pin_to_one_core() {
@@ -292,6 +314,53 @@ std::vector<std::string> table_row(const json& r) {
           fmt(100 * r["recall"].get<double>(), 1),
           fmt(r["extra_persons_per_set"].get<double>(), 2),
           std::to_string(r["tracks_born"].get<long>())};
+}
+
+// Linear-in-cameras check: ms per camera at the fewest vs. the most cameras, per person count.
+json linearity_json(const json& runs, const std::vector<int>& cams, const std::vector<int>& pers) {
+  json lin = json::array();
+  for (int p : pers) {
+    const json *lo = nullptr, *hi = nullptr;
+    for (const auto& r : runs)
+      if (r["persons"] == p) {
+        if (r["cameras"] == cams.front()) lo = &r;
+        if (r["cameras"] == cams.back()) hi = &r;
+      }
+    const double a_lo = (*lo)["ms_per_camera"].get<double>(), a_hi = (*hi)["ms_per_camera"].get<double>();
+    lin.push_back({{"persons", p},
+                   {"cameras_lo", cams.front()},
+                   {"cameras_hi", cams.back()},
+                   {"ms_per_camera_lo", a_lo},
+                   {"ms_per_camera_hi", a_hi},
+                   {"ratio", a_hi / a_lo}});
+  }
+  return lin;
+}
+
+void print_text(const BenchPoseArgs& a, const Setup& setup, const json& runs, const json& out) {
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& r : runs) rows.push_back(table_row(r));
+  std::printf("bench pose: whole backend step per frame set, %d frames per point (rig %s, motion %s, σ %.1f px)\n",
+              a.frames, setup.rig_name.c_str(), setup.motion.c_str(), a.pixel_sigma);
+  print_table({"cams", "persons", "median ms", "p99 ms", "ms/cam", "assoc", "triang", "skeleton", "track+pred+fb",
+               "MPJPE mm", "recall %", "extra/set", "tracks"},
+              rows);
+  for (const auto& r : runs)
+    if (r["cameras"] == kPeerCameras)
+      std::printf(
+          "peer %s: %.2f ms at %d cameras (published, not re-run); ours %.3f ms at %d persons: peer/ours %.2f\n",
+          kPeerName, 1000.0 / kPeerFps, kPeerCameras, r["median_ms"].get<double>(), r["persons"].get<int>(),
+          r["ratio_chen2020"].get<double>());
+  if (out.contains("linearity"))
+    for (const auto& l : out["linearity"])
+      std::printf(
+          "linear in cameras? %d persons: %.4f ms/cam at %d cams, %.4f at %d cams (ratio %.2f; ≤ 1 = no worse)\n",
+          l["persons"].get<int>(), l["ms_per_camera_lo"].get<double>(), l["cameras_lo"].get<int>(),
+          l["ms_per_camera_hi"].get<double>(), l["cameras_hi"].get<int>(), l["ratio"].get<double>());
+  if (out.contains("acceptance"))
+    std::printf("acceptance 20 cams × 8 persons: median %.3f ms (target ≤ %.1f ms): %s\n",
+                out["acceptance"]["median_ms"].get<double>(), kTargetMs,
+                out["acceptance"]["met"].get<bool>() ? "met" : "NOT met");
 }
 
 void run(const BenchPoseArgs& a) {
@@ -330,26 +399,7 @@ void run(const BenchPoseArgs& a) {
   } else {
     out = common;
     out["runs"] = runs;
-    // Linear-in-cameras check: ms per camera at the fewest vs. the most cameras, per person count.
-    if (cams.size() > 1) {
-      json lin = json::array();
-      for (int p : pers) {
-        const json *lo = nullptr, *hi = nullptr;
-        for (const auto& r : runs)
-          if (r["persons"] == p) {
-            if (r["cameras"] == cams.front()) lo = &r;
-            if (r["cameras"] == cams.back()) hi = &r;
-          }
-        const double a_lo = (*lo)["ms_per_camera"].get<double>(), a_hi = (*hi)["ms_per_camera"].get<double>();
-        lin.push_back({{"persons", p},
-                       {"cameras_lo", cams.front()},
-                       {"cameras_hi", cams.back()},
-                       {"ms_per_camera_lo", a_lo},
-                       {"ms_per_camera_hi", a_hi},
-                       {"ratio", a_hi / a_lo}});
-      }
-      out["linearity"] = lin;
-    }
+    if (cams.size() > 1) out["linearity"] = linearity_json(runs, cams, pers);
     for (const auto& r : runs)
       if (r["cameras"] == 20 && r["persons"] == 8)
         out["acceptance"] = {{"cameras", 20},
@@ -362,29 +412,7 @@ void run(const BenchPoseArgs& a) {
     print_json(out);
     return;
   }
-  std::vector<std::vector<std::string>> rows;
-  for (const auto& r : runs) rows.push_back(table_row(r));
-  std::printf("bench pose: whole backend step per frame set, %d frames per point (rig %s, motion %s, σ %.1f px)\n",
-              a.frames, setup.rig_name.c_str(), setup.motion.c_str(), a.pixel_sigma);
-  print_table({"cams", "persons", "median ms", "p99 ms", "ms/cam", "assoc", "triang", "skeleton", "track+pred+fb",
-               "MPJPE mm", "recall %", "extra/set", "tracks"},
-              rows);
-  for (const auto& r : runs)
-    if (r["cameras"] == kPeerCameras)
-      std::printf(
-          "peer %s: %.2f ms at %d cameras (published, not re-run); ours %.3f ms at %d persons: peer/ours %.2f\n",
-          kPeerName, 1000.0 / kPeerFps, kPeerCameras, r["median_ms"].get<double>(), r["persons"].get<int>(),
-          r["ratio_chen2020"].get<double>());
-  if (out.contains("linearity"))
-    for (const auto& l : out["linearity"])
-      std::printf(
-          "linear in cameras? %d persons: %.4f ms/cam at %d cams, %.4f at %d cams (ratio %.2f; ≤ 1 = no worse)\n",
-          l["persons"].get<int>(), l["ms_per_camera_lo"].get<double>(), l["cameras_lo"].get<int>(),
-          l["ms_per_camera_hi"].get<double>(), l["cameras_hi"].get<int>(), l["ratio"].get<double>());
-  if (out.contains("acceptance"))
-    std::printf("acceptance 20 cams × 8 persons: median %.3f ms (target ≤ %.1f ms): %s\n",
-                out["acceptance"]["median_ms"].get<double>(), kTargetMs,
-                out["acceptance"]["met"].get<bool>() ? "met" : "NOT met");
+  print_text(a, setup, runs, out);
 }
 
 const CommandRegistrar reg([](CLI::App& root) {
