@@ -2,7 +2,8 @@
 // wire. Per input: decode (at the buffer's aligned address and at a misaligned one: same result);
 // a rejection carries a reason and a detail; an accepted message has only finite numbers and valid ids,
 // survives decode → encode → decode within the wire's steps, and restamps in place once re-encoded
-// with encode_restampable; restamp on the raw input stays inside the buffer. Built with -fsanitize=fuzzer,address,undefined by scripts/fuzz.
+// with encode_restampable; restamp on the raw input stays inside the buffer. Built with
+// -fsanitize=fuzzer,address,undefined by scripts/fuzz.
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
@@ -26,11 +27,16 @@ CodecOptions lossless() {
 
 Stamp body_stamp(const Message& m) {
   switch (m.kind()) {
-    case MessageKind::kPoses: return std::get<PoseView>(m.body).stamp;
-    case MessageKind::kCloud: return std::get<SemanticCloud>(m.body).stamp;
-    case MessageKind::kFeedback: return std::get<Feedback>(m.body).sensor_stamp;
-    case MessageKind::kPersons: return std::get<Persons3D>(m.body).stamp;
-    case MessageKind::kMap: return std::get<map::MapUpdate>(m.body).stamp;
+    case MessageKind::kPoses:
+      return std::get<PoseView>(m.body).stamp;
+    case MessageKind::kCloud:
+      return std::get<SemanticCloud>(m.body).stamp;
+    case MessageKind::kFeedback:
+      return std::get<Feedback>(m.body).sensor_stamp;
+    case MessageKind::kPersons:
+      return std::get<Persons3D>(m.body).stamp;
+    case MessageKind::kMap:
+      return std::get<map::MapUpdate>(m.body).stamp;
   }
   return 0;
 }

@@ -43,7 +43,8 @@ SemanticCloud cloud(int n, int variant) {
   c.stamp = 77 + variant;
   for (int i = 0; i < n; ++i) {
     const float far = variant == 3 && i == 0 ? 120.f : 1.f;  // a far point grows the step
-    c.push_back_label({0.01f * i * far, 1.5f - 0.02f * i, 0.5f + 0.003f * i}, (i + variant) % c.num_classes, 0.5f + 0.02f * i);
+    c.push_back_label({0.01f * i * far, 1.5f - 0.02f * i, 0.5f + 0.003f * i}, (i + variant) % c.num_classes,
+                      0.5f + 0.02f * i);
   }
   return c;
 }

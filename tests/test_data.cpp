@@ -31,8 +31,9 @@ std::filesystem::path cli_binary() {
 
 CliResult run_cli(const std::string& args) {
   static std::atomic<int> calls{0};  // one stderr file per call: tests run commands side by side on threads
-  const std::filesystem::path err = std::filesystem::temp_directory_path() /
-                                    ("edgescene_cli_" + std::to_string(getpid()) + "_" + std::to_string(calls++) + ".stderr");
+  const std::filesystem::path err =
+      std::filesystem::temp_directory_path() /
+      ("edgescene_cli_" + std::to_string(getpid()) + "_" + std::to_string(calls++) + ".stderr");
   const std::string cmd = cli_binary().string() + " " + args + " 2>" + err.string();
   CliResult r;
   FILE* p = popen(cmd.c_str(), "r");

@@ -35,9 +35,9 @@ CliResult run_cli(const std::string& args);
 }  // namespace edgescene::test
 
 /// Resolves `rel` under the data root into `var`; skips the test (or fails under CI) when absent.
-#define ES_REQUIRE_DATA(var, rel)                                                               \
-  const std::filesystem::path var = ::edgescene::test::data_root() / (rel);                    \
-  if (!std::filesystem::exists(var)) {                                                          \
-    if (::edgescene::test::in_ci()) FAIL() << "required data missing under CI: " << var;       \
-    GTEST_SKIP() << "data not found: " << var;                                                  \
+#define ES_REQUIRE_DATA(var, rel)                                                        \
+  const std::filesystem::path var = ::edgescene::test::data_root() / (rel);              \
+  if (!std::filesystem::exists(var)) {                                                   \
+    if (::edgescene::test::in_ci()) FAIL() << "required data missing under CI: " << var; \
+    GTEST_SKIP() << "data not found: " << var;                                           \
   }

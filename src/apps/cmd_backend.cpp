@@ -1,8 +1,9 @@
-// `edgescene backend --rig R [--prior-map M] [--listen tcp://*:5555] [--viewer-port 8080 [--bind ADDR] [--viewer-token T]] [--foxglove-port P] [--snapshot DIR [--snapshot-period 10]]
-// [--stale-at-start 1] [--record FILE] [--mcap FILE] [--out FILE] [--poses-out FILE] [--duration S] [--curve-key FILE --authorised FILE…] [--json]`:
-// the central backend process. Sensors connect to --listen; feedback, persons and map go out on the
-// listen port + 1. Runs until SIGINT/SIGTERM or --duration; then prints its summary. With --snapshot
-// DIR it resumes from DIR/map.esmap (unless --prior-map) and snapshots it periodically (docs/security.md).
+// `edgescene backend --rig R [--prior-map M] [--listen tcp://*:5555] [--viewer-port 8080 [--bind ADDR] [--viewer-token
+// T]] [--foxglove-port P] [--snapshot DIR [--snapshot-period 10]]
+// [--stale-at-start 1] [--record FILE] [--mcap FILE] [--out FILE] [--poses-out FILE] [--duration S] [--curve-key FILE
+// --authorised FILE…] [--json]`: the central backend process. Sensors connect to --listen; feedback, persons and map go
+// out on the listen port + 1. Runs until SIGINT/SIGTERM or --duration; then prints its summary. With --snapshot DIR it
+// resumes from DIR/map.esmap (unless --prior-map) and snapshots it periodically (docs/security.md).
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -39,7 +40,8 @@ struct BackendArgs {
 // The map to start from. --prior-map wins over DIR/map.esmap (an operator who names a map means it);
 // otherwise a restarted backend resumes from its own last snapshot. Either is said on stderr.
 std::optional<map::VoxelMap> starting_map(const BackendArgs& a) {
-  const std::filesystem::path resume = a.snapshot.empty() ? std::filesystem::path{} : std::filesystem::path(a.snapshot) / "map.esmap";
+  const std::filesystem::path resume =
+      a.snapshot.empty() ? std::filesystem::path{} : std::filesystem::path(a.snapshot) / "map.esmap";
   const bool can_resume = !resume.empty() && std::filesystem::exists(resume);
   std::optional<map::VoxelMap> m;
   if (!a.prior_map.empty()) {
@@ -98,10 +100,12 @@ void run(const BackendArgs& a) {
     o.snapshot_period_s = a.snapshot_period;
   }
   if (!a.curve_key.empty()) {
-    o.service.sockets.curve = net::CurveOptions{net::CurveOptions::Role::kServer, net::load_curve_keys(a.curve_key), ""};
+    o.service.sockets.curve =
+        net::CurveOptions{net::CurveOptions::Role::kServer, net::load_curve_keys(a.curve_key), ""};
     for (const auto& f : a.authorised)
       for (net::AuthorisedKey& k : net::read_authorised_file(f)) o.authorised_keys.push_back(std::move(k));
-    if (o.authorised_keys.empty()) throw std::runtime_error("backend: --curve-key needs at least one --authorised key file");
+    if (o.authorised_keys.empty())
+      throw std::runtime_error("backend: --curve-key needs at least one --authorised key file");
   }
   std::optional<map::VoxelMap> prior = starting_map(a);
   LiveBackend backend(load_rig_arg(a.rig), o, prior ? &*prior : nullptr);
@@ -135,8 +139,8 @@ void run(const BackendArgs& a) {
     const viewer::Status s = backend.status();
     int connected = 0;
     for (const auto& x : s.sensors) connected += x.connected;
-    progress("backend: " + std::to_string(connected) + " sensors, " + fmt(s.fused_hz, 1) + " sets/s, s", static_cast<long>(t),
-             static_cast<long>(a.duration));
+    progress("backend: " + std::to_string(connected) + " sensors, " + fmt(s.fused_hz, 1) + " sets/s, s",
+             static_cast<long>(t), static_cast<long>(a.duration));
   }
   backend.stop();
   save();
@@ -161,8 +165,10 @@ const CommandRegistrar keygen_reg([](CLI::App& root) {
   cmd->callback([file, json_out] {
     const net::CurveKeys k = net::make_curve_keys();
     net::save_curve_keys(k, *file);
-    if (*json_out) print_json({{"file", *file}, {"public_key", k.public_key}});
-    else std::cout << k.public_key << '\n';
+    if (*json_out)
+      print_json({{"file", *file}, {"public_key", k.public_key}});
+    else
+      std::cout << k.public_key << '\n';
   });
 });
 
@@ -173,23 +179,28 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->add_option("--prior-map", a->prior_map,
                   "Prior map snapshot (backend/map/snapshot) to start from; wins over resuming from --snapshot DIR");
   cmd->add_option("--listen", a->listen, "Endpoint the sensors connect to (outputs on its port + 1)");
-  cmd->add_option("--viewer-port", a->viewer_port, "HTTP + WebSocket port of the viewer (0: any free port, -1: no viewer)");
+  cmd->add_option("--viewer-port", a->viewer_port,
+                  "HTTP + WebSocket port of the viewer (0: any free port, -1: no viewer)");
   cmd->add_option("--bind,--viewer-bind", a->viewer_bind, kViewerBindHelp);
   cmd->add_option("--viewer-token", a->viewer_token, kViewerTokenHelp)->envname("EDGESCENE_VIEWER_TOKEN");
   cmd->add_option("--foxglove-port", a->foxglove_port, kFoxglovePortHelp);
   cmd->add_option("--snapshot", a->snapshot,
                   "Folder of the map snapshot (map.esmap): written every --snapshot-period s and at exit; a restarted "
                   "backend resumes from it");
-  auto* period = cmd->add_option("--snapshot-period", a->snapshot_period, "Seconds between snapshots (default 10; 0: only at exit)")
+  auto* period = cmd->add_option("--snapshot-period", a->snapshot_period,
+                                 "Seconds between snapshots (default 10; 0: only at exit)")
                      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--stale-at-start", a->stale_at_start,
                   "Drop frames stamped more than S s before the backend started (the backlog sensors queued while it "
                   "was down; counted as stale_at_start). 0: keep them (needed for replay --to)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--record", a->record, "Record every incoming message to this file (edgescene replay)");
-  cmd->add_option("--mcap", a->mcap, "Record the outputs and sensor messages as MCAP (ROS 2 messages; docs/interop.md)");
+  cmd->add_option("--mcap", a->mcap,
+                  "Record the outputs and sensor messages as MCAP (ROS 2 messages; docs/interop.md)");
   cmd->add_option("--out", a->out, "Write the fused 3D persons, one JSON line per frame set");
-  cmd->add_option("--poses-out", a->poses_out, "Write the fused 3D persons as poses3d JSON lines (io/poses3d_jsonl.hpp: frame, stamp_ns, persons with id and 19 joints, metres)");
+  cmd->add_option("--poses-out", a->poses_out,
+                  "Write the fused 3D persons as poses3d JSON lines (io/poses3d_jsonl.hpp: frame, stamp_ns, persons "
+                  "with id and 19 joints, metres)");
   cmd->add_flag("--deferred-occlusion", a->deferred_occlusion, kDeferredOcclusionHelp);
   cmd->add_option("--realtime", a->realtime, kRealtimeHelp);
   cmd->add_option("--duration", a->duration, "Seconds to run (0: until SIGINT/SIGTERM)");

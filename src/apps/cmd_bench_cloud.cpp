@@ -39,8 +39,10 @@ const CommandRegistrar kRegistrar([](CLI::App& root) {
       ->check(CLI::Range(0, 256));
   cmd->callback([=] {
     const nlohmann::json j = bench::bench_cloud(*opts);
-    if (*json) print_json(j);
-    else print_stages(j);
+    if (*json)
+      print_json(j);
+    else
+      print_stages(j);
   });
 });
 

@@ -32,7 +32,6 @@ struct BenchCnnArgs {
   bool json_out = false;
 };
 
-
 double quantile(std::vector<double> t, double q) {
   std::sort(t.begin(), t.end());
   return t[std::size_t(q * double(t.size() - 1) + 0.5)];
@@ -72,8 +71,10 @@ std::vector<sensor::EngineBackend> select_backends(const std::string& name) {
   using sensor::EngineBackend;
   std::vector<EngineBackend> backends;
   if (name == "auto" || name == "onnxruntime") {
-    if (sensor::onnxruntime_available()) backends.push_back(EngineBackend::kOnnxRuntime);
-    else if (name == "onnxruntime") throw std::runtime_error("ONNX Runtime backend not built in");
+    if (sensor::onnxruntime_available())
+      backends.push_back(EngineBackend::kOnnxRuntime);
+    else if (name == "onnxruntime")
+      throw std::runtime_error("ONNX Runtime backend not built in");
   }
   if (name == "auto" || name == "opencv") backends.push_back(EngineBackend::kOpenCv);
   return backends;
@@ -81,10 +82,14 @@ std::vector<sensor::EngineBackend> select_backends(const std::string& name) {
 
 /// One inference of every network (CenterNet and every selectable pose model) on every backend;
 /// ONNX Runtime on both its own file (ReLU6 as Clip) and the portable one, side by side.
-nlohmann::json time_networks(const BenchCnnArgs& a, const std::string& dir, const std::vector<sensor::EngineBackend>& backends) {
+nlohmann::json time_networks(const BenchCnnArgs& a, const std::string& dir,
+                             const std::vector<sensor::EngineBackend>& backends) {
   using namespace sensor;
   namespace fs = std::filesystem;
-  struct Net { std::string name; int size; };
+  struct Net {
+    std::string name;
+    int size;
+  };
   std::vector<Net> nets{{"centernet", 512}};
   for (const PoseModelInfo& m : pose_models()) nets.push_back({m.file, m.input_size});
   nlohmann::json models = nlohmann::json::array();
@@ -98,8 +103,11 @@ nlohmann::json time_networks(const BenchCnnArgs& a, const std::string& dir, cons
         for (std::size_t i = 0; i < input.size(); ++i) input.data[i] = float((i * 2654435761u >> 9) & 0xff);
         progress("bench cnn " + n.name + " " + engine->backend_name(), 0, 1);
         const double ms = median_ms(a.runs, [&] { engine->run(input); });
-        models.push_back({{"name", n.name}, {"backend", engine->backend_name()}, {"file", fs::path(file).filename().string()},
-                          {"input", std::to_string(n.size) + "x" + std::to_string(n.size)}, {"ms", ms}});
+        models.push_back({{"name", n.name},
+                          {"backend", engine->backend_name()},
+                          {"file", fs::path(file).filename().string()},
+                          {"input", std::to_string(n.size) + "x" + std::to_string(n.size)},
+                          {"ms", ms}});
       }
     }
   return models;
@@ -147,8 +155,9 @@ void time_pose_step(const BenchCnnArgs& a, const std::string& dir, sensor::Engin
 }
 
 void print_text(const BenchCnnArgs& a, const nlohmann::json& out) {
-  std::printf("CPU: %s, %d intra-op threads%s, median of %d runs, load average %.1f -> %.1f\n", out["cpu"].get<std::string>().c_str(),
-              a.threads, a.spin ? " (spinning)" : "", a.runs, out["load_avg_start"].get<double>(), out["load_avg_end"].get<double>());
+  std::printf("CPU: %s, %d intra-op threads%s, median of %d runs, load average %.1f -> %.1f\n",
+              out["cpu"].get<std::string>().c_str(), a.threads, a.spin ? " (spinning)" : "", a.runs,
+              out["load_avg_start"].get<double>(), out["load_avg_end"].get<double>());
   std::vector<std::vector<std::string>> rows;
   for (const auto& m : out["models"])
     rows.push_back({m["name"], m["backend"], m["file"], m["input"], fmt(m["ms"].get<double>())});
@@ -159,7 +168,8 @@ void print_text(const BenchCnnArgs& a, const nlohmann::json& out) {
     rows.push_back({k, fmt(out["pose_batch_ms"][k].get<double>()), fmt(out["pose_batch_min_ms"][k].get<double>()),
                     fmt(out["pose_single_ms"][k].get<double>())});
   }
-  std::printf("pose step: %s (%s)\n", out["pose_model"].get<std::string>().c_str(), out["pose_file"].get<std::string>().c_str());
+  std::printf("pose step: %s (%s)\n", out["pose_model"].get<std::string>().c_str(),
+              out["pose_file"].get<std::string>().c_str());
   print_table({"crops", "batched ms", "batched min ms", "one by one ms"}, rows);
   const double ratio = out["pose_batch_ratio_6_1"].get<double>();
   std::printf("6 crops batched / 1 crop: %.2f (min: %.2f; target <= 3.0, paper's Jetson 3.2): %s\n", ratio,
@@ -188,12 +198,16 @@ void run(const BenchCnnArgs& a) {
 const CommandRegistrar reg([](CLI::App& root) {
   auto& bench = group(root, "bench", "Benchmarks, side by side with published peers");
   auto a = std::make_shared<BenchCnnArgs>();
-  CLI::App* c = bench.add_subcommand("cnn", "Time the sensor's networks per backend and the batched pose step for 1..6 crops");
+  CLI::App* c =
+      bench.add_subcommand("cnn", "Time the sensor's networks per backend and the batched pose step for 1..6 crops");
   c->add_option("--models", a->models, "Directory of the converted networks (default: third_party/models)");
-  c->add_option("--runs", a->runs, "Timed runs per figure (median; default 15, after one warm-up)")->check(CLI::PositiveNumber);
-  c->add_option("--threads", a->threads, "Threads per network run (default 2: this machine's cores)")->check(CLI::PositiveNumber);
-  c->add_flag("--intra-op", a->intra_op,
-              "Pose step: one session using all threads inside each layer (default: the crops split over one-thread sessions)");
+  c->add_option("--runs", a->runs, "Timed runs per figure (median; default 15, after one warm-up)")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--threads", a->threads, "Threads per network run (default 2: this machine's cores)")
+      ->check(CLI::PositiveNumber);
+  c->add_flag(
+      "--intra-op", a->intra_op,
+      "Pose step: one session using all threads inside each layer (default: the crops split over one-thread sessions)");
   c->add_flag("--spin", a->spin, "Let ONNX Runtime's pool threads spin while waiting (default off)");
   c->add_option("--pose-model", a->pose_model, "The batched pose step's network: lightning (default) or thunder")
       ->check(CLI::IsMember(sensor::pose_model_names()));

@@ -17,15 +17,15 @@ namespace edgescene::apps {
 using namespace edgescene::runtime;
 namespace {
 
-constexpr double kTargetP99Ms = 3.0;    // the loop-latency target at 20 sensors × 30 Hz
-constexpr double kTargetRawPct = 1.0;   // the bandwidth target: ≤ 1 % of the raw RGB-D stream
+constexpr double kTargetP99Ms = 3.0;   // the loop-latency target at 20 sensors × 30 Hz
+constexpr double kTargetRawPct = 1.0;  // the bandwidth target: ≤ 1 % of the raw RGB-D stream
 
 struct LatencyArgs {
   int sensors = 0, persons = 8, port = 5655;
   int precompute = 90;  // frames of sensor output prepared before the run (3 s at 30 Hz); 0 = live
   double duration = 10, warmup = 2;
-  int realtime = 0;  // SCHED_FIFO priority, 0 = off
-  std::string mcap;  // record each run as MCAP (the file is overwritten per run)
+  int realtime = 0;    // SCHED_FIFO priority, 0 = off
+  std::string mcap;    // record each run as MCAP (the file is overwritten per run)
   std::string record;  // every message the backend takes, for `replay` (the file is overwritten per run)
   bool json_out = false, no_clouds = false, deferred_occlusion = false;
 };
@@ -68,12 +68,11 @@ nlohmann::json run_one(const LatencyArgs& a, int n) {
   j["clouds_superseded"] = b.value("clouds_superseded", 0L);  // waited while a newer cloud of its sensor came
   j["stale_views"] = b.value("stale_views", 0L);              // pose lists too late for their frame set
   j["clouds_integrated"] = b.value("clouds_integrated", 0L);
-  j["max_cloud_gap_s"] = b.value("cloud_gap_max_s", 0.0);     // longest a sensor's clouds went without reaching the map
+  j["max_cloud_gap_s"] = b.value("cloud_gap_max_s", 0.0);  // longest a sensor's clouds went without reaching the map
   // Sent (whole run) but never taken off the backend's socket before it stopped: still queued, or lost
   // with no later message to show the sequence gap. A backend that keeps up leaves ≈ 0 here.
   const long taken = b.value("received", 0L) + b.value("bad", 0L);
-  j["not_received"] = std::max(0L, j["sent"].get<long>() - taken -
-                                       j["backend_lost"].get<long>());
+  j["not_received"] = std::max(0L, j["sent"].get<long>() - taken - j["backend_lost"].get<long>());
   j["dropped"] = j["dropped_at_sensor"].get<long>() + j["backend_lost"].get<long>() + j["feedback_lost"].get<long>() +
                  j["output_dropped"].get<long>() + j["clouds_superseded"].get<long>() + j["stale_views"].get<long>() +
                  j["not_received"].get<long>();
@@ -82,8 +81,12 @@ nlohmann::json run_one(const LatencyArgs& a, int n) {
   j["stages"] = stage_breakdown(report, backend.service().loop_traces());
   nlohmann::json ps = nlohmann::json::object();
   using T = pose3d::StageTimings;
-  for (auto [name, field] : {std::pair{"sync", &T::sync_ms}, {"associate", &T::associate_ms}, {"triangulate", &T::triangulate_ms},
-                             {"skeleton", &T::skeleton_ms}, {"track", &T::track_ms}, {"predict", &T::predict_ms},
+  for (auto [name, field] : {std::pair{"sync", &T::sync_ms},
+                             {"associate", &T::associate_ms},
+                             {"triangulate", &T::triangulate_ms},
+                             {"skeleton", &T::skeleton_ms},
+                             {"track", &T::track_ms},
+                             {"predict", &T::predict_ms},
                              {"feedback", &T::feedback_ms}}) {
     std::vector<double> v;
     for (const T& t : *timings) v.push_back(t.*field);
@@ -112,7 +115,8 @@ void run(const LatencyArgs& a) {
     rows.push_back({std::to_string(r["sensors"].get<int>()), v(r["p50_ms"]), v(r["p99_ms"]), v(r["max_ms"]),
                     v(r["bandwidth_kBps"]["rgbd"]), v(r["bandwidth_kBps"]["rgb"]), v(r["rgbd_fraction_of_raw_pct"]),
                     std::to_string(r["dropped"].get<long>()), std::to_string(r["late_frames"].get<long>())});
-  print_table({"sensors", "p50 ms", "p99 ms", "max ms", "RGB-D kB/s", "RGB kB/s", "% of raw", "dropped", "late frames"}, rows);
+  print_table({"sensors", "p50 ms", "p99 ms", "max ms", "RGB-D kB/s", "RGB kB/s", "% of raw", "dropped", "late frames"},
+              rows);
   // Where the time goes, per run: each stage's p50 / p99 and its mean over the slowest 1 % of loops.
   std::vector<std::vector<std::string>> stages;
   for (const auto& r : runs) {
@@ -135,7 +139,10 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->add_option("--warmup", a->warmup, "Seconds before measuring (connections, track birth)");
   cmd->add_option("--port", a->port, "Backend port on loopback (outputs on port + 1)")->check(CLI::Range(1, 65534));
   cmd->add_flag("--no-clouds", a->no_clouds, "Poses only (no semantic clouds, no map integration)");
-  cmd->add_option("--precompute", a->precompute, "Frames of sensor output prepared before the run and sent cyclically (0: render and run the sensors live)")->check(CLI::NonNegativeNumber);
+  cmd->add_option(
+         "--precompute", a->precompute,
+         "Frames of sensor output prepared before the run and sent cyclically (0: render and run the sensors live)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--deferred-occlusion", a->deferred_occlusion, kDeferredOcclusionHelp);
   cmd->add_option("--realtime", a->realtime, kRealtimeHelp);
   cmd->add_option("--mcap", a->mcap, "Record each run as MCAP while measuring (what recording costs the loop)");

@@ -23,24 +23,27 @@ void print_frame(const nlohmann::json& j) {
     return std::vector<std::string>{name, fmt(num(j[key]), 2), fmt(num(j[key]) / ours, 2)};
   };
   const nlohmann::json &f = j["frame"], &c = j["crossings"];
-  std::printf("848x480 room frame: %zu raw points, %zu after 5 cm filter, %zu endpoint voxels, %zu voxels walked "
-              "(full traversal), %zu stored voxels crossing-tested (%zu ray-box tests); %zu voxels (%zu by the full "
-              "traversal), %.1f B/voxel\n",
-              f["raw_points"].get<std::size_t>(), f["points"].get<std::size_t>(), f["endpoints"].get<std::size_t>(),
-              f["visits"].get<std::size_t>(), c["voxels_tested"].get<std::size_t>(), c["ray_box_tests"].get<std::size_t>(),
-              j["voxels"].get<std::size_t>(), c["voxels_exact"].get<std::size_t>(), num(j["bytes_per_voxel"]));
-  print_table({"method", "ms/frame", "× ours"},
-              {row("ours (ray casting by crossing tests)", "ours_ms"), row("ours, walks with shared prefixes", "ours_walks_ms"),
-               row("ours, walks, full traversal (exact)", "ours_exact_ms"), row("ours (points only)", "points_only_ms"),
-               row("traversal floor (no map access)", "floor_ms"), row("OctoMap insertPointCloud", "octomap_ms"),
-               row("OctoMap insertPointCloud discretize", "octomap_discretize_ms")});
+  std::printf(
+      "848x480 room frame: %zu raw points, %zu after 5 cm filter, %zu endpoint voxels, %zu voxels walked "
+      "(full traversal), %zu stored voxels crossing-tested (%zu ray-box tests); %zu voxels (%zu by the full "
+      "traversal), %.1f B/voxel\n",
+      f["raw_points"].get<std::size_t>(), f["points"].get<std::size_t>(), f["endpoints"].get<std::size_t>(),
+      f["visits"].get<std::size_t>(), c["voxels_tested"].get<std::size_t>(), c["ray_box_tests"].get<std::size_t>(),
+      j["voxels"].get<std::size_t>(), c["voxels_exact"].get<std::size_t>(), num(j["bytes_per_voxel"]));
+  print_table(
+      {"method", "ms/frame", "× ours"},
+      {row("ours (ray casting by crossing tests)", "ours_ms"), row("ours, walks with shared prefixes", "ours_walks_ms"),
+       row("ours, walks, full traversal (exact)", "ours_exact_ms"), row("ours (points only)", "points_only_ms"),
+       row("traversal floor (no map access)", "floor_ms"), row("OctoMap insertPointCloud", "octomap_ms"),
+       row("OctoMap insertPointCloud discretize", "octomap_discretize_ms")});
 }
 
 void print_tables(const nlohmann::json& j) {
   print_frame(j);
   std::printf("\n");
   std::vector<std::vector<std::string>> hrows;
-  for (const auto& h : j["hash_tables"]) hrows.push_back({h["name"], fmt(num(h["insert_ms"]), 3), fmt(num(h["probe_ms"]), 3)});
+  for (const auto& h : j["hash_tables"])
+    hrows.push_back({h["name"], fmt(num(h["insert_ms"]), 3), fmt(num(h["probe_ms"]), 3)});
   print_table({"hash table (map access pattern)", "insert ms", "probe ms"}, hrows);
   const nlohmann::json& oc = j["occlusion"];
   std::printf("\nocclusion queries in the hall (%zu queries, %zu voxels, %zu occluded, %zu flags differ)\n",
@@ -57,7 +60,8 @@ void print_tables(const nlohmann::json& j) {
                      fmt(num(d["ours_ms"]), 2), fmt(num(d["ours_walks_ms"]), 2), fmt(num(d["points_only_ms"]), 2),
                      fmt(num(d["octomap_ms"]), 2), fmt(num(d["octomap_discretize_ms"]), 2),
                      std::to_string(d["voxels"].get<std::size_t>())});
-  print_table({"sequence", "frames", "points/frame", "ours ms", "walks ms", "points-only ms", "octomap ms", "octomap disc. ms", "voxels"},
+  print_table({"sequence", "frames", "points/frame", "ours ms", "walks ms", "points-only ms", "octomap ms",
+               "octomap disc. ms", "voxels"},
               drows);
 }
 
@@ -79,8 +83,10 @@ const CommandRegistrar kRegistrar([](CLI::App& root) {
   cmd->callback([=] {
     nlohmann::json j = bench::bench_map(*opts);
     j["machine"] = {{"cpu", cpu_model()}, {"threads", std::thread::hardware_concurrency()}};
-    if (*json) print_json(j);
-    else print_tables(j);
+    if (*json)
+      print_json(j);
+    else
+      print_tables(j);
   });
 });
 

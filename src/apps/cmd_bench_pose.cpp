@@ -41,7 +41,7 @@ using nlohmann::json;
 constexpr double kPeerFps = 154.0;
 constexpr int kPeerCameras = 12;
 constexpr const char* kPeerName = "Chen et al. CVPR 2020 (cross-view tracking)";
-constexpr double kTargetMs = 1.0;       // issue acceptance: ≤ 1 ms median at 20 cameras × 8 persons
+constexpr double kTargetMs = 1.0;  // issue acceptance: ≤ 1 ms median at 20 cameras × 8 persons
 
 struct BenchPoseArgs {
   int cameras = 0, persons = 0;
@@ -135,7 +135,6 @@ Setup prepare(const BenchPoseArgs& a) {
   return s;
 }
 
-
 struct Accuracy {
   double error_sum = 0;           // m, over matched GT persons
   double extra_distance_sum = 0;  // m, unmatched fused persons to their nearest GT person
@@ -210,7 +209,8 @@ std::vector<pose3d::PoseFrameResult> push_frame(pose3d::PosePipeline& pipeline, 
                                                 double& ms) {
   std::vector<const PoseView*> order;
   for (const auto& v : frame.views) order.push_back(&v);
-  std::stable_sort(order.begin(), order.end(), [](const PoseView* x, const PoseView* y) { return x->stamp < y->stamp; });
+  std::stable_sort(order.begin(), order.end(),
+                   [](const PoseView* x, const PoseView* y) { return x->stamp < y->stamp; });
   std::vector<pose3d::PoseFrameResult> results;
   const auto t0 = std::chrono::steady_clock::now();
   for (const PoseView* v : order)
@@ -269,8 +269,7 @@ json run_point(const BenchPoseArgs& a, const Setup& setup, int cameras, int pers
   timings.ms.reserve(static_cast<std::size_t>(a.frames));
   Accuracy acc;
   const int total = a.warmup + a.frames;
-  const std::string label =
-      "bench pose " + std::to_string(cameras) + " cams × " + std::to_string(persons) + " persons";
+  const std::string label = "bench pose " + std::to_string(cameras) + " cams × " + std::to_string(persons) + " persons";
   for (int k = 0; k < total; ++k) {
     const sim::SceneFrame frame = scene.frame(k);
     double ms = 0;
@@ -434,8 +433,11 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--miss", a->miss_probability, "Probability that a visible joint is not reported (default 0.05)");
   c->add_option("--false-positives", a->false_positive_rate, "False persons per view and frame (default 0.02)");
   c->add_flag("--no-pin", a->no_pin, "Do not pin the process to one core");
-  c->add_flag("--absolute-bone-priors", a->absolute_bone_priors, "The skeleton model's bone factors take the original's absolute adult priors instead of each track's own lengths (ablation; backend/pose3d/body_model.hpp)");
-  c->add_flag("--no-motion-filter", a->no_motion_filter, "The tracker's joint velocities as the original's (TrackerOptions::motion_filter off)");
+  c->add_flag("--absolute-bone-priors", a->absolute_bone_priors,
+              "The skeleton model's bone factors take the original's absolute adult priors instead of each track's own "
+              "lengths (ablation; backend/pose3d/body_model.hpp)");
+  c->add_flag("--no-motion-filter", a->no_motion_filter,
+              "The tracker's joint velocities as the original's (TrackerOptions::motion_filter off)");
   c->add_flag("--json", a->json_out, "Print one JSON object with the results on stdout");
   c->callback([a] { run(*a); });
 });

@@ -1,9 +1,10 @@
-// `edgescene demo [--duration S] [--cameras C] [--persons P] [--seed S] [--port P] [--viewer-port V [--bind ADDR] [--viewer-token T]] [--mcap F] [--foxglove-port P] [--json]`:
-// the main job on its embedded default — the sim layer's hall: 20 simulated smart edge sensors (4 RGB-D),
-// each running the real SensorNode on the virtual network's outputs, watching 8 people, the backend and the viewer, all talking ZeroMQ over TCP on loopback, in one process
-// (the sensors on one thread, the backend on another, the viewer's I/O on a third). Prints where to
-// open the viewer, progress, and at the end (Ctrl-C or --duration) a summary: per-sensor bandwidth vs
-// the raw RGB-D video, loop latency percentiles, reprojection error and MPJPE vs the simulator's truth.
+// `edgescene demo [--duration S] [--cameras C] [--persons P] [--seed S] [--port P] [--viewer-port V [--bind ADDR]
+// [--viewer-token T]] [--mcap F] [--foxglove-port P] [--json]`: the main job on its embedded default — the sim layer's
+// hall: 20 simulated smart edge sensors (4 RGB-D), each running the real SensorNode on the virtual network's outputs,
+// watching 8 people, the backend and the viewer, all talking ZeroMQ over TCP on loopback, in one process (the sensors
+// on one thread, the backend on another, the viewer's I/O on a third). Prints where to open the viewer, progress, and
+// at the end (Ctrl-C or --duration) a summary: per-sensor bandwidth vs the raw RGB-D video, loop latency percentiles,
+// reprojection error and MPJPE vs the simulator's truth.
 #include <chrono>
 #include <iostream>
 #include <mutex>
@@ -63,7 +64,8 @@ void print_text(const DemoArgs& a, const nlohmann::json& j) {
   std::cerr << '\n';
   print_table({"figure", "value"},
               {{"sensors (RGB-D + RGB)", std::to_string(a.cameras)},
-               {"frames published / late (skipped)", std::to_string(j["frames"].get<long>()) + " / " + std::to_string(j["late_frames"].get<long>())},
+               {"frames published / late (skipped)",
+                std::to_string(j["frames"].get<long>()) + " / " + std::to_string(j["late_frames"].get<long>())},
                {"achieved rate (Hz, target 30)", v(j["achieved_hz"])},
                {"sim render ms / frame (all cameras)", v(j["sim_ms_per_frame"])},
                {"SensorNode ms / frame (all sensors)", v(j["sensor_ms_per_frame"])},
@@ -121,8 +123,10 @@ void run(const DemoArgs& a) {
     j["accuracy"] = truth.json();
   }
   j["backend"] = backend.summary();
-  if (a.json_out) print_json(j);
-  else print_text(a, j);
+  if (a.json_out)
+    print_json(j);
+  else
+    print_text(a, j);
 }
 
 const CommandRegistrar reg([](CLI::App& root) {
@@ -132,7 +136,8 @@ const CommandRegistrar reg([](CLI::App& root) {
   cmd->add_option("--cameras", a->cameras, "Simulated sensors in the hall (one in five RGB-D)");
   cmd->add_option("--persons", a->persons, "People walking in the hall");
   cmd->add_option("--seed", a->seed, "Scene seed");
-  cmd->add_option("--port", a->port, "Backend listen port on loopback (outputs on port + 1)")->check(CLI::Range(1, 65534));
+  cmd->add_option("--port", a->port, "Backend listen port on loopback (outputs on port + 1)")
+      ->check(CLI::Range(1, 65534));
   cmd->add_option("--viewer-port", a->viewer_port, "Viewer HTTP + WebSocket port (0: any free port, -1: no viewer)")
       ->check(CLI::Range(-1, 65535));
   cmd->add_option("--bind,--viewer-bind", a->viewer_bind, kViewerBindHelp);

@@ -56,7 +56,8 @@ json bones_json(const std::vector<double>& m) {
   json j = json::object();
   const auto bones = bone_priors();
   for (std::size_t b = 0; b < bones.size() && b < m.size(); ++b)
-    j[std::string(joint_name(bones[b].a)) + "-" + joint_name(bones[b].b)] = std::isnan(m[b]) ? json(nullptr) : json(m[b]);
+    j[std::string(joint_name(bones[b].a)) + "-" + joint_name(bones[b].b)] =
+        std::isnan(m[b]) ? json(nullptr) : json(m[b]);
   return j;
 }
 
@@ -80,18 +81,23 @@ json compare_peer(const fs::path& dir, const Rig& rig, const std::vector<std::ve
       ours_b += (ours_b.empty() ? "" : " ") + fmt(or_null_cm(b.ours_m), 1);
       peer_b += (peer_b.empty() ? "" : " ") + fmt(or_null_cm(b.peer_m), 1);
     }
-    j.push_back({{"peer_person", c.name}, {"track", c.track_id}, {"frames", c.frames_compared},
-                 {"distance_median_m", num(c.distance_median_m)}, {"distance_p90_m", num(c.distance_p90_m)},
-                 {"reprojection_median_px", {{"ours", num(c.reprojection_median_ours_px)},
-                                             {"peer", num(c.reprojection_median_peer_px)}}},
-                 {"reprojection_samples", c.reprojection_samples}, {"bones", bones}});
+    j.push_back({{"peer_person", c.name},
+                 {"track", c.track_id},
+                 {"frames", c.frames_compared},
+                 {"distance_median_m", num(c.distance_median_m)},
+                 {"distance_p90_m", num(c.distance_p90_m)},
+                 {"reprojection_median_px",
+                  {{"ours", num(c.reprojection_median_ours_px)}, {"peer", num(c.reprojection_median_peer_px)}}},
+                 {"reprojection_samples", c.reprojection_samples},
+                 {"bones", bones}});
     rows.push_back({c.name, c.track_id < 0 ? "—" : "#" + std::to_string(c.track_id), std::to_string(c.frames_compared),
                     fmt(c.distance_median_m * 1000, 0) + " / " + fmt(c.distance_p90_m * 1000, 0),
                     fmt(c.reprojection_median_ours_px, 1), fmt(c.reprojection_median_peer_px, 1), ours_b, peer_b});
   }
   if (print) {
-    std::printf("\nSide by side with Pose2Sim's own 3D (pose-3d/*.trc; reprojection over the 2D joints of conf > 0.3 in\n"
-                "the views matched to each person; bones in cm:");
+    std::printf(
+        "\nSide by side with Pose2Sim's own 3D (pose-3d/*.trc; reprojection over the 2D joints of conf > 0.3 in\n"
+        "the views matched to each person; bones in cm:");
     for (const auto& b : eval::compared_bones()) std::printf(" %s", b.name);
     std::printf(")\n");
     print_table({"peer", "track", "frames", "3D dist mm (median / p90)", "reproj px ours", "reproj px Pose2Sim",
@@ -152,26 +158,27 @@ void run(const Args& args) {
   for (auto [n, c] : histogram) hist[std::to_string(n)] = c;
   json tracks_body = json::object();
   for (const auto& [id, t] : eval::track_bone_lengths(fused))
-    tracks_body[std::to_string(id)] = {{"frames", t.frames}, {"height_m", num(t.stature_m)}, {"bone_lengths_m", bones_json(t.mean_m)}};
+    tracks_body[std::to_string(id)] = {
+        {"frames", t.frames}, {"height_m", num(t.stature_m)}, {"bone_lengths_m", bones_json(t.mean_m)}};
   const json peer = compare_peer(dir, rig, frames, fused, !args.json_out);
   json j = {{"frames", frames.size()},
-                  {"reprojection_px", reproj},
-                  {"tracks", frames_per_id.size()},
-                  {"frames_per_track", ids},
-                  {"tracks_born", pipeline.tracks_born()},
-                  {"persons_per_frame", hist},
-                  {"persons_2d", stats.persons_2d},
-                  {"persons_2d_associated", stats.associated},
-                  {"ms_per_frame", mean_ms},
-                  {"median_ms", runner.median_ms()},
-                  {"track_bodies", tracks_body}};
+            {"reprojection_px", reproj},
+            {"tracks", frames_per_id.size()},
+            {"frames_per_track", ids},
+            {"tracks_born", pipeline.tracks_born()},
+            {"persons_per_frame", hist},
+            {"persons_2d", stats.persons_2d},
+            {"persons_2d_associated", stats.associated},
+            {"ms_per_frame", mean_ms},
+            {"median_ms", runner.median_ms()},
+            {"track_bodies", tracks_body}};
   if (!peer.is_null()) j["pose2sim_comparison"] = peer;
   if (args.json_out) {
     print_json(j);
     return;
   }
-  std::printf("Pose2Sim demo: %zu frames, %zu cameras (real OpenPose BODY_25B, 2 participants, no GT)\n",
-              frames.size(), rig.size());
+  std::printf("Pose2Sim demo: %zu frames, %zu cameras (real OpenPose BODY_25B, 2 participants, no GT)\n", frames.size(),
+              rig.size());
   std::vector<std::vector<std::string>> rows;
   for (auto& [k, v] : reproj.items()) rows.push_back({k, v.is_null() ? "—" : fmt(v.get<double>(), 2)});
   print_table({"joint class", "reprojection error (px)"}, rows);
@@ -193,12 +200,16 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--out", args->out, "Write the fused 3D poses (19 named joints, metres), one JSON line per frame");
   c->add_flag("--json", args->json_out, "Print one JSON object with the results on stdout");
   c->add_flag("--absolute-bone-priors", args->absolute_bone_priors,
-              "The skeleton model's bone factors take the original's absolute adult priors instead of each track's own lengths (ablation; backend/pose3d/body_model.hpp)");
+              "The skeleton model's bone factors take the original's absolute adult priors instead of each track's own "
+              "lengths (ablation; backend/pose3d/body_model.hpp)");
   c->add_flag("--no-skeleton", args->no_skeleton, "Disable the skeleton model (ablation)");
   c->add_flag("--no-temporal", args->no_temporal, "Disable the skeleton model's temporal factor (ablation)");
-  c->add_flag("--no-motion-filter", args->no_motion_filter, "Joint velocities as the original's (ablation; TrackerOptions::motion_filter)");
-  c->add_flag("--no-ground-contact", args->no_ground_contact, "Disable the skeleton model's ankle height factor (ablation)");
-  c->add_option("--max-reprojection", args->max_reprojection, "TriangulationOptions::max_reprojection (normalised; ablation)");
+  c->add_flag("--no-motion-filter", args->no_motion_filter,
+              "Joint velocities as the original's (ablation; TrackerOptions::motion_filter)");
+  c->add_flag("--no-ground-contact", args->no_ground_contact,
+              "Disable the skeleton model's ankle height factor (ablation)");
+  c->add_option("--max-reprojection", args->max_reprojection,
+                "TriangulationOptions::max_reprojection (normalised; ablation)");
   c->add_option("--model-sigma", args->model_sigma, "BodyModelOptions::model_sigma (m; ablation)");
   c->add_option("--symmetry-sigma", args->symmetry_sigma, "BodyModelOptions::symmetry_sigma (m, 0 = off; ablation)");
   c->callback([args] { run(*args); });

@@ -43,7 +43,9 @@ json actor_json(const eval::ShelfPcpResult& r, int id) {
 }
 
 json pcp_json(const eval::ShelfPcpResult& r) {
-  return {{"actor1", actor_json(r, 0)}, {"actor2", actor_json(r, 1)}, {"actor3", actor_json(r, 2)},
+  return {{"actor1", actor_json(r, 0)},
+          {"actor2", actor_json(r, 1)},
+          {"actor3", actor_json(r, 2)},
           {"avg", std::isnan(r.average) ? json(nullptr) : json(r.average)}};
 }
 
@@ -52,7 +54,10 @@ json details_json(const eval::ShelfPcpResult& r, int id_switches) {
   for (const auto& a : r.actors) {
     json groups = json::object();
     for (const auto& g : eval::shelf_part_groups()) groups[g.name] = a.group_pcp(g);
-    actors.push_back({{"actor", a.id + 1}, {"frames", a.frames}, {"matched", a.matched}, {"pcp", a.pcp()},
+    actors.push_back({{"actor", a.id + 1},
+                      {"frames", a.frames},
+                      {"matched", a.matched},
+                      {"pcp", a.pcp()},
                       {"mpjpe_mm", std::isnan(a.mpjpe_mm()) ? json(nullptr) : json(a.mpjpe_mm())},
                       {"parts", groups}});
   }
@@ -81,12 +86,14 @@ pose3d::PosePipelineOptions pipeline_options(const EvalShelfArgs& args) {
   if (options.skeleton.ground_contact) options.skeleton.floor_z = args.floor_z;
   if (args.solver != "tree" && args.solver != "ceres")
     throw std::runtime_error("eval shelf: --skeleton-solver must be tree or ceres");
-  options.skeleton.solver = args.solver == "ceres" ? pose3d::SkeletonSolver::kCeres : pose3d::SkeletonSolver::kTreeGaussNewton;
+  options.skeleton.solver =
+      args.solver == "ceres" ? pose3d::SkeletonSolver::kCeres : pose3d::SkeletonSolver::kTreeGaussNewton;
   return options;
 }
 
 std::vector<std::vector<eval::ShelfPose>> read_poses_if_present(const fs::path& path) {
-  return fs::exists(path) ? eval::to_shelf14_frames(eval::read_skeleton_text(path)) : std::vector<std::vector<eval::ShelfPose>>{};
+  return fs::exists(path) ? eval::to_shelf14_frames(eval::read_skeleton_text(path))
+                          : std::vector<std::vector<eval::ShelfPose>>{};
 }
 
 /// One line of --out: the frame's fused Shelf-14 poses.
@@ -182,8 +189,10 @@ void run(const EvalShelfArgs& args) {
   j["tracks"] = pipeline.tracks_born();
   if (!scored.theirs.empty())
     j["baseline_4da"] = details_json(eval::evaluate_shelf_pcp(scored.theirs), count_switches(scored.theirs));
-  if (args.json_out) print_json(j);
-  else print_text(j, scored.ours.size(), rule);
+  if (args.json_out)
+    print_json(j);
+  else
+    print_text(j, scored.ours.size(), rule);
 }
 
 const CommandRegistrar reg([](CLI::App& root) {
@@ -195,7 +204,9 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--head-rule", args->head_rule, "Head joints for Shelf-14: 4da (default) or voxelpose");
   c->add_flag("--no-skeleton", args->no_skeleton, "Disable the skeleton model (ablation)");
   c->add_flag("--no-temporal", args->no_temporal, "Disable the skeleton model's temporal factor (ablation)");
-  c->add_flag("--absolute-bone-priors", args->absolute_bone_priors, "The skeleton model's bone factors take the original's absolute adult priors instead of each track's own lengths (ablation; backend/pose3d/body_model.hpp)");
+  c->add_flag("--absolute-bone-priors", args->absolute_bone_priors,
+              "The skeleton model's bone factors take the original's absolute adult priors instead of each track's own "
+              "lengths (ablation; backend/pose3d/body_model.hpp)");
   c->add_option("--floor-z", args->floor_z, "World floor height (m): enables the skeleton model's ankle height factor");
   c->add_option("--skeleton-solver", args->solver, "tree (default) or ceres (the reference solver)");
   c->add_flag("--json", args->json_out, "Print one JSON object with the results on stdout");

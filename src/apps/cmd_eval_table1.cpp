@@ -27,8 +27,8 @@ struct Args {
   double delay = 0.1;
   std::string scene, rig, save_rig, trace, person_trace, only_row;
   bool no_ground_contact = false;
-  bool no_person_mask = false, own_localisation = false, no_birth_support = false, no_pelvis_gate = false, no_merge_unseen = false,
-       no_motion_filter = false, deferred_occlusion = false, absolute_bone_priors = false;
+  bool no_person_mask = false, own_localisation = false, no_birth_support = false, no_pelvis_gate = false,
+       no_merge_unseen = false, no_motion_filter = false, deferred_occlusion = false, absolute_bone_priors = false;
   bool json_out = false;
   double separation = 0.6;
 };
@@ -86,29 +86,32 @@ void attach_traces(const Args& a, sim::ClosedLoopOptions& options, TraceFiles& f
   std::vector<std::string> row_names;
   for (const sim::LoopRow& r : options.rows) row_names.push_back(r.name);
   if (!a.trace.empty()) {
-    files.frames = open_csv(a.trace, "row,frame,t,min_gt_distance_m,gt,pred,matched,mpjpe_mm,joints,switches,switches_to_new_id,"
-                                     "switch_min_distance_m,duplicates\n");
+    files.frames = open_csv(a.trace,
+                            "row,frame,t,min_gt_distance_m,gt,pred,matched,mpjpe_mm,joints,switches,switches_to_new_id,"
+                            "switch_min_distance_m,duplicates\n");
     options.trace = [row_names, f = files.frames.get()](const sim::FrameTrace& t) {
       std::fprintf(f, "%s,%d,%.3f,%.3f,%d,%d,%d,%.1f,%d,%d,%d,%.3f,%d\n", row_names[t.row].c_str(), t.frame, t.t,
-                   t.min_gt_distance_m, t.gt, t.pred, t.matched, t.joints ? 1000 * t.err_sum_m / t.joints : 0.0, t.joints,
-                   t.switches, t.switches_to_new_id, t.switches ? t.switch_min_distance_m : -1.0, t.duplicates);
+                   t.min_gt_distance_m, t.gt, t.pred, t.matched, t.joints ? 1000 * t.err_sum_m / t.joints : 0.0,
+                   t.joints, t.switches, t.switches_to_new_id, t.switches ? t.switch_min_distance_m : -1.0,
+                   t.duplicates);
     };
   }
   if (a.person_trace.empty()) return;
-  files.persons = open_csv(a.person_trace, "row,frame,gt_id,fused_id,mean_err_mm,worst_joint,worst_err_mm,activity,nearest_m,x,y,"
-                                           "hip_dx_mm,hip_dy_mm,hip_dz_mm,views\n");
+  files.persons = open_csv(a.person_trace,
+                           "row,frame,gt_id,fused_id,mean_err_mm,worst_joint,worst_err_mm,activity,nearest_m,x,y,"
+                           "hip_dx_mm,hip_dy_mm,hip_dz_mm,views\n");
   auto frame_trace = std::move(options.trace);
   options.trace = [row_names, frame_trace, f = files.persons.get()](const sim::FrameTrace& t) {
     if (frame_trace) frame_trace(t);
     for (const sim::PersonTrace& p : t.persons)
-      std::fprintf(f, "%s,%d,%d,%d,%.1f,%d,%.1f,%d,%.3f,%.3f,%.3f,%.1f,%.1f,%.1f,%d\n", row_names[t.row].c_str(), t.frame,
-                   p.gt_id, p.fused_id, p.mean_err_m < 0 ? -1.0 : 1000 * p.mean_err_m, p.worst_joint, 1000 * p.worst_err_m,
-                   p.activity, p.nearest_m, p.mid_hip.x(), p.mid_hip.y(), 1000 * p.mid_hip_error.x(), 1000 * p.mid_hip_error.y(),
-                   1000 * p.mid_hip_error.z(), p.views);
+      std::fprintf(f, "%s,%d,%d,%d,%.1f,%d,%.1f,%d,%.3f,%.3f,%.3f,%.1f,%.1f,%.1f,%d\n", row_names[t.row].c_str(),
+                   t.frame, p.gt_id, p.fused_id, p.mean_err_m < 0 ? -1.0 : 1000 * p.mean_err_m, p.worst_joint,
+                   1000 * p.worst_err_m, p.activity, p.nearest_m, p.mid_hip.x(), p.mid_hip.y(),
+                   1000 * p.mid_hip_error.x(), 1000 * p.mid_hip_error.y(), 1000 * p.mid_hip_error.z(), p.views);
   };
 }
 
-constexpr JointClass kClasses[] = {JointClass::kHead, JointClass::kHips, JointClass::kKnees, JointClass::kAnkles,
+constexpr JointClass kClasses[] = {JointClass::kHead,      JointClass::kHips,   JointClass::kKnees, JointClass::kAnkles,
                                    JointClass::kShoulders, JointClass::kElbows, JointClass::kWrists};
 
 json updates_to_clear(const sim::RowResult& r) {
@@ -198,7 +201,8 @@ void print_text(const Args& a, const sim::ClosedLoopResult& res, std::size_t cam
   std::vector<std::vector<std::string>> times;
   for (const auto& r : res.rows)
     times.push_back({r.row.name, fmt(r.ms_per_frame.sim_ms, 1), fmt(r.ms_per_frame.sensor_ms, 1),
-                     fmt(r.ms_per_frame.feedback_ms, 2), fmt(r.ms_per_frame.pose_ms, 2), fmt(r.ms_per_frame.map_ms, 2)});
+                     fmt(r.ms_per_frame.feedback_ms, 2), fmt(r.ms_per_frame.pose_ms, 2),
+                     fmt(r.ms_per_frame.map_ms, 2)});
   print_table({"ms per frame", "sim (shared)", "20 sensors", "feedback apply", "backend pose", "backend map"}, times);
   std::printf("wall time %.1f s\n", wall_s);
 }
@@ -219,8 +223,10 @@ void run(const Args& a) {
                static_cast<unsigned long long>(a.seed));
   const sim::ClosedLoopResult res = sim::run_closed_loop(network, options);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  if (a.json_out) print_json(result_json(a, res, rig.size(), wall_s));
-  else print_text(a, res, rig.size(), wall_s);
+  if (a.json_out)
+    print_json(result_json(a, res, rig.size(), wall_s));
+  else
+    print_text(a, res, rig.size(), wall_s);
 }
 
 const CommandRegistrar reg([](CLI::App& root) {
@@ -234,19 +240,41 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--scene", args->scene, "Scene file (YAML, docs/simulation.md); default: the embedded hall");
   c->add_option("--rig", args->rig, "Rig file (YAML); default: 20 ceiling cameras generated for the scene");
   c->add_option("--save-rig", args->save_rig, "Write the rig used (YAML, with depth/thermal blocks)");
-  c->add_option("--trace", args->trace, "Write a CSV line per row and fused frame (MPJPE, ID switches, closest persons)");
-  c->add_option("--person-trace", args->person_trace, "Write a CSV line per row, fused frame and true person (match, error, worst joint, activity)");
-  c->add_flag("--no-ground-contact", args->no_ground_contact, "Disable the skeleton model's ankle height factor (ablation)");
-  c->add_flag("--no-person-mask", args->no_person_mask, "Keep cloud points inside the fused persons' bodies unless their class is person (ablation; backend/person_mask.hpp)");
-  c->add_flag("--no-birth-support", args->no_birth_support, "New tracks need no share of the cameras in view to have seen them (ablation; backend/pose3d/view_support.hpp)");
-  c->add_flag("--deferred-occlusion", args->deferred_occlusion, "Occlusion flags computed after each frame set's feedback, for the next one, as backend --deferred-occlusion does (PosePipelineOptions::deferred_occlusion)");
-  c->add_flag("--absolute-bone-priors", args->absolute_bone_priors, "The skeleton model's bone factors take the original's absolute adult priors instead of each track's own lengths (ablation; backend/pose3d/body_model.hpp)");
-  c->add_flag("--no-motion-filter", args->no_motion_filter, "Joint velocities from the last 3 differences and a fixed temporal sigma, as the original (ablation; TrackerOptions::motion_filter)");
-  c->add_flag("--no-merge-unseen", args->no_merge_unseen, "The tracker merges only duplicates seen in the same frame, as the original (ablation; TrackerOptions::merge_unseen)");
-  c->add_flag("--no-pelvis-gate", args->no_pelvis_gate, "The tracker assigns by the joint cost alone, as the original (ablation; TrackerOptions::min_separation)");
-  c->add_flag("--own-localisation", args->own_localisation, "Sensors take feedback joints' positions from their own heatmap, the fused peak only picks the mode (docs/simulation.md)");
-  c->add_option("--row", args->only_row, "Run only this row (no_feedback, feedback, feedback_occlusion, feedback_occlusion_depth)");
-  c->add_option("--separation", args->separation, "People keep their mid-hips this far apart (m; 0 = scripts alone, as before the spacing pass)")->capture_default_str();
+  c->add_option("--trace", args->trace,
+                "Write a CSV line per row and fused frame (MPJPE, ID switches, closest persons)");
+  c->add_option("--person-trace", args->person_trace,
+                "Write a CSV line per row, fused frame and true person (match, error, worst joint, activity)");
+  c->add_flag("--no-ground-contact", args->no_ground_contact,
+              "Disable the skeleton model's ankle height factor (ablation)");
+  c->add_flag("--no-person-mask", args->no_person_mask,
+              "Keep cloud points inside the fused persons' bodies unless their class is person (ablation; "
+              "backend/person_mask.hpp)");
+  c->add_flag(
+      "--no-birth-support", args->no_birth_support,
+      "New tracks need no share of the cameras in view to have seen them (ablation; backend/pose3d/view_support.hpp)");
+  c->add_flag("--deferred-occlusion", args->deferred_occlusion,
+              "Occlusion flags computed after each frame set's feedback, for the next one, as backend "
+              "--deferred-occlusion does (PosePipelineOptions::deferred_occlusion)");
+  c->add_flag("--absolute-bone-priors", args->absolute_bone_priors,
+              "The skeleton model's bone factors take the original's absolute adult priors instead of each track's own "
+              "lengths (ablation; backend/pose3d/body_model.hpp)");
+  c->add_flag("--no-motion-filter", args->no_motion_filter,
+              "Joint velocities from the last 3 differences and a fixed temporal sigma, as the original (ablation; "
+              "TrackerOptions::motion_filter)");
+  c->add_flag("--no-merge-unseen", args->no_merge_unseen,
+              "The tracker merges only duplicates seen in the same frame, as the original (ablation; "
+              "TrackerOptions::merge_unseen)");
+  c->add_flag(
+      "--no-pelvis-gate", args->no_pelvis_gate,
+      "The tracker assigns by the joint cost alone, as the original (ablation; TrackerOptions::min_separation)");
+  c->add_flag("--own-localisation", args->own_localisation,
+              "Sensors take feedback joints' positions from their own heatmap, the fused peak only picks the mode "
+              "(docs/simulation.md)");
+  c->add_option("--row", args->only_row,
+                "Run only this row (no_feedback, feedback, feedback_occlusion, feedback_occlusion_depth)");
+  c->add_option("--separation", args->separation,
+                "People keep their mid-hips this far apart (m; 0 = scripts alone, as before the spacing pass)")
+      ->capture_default_str();
   c->add_flag("--json", args->json_out, "Print one JSON object with the results on stdout");
   c->callback([args] { run(*args); });
 });

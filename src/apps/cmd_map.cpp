@@ -1,8 +1,8 @@
 // `edgescene map build`: a semantic voxel map from a posed RGB-D sequence (the slambook layout, docs/evaluation.md),
 // optionally on top of a prior map, exported as a class-coloured PLY and optionally as a snapshot.
 //
-// No segmentation network is shipped (docs/reference/peers.md §2), so points are labelled geometrically: floor from height and
-// surface normal, everything else "other" with low confidence (eval/datasets/rgbd_labels.hpp).
+// No segmentation network is shipped (docs/reference/peers.md §2), so points are labelled geometrically: floor from
+// height and surface normal, everything else "other" with low confidence (eval/datasets/rgbd_labels.hpp).
 #include <chrono>
 #include <map>
 #include <optional>
@@ -43,7 +43,10 @@ void build(const BuildArgs& a) {
   nlohmann::json j;
   if (prior) {
     const map::PriorLoadStats ps = map::add_prior(m, prior->points, prior->labels);
-    j["prior"] = {{"file", a.prior}, {"points", ps.points}, {"voxels", ps.voxels}, {"labelled_points", ps.labelled_points},
+    j["prior"] = {{"file", a.prior},
+                  {"points", ps.points},
+                  {"voxels", ps.voxels},
+                  {"labelled_points", ps.labelled_points},
                   {"skipped", ps.skipped}};
   }
   map::Integrator integ;
@@ -110,11 +113,14 @@ const CommandRegistrar kRegistrar([](CLI::App& root) {
   CLI::App& grp = group(root, "map", "the allocentric semantic voxel map");
   auto* cmd = grp.add_subcommand("build", "build a semantic map from a posed RGB-D sequence and export it as PLY");
   auto a = std::make_shared<BuildArgs>();
-  cmd->add_option("--rgbd", a->rgbd, "RGB-D folder: depth/<i>.png|pgm + pose.txt (the slambook layout, docs/evaluation.md)")->required();
+  cmd->add_option("--rgbd", a->rgbd,
+                  "RGB-D folder: depth/<i>.png|pgm + pose.txt (the slambook layout, docs/evaluation.md)")
+      ->required();
   cmd->add_option("--prior", a->prior, "prior map (.ply or .pcd, world frame, optional label field)");
   cmd->add_option("--out", a->out, "output PLY: occupied voxels coloured by class")->required();
   cmd->add_option("--snapshot", a->snapshot, "also save the whole map as a checksummed snapshot");
-  cmd->add_option("--resolution", a->resolution, "voxel size in metres (default 0.10, paper §3.3)")->check(CLI::PositiveNumber);
+  cmd->add_option("--resolution", a->resolution, "voxel size in metres (default 0.10, paper §3.3)")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--json", a->json, "one JSON object on stdout");
   cmd->callback([a] { build(*a); });
 });

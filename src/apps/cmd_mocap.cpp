@@ -1,6 +1,6 @@
-// `edgescene mocap --calib FILE --videos DIR|FILE... [--out DIR] [--frames N] [--overlays] [--mcap F] [--foxglove-port P [--bind ADDR]] [--json]`:
-// the full system (one SensorNode per camera, BackendNode, feedback) offline on synchronised
-// recordings of calibrated cameras; fused 3D skeletons as poses3d.jsonl and one OpenSim TRC per track
+// `edgescene mocap --calib FILE --videos DIR|FILE... [--out DIR] [--frames N] [--overlays] [--mcap F] [--foxglove-port
+// P [--bind ADDR]] [--json]`: the full system (one SensorNode per camera, BackendNode, feedback) offline on
+// synchronised recordings of calibrated cameras; fused 3D skeletons as poses3d.jsonl and one OpenSim TRC per track
 // (runtime/mocap_runner.hpp, docs/cameras.md).
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -38,7 +38,9 @@ void print_summary(const nlohmann::json& s, const std::string& out) {
                     fmt(t["max_pelvis_step_m"].get<double>(), 3)});
   print_table({"track", "frames", "span", "bone CV", "max pelvis step (m)"}, rows);
   const auto& r = s["reproj_px"];
-  const auto num = [](const nlohmann::json& v, int d) { return v.is_null() ? std::string("—") : fmt(v.get<double>(), d); };
+  const auto num = [](const nlohmann::json& v, int d) {
+    return v.is_null() ? std::string("—") : fmt(v.get<double>(), d);
+  };
   std::printf("reprojection %s px median, %s px p90 (%zu joints); bone CV %s %% (longest track)\n",
               num(r["median"], 2).c_str(), num(r["p90"], 2).c_str(), r["samples"].get<std::size_t>(),
               s["bone_cv"].is_null() ? "—" : fmt(100 * s["bone_cv"].get<double>(), 2).c_str());
@@ -98,9 +100,11 @@ void run(const MocapArgs& a) {
 
 const CommandRegistrar reg([](CLI::App& root) {
   auto a = std::make_shared<MocapArgs>();
-  CLI::App* c = root.add_subcommand("mocap", "Fused 3D skeletons from synchronised videos of calibrated cameras "
-                                             "(one sensor per camera, the backend, feedback); TRC for OpenSim");
-  c->add_option("--calib", a->calib, "Calibration: rig YAML, Qualisys .qca.txt, Pose2Sim TOML, 4DA, VoxelPose, Panoptic")
+  CLI::App* c = root.add_subcommand("mocap",
+                                    "Fused 3D skeletons from synchronised videos of calibrated cameras "
+                                    "(one sensor per camera, the backend, feedback); TRC for OpenSim");
+  c->add_option("--calib", a->calib,
+                "Calibration: rig YAML, Qualisys .qca.txt, Pose2Sim TOML, 4DA, VoxelPose, Panoptic")
       ->required();
   c->add_option("--format", a->format, "Calibration format (default: detected)")
       ->check(CLI::IsMember({"auto", "yaml", "4da", "voxelpose", "pose2sim", "panoptic", "qualisys"}));
@@ -113,12 +117,15 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--models", a->models, "Directory of the converted networks (default: third_party/models)");
   c->add_option("--engine", a->engine, "Inference backend: auto, onnxruntime or opencv")
       ->check(CLI::IsMember({"auto", "onnxruntime", "opencv"}));
-  c->add_option("--pose-model", a->pose_model, std::string("Top-down pose network: ") + "lightning or thunder (default " +
-                runtime::kMocapPoseModel + ", chosen on real video: docs/cameras.md)")
+  c->add_option("--pose-model", a->pose_model,
+                std::string("Top-down pose network: ") + "lightning or thunder (default " + runtime::kMocapPoseModel +
+                    ", chosen on real video: docs/cameras.md)")
       ->check(CLI::IsMember(sensor::pose_model_names()));
-  c->add_option("--mcap", a->mcap, "Record the sensors' pose lists and the fused skeletons as MCAP (ROS 2 messages; docs/interop.md)");
+  c->add_option("--mcap", a->mcap,
+                "Record the sensors' pose lists and the fused skeletons as MCAP (ROS 2 messages; docs/interop.md)");
   c->add_option("--foxglove-port", a->foxglove_port, runtime::kFoxglovePortHelp)->check(CLI::Range(-1, 65535));
-  c->add_option("--bind", a->bind, "Address the Foxglove server listens on (default 127.0.0.1; non-loopback needs --viewer-token)");
+  c->add_option("--bind", a->bind,
+                "Address the Foxglove server listens on (default 127.0.0.1; non-loopback needs --viewer-token)");
   c->add_option("--viewer-token", a->token, runtime::kViewerTokenHelp)->envname("EDGESCENE_VIEWER_TOKEN");
   c->add_flag("--absolute-bone-priors", a->absolute_bone_priors,
               "Bone factors from the original's absolute adult priors instead of each track's own lengths (ablation)");

@@ -44,8 +44,10 @@ void record(const RecordArgs& a) {
     if (auto m = sub.receive(50)) rec.write(net::steady_ns() - t0, *m);
   rec.flush();
   const nlohmann::json j{{"records", rec.records()}, {"file", a.out}, {"run_s", to_seconds(net::steady_ns() - t0)}};
-  if (a.json_out) print_json(j);
-  else std::cout << j.dump(2) << '\n';
+  if (a.json_out)
+    print_json(j);
+  else
+    std::cout << j.dump(2) << '\n';
 }
 
 struct ReplayArgs {
@@ -77,11 +79,18 @@ void republish(const ReplayArgs& a) {
     ++records;
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const nlohmann::json j{{"records", records}, {"sent", records - dropped}, {"dropped", dropped}, {"to", a.to},
-                         {"torn_tail", reader.torn()}, {"damaged_records", reader.damaged()},
-                         {"skipped_bytes", reader.skipped_bytes()}, {"replay_s", s}};
-  if (a.json_out) print_json(j);
-  else std::cout << j.dump(2) << '\n';
+  const nlohmann::json j{{"records", records},
+                         {"sent", records - dropped},
+                         {"dropped", dropped},
+                         {"to", a.to},
+                         {"torn_tail", reader.torn()},
+                         {"damaged_records", reader.damaged()},
+                         {"skipped_bytes", reader.skipped_bytes()},
+                         {"replay_s", s}};
+  if (a.json_out)
+    print_json(j);
+  else
+    std::cout << j.dump(2) << '\n';
 }
 
 void replay(const ReplayArgs& a) {
@@ -130,14 +139,20 @@ void replay(const ReplayArgs& a) {
   if (!a.snapshot.empty()) map::save_snapshot(node.map(), a.snapshot);
   if (mcap) mcap->close();
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  nlohmann::json j{{"records", records},        {"fused_frames", results},
-                         {"bad", service.receiver_stats().bad}, {"lost", service.receiver_stats().lost},
-                         {"torn_tail", reader.torn()}, {"damaged_records", reader.damaged()},
-                         {"skipped_bytes", reader.skipped_bytes()}, {"map_voxels", node.map().size()},
-                         {"replay_s", s}};
+  nlohmann::json j{{"records", records},
+                   {"fused_frames", results},
+                   {"bad", service.receiver_stats().bad},
+                   {"lost", service.receiver_stats().lost},
+                   {"torn_tail", reader.torn()},
+                   {"damaged_records", reader.damaged()},
+                   {"skipped_bytes", reader.skipped_bytes()},
+                   {"map_voxels", node.map().size()},
+                   {"replay_s", s}};
   if (mcap) j["mcap"] = mcap->summary();
-  if (a.json_out) print_json(j);
-  else std::cout << j.dump(2) << '\n';
+  if (a.json_out)
+    print_json(j);
+  else
+    std::cout << j.dump(2) << '\n';
 }
 
 const CommandRegistrar reg([](CLI::App& root) {
@@ -156,12 +171,14 @@ const CommandRegistrar reg([](CLI::App& root) {
   rep->add_option("--to", b->to,
                   "Republish to the backend listening at tcp://HOST:PORT instead (run it with --stale-at-start 0: a "
                   "recording's stamps predate its start)");
-  rep->add_option("--connect-wait", b->connect_wait, "--to: seconds to wait for the backend's subscription before sending")
+  rep->add_option("--connect-wait", b->connect_wait,
+                  "--to: seconds to wait for the backend's subscription before sending")
       ->check(CLI::NonNegativeNumber);
   rep->add_option("--speed", b->speed, "max or recorded");
   rep->add_option("--out", b->out, "Write the fused 3D persons, one JSON line per frame set");
   rep->add_option("--snapshot", b->snapshot, "Write the replayed map's snapshot (backend/map/snapshot) to this file");
-  rep->add_flag("--deferred-occlusion", b->deferred_occlusion, "As a backend run with --deferred-occlusion (to reproduce its results)");
+  rep->add_flag("--deferred-occlusion", b->deferred_occlusion,
+                "As a backend run with --deferred-occlusion (to reproduce its results)");
   rep->add_option("--mcap", b->mcap, "Also write the run as MCAP (ROS 2 messages; docs/interop.md)");
   rep->add_flag("--json", b->json_out, "Print one JSON object on stdout");
   rep->callback([b] { replay(*b); });

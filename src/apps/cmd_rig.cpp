@@ -29,7 +29,8 @@ void add_source_options(CLI::App& cmd, RigArgs& a) {
   cmd.add_option("--panoptic-types", a.panoptic_types, "Panoptic: camera types to keep (hd, vga, kinect-color)")
       ->delimiter(',')
       ->default_str("hd");
-  cmd.add_option("--voxelpose-size", a.voxelpose_size, "VoxelPose: image size W,H (the file has none; default 1032,776)")
+  cmd.add_option("--voxelpose-size", a.voxelpose_size,
+                 "VoxelPose: image size W,H (the file has none; default 1032,776)")
       ->delimiter(',')
       ->expected(2);
   cmd.add_flag("--json", a.json, "Print one JSON object on stdout");
@@ -120,8 +121,9 @@ const CommandRegistrar registrar([](CLI::App& root) {
   CLI::App& rig = group(root, "rig", "Rig files: import a data set's calibration, show a rig");
 
   auto imp_args = std::make_shared<RigArgs>();
-  CLI::App* imp = rig.add_subcommand("import", "Convert a calibration (4da, voxelpose, pose2sim, panoptic, qualisys, yaml) "
-                                               "into the project's YAML rig (metres, z up, T_world_camera)");
+  CLI::App* imp = rig.add_subcommand("import",
+                                     "Convert a calibration (4da, voxelpose, pose2sim, panoptic, qualisys, yaml) "
+                                     "into the project's YAML rig (metres, z up, T_world_camera)");
   add_source_options(*imp, *imp_args);
   imp->add_option("--in", imp_args->in, "Calibration file")->required();
   imp->add_option("--out", imp_args->out, "Rig YAML to write")->required();

@@ -31,21 +31,27 @@ void run_sim_sensor_command(const SimSensorArgs& a) {
   o.link.backend = a.backend;
   if (!a.curve_key.empty()) {
     if (a.server_key.empty()) throw std::runtime_error("sensor: --curve-key needs --server-key");
-    o.link.sockets.curve =
-        net::CurveOptions{net::CurveOptions::Role::kClient, net::load_curve_keys(a.curve_key), net::load_curve_keys(a.server_key).public_key};
+    o.link.sockets.curve = net::CurveOptions{net::CurveOptions::Role::kClient, net::load_curve_keys(a.curve_key),
+                                             net::load_curve_keys(a.server_key).public_key};
   }
   std::cerr << "sensor: " << (o.cameras.empty() ? world.rig.size() : o.cameras.size()) << " simulated sensor(s) → "
             << a.backend << '\n';
   const SimSensorReport r = run_sim_sensors(world, o);
   nlohmann::json sensors = nlohmann::json::array();
   for (const auto& s : r.sensors)
-    sensors.push_back({{"id", s.id}, {"poses_sent", s.stats.poses_sent}, {"clouds_sent", s.stats.clouds_sent},
-                       {"dropped", s.stats.dropped}, {"feedback", s.stats.feedback},
-                       {"kBps", static_cast<double>(s.stats.pose_bytes + s.stats.cloud_bytes) / 1e3 / std::max(1e-9, r.total_s)}});
-  const nlohmann::json j{{"sensors", sensors}, {"run_s", r.total_s}, {"late_frames", r.late_ticks},
+    sensors.push_back(
+        {{"id", s.id},
+         {"poses_sent", s.stats.poses_sent},
+         {"clouds_sent", s.stats.clouds_sent},
+         {"dropped", s.stats.dropped},
+         {"feedback", s.stats.feedback},
+         {"kBps", static_cast<double>(s.stats.pose_bytes + s.stats.cloud_bytes) / 1e3 / std::max(1e-9, r.total_s)}});
+  const nlohmann::json j{{"sensors", sensors}, {"run_s", r.total_s},           {"late_frames", r.late_ticks},
                          {"frames", r.frames}, {"sim_ms_per_frame", r.sim_ms}, {"sensor_ms_per_frame", r.sensor_ms}};
-  if (a.json_out) print_json(j);
-  else std::cout << j.dump(2) << '\n';
+  if (a.json_out)
+    print_json(j);
+  else
+    std::cout << j.dump(2) << '\n';
 }
 
 }  // namespace edgescene::apps

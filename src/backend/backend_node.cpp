@@ -9,8 +9,12 @@ namespace edgescene {
 
 struct BackendNode::Impl {
   Impl(Rig r, const BackendNodeOptions& o, const map::VoxelMap* prior)
-      : options(o), pose(r, o.pose), voxels(prior ? *prior : map::VoxelMap(o.map)), integrator(o.integrate),
-        publisher(o.output), rig(std::move(r)) {
+      : options(o),
+        pose(r, o.pose),
+        voxels(prior ? *prior : map::VoxelMap(o.map)),
+        integrator(o.integrate),
+        publisher(o.output),
+        rig(std::move(r)) {
     if (options.occlusion_flags) pose.set_occlusion_query(map::make_occlusion_query(voxels, options.occlusion));
   }
   BackendNodeOptions options;

@@ -31,7 +31,7 @@ struct BackendNodeOptions {
 };
 
 struct CloudResult {
-  bool accepted = false;        ///< false: unknown sensor id or class-count mismatch (counted)
+  bool accepted = false;  ///< false: unknown sensor id or class-count mismatch (counted)
   map::IntegrationStats stats;
   std::size_t masked_points = 0;  ///< points inside a fused person's body, integrated as person points
   double ms = 0;

@@ -24,8 +24,10 @@ std::optional<SemanticCloud> CloudQueue::take() {
   SemanticCloud c = std::move(it->second.front());
   it->second.pop_front();
   --size_;
-  if (it->second.empty()) waiting_.erase(it);
-  else turns_.push_back(id);  // its next cloud waits for the others' turns
+  if (it->second.empty())
+    waiting_.erase(it);
+  else
+    turns_.push_back(id);  // its next cloud waits for the others' turns
   return c;
 }
 

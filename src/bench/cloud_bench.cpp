@@ -43,7 +43,8 @@ sensor::Detections rendered_boxes(const sim::RoomScene& scene, const sim::DepthF
     if (!(seat || top || b.cls == semantic::kComputer || b.cls == semantic::kPerson)) continue;
     Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
     for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d p(c & 1 ? b.max.x() : b.min.x(), c & 2 ? b.max.y() : b.min.y(), c & 4 ? b.max.z() : b.min.z());
+      const Eigen::Vector3d p(c & 1 ? b.max.x() : b.min.x(), c & 2 ? b.max.y() : b.min.y(),
+                              c & 4 ? b.max.z() : b.min.z());
       if (auto px = cam.project(p, 0.1)) lo = lo.cwiseMin(*px), hi = hi.cwiseMax(*px);
     }
     lo = lo.cwiseMax(Eigen::Vector2d::Zero());
@@ -108,7 +109,8 @@ void add_pcl(nlohmann::json& j, const BenchInput& in, int reps, const Progress& 
   j["pcl_ms"] = median(pcl_runs);
   j["pcl_points"] = pcl_points;
   j["ratio_pcl"] = median(pcl_runs) / j["filters_ms"].get<double>();
-  if (!j["threaded"].is_null()) j["threaded"]["ratio_pcl"] = median(pcl_runs) / j["threaded"]["filters_ms"].get<double>();
+  if (!j["threaded"].is_null())
+    j["threaded"]["ratio_pcl"] = median(pcl_runs) / j["threaded"]["filters_ms"].get<double>();
 }
 
 }  // namespace

@@ -28,9 +28,9 @@ struct Mix {
   }
 };
 
-
 template <typename Table>
-HashTableTiming run(const std::string& name, std::span<const VoxelKey> stored, std::span<const VoxelKey> probes, int reps) {
+HashTableTiming run(const std::string& name, std::span<const VoxelKey> stored, std::span<const VoxelKey> probes,
+                    int reps) {
   using clock = std::chrono::steady_clock;
   HashTableTiming t;
   t.name = name;
@@ -56,7 +56,8 @@ HashTableTiming run(const std::string& name, std::span<const VoxelKey> stored, s
 
 }  // namespace
 
-std::vector<HashTableTiming> bench_hash_tables(std::span<const VoxelKey> stored, std::span<const VoxelKey> probes, int reps) {
+std::vector<HashTableTiming> bench_hash_tables(std::span<const VoxelKey> stored, std::span<const VoxelKey> probes,
+                                               int reps) {
   std::vector<HashTableTiming> out;
   out.push_back(run<absl::flat_hash_map<VoxelKey, std::uint32_t>>("absl::flat_hash_map", stored, probes, reps));
 #ifdef EDGESCENE_HAVE_ROBIN_MAP

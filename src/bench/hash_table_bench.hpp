@@ -18,7 +18,7 @@ struct HashTableTiming {
   std::size_t hits = 0;  ///< probes that found a key (identical across tables: a correctness check)
 };
 
-std::vector<HashTableTiming> bench_hash_tables(std::span<const map::VoxelKey> stored, std::span<const map::VoxelKey> probes,
-                                               int reps = 5);
+std::vector<HashTableTiming> bench_hash_tables(std::span<const map::VoxelKey> stored,
+                                               std::span<const map::VoxelKey> probes, int reps = 5);
 
 }  // namespace edgescene::bench

@@ -9,9 +9,9 @@
 namespace edgescene::bench {
 
 struct MapBenchOptions {
-  int reps = 20;           ///< timed rounds on the frame; occlusion, hash tables and sequences run max(3, reps/4)
-  std::string rgbd_root;   ///< folder with the RGB-D sequences (missing ones are skipped)
-  Progress progress;       ///< progress reports (empty: silent)
+  int reps = 20;          ///< timed rounds on the frame; occlusion, hash tables and sequences run max(3, reps/4)
+  std::string rgbd_root;  ///< folder with the RGB-D sequences (missing ones are skipped)
+  Progress progress;      ///< progress reports (empty: silent)
 };
 
 /// The frame bench's object with `occlusion` and `datasets` (array) added.

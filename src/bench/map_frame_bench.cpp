@@ -110,8 +110,12 @@ nlohmann::json hash_tables_json(const FrameMethods& x, int reps) {
     });
   nlohmann::json hj = nlohmann::json::array();
   for (const auto& h : bench_hash_tables(stored, probes, reps))
-    hj.push_back({{"name", h.name}, {"insert_ms", h.insert_ms}, {"probe_ms", h.probe_ms}, {"hits", h.hits},
-                  {"stored", stored.size()}, {"probes", probes.size()}});
+    hj.push_back({{"name", h.name},
+                  {"insert_ms", h.insert_ms},
+                  {"probe_ms", h.probe_ms},
+                  {"hits", h.hits},
+                  {"stored", stored.size()},
+                  {"probes", probes.size()}});
   return hj;
 }
 
@@ -133,9 +137,13 @@ void add_timings(nlohmann::json& j, const FrameMethods& x) {
   j["ratio_floor_exact"] = exact / floor;
   j["ratio_octomap_walks"] = octo_d / walks;
   j["ratio_floor_walks"] = walks / floor;
-  j["min_ms"] = {{"ours", min_of(x.ours)}, {"ours_walks", min_of(x.ours_walks)}, {"ours_exact", min_of(x.ours_exact)},
-                 {"points_only", min_of(x.points_only)}, {"floor", min_of(x.floor_t)},
-                 {"octomap", min_of(x.octo)}, {"octomap_discretize", min_of(x.octo_d)}};
+  j["min_ms"] = {{"ours", min_of(x.ours)},
+                 {"ours_walks", min_of(x.ours_walks)},
+                 {"ours_exact", min_of(x.ours_exact)},
+                 {"points_only", min_of(x.points_only)},
+                 {"floor", min_of(x.floor_t)},
+                 {"octomap", min_of(x.octo)},
+                 {"octomap_discretize", min_of(x.octo_d)}};
 }
 
 // The frame's deterministic counts: points, voxels, visits, and how the free-space modes differ.
@@ -146,24 +154,37 @@ void add_counts(nlohmann::json& j, const FrameMethods& x) {
   j["filter_bytes"] = x.m.filter_bytes();
   j["octomap_bytes"] = x.tree_d.memory_bytes();
   j["octomap_nodes"] = x.tree_d.nodes();
-  j["frame"] = {{"width", f.depth.width},    {"height", f.depth.height},       {"raw_points", f.raw_points},
-                {"points", f.cloud.size()},  {"endpoints", x.st.endpoints},    {"visits", x.st_e.visits},
-                {"floor_visits", x.floor_visits}, {"probes", x.st_e.probes},   {"person_points", x.st.person_points},
+  j["frame"] = {{"width", f.depth.width},
+                {"height", f.depth.height},
+                {"raw_points", f.raw_points},
+                {"points", f.cloud.size()},
+                {"endpoints", x.st.endpoints},
+                {"visits", x.st_e.visits},
+                {"floor_visits", x.floor_visits},
+                {"probes", x.st_e.probes},
+                {"person_points", x.st.person_points},
                 {"new_voxels_first_frame", x.first.new_voxels}};
   // The default's free space: crossing tests (per stored voxel not hit this frame) and their cost.
   const MapDifference d = compare_maps(x.me, x.m);
-  j["crossings"] = {{"used", x.st.crossing_tests_used}, {"voxels_tested", x.st.probes}, {"ray_box_tests", x.st.visits},
-                    {"voxels_exact", x.me.size()}, {"only_exact", d.only_a}, {"only_default", d.only_b},
+  j["crossings"] = {{"used", x.st.crossing_tests_used},  {"voxels_tested", x.st.probes}, {"ray_box_tests", x.st.visits},
+                    {"voxels_exact", x.me.size()},       {"only_exact", d.only_a},       {"only_default", d.only_b},
                     {"argmax_differs", d.argmax_differs}};
   // The walks with shared prefixes against the full traversal (voxels walked inside non-empty blocks).
   const map::FreeSpaceOptions& wf = x.walks_options.free_space;
   const map::FreeSpaceComparison fc = map::compare_free_space(x.m, f.T.translation(), x.ends, wf);
-  j["free_space"] = {{"max_consecutive", wf.max_consecutive}, {"exact_voxels", fc.exact},
-                     {"shared_voxels", fc.approx}, {"missed", fc.missed}, {"extra", fc.extra},
-                     {"missed_stored", fc.missed_stored}, {"exact_visits", x.st_e.visits}, {"exact_probes", x.st_e.probes},
-                     {"shared_visits", x.st_w.visits}, {"shared_probes", x.st_w.probes}};
+  j["free_space"] = {{"max_consecutive", wf.max_consecutive},
+                     {"exact_voxels", fc.exact},
+                     {"shared_voxels", fc.approx},
+                     {"missed", fc.missed},
+                     {"extra", fc.extra},
+                     {"missed_stored", fc.missed_stored},
+                     {"exact_visits", x.st_e.visits},
+                     {"exact_probes", x.st_e.probes},
+                     {"shared_visits", x.st_w.visits},
+                     {"shared_probes", x.st_w.probes}};
   j["record_bytes"] = sizeof(map::VoxelKey) + sizeof(map::VoxelState) + sizeof(map::VoxelGeometry) +
-                      2 * static_cast<std::size_t>(x.m.num_classes()) + sizeof(std::pair<map::VoxelKey, std::uint32_t>) + 1;
+                      2 * static_cast<std::size_t>(x.m.num_classes()) +
+                      sizeof(std::pair<map::VoxelKey, std::uint32_t>) + 1;
   j["checksum"] = x.checksum_sum & 0xffff;
 }
 

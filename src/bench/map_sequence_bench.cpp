@@ -87,8 +87,11 @@ nlohmann::json bench_sequence(const std::string& name, const std::vector<Posed>&
   // The default's final map against the full traversal's: voxels present in only one of the two maps,
   // and voxels present in both whose argmax class differs.
   const MapDifference d = compare_maps(exact_map, fast_map);
-  j["exact_vs_default"] = {{"voxels_exact", exact_map.size()}, {"voxels_default", fast_map.size()},
-                           {"only_exact", d.only_a}, {"only_default", d.only_b}, {"argmax_differs", d.argmax_differs}};
+  j["exact_vs_default"] = {{"voxels_exact", exact_map.size()},
+                           {"voxels_default", fast_map.size()},
+                           {"only_exact", d.only_a},
+                           {"only_default", d.only_b},
+                           {"argmax_differs", d.argmax_differs}};
   j["octomap_ms"] = time_octomap(frames, false, reps, &nodes);
   j["octomap_discretize_ms"] = time_octomap(frames, true, reps, nullptr);
   j["ratio_octomap"] = j["octomap_discretize_ms"].get<double>() / j["ours_ms"].get<double>();

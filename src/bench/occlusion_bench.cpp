@@ -28,7 +28,8 @@ map::VoxelMap hall_map(const sim::HallScene& scene) {
       for (int k = 0; k <= ny; ++k)
         for (int l = 0; l <= nz; ++l)
           if (i == 0 || i == nx || k == 0 || k == ny || l == 0 || l == nz)
-            pts.push_back((b.min + size.cwiseProduct(Eigen::Vector3d(double(i) / nx, double(k) / ny, double(l) / nz))).cast<float>());
+            pts.push_back((b.min + size.cwiseProduct(Eigen::Vector3d(double(i) / nx, double(k) / ny, double(l) / nz)))
+                              .cast<float>());
   }
   for (const Eigen::Vector3f& p : pts) m.hit(m.find_or_insert(m.index_of(p.cast<double>())));
   return m;
@@ -36,7 +37,8 @@ map::VoxelMap hall_map(const sim::HallScene& scene) {
 
 // (camera centre, joint) for every joint of a person on the 1 m grid that the camera sees.
 std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> hall_queries(const sim::HallScene& scene, const Rig& rig) {
-  const double heights[kNumJoints] = {1.62, 1.66, 1.66, 1.6, 1.6, 1.42, 1.42, 1.12, 1.12, 0.85, 0.85, 0.95, 0.95, 0.5, 0.5, 0.08, 0.08};
+  const double heights[kNumJoints] = {1.62, 1.66, 1.66, 1.6,  1.6, 1.42, 1.42, 1.12, 1.12,
+                                      0.85, 0.85, 0.95, 0.95, 0.5, 0.5,  0.08, 0.08};
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> queries;
   for (const Camera& cam : rig.cameras)
     for (double x = 0.5; x < scene.size.x(); x += 1.0)

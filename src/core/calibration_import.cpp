@@ -63,8 +63,8 @@ void check_K(const Eigen::Matrix3d& K, const std::string& where, const std::stri
       check_finite(K(r, c), where, name + "[" + std::to_string(r) + "][" + std::to_string(c) + "]");
   // Camera::denormalize() uses the first two rows only, so the last row must be exactly [0 0 1].
   if (std::abs(K(2, 0)) > 1e-12 || std::abs(K(2, 1)) > 1e-12 || std::abs(K(2, 2) - 1) > 1e-12)
-    fail(where, name + " last row must be [0, 0, 1], got [" + num(K(2, 0)) + ", " + num(K(2, 1)) + ", " +
-                    num(K(2, 2)) + "]");
+    fail(where,
+         name + " last row must be [0, 0, 1], got [" + num(K(2, 0)) + ", " + num(K(2, 1)) + ", " + num(K(2, 2)) + "]");
   const double det = K.determinant();
   if (!(std::abs(det) > 1e-12 * std::pow(K.norm(), 3)))
     fail(where, name + " is not invertible (det = " + num(det) + ")");
@@ -123,8 +123,7 @@ Eigen::Isometry3d rigid_transform(const Eigen::Matrix4d& T, const std::string& w
 
 namespace {
 Camera finish(const std::string& id, CameraKind kind, const Eigen::Vector2i& size, const Eigen::Matrix3d& K,
-              const Distortion& dist, const Eigen::Matrix3d& R_cw, const Eigen::Vector3d& C,
-              const std::string& where) {
+              const Distortion& dist, const Eigen::Matrix3d& R_cw, const Eigen::Vector3d& C, const std::string& where) {
   if (id.empty()) fail(where, "empty camera id");
   check_image_size(size, where);
   check_K(K, where);
@@ -146,9 +145,9 @@ Camera camera_from_world_to_camera(const std::string& id, CameraKind kind, const
   return finish(id, kind, size, K, dist, Ro, -Ro.transpose() * t, where);
 }
 
-Camera camera_from_center(const std::string& id, CameraKind kind, const Eigen::Vector2i& size,
-                          const Eigen::Matrix3d& K, const Distortion& dist, const Eigen::Matrix3d& R,
-                          const Eigen::Vector3d& C, const std::string& where) {
+Camera camera_from_center(const std::string& id, CameraKind kind, const Eigen::Vector2i& size, const Eigen::Matrix3d& K,
+                          const Distortion& dist, const Eigen::Matrix3d& R, const Eigen::Vector3d& C,
+                          const std::string& where) {
   return finish(id, kind, size, K, dist, nearest_rotation(R, where, "rotation"), C, where);
 }
 

@@ -38,9 +38,9 @@ Camera camera_from_world_to_camera(const std::string& id, CameraKind kind, const
                                    const Eigen::Matrix3d& K, const Distortion& dist, const Eigen::Matrix3d& R,
                                    const Eigen::Vector3d& t, const std::string& where);
 /// Camera from x_cam = R·(X − C) (centre C kept exactly, R re-orthonormalised).
-Camera camera_from_center(const std::string& id, CameraKind kind, const Eigen::Vector2i& size,
-                          const Eigen::Matrix3d& K, const Distortion& dist, const Eigen::Matrix3d& R,
-                          const Eigen::Vector3d& C, const std::string& where);
+Camera camera_from_center(const std::string& id, CameraKind kind, const Eigen::Vector2i& size, const Eigen::Matrix3d& K,
+                          const Distortion& dist, const Eigen::Matrix3d& R, const Eigen::Vector3d& C,
+                          const std::string& where);
 
 /// Non-empty rig with unique ids.
 void check_rig_ids(const Rig& rig, const std::string& source);

@@ -47,11 +47,13 @@ Eigen::MatrixXd matrix(const Json& j, int rows, int cols, const std::string& whe
   const std::string shape = std::to_string(rows) + "×" + std::to_string(cols);
   if (!j.empty() && j.front().is_array()) {
     if (static_cast<int>(j.size()) != rows)
-      fail(where, name + " must have " + std::to_string(rows) + " rows (" + shape + "), got " + std::to_string(j.size()));
+      fail(where,
+           name + " must have " + std::to_string(rows) + " rows (" + shape + "), got " + std::to_string(j.size()));
     for (int r = 0; r < rows; ++r) {
       const Json& row = j[static_cast<std::size_t>(r)];
       if (!row.is_array() || static_cast<int>(row.size()) != cols)
-        fail(where, name + " row " + std::to_string(r) + " must hold " + std::to_string(cols) + " numbers (" + shape + ")");
+        fail(where,
+             name + " row " + std::to_string(r) + " must hold " + std::to_string(cols) + " numbers (" + shape + ")");
       for (int c = 0; c < cols; ++c)
         M(r, c) = number(row[static_cast<std::size_t>(c)], where,
                          name + "[" + std::to_string(r) + "][" + std::to_string(c) + "]");
@@ -87,8 +89,8 @@ Rig import_4da(const std::filesystem::path& path) {
     const Eigen::Matrix3d K = matrix(key(cam, "K", where), 3, 3, where, "K");
     const Eigen::MatrixXd RT = matrix(key(cam, "RT", where), 3, 4, where, "RT");
     const Eigen::Vector2i size = size_of(key(cam, "imgSize", where), where, "imgSize");
-    rig.cameras.push_back(calib_detail::camera_from_world_to_camera(
-        id, CameraKind::kRgb, size, K, Distortion{}, RT.leftCols<3>(), RT.col(3), where));
+    rig.cameras.push_back(calib_detail::camera_from_world_to_camera(id, CameraKind::kRgb, size, K, Distortion{},
+                                                                    RT.leftCols<3>(), RT.col(3), where));
   }
   calib_detail::check_rig_ids(rig, path.string());
   return rig;
@@ -111,8 +113,8 @@ Rig import_voxelpose(const std::filesystem::path& path, const VoxelPoseOptions& 
     const Eigen::Vector2d p = matrix(key(cam, "p", where), 2, 1, where, "p");
     // VoxelPose's project_point_radial is OpenCV's model with k = (k1 k2 k3), p = (p1 p2).
     const Distortion dist{k[0], k[1], p[0], p[1], k[2]};
-    rig.cameras.push_back(calib_detail::camera_from_center(id, CameraKind::kRgb, options.image_size, K, dist, R,
-                                                           T_mm / 1000.0, where));
+    rig.cameras.push_back(
+        calib_detail::camera_from_center(id, CameraKind::kRgb, options.image_size, K, dist, R, T_mm / 1000.0, where));
   }
   calib_detail::check_rig_ids(rig, path.string());
   return rig;
@@ -164,9 +166,8 @@ Rig import_panoptic(const std::filesystem::path& path, const PanopticOptions& op
       t /= 100.0;
     }
     const CameraKind kind = type == "kinect-color" ? CameraKind::kRgbd : CameraKind::kRgb;
-    rig.cameras.push_back(calib_detail::camera_from_world_to_camera(id, kind, size, K,
-                                                                    Distortion{d[0], d[1], d[2], d[3], d[4]}, R, t,
-                                                                    where));
+    rig.cameras.push_back(calib_detail::camera_from_world_to_camera(
+        id, kind, size, K, Distortion{d[0], d[1], d[2], d[3], d[4]}, R, t, where));
   }
   calib_detail::check_rig_ids(rig, file);
   return rig;

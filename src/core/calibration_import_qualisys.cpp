@@ -67,7 +67,8 @@ Camera read_camera(const tinyxml2::XMLElement& cam, const std::filesystem::path&
   K(1, 2) = attribute(in, "centerPointV", where) / s - top;
   const double d = o.distortion_scale;
   const Distortion dist{attribute(in, "radialDistortion1", where) * d, attribute(in, "radialDistortion2", where) * d,
-                        attribute(in, "tangentalDistortion1", where) * d, attribute(in, "tangentalDistortion2", where) * d,
+                        attribute(in, "tangentalDistortion1", where) * d,
+                        attribute(in, "tangentalDistortion2", where) * d,
                         in.Attribute("radialDistortion3") ? attribute(in, "radialDistortion3", where) * d : 0.0};
 
   const auto& tf = child(cam, "transform", where);
@@ -87,8 +88,8 @@ Rig import_qualisys(const std::filesystem::path& path, const QualisysOptions& op
   const std::string text = calib_detail::read_file(path);
   tinyxml2::XMLDocument doc;
   if (doc.Parse(text.data(), text.size()) != tinyxml2::XML_SUCCESS)
-    fail(path.string(), std::string("invalid XML at line ") + std::to_string(doc.ErrorLineNum()) + ": " +
-                            doc.ErrorName());
+    fail(path.string(),
+         std::string("invalid XML at line ") + std::to_string(doc.ErrorLineNum()) + ": " + doc.ErrorName());
   const tinyxml2::XMLElement* root = doc.RootElement();
   if (!root || std::string(root->Name()) != "calibration")
     fail(path.string(), "not a Qualisys calibration (no <calibration> root element)");

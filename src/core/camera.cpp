@@ -10,8 +10,7 @@ Eigen::Vector2d Distortion::distort(const Eigen::Vector2d& xn) const {
   const double x = xn.x(), y = xn.y();
   const double r2 = x * x + y * y;
   const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
-  return {x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x),
-          y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y};
+  return {x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x), y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y};
 }
 
 Eigen::Matrix2d Distortion::jacobian(const Eigen::Vector2d& xn) const {
@@ -133,6 +132,5 @@ Eigen::Vector3d Camera::back_project(const Eigen::Vector2d& px, double z) const 
   const Eigen::Vector2d xn = normalize(px);
   return to_world(Eigen::Vector3d(xn.x() * z, xn.y() * z, z));
 }
-
 
 }  // namespace edgescene

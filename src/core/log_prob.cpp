@@ -41,8 +41,10 @@ void normalize_log_probs(std::span<float> l, float floor) {
   float m = -std::numeric_limits<float>::infinity();
   bool any = false;
   for (float& x : l) {
-    if (!std::isfinite(x)) x = floor - 1.f;  // treated as "below the floor"
-    else any = true;
+    if (!std::isfinite(x))
+      x = floor - 1.f;  // treated as "below the floor"
+    else
+      any = true;
     m = std::max(m, x);
   }
   if (!any) {

@@ -3,8 +3,8 @@
 //
 // A class distribution is a vector of C log-probabilities. Fusion adds the log-likelihood of a new
 // observation and renormalises with log-sum-exp. Every log-probability is floored, so a one-hot or
-// all-zero input can never produce −∞ or NaN (the authors' bug, docs/reference/original-system.md §9 item 6), and a voxel can
-// always be convinced by new evidence.
+// all-zero input can never produce −∞ or NaN (the authors' bug, docs/reference/original-system.md §9 item 6), and a
+// voxel can always be convinced by new evidence.
 #include <bit>
 #include <cstdint>
 #include <span>
@@ -23,7 +23,7 @@ inline float fast_log(float x) {
   const std::uint32_t bits = std::bit_cast<std::uint32_t>(x);
   const std::int32_t k = static_cast<std::int32_t>(bits - 0x3f3504f3u) >> 23;
   const float m = std::bit_cast<float>(bits - (static_cast<std::uint32_t>(k) << 23));
-  const float s = (m - 1.f) / (m + 1.f), s2 = s * s;  // log m = 2 atanh(s), |s| ≤ 0.172
+  const float s = (m - 1.f) / (m + 1.f), s2 = s * s;           // log m = 2 atanh(s), |s| ≤ 0.172
   const float series = 1.f + s2 * (1.f / 3 + s2 * (1.f / 5));  // truncation error ≤ 2|s|⁷/7 ≈ 1.3e-6
   return 2.f * s * series + static_cast<float>(k) * 0.69314718f;
 }

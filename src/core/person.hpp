@@ -24,9 +24,9 @@ struct Keypoint2D {
 /// One detected person in one view. Joint slots follow `Joint`; Neck/MidHip may be empty.
 struct Person2D {
   std::array<Keypoint2D, kNumJoints> keypoints{};
-  double score = 0;         ///< mean confidence of the valid joints
+  double score = 0;                               ///< mean confidence of the valid joints
   Eigen::Vector4d box = Eigen::Vector4d::Zero();  ///< x0 y0 x1 y1 (px)
-  int track_id = -1;        ///< id from feedback, if any
+  int track_id = -1;                              ///< id from feedback, if any
   int num_valid() const;
   void update_score_and_box();
 };
@@ -43,8 +43,8 @@ struct PoseView {
 struct Joint3D {
   Eigen::Vector3d pos = Eigen::Vector3d::Zero();
   Eigen::Matrix3d cov = Eigen::Matrix3d::Identity() * 0.01;
-  double conf = 0;  ///< 0 = not estimated
-  bool carried = false;  ///< filled in from the track's prediction, not measured in this frame
+  double conf = 0;          ///< 0 = not estimated
+  bool carried = false;     ///< filled in from the track's prediction, not measured in this frame
   int views = 0;            ///< cameras that triangulated it (0 = unknown or carried)
   double reprojection = 0;  ///< its triangulation's mean reprojection error, normalised units
   bool valid() const { return conf > 0; }

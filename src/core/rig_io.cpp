@@ -158,8 +158,9 @@ RigFormat detect_json(const std::filesystem::path& path, const std::string& text
     if (cam.contains("RT")) return RigFormat::k4da;
     if (cam.contains("R") && cam.contains("T")) return RigFormat::kVoxelPose;
   }
-  fail(path.string(), "unrecognised JSON calibration (expected 4D Association {id: {K, RT, imgSize}}, "
-                      "VoxelPose {id: {R, T, fx, …}} or Panoptic {cameras: […]})");
+  fail(path.string(),
+       "unrecognised JSON calibration (expected 4D Association {id: {K, RT, imgSize}}, "
+       "VoxelPose {id: {R, T, fx, …}} or Panoptic {cameras: […]})");
 }
 
 }  // namespace
@@ -185,14 +186,14 @@ Rig parse_rig_yaml(const std::string& text, const std::string& source, RigExtras
     const std::string id = idn.Scalar();
     const std::string where = source + ": camera '" + id + "'";
     const std::string kind = req(c, "kind", where).IsScalar() ? c["kind"].Scalar() : "";
-    if (kind != "rgbd" && kind != "rgb") fail(where, "kind must be 'rgbd' or 'rgb', got '" + kind + "'" + at_line(c["kind"]));
+    if (kind != "rgbd" && kind != "rgb")
+      fail(where, "kind must be 'rgbd' or 'rgb', got '" + kind + "'" + at_line(c["kind"]));
     const Eigen::Vector2i size = size_of(req(c, "image_size", where), where, "image_size");
     const Eigen::Matrix3d K = matrix(req(c, "K", where), 3, 3, where, "K");
     Distortion dist;
     if (const YAML::Node d = c["distortion"]; d.IsDefined() && !d.IsNull()) dist = distortion_of(d, where);
-    const Eigen::Isometry3d T =
-        calib_detail::rigid_transform(matrix(req(c, "T_world_camera", where), 4, 4, where, "T_world_camera"), where,
-                                      "T_world_camera");
+    const Eigen::Isometry3d T = calib_detail::rigid_transform(
+        matrix(req(c, "T_world_camera", where), 4, 4, where, "T_world_camera"), where, "T_world_camera");
     calib_detail::check_K(K, where);
     calib_detail::check_distortion(dist, where);
     rig.cameras.emplace_back(id, kind == "rgbd" ? CameraKind::kRgbd : CameraKind::kRgb, size, K, dist, T);
@@ -212,8 +213,9 @@ Rig load_rig_yaml(const std::filesystem::path& path, RigExtras* extras) {
 
 std::string rig_to_yaml(const Rig& rig, const RigExtras& extras) {
   YAML::Emitter out;
-  out << YAML::Comment("edgescene rig: T_world_camera maps camera -> world (metres, z up); K in pixels; "
-                       "distortion k1 k2 p1 p2 k3 (OpenCV)");
+  out << YAML::Comment(
+      "edgescene rig: T_world_camera maps camera -> world (metres, z up); K in pixels; "
+      "distortion k1 k2 p1 p2 k3 (OpenCV)");
   out << YAML::BeginMap << YAML::Key << "cameras" << YAML::Value << YAML::BeginSeq;
   for (const Camera& c : rig.cameras) {
     out << YAML::BeginMap;
@@ -260,12 +262,18 @@ RigFormat parse_rig_format(const std::string& name) {
 
 std::string to_string(RigFormat format) {
   switch (format) {
-    case RigFormat::kYaml: return "yaml";
-    case RigFormat::k4da: return "4da";
-    case RigFormat::kVoxelPose: return "voxelpose";
-    case RigFormat::kPose2Sim: return "pose2sim";
-    case RigFormat::kPanoptic: return "panoptic";
-    case RigFormat::kQualisys: return "qualisys";
+    case RigFormat::kYaml:
+      return "yaml";
+    case RigFormat::k4da:
+      return "4da";
+    case RigFormat::kVoxelPose:
+      return "voxelpose";
+    case RigFormat::kPose2Sim:
+      return "pose2sim";
+    case RigFormat::kPanoptic:
+      return "panoptic";
+    case RigFormat::kQualisys:
+      return "qualisys";
   }
   return "?";
 }
@@ -289,12 +297,18 @@ RigFormat detect_rig_format(const std::filesystem::path& path) {
 
 Rig load_rig(const std::filesystem::path& path, RigFormat format, const RigLoadOptions& options) {
   switch (format) {
-    case RigFormat::kYaml: return load_rig_yaml(path);
-    case RigFormat::k4da: return import_4da(path);
-    case RigFormat::kVoxelPose: return import_voxelpose(path, options.voxelpose);
-    case RigFormat::kPose2Sim: return import_pose2sim(path);
-    case RigFormat::kPanoptic: return import_panoptic(path, options.panoptic);
-    case RigFormat::kQualisys: return import_qualisys(path, options.qualisys);
+    case RigFormat::kYaml:
+      return load_rig_yaml(path);
+    case RigFormat::k4da:
+      return import_4da(path);
+    case RigFormat::kVoxelPose:
+      return import_voxelpose(path, options.voxelpose);
+    case RigFormat::kPose2Sim:
+      return import_pose2sim(path);
+    case RigFormat::kPanoptic:
+      return import_panoptic(path, options.panoptic);
+    case RigFormat::kQualisys:
+      return import_qualisys(path, options.qualisys);
   }
   throw std::runtime_error("load_rig: bad format");
 }

@@ -1,6 +1,6 @@
 #pragma once
-// The 16-class semantic taxonomy of the map (paper §3.3; docs/reference/original-system.md §5): names, display colours and
-// the maps from detector / segmentation label spaces into it.
+// The 16-class semantic taxonomy of the map (paper §3.3; docs/reference/original-system.md §5): names, display colours
+// and the maps from detector / segmentation label spaces into it.
 //
 // The class count C is configurable where probabilities are stored (SemanticCloud::num_classes, the
 // map's Options); this file defines the default taxonomy with C = 16.
@@ -13,16 +13,16 @@ namespace edgescene::semantic {
 /// Class indices of the 16-class taxonomy (the authors' merged colormap, docs/reference/original-system.md §5).
 enum ClassId : int {
   kBackground = 0,
-  kWall,      ///< + column
+  kWall,  ///< + column
   kFloor,
   kCeiling,
   kWindow,
   kDoor,
   kStairs,
-  kTable,     ///< + cabinet, shelf
-  kChair,     ///< + seat, couch
+  kTable,  ///< + cabinet, shelf
+  kChair,  ///< + seat, couch
   kLamp,
-  kPerson,    ///< never stored in the map (people are tracked as skeletons)
+  kPerson,  ///< never stored in the map (people are tracked as skeletons)
   kBike,
   kBox,
   kTrashbin,

@@ -10,9 +10,25 @@
 namespace edgescene {
 
 enum Joint : int {
-  kNose = 0, kLEye, kREye, kLEar, kREar, kLShoulder, kRShoulder, kLElbow, kRElbow, kLWrist, kRWrist,
-  kLHip, kRHip, kLKnee, kRKnee, kLAnkle, kRAnkle,
-  kNeck, kMidHip,
+  kNose = 0,
+  kLEye,
+  kREye,
+  kLEar,
+  kREar,
+  kLShoulder,
+  kRShoulder,
+  kLElbow,
+  kRElbow,
+  kLWrist,
+  kRWrist,
+  kLHip,
+  kRHip,
+  kLKnee,
+  kRKnee,
+  kLAnkle,
+  kRAnkle,
+  kNeck,
+  kMidHip,
 };
 constexpr int kNumCocoJoints = 17;
 constexpr int kNumJoints = 19;
@@ -27,7 +43,8 @@ struct Bone {
   double length, sigma;
 };
 constexpr int kNumBones = 18;
-/// Bone-length priors of the authors' skeleton model (docs/reference/original-system.md §4.2, absolute mode): kNumBones.
+/// Bone-length priors of the authors' skeleton model (docs/reference/original-system.md §4.2, absolute mode):
+/// kNumBones.
 std::span<const Bone> bone_priors();
 /// Standing height (m) estimated from bone lengths in bone_priors() order: shank + thigh + trunk
 /// (MidHip–Neck) + Neck–Nose, times the prior skeleton's ratio of its 1.80 m stature to that sum (the

@@ -47,7 +47,8 @@ std::unique_ptr<FrameSource> open_frame_source(const std::vector<std::string>& i
   if (std::all_of(inputs.begin(), inputs.end(), is_images))
     return open_image_files(std::vector<fs::path>(inputs.begin(), inputs.end()), o);
   if (inputs.size() > 1)
-    throw std::runtime_error("one video, RGB-D folder, cloud or stream at a time (several inputs only for image files)");
+    throw std::runtime_error(
+        "one video, RGB-D folder, cloud or stream at a time (several inputs only for image files)");
   const std::string& in = inputs[0];
   if (is_live_input(in)) return open_live_capture(in, o);
   const fs::path p(in);
@@ -65,7 +66,8 @@ ImageU8 rgb_from_bgr(const std::uint8_t* bgr, int width, int height, std::size_t
 }
 
 Stamp system_now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 }  // namespace edgescene::io

@@ -107,7 +107,8 @@ bool is_live_input(const std::string& input);
 /// The source of these inputs: several image files / image folders (one source), or exactly one video,
 /// RGB-D folder (slambook layout: color/, depth/, pose.txt; or TUM: rgb.txt, depth.txt), organised
 /// cloud (.pcd) or live input. Throws std::runtime_error with the input's name when it cannot be opened.
-std::unique_ptr<FrameSource> open_frame_source(const std::vector<std::string>& inputs, const FrameSourceOptions& options = {});
+std::unique_ptr<FrameSource> open_frame_source(const std::vector<std::string>& inputs,
+                                               const FrameSourceOptions& options = {});
 
 /// Interleaved 8-bit BGR (OpenCV's order) → RGB image.
 ImageU8 rgb_from_bgr(const std::uint8_t* bgr, int width, int height, std::size_t row_step);

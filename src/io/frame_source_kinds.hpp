@@ -9,7 +9,8 @@ namespace edgescene::io {
 
 /// Image files and folders of images (sorted by numeric stem), in the order given. Unrelated stills:
 /// stamped 10 s apart so that the detector runs on each.
-std::unique_ptr<FrameSource> open_image_files(const std::vector<std::filesystem::path>& inputs, const FrameSourceOptions& options);
+std::unique_ptr<FrameSource> open_image_files(const std::vector<std::filesystem::path>& inputs,
+                                              const FrameSourceOptions& options);
 /// A video file read frame by frame (never all in memory: 1088 × 1920 × 100 frames is 600 MB).
 std::unique_ptr<FrameSource> open_video_file(const std::filesystem::path& video, const FrameSourceOptions& options);
 /// An RGB-D folder (TUM or slambook layout): intrinsics, depth, and with poses per-frame poses in a

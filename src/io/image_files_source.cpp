@@ -21,7 +21,8 @@ class ImageFilesSource final : public FrameSource {
     const cv::Mat bgr = cv::imread(f.string(), cv::IMREAD_COLOR);
     if (bgr.empty()) throw std::runtime_error("cannot read image: " + f.string());
     constexpr Stamp kApart = 10'000'000'000;  // 10 s: the detector runs on every still
-    SourceFrame out{rgb_from_bgr(bgr.data, bgr.cols, bgr.rows, bgr.step), {}, Stamp(next_) * kApart, f.string(), std::nullopt};
+    SourceFrame out{
+        rgb_from_bgr(bgr.data, bgr.cols, bgr.rows, bgr.step), {}, Stamp(next_) * kApart, f.string(), std::nullopt};
     ++next_, ++stats_.frames;
     return out;
   }

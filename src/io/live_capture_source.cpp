@@ -76,7 +76,8 @@ class StreamReader {
 
   bool open() {
     cap_.release();
-    const std::vector<int> params{cv::CAP_PROP_OPEN_TIMEOUT_MSEC, o_.open_timeout_ms, cv::CAP_PROP_READ_TIMEOUT_MSEC, o_.read_timeout_ms};
+    const std::vector<int> params{cv::CAP_PROP_OPEN_TIMEOUT_MSEC, o_.open_timeout_ms, cv::CAP_PROP_READ_TIMEOUT_MSEC,
+                                  o_.read_timeout_ms};
     try {
       if (input_.rfind("/dev/video", 0) == 0) return cap_.open(input_, cv::CAP_V4L2) && cap_.isOpened();
       return cap_.open(input_, cv::CAP_FFMPEG, params) && cap_.isOpened();
@@ -95,7 +96,8 @@ class StreamReader {
     cap_.release();
     while (!stopped()) {
       if (o_.max_reconnect_s > 0 && steady_s() - dropped_at_ >= o_.max_reconnect_s) {
-        *error = input_ + ": no stream for " + std::to_string(int(o_.max_reconnect_s)) + " s (--max-reconnect-s), giving up";
+        *error =
+            input_ + ": no stream for " + std::to_string(int(o_.max_reconnect_s)) + " s (--max-reconnect-s), giving up";
         return false;
       }
       const double wait = backoff_.next_wait();
@@ -109,7 +111,8 @@ class StreamReader {
 
 class LiveCaptureSource final : public FrameSource {
  public:
-  LiveCaptureSource(std::string input, const FrameSourceOptions& o) : input_(std::move(input)), reader_(input_, o.live, quit_) {
+  LiveCaptureSource(std::string input, const FrameSourceOptions& o)
+      : input_(std::move(input)), reader_(input_, o.live, quit_) {
     limit_ = o.max_frames;
     reader_.open_first();
     thread_ = std::thread([this] { capture(); });
@@ -136,8 +139,11 @@ class LiveCaptureSource final : public FrameSource {
     fresh_ = false;
     ++stats_.frames;
     // The copy out of the capture buffer happens under the lock: the next capture writes a new Mat.
-    return SourceFrame{rgb_from_bgr(latest_.data, latest_.cols, latest_.rows, latest_.step), {}, latest_stamp_,
-                       input_ + "#" + std::to_string(stats_.frames - 1), std::nullopt};
+    return SourceFrame{rgb_from_bgr(latest_.data, latest_.cols, latest_.rows, latest_.step),
+                       {},
+                       latest_stamp_,
+                       input_ + "#" + std::to_string(stats_.frames - 1),
+                       std::nullopt};
   }
 
  private:

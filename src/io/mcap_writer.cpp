@@ -11,8 +11,17 @@ namespace edgescene::io {
 namespace {
 
 enum Opcode : std::uint8_t {
-  kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06,
-  kMessageIndex = 0x07, kChunkIndex = 0x08, kStatistics = 0x0B, kSummaryOffset = 0x0E, kDataEnd = 0x0F,
+  kHeader = 0x01,
+  kFooter = 0x02,
+  kSchema = 0x03,
+  kChannel = 0x04,
+  kMessage = 0x05,
+  kChunk = 0x06,
+  kMessageIndex = 0x07,
+  kChunkIndex = 0x08,
+  kStatistics = 0x0B,
+  kSummaryOffset = 0x0E,
+  kDataEnd = 0x0F,
 };
 constexpr std::uint8_t kMagic[8] = {0x89, 'M', 'C', 'A', 'P', 0x30, '\r', '\n'};
 
@@ -22,7 +31,8 @@ struct Record {
   explicit Record(std::uint8_t op) : b{op, 0, 0, 0, 0, 0, 0, 0, 0} {}
   template <class T>
   void put(T v) {
-    for (std::size_t i = 0; i < sizeof(T); ++i) b.push_back(static_cast<std::uint8_t>(static_cast<std::uint64_t>(v) >> (8 * i)));
+    for (std::size_t i = 0; i < sizeof(T); ++i)
+      b.push_back(static_cast<std::uint8_t>(static_cast<std::uint64_t>(v) >> (8 * i)));
   }
   void bytes(std::span<const std::uint8_t> d) { b.insert(b.end(), d.begin(), d.end()); }
   void str(const std::string& s) {
@@ -78,7 +88,8 @@ void McapWriter::emit(const std::vector<std::uint8_t>& bytes) {
 
 std::uint16_t McapWriter::add_schema(const std::string& name, const std::string& encoding,
                                      std::span<const std::uint8_t> data) {
-  if (schema_records_.size() >= std::numeric_limits<std::uint16_t>::max() - 1) throw std::length_error("mcap: too many schemas");
+  if (schema_records_.size() >= std::numeric_limits<std::uint16_t>::max() - 1)
+    throw std::length_error("mcap: too many schemas");
   const auto id = static_cast<std::uint16_t>(schema_records_.size() + 1);
   Record r(kSchema);
   r.put(id);
@@ -95,7 +106,8 @@ std::uint16_t McapWriter::add_channel(std::uint16_t schema_id, const std::string
                                       const std::string& message_encoding,
                                       const std::map<std::string, std::string>& metadata) {
   if (schema_id == 0 || schema_id > schema_records_.size()) throw std::invalid_argument("mcap: unknown schema");
-  if (channel_records_.size() >= std::numeric_limits<std::uint16_t>::max() - 1) throw std::length_error("mcap: too many channels");
+  if (channel_records_.size() >= std::numeric_limits<std::uint16_t>::max() - 1)
+    throw std::length_error("mcap: too many channels");
   const auto id = static_cast<std::uint16_t>(channel_records_.size() + 1);
   Record r(kChannel);
   r.put(id);
@@ -143,11 +155,13 @@ void McapWriter::flush_chunk() {
   std::vector<std::uint8_t> packed;
   if (options_.compression == "zstd") {
     packed.resize(ZSTD_compressBound(chunk_.size()));
-    const std::size_t n = ZSTD_compress(packed.data(), packed.size(), chunk_.data(), chunk_.size(), options_.zstd_level);
+    const std::size_t n =
+        ZSTD_compress(packed.data(), packed.size(), chunk_.data(), chunk_.size(), options_.zstd_level);
     if (ZSTD_isError(n)) throw std::runtime_error(std::string("mcap: zstd: ") + ZSTD_getErrorName(n));
     packed.resize(n);
   }
-  const std::span<const std::uint8_t> payload = options_.compression.empty() ? std::span<const std::uint8_t>(chunk_) : packed;
+  const std::span<const std::uint8_t> payload =
+      options_.compression.empty() ? std::span<const std::uint8_t>(chunk_) : packed;
   ChunkIndex ci{chunk_start_, chunk_end_, position_, 0, 0, payload.size(), chunk_.size(), {}};
   Record c(kChunk);
   c.put(chunk_start_);
@@ -188,7 +202,6 @@ void McapWriter::close() {
   if (std::fflush(file_) != 0) throw std::runtime_error("mcap: flush failed");
 }
 
-
 void McapWriter::write_summary() {
   const std::uint64_t summary_start = position_;
   data_crc_ = 0;  // from here on: the summary CRC (summary start through the footer's offset field)
@@ -202,8 +215,12 @@ void McapWriter::write_summary() {
     write_records();
     if (position_ > start) groups.push_back({op, start, position_ - start});
   };
-  group(kSchema, [&] { for (const auto& r : schema_records_) emit(r); });
-  group(kChannel, [&] { for (const auto& r : channel_records_) emit(r); });
+  group(kSchema, [&] {
+    for (const auto& r : schema_records_) emit(r);
+  });
+  group(kChannel, [&] {
+    for (const auto& r : channel_records_) emit(r);
+  });
   group(kChunkIndex, [&] {
     for (const ChunkIndex& ci : chunk_indexes_) {
       Record r(kChunkIndex);

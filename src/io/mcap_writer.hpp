@@ -65,7 +65,7 @@ class McapWriter {
   McapWriterOptions options_;
   std::FILE* file_ = nullptr;
   std::uint64_t position_ = 0;
-  std::uint32_t data_crc_ = 0;   ///< CRC of everything written so far (the data section, until Data End)
+  std::uint32_t data_crc_ = 0;  ///< CRC of everything written so far (the data section, until Data End)
   std::vector<std::vector<std::uint8_t>> schema_records_, channel_records_;
   std::map<std::uint16_t, std::uint64_t> channel_counts_;
   std::vector<std::uint8_t> chunk_;  ///< the open chunk's uncompressed records

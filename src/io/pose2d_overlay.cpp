@@ -10,11 +10,11 @@
 namespace edgescene::io {
 namespace {
 
-constexpr std::pair<int, int> kLimbs[] = {{kNose, kLEye}, {kNose, kREye}, {kLEye, kLEar}, {kREye, kREar},
-                                          {kLShoulder, kRShoulder}, {kLShoulder, kLElbow}, {kLElbow, kLWrist},
-                                          {kRShoulder, kRElbow}, {kRElbow, kRWrist}, {kLShoulder, kLHip},
-                                          {kRShoulder, kRHip}, {kLHip, kRHip}, {kLHip, kLKnee}, {kLKnee, kLAnkle},
-                                          {kRHip, kRKnee}, {kRKnee, kRAnkle}};
+constexpr std::pair<int, int> kLimbs[] = {
+    {kNose, kLEye},           {kNose, kREye},        {kLEye, kLEar},      {kREye, kREar},
+    {kLShoulder, kRShoulder}, {kLShoulder, kLElbow}, {kLElbow, kLWrist},  {kRShoulder, kRElbow},
+    {kRElbow, kRWrist},       {kLShoulder, kLHip},   {kRShoulder, kRHip}, {kLHip, kRHip},
+    {kLHip, kLKnee},          {kLKnee, kLAnkle},     {kRHip, kRKnee},     {kRKnee, kRAnkle}};
 
 cv::Scalar joint_colour(int j) {  // hue around the colour wheel by joint index (BGR)
   cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(j * 170 / kNumCocoJoints, 255, 255)), bgr;
@@ -35,12 +35,14 @@ void write_pose_overlay(const ImageU8& rgb, const PoseView& view, const std::fil
     for (auto [a, b] : kLimbs) {
       const auto &ka = p.keypoints[a], &kb = p.keypoints[b];
       if ((ka.valid() || ka.occluded) && (kb.valid() || kb.occluded))
-        cv::line(img, cv::Point2d(ka.px.x(), ka.px.y()), cv::Point2d(kb.px.x(), kb.px.y()), joint_colour(b), 2, cv::LINE_AA);
+        cv::line(img, cv::Point2d(ka.px.x(), ka.px.y()), cv::Point2d(kb.px.x(), kb.px.y()), joint_colour(b), 2,
+                 cv::LINE_AA);
     }
     for (int j = 0; j < kNumCocoJoints; ++j) {
       const auto& k = p.keypoints[j];
       if (!k.valid() && !k.occluded) continue;
-      cv::circle(img, cv::Point2d(k.px.x(), k.px.y()), 4, k.occluded ? orange : joint_colour(j), cv::FILLED, cv::LINE_AA);
+      cv::circle(img, cv::Point2d(k.px.x(), k.px.y()), 4, k.occluded ? orange : joint_colour(j), cv::FILLED,
+                 cv::LINE_AA);
     }
   }
   if (!cv::imwrite(png.string(), img)) throw std::runtime_error("cannot write " + png.string());

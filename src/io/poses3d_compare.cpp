@@ -80,7 +80,8 @@ Poses3dComparison compare_poses3d(const std::vector<Poses3dFrame>& a, const std:
   return r;
 }
 
-Poses3dComparison compare_poses3d(const std::filesystem::path& a, const std::filesystem::path& b, const Poses3dCompareOptions& o) {
+Poses3dComparison compare_poses3d(const std::filesystem::path& a, const std::filesystem::path& b,
+                                  const Poses3dCompareOptions& o) {
   return compare_poses3d(read_poses3d(a), read_poses3d(b), o);
 }
 

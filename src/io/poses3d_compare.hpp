@@ -16,7 +16,7 @@ struct Poses3dCompareOptions {
   /// b_scale = speed pair them.
   Stamp a_offset_ns = 0, b_offset_ns = 0;
   double b_scale = 1;
-  Stamp tolerance_ns = 8'000'000;  ///< half a frame at 60 fps: the nearest frame only
+  Stamp tolerance_ns = 8'000'000;      ///< half a frame at 60 fps: the nearest frame only
   double max_person_distance_m = 0.5;  ///< farther apart: not the same person (a miss on both sides)
   double long_track_fraction = 0.8;    ///< a long track: present in at least this share of its run's frames
 };

@@ -11,11 +11,13 @@ std::string poses3d_line(long frame, Stamp stamp, const std::vector<Person3D>& p
   json ps = json::array();
   for (const Person3D& p : persons) {
     json joints = json::array();
-    for (const Joint3D& j : p.joints) joints.push_back(j.valid() ? json::array({j.pos.x(), j.pos.y(), j.pos.z()}) : json(nullptr));
+    for (const Joint3D& j : p.joints)
+      joints.push_back(j.valid() ? json::array({j.pos.x(), j.pos.y(), j.pos.z()}) : json(nullptr));
     ps.push_back({{"id", p.id}, {"joints", std::move(joints)}});
   }
   // Keys in this order (nlohmann sorts object keys: "frame" < "persons" < "stamp_ns" would reorder them).
-  return R"({"frame":)" + std::to_string(frame) + R"(,"stamp_ns":)" + std::to_string(stamp) + R"(,"persons":)" + ps.dump() + "}";
+  return R"({"frame":)" + std::to_string(frame) + R"(,"stamp_ns":)" + std::to_string(stamp) + R"(,"persons":)" +
+         ps.dump() + "}";
 }
 
 Poses3dWriter::Poses3dWriter(const std::filesystem::path& file) : out_(file) {
@@ -35,8 +37,11 @@ std::vector<Poses3dFrame> read_poses3d(const std::filesystem::path& file) {
   for (int n = 1; std::getline(in, line); ++n) {
     if (line.empty()) continue;
     const json j = json::parse(line, nullptr, false);
-    const auto bad = [&] { return std::runtime_error(file.string() + ":" + std::to_string(n) + ": not a poses3d line"); };
-    if (!j.is_object() || !j.contains("frame") || !j.contains("stamp_ns") || !j.contains("persons") || !j["persons"].is_array())
+    const auto bad = [&] {
+      return std::runtime_error(file.string() + ":" + std::to_string(n) + ": not a poses3d line");
+    };
+    if (!j.is_object() || !j.contains("frame") || !j.contains("stamp_ns") || !j.contains("persons") ||
+        !j["persons"].is_array())
       throw bad();
     Poses3dFrame f;
     f.frame = j["frame"].get<long>();

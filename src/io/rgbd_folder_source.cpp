@@ -42,7 +42,8 @@ class RgbdFolderSource final : public FrameSource {
     if (eval::is_tum_rgbd(p)) {  // TUM RGB-D benchmark layout: rgb.txt, depth.txt, groundtruth.txt
       const eval::TumSequence tum = eval::open_tum_rgbd(p);
       if (tum.frames.empty()) throw std::runtime_error(p.string() + ": no colour image has a depth image within 20 ms");
-      if (tum.unmatched_rgb) std::fprintf(stderr, "%s: %zu colour images without depth skipped\n", p.c_str(), tum.unmatched_rgb);
+      if (tum.unmatched_rgb)
+        std::fprintf(stderr, "%s: %zu colour images without depth skipped\n", p.c_str(), tum.unmatched_rgb);
       const eval::RgbdSequence seq = eval::as_rgbd_sequence(tum);
       const Eigen::Isometry3d align = sequence_calibration(seq, &calibration_);
       depth_scale_ = tum.intrinsics.depth_scale;

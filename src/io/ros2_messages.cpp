@@ -54,16 +54,16 @@ void put_marker(CdrWriter& w, const RosMarker& m) {
   for (const auto& p : m.points) put_xyz(w, p);
   w.sequence_size(m.colors.size());
   for (const auto& c : m.colors) put_color(w, c);
-  w.string("");           // texture_resource
-  put_header(w, {});      // texture: sensor_msgs/CompressedImage, empty
+  w.string("");       // texture_resource
+  put_header(w, {});  // texture: sensor_msgs/CompressedImage, empty
   w.string("");
   w.sequence_size(0);
-  w.sequence_size(0);     // uv_coordinates
+  w.sequence_size(0);  // uv_coordinates
   w.string(m.text);
-  w.string("");           // mesh_resource
-  w.string("");           // mesh_file: empty
+  w.string("");  // mesh_resource
+  w.string("");  // mesh_file: empty
   w.sequence_size(0);
-  w.boolean(false);       // mesh_use_embedded_materials
+  w.boolean(false);  // mesh_use_embedded_materials
 }
 
 }  // namespace

@@ -18,17 +18,16 @@ constexpr Definition kHeader{"std_msgs/Header", "builtin_interfaces/Time stamp\n
 constexpr Definition kColor{"std_msgs/ColorRGBA", "float32 r\nfloat32 g\nfloat32 b\nfloat32 a\n"};
 constexpr Definition kVector3{"geometry_msgs/Vector3", "float64 x\nfloat64 y\nfloat64 z\n"};
 constexpr Definition kPoint{"geometry_msgs/Point", "float64 x\nfloat64 y\nfloat64 z\n"};
-constexpr Definition kQuaternion{"geometry_msgs/Quaternion",
-                                 "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n"};
-constexpr Definition kPose{"geometry_msgs/Pose", "geometry_msgs/Point position\ngeometry_msgs/Quaternion orientation\n"};
+constexpr Definition kQuaternion{"geometry_msgs/Quaternion", "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n"};
+constexpr Definition kPose{"geometry_msgs/Pose",
+                           "geometry_msgs/Point position\ngeometry_msgs/Quaternion orientation\n"};
 constexpr Definition kTransform{"geometry_msgs/Transform",
                                 "geometry_msgs/Vector3 translation\ngeometry_msgs/Quaternion rotation\n"};
 constexpr Definition kTransformStamped{
     "geometry_msgs/TransformStamped",
     "std_msgs/Header header\nstring child_frame_id\ngeometry_msgs/Transform transform\n"};
 constexpr Definition kRegionOfInterest{
-    "sensor_msgs/RegionOfInterest",
-    "uint32 x_offset\nuint32 y_offset\nuint32 height\nuint32 width\nbool do_rectify\n"};
+    "sensor_msgs/RegionOfInterest", "uint32 x_offset\nuint32 y_offset\nuint32 height\nuint32 width\nbool do_rectify\n"};
 constexpr Definition kCompressedImage{"sensor_msgs/CompressedImage",
                                       "std_msgs/Header header\nstring format\nuint8[] data\n"};
 constexpr Definition kUvCoordinate{"visualization_msgs/UVCoordinate", "float32 u\nfloat32 v\n"};
@@ -51,8 +50,9 @@ constexpr Definition kKeypoint{
     "edgescene_msgs/Keypoint2D",
     "float32 x\nfloat32 y\nfloat32 confidence\nfloat32[4] covariance\nfloat32 depth\nfloat32 depth_sigma\n"
     "bool occluded\n"};
-constexpr Definition kPerson2D{"edgescene_msgs/Person2D",
-                               "int32 track_id\nfloat32 score\nfloat32[4] box\nedgescene_msgs/Keypoint2D[] keypoints\n"};
+constexpr Definition kPerson2D{
+    "edgescene_msgs/Person2D",
+    "int32 track_id\nfloat32 score\nfloat32[4] box\nedgescene_msgs/Keypoint2D[] keypoints\n"};
 
 RosSchema make(const char* name, const char* text, std::initializer_list<Definition> deps) {
   RosSchema s{name, text};
@@ -71,28 +71,27 @@ const RosSchema& tf_message_schema() {
 }
 
 const RosSchema& camera_info_schema() {
-  static const RosSchema s = make(
-      "sensor_msgs/msg/CameraInfo",
-      "std_msgs/Header header\nuint32 height\nuint32 width\nstring distortion_model\nfloat64[] d\nfloat64[9] k\n"
-      "float64[9] r\nfloat64[12] p\nuint32 binning_x\nuint32 binning_y\nsensor_msgs/RegionOfInterest roi\n",
-      {kHeader, kTime, kRegionOfInterest});
+  static const RosSchema s =
+      make("sensor_msgs/msg/CameraInfo",
+           "std_msgs/Header header\nuint32 height\nuint32 width\nstring distortion_model\nfloat64[] d\nfloat64[9] k\n"
+           "float64[9] r\nfloat64[12] p\nuint32 binning_x\nuint32 binning_y\nsensor_msgs/RegionOfInterest roi\n",
+           {kHeader, kTime, kRegionOfInterest});
   return s;
 }
 
 const RosSchema& marker_array_schema() {
-  static const RosSchema s =
-      make("visualization_msgs/msg/MarkerArray", "visualization_msgs/Marker[] markers\n",
-           {kMarker, kHeader, kTime, kPose, kPoint, kQuaternion, kVector3, kColor, kDuration, kCompressedImage,
-            kUvCoordinate, kMeshFile});
+  static const RosSchema s = make("visualization_msgs/msg/MarkerArray", "visualization_msgs/Marker[] markers\n",
+                                  {kMarker, kHeader, kTime, kPose, kPoint, kQuaternion, kVector3, kColor, kDuration,
+                                   kCompressedImage, kUvCoordinate, kMeshFile});
   return s;
 }
 
 const RosSchema& point_cloud2_schema() {
-  static const RosSchema s = make(
-      "sensor_msgs/msg/PointCloud2",
-      "std_msgs/Header header\nuint32 height\nuint32 width\nsensor_msgs/PointField[] fields\nbool is_bigendian\n"
-      "uint32 point_step\nuint32 row_step\nuint8[] data\nbool is_dense\n",
-      {kHeader, kTime, kPointField});
+  static const RosSchema s =
+      make("sensor_msgs/msg/PointCloud2",
+           "std_msgs/Header header\nuint32 height\nuint32 width\nsensor_msgs/PointField[] fields\nbool is_bigendian\n"
+           "uint32 point_step\nuint32 row_step\nuint8[] data\nbool is_dense\n",
+           {kHeader, kTime, kPointField});
   return s;
 }
 

@@ -13,7 +13,8 @@ class Ros2Sink {
  public:
   virtual ~Ros2Sink() = default;
   /// One message of `topic`; called on the encoder's thread (McapOutput's writer thread).
-  virtual void write(const std::string& topic, const RosSchema& schema, std::uint64_t log_time_ns, const Bytes& cdr) = 0;
+  virtual void write(const std::string& topic, const RosSchema& schema, std::uint64_t log_time_ns,
+                     const Bytes& cdr) = 0;
 };
 
 }  // namespace edgescene::io

@@ -12,11 +12,11 @@ namespace edgescene::io {
 
 namespace {
 
-constexpr std::pair<int, int> kLimbs[] = {{kNose, kLEye}, {kNose, kREye}, {kLEye, kLEar}, {kREye, kREar},
-                                          {kNose, kNeck}, {kNeck, kLShoulder}, {kNeck, kRShoulder},
-                                          {kLShoulder, kLElbow}, {kLElbow, kLWrist}, {kRShoulder, kRElbow},
-                                          {kRElbow, kRWrist}, {kNeck, kMidHip}, {kMidHip, kLHip}, {kMidHip, kRHip},
-                                          {kLHip, kLKnee}, {kLKnee, kLAnkle}, {kRHip, kRKnee}, {kRKnee, kRAnkle}};
+constexpr std::pair<int, int> kLimbs[] = {
+    {kNose, kLEye},      {kNose, kREye},      {kLEye, kLEar},        {kREye, kREar},     {kNose, kNeck},
+    {kNeck, kLShoulder}, {kNeck, kRShoulder}, {kLShoulder, kLElbow}, {kLElbow, kLWrist}, {kRShoulder, kRElbow},
+    {kRElbow, kRWrist},  {kNeck, kMidHip},    {kMidHip, kLHip},      {kMidHip, kRHip},   {kLHip, kLKnee},
+    {kLKnee, kLAnkle},   {kRHip, kRKnee},     {kRKnee, kRAnkle}};
 
 cv::Scalar track_colour(int id) {  // well-separated hues by id (BGR)
   cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar((id * 47) % 180, 230, 255)), bgr;
@@ -32,7 +32,8 @@ cv::Point2d pt(const Eigen::Vector2d& p) { return {p.x(), p.y()}; }
 void write_skeleton_overlay(const std::filesystem::path& path, const ImageU8& rgb, const Camera& camera,
                             const std::vector<Person3D>& fused, const PoseView& detections) {
   cv::Mat img;
-  cv::cvtColor(cv::Mat(rgb.height, rgb.width, CV_8UC3, const_cast<std::uint8_t*>(rgb.data.data())), img, cv::COLOR_RGB2BGR);
+  cv::cvtColor(cv::Mat(rgb.height, rgb.width, CV_8UC3, const_cast<std::uint8_t*>(rgb.data.data())), img,
+               cv::COLOR_RGB2BGR);
   const cv::Scalar grey(190, 190, 190);
   for (const Person2D& p : detections.persons)
     for (auto [a, b] : kLimbs)
@@ -51,8 +52,8 @@ void write_skeleton_overlay(const std::filesystem::path& path, const ImageU8& rg
     std::string label = "P";  // appended, not "P" + …: GCC 12 warns (-Wrestrict) on that here
     label += std::to_string(p.id);
     if (label_at)
-      cv::putText(img, label, pt(*label_at + Eigen::Vector2d(10, -20)), cv::FONT_HERSHEY_SIMPLEX, 1.4,
-                  c, 3, cv::LINE_AA);
+      cv::putText(img, label, pt(*label_at + Eigen::Vector2d(10, -20)), cv::FONT_HERSHEY_SIMPLEX, 1.4, c, 3,
+                  cv::LINE_AA);
   }
   if (!cv::imwrite(path.string(), img)) throw std::runtime_error(path.string() + ": cannot write PNG");
 }

@@ -15,11 +15,15 @@ std::string number(double v, int decimals) {
 }
 }  // namespace
 
-Eigen::Vector3d to_trc_axes(const Eigen::Vector3d& p, bool y_up) { return y_up ? Eigen::Vector3d(p.y(), p.z(), p.x()) : p; }
-Eigen::Vector3d from_trc_axes(const Eigen::Vector3d& p, bool y_up) { return y_up ? Eigen::Vector3d(p.z(), p.x(), p.y()) : p; }
+Eigen::Vector3d to_trc_axes(const Eigen::Vector3d& p, bool y_up) {
+  return y_up ? Eigen::Vector3d(p.y(), p.z(), p.x()) : p;
+}
+Eigen::Vector3d from_trc_axes(const Eigen::Vector3d& p, bool y_up) {
+  return y_up ? Eigen::Vector3d(p.z(), p.x(), p.y()) : p;
+}
 
-std::string trc_text(const std::string& file_name, const std::vector<std::string>& names, const std::vector<TrcRow>& rows,
-                     const TrcOptions& o) {
+std::string trc_text(const std::string& file_name, const std::vector<std::string>& names,
+                     const std::vector<TrcRow>& rows, const TrcOptions& o) {
   std::ostringstream s;
   const std::string rate = number(o.data_rate, 6);
   const long first = rows.empty() ? 1 : rows.front().frame;
@@ -34,8 +38,9 @@ std::string trc_text(const std::string& file_name, const std::vector<std::string
   s << "\n";
   for (const TrcRow& r : rows) {
     if (r.markers.size() != names.size())
-      throw std::invalid_argument("trc_text: frame " + std::to_string(r.frame) + " has " + std::to_string(r.markers.size()) +
-                                  " markers, the header " + std::to_string(names.size()));
+      throw std::invalid_argument("trc_text: frame " + std::to_string(r.frame) + " has " +
+                                  std::to_string(r.markers.size()) + " markers, the header " +
+                                  std::to_string(names.size()));
     s << r.frame << "\t" << number(r.time_s, 6);
     for (const auto& m : r.markers) {
       if (!m) {
@@ -50,8 +55,8 @@ std::string trc_text(const std::string& file_name, const std::vector<std::string
   return s.str();
 }
 
-void write_trc(const std::filesystem::path& path, const std::vector<std::string>& names, const std::vector<TrcRow>& rows,
-               const TrcOptions& options) {
+void write_trc(const std::filesystem::path& path, const std::vector<std::string>& names,
+               const std::vector<TrcRow>& rows, const TrcOptions& options) {
   const std::string text = trc_text(path.filename().string(), names, rows, options);
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
   if (!f) throw std::runtime_error(path.string() + ": cannot open for writing");

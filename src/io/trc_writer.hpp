@@ -14,18 +14,18 @@
 namespace edgescene::io {
 
 struct TrcRow {
-  long frame = 1;       ///< Frame# (1-based in TRC files)
-  double time_s = 0;    ///< Time
+  long frame = 1;                                       ///< Frame# (1-based in TRC files)
+  double time_s = 0;                                    ///< Time
   std::vector<std::optional<Eigen::Vector3d>> markers;  ///< one per marker name; nullopt = missing
 };
 
 struct TrcOptions {
-  double data_rate = 60;    ///< Hz (DataRate, CameraRate, OrigDataRate)
+  double data_rate = 60;  ///< Hz (DataRate, CameraRate, OrigDataRate)
   std::string units = "m";
   /// OpenSim's world is y up; ours is z up. True (default, as Pose2Sim's zup2yup): write a point
   /// (x, y, z) as (y, z, x), a rotation of the axes, so that TRC Y is our up.
   bool y_up = true;
-  int decimals = 6;         ///< micrometres in metres
+  int decimals = 6;  ///< micrometres in metres
 };
 
 /// The file's text. Throws std::invalid_argument when a row's marker count differs from the names'.

@@ -11,9 +11,9 @@
 namespace edgescene::io {
 
 struct VideoFrame {
-  ImageU8 rgb;     ///< 3 channels, RGB order
-  Stamp stamp = 0; ///< the frame's presentation time from the start of the video (ns)
-  long index = 0;  ///< 0-based frame number
+  ImageU8 rgb;      ///< 3 channels, RGB order
+  Stamp stamp = 0;  ///< the frame's presentation time from the start of the video (ns)
+  long index = 0;   ///< 0-based frame number
 };
 
 class VideoReader {
@@ -32,8 +32,8 @@ class VideoReader {
 
   int width() const;
   int height() const;
-  double fps() const;          ///< the container's frame rate; 30 when it gives none
-  long frame_count() const;    ///< the container's count (may be an estimate; 0 when unknown)
+  double fps() const;        ///< the container's frame rate; 30 when it gives none
+  long frame_count() const;  ///< the container's count (may be an estimate; 0 when unknown)
   long frames_read() const;
   const std::filesystem::path& path() const;
 

@@ -29,7 +29,9 @@ BackendService::BackendService(BackendNode& node, Context* context, const Backen
     for (const char* t : {"poses/", "cloud/"}) sub_->subscribe(t);
     pub_ = std::make_unique<Publisher>(*context, next_port(options.listen), true, options.sockets);
     sender_ = std::make_unique<MessageSender>(*pub_);
-    start_clock_ns_ = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+    start_clock_ns_ =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+            .count();
   }
   receiver_ = std::make_unique<MessageReceiver>(sub_.get());
   receiver_->defer_sequences(true);  // only messages that pass admit() move the sequence state
@@ -93,10 +95,17 @@ bool BackendService::admit(const Incoming& in) {
     }
   }
   switch (gate_.check(in.topic, view ? view->stamp : cloud->stamp, system_ns(), view != nullptr)) {
-    case StampVerdict::kAccepted: return true;
-    case StampVerdict::kTooFarBehind: reject(rejected_.stamp_behind, "stamp too far behind the backend's clock", in); return false;
-    case StampVerdict::kTooFarAhead: reject(rejected_.stamp_ahead, "stamp too far ahead of the backend's clock", in); return false;
-    case StampVerdict::kJumpedAhead: reject(rejected_.stamp_ahead, "stamp jumped ahead of its sensor's clock", in); return false;
+    case StampVerdict::kAccepted:
+      return true;
+    case StampVerdict::kTooFarBehind:
+      reject(rejected_.stamp_behind, "stamp too far behind the backend's clock", in);
+      return false;
+    case StampVerdict::kTooFarAhead:
+      reject(rejected_.stamp_ahead, "stamp too far ahead of the backend's clock", in);
+      return false;
+    case StampVerdict::kJumpedAhead:
+      reject(rejected_.stamp_ahead, "stamp jumped ahead of its sensor's clock", in);
+      return false;
   }
   return false;
 }
@@ -104,9 +113,12 @@ bool BackendService::admit(const Incoming& in) {
 bool BackendService::drop_stale_at_start(const Incoming& in) {
   if (start_clock_ns_ == 0) return false;
   Stamp stamp = 0;
-  if (const auto* v = std::get_if<PoseView>(&in.message.body)) stamp = v->stamp;
-  else if (const auto* c = std::get_if<SemanticCloud>(&in.message.body)) stamp = c->stamp;
-  else return false;
+  if (const auto* v = std::get_if<PoseView>(&in.message.body))
+    stamp = v->stamp;
+  else if (const auto* c = std::get_if<SemanticCloud>(&in.message.body))
+    stamp = c->stamp;
+  else
+    return false;
   if (!net::stale_at_start(stamp, start_clock_ns_, options_.stale_at_start_s)) return false;
   ++stale_at_start_;
   return true;
@@ -117,8 +129,10 @@ void BackendService::process(Incoming in) {
   if (!admit(in)) return;
   receiver_->note_sequence(in.topic, in.message.header.seq);
   const std::int64_t now = steady_ns();
-  if (auto* view = std::get_if<PoseView>(&in.message.body)) process_poses(in, *view, now);
-  else process_cloud(in, std::move(std::get<SemanticCloud>(in.message.body)), now);
+  if (auto* view = std::get_if<PoseView>(&in.message.body))
+    process_poses(in, *view, now);
+  else
+    process_cloud(in, std::move(std::get<SemanticCloud>(in.message.body)), now);
 }
 
 void BackendService::process_poses(const Incoming& in, const PoseView& pose_view, std::int64_t now) {

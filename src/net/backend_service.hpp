@@ -79,7 +79,7 @@ class BackendService {
   void handle(Received raw);
 
   std::function<void(const pose3d::PoseFrameResult&)> on_result;  ///< every fused frame set
-  std::function<void(const map::MapUpdate&)> on_map;               ///< every map output
+  std::function<void(const map::MapUpdate&)> on_map;              ///< every map output
   /// Every raw message as it arrives, before decoding (the recorder).
   void set_tap(std::function<void(const Received&)> tap) { tap_ = std::move(tap); }
 
@@ -146,7 +146,7 @@ class BackendService {
   long fused_frames_ = 0;
   CloudQueue queue_;
   std::optional<SemanticCloud> current_;  // the cloud being integrated, slice by slice
-  Stamp last_fused_stamp_ = 0;  // decisions on stamps, not arrival times: a replay integrates at the same points
+  Stamp last_fused_stamp_ = 0;      // decisions on stamps, not arrival times: a replay integrates at the same points
   std::size_t pending_offset_ = 0;  // points of current_ already integrated
   long clouds_integrated_ = 0;
   struct CloudGap {

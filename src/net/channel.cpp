@@ -41,11 +41,13 @@ std::optional<Incoming> MessageReceiver::receive(int timeout_ms) {
   if (!subscriber_) return std::nullopt;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
   for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     std::optional<Received> raw = subscriber_->receive(static_cast<int>(std::max<long>(0, left.count())));
     if (!raw) return std::nullopt;
-    const std::int64_t at = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                std::chrono::steady_clock::now().time_since_epoch()).count();
+    const std::int64_t at =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+            .count();
     if (tap_) tap_(*raw);
     if (auto in = accept(std::move(*raw))) {
       in->received_ns = at;
@@ -67,8 +69,8 @@ std::optional<Incoming> MessageReceiver::accept(Received raw) {
   ++stats_.received;
   const std::size_t bytes = raw.topic.size() + raw.payload.size();
   stats_.bytes += bytes;
-  const std::int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                              std::chrono::steady_clock::now().time_since_epoch()).count();
+  const std::int64_t now =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
   return Incoming{std::move(raw.topic), std::move(*m), bytes, now, std::move(raw.user_id)};
 }
 
@@ -78,9 +80,12 @@ void MessageReceiver::note_sequence(const std::string& topic, std::uint64_t seq)
     last_seq_.emplace(topic, seq);
     return;
   }
-  if (seq > it->second && seq - it->second - 1 <= kMaxSequenceGap) stats_.lost += static_cast<long>(seq - it->second - 1);
-  else if (seq > it->second) ++stats_.seq_jumps;
-  else ++stats_.restarts;
+  if (seq > it->second && seq - it->second - 1 <= kMaxSequenceGap)
+    stats_.lost += static_cast<long>(seq - it->second - 1);
+  else if (seq > it->second)
+    ++stats_.seq_jumps;
+  else
+    ++stats_.restarts;
   it->second = seq;
 }
 

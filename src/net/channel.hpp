@@ -44,9 +44,9 @@ class MessageSender {
 struct Incoming {
   std::string topic;
   Message message;
-  std::size_t bytes = 0;  ///< topic + payload
+  std::size_t bytes = 0;         ///< topic + payload
   std::int64_t received_ns = 0;  ///< steady clock when the raw message was taken off the socket (before decoding)
-  std::string user_id;  ///< Received::user_id (CURVE: the sender's public key)
+  std::string user_id;           ///< Received::user_id (CURVE: the sender's public key)
 };
 
 struct ReceiverStats {

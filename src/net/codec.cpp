@@ -42,8 +42,8 @@ Offset<fb::Pose25DList> put(FlatBufferBuilder& b, const PoseView& v, const Codec
     }
     kps.clear();
     for (const auto& k : p.keypoints)
-      kps.emplace_back(f(k.px.x()), f(k.px.y()), f(k.conf), f(k.cov(0, 0)), f(k.cov(0, 1)), f(k.cov(1, 1)),
-                       f(k.depth), f(k.depth_sigma), k.occluded);
+      kps.emplace_back(f(k.px.x()), f(k.px.y()), f(k.conf), f(k.cov(0, 0)), f(k.cov(0, 1)), f(k.cov(1, 1)), f(k.depth),
+                       f(k.depth_sigma), k.occluded);
     persons.push_back(fb::CreatePerson25D(b, &bx, f(p.score), p.track_id, b.CreateVectorOfStructs(kps)));
   }
   return fb::CreatePose25DList(b, b.CreateString(v.camera_id), v.stamp, f(v.feedback_delay), b.CreateVector(persons));
@@ -63,7 +63,8 @@ Offset<fb::SemanticCloud> put(FlatBufferBuilder& b, const SemanticCloud& c, cons
   const int C = c.num_classes;
   const int k = std::clamp(o.cloud_top_k, 1, std::max(1, C));
   const bool all = k >= C;
-  if (!c.consistent()) throw std::invalid_argument("encode: SemanticCloud probs do not hold points × num_classes values");
+  if (!c.consistent())
+    throw std::invalid_argument("encode: SemanticCloud probs do not hold points × num_classes values");
   const std::size_t n = c.points.size();
   // Filled first, copied in after: a builder pointer from CreateUninitializedVector dies at the next Create.
   thread_local std::vector<std::uint8_t> pr, cl;
@@ -165,18 +166,21 @@ Offset<fb::MapUpdate> put(FlatBufferBuilder& b, const map::MapUpdate& m, const C
 
 const char* to_string(MessageKind kind) {
   switch (kind) {
-    case MessageKind::kPoses: return "poses";
-    case MessageKind::kCloud: return "cloud";
-    case MessageKind::kFeedback: return "feedback";
-    case MessageKind::kPersons: return "persons";
-    case MessageKind::kMap: return "map";
+    case MessageKind::kPoses:
+      return "poses";
+    case MessageKind::kCloud:
+      return "cloud";
+    case MessageKind::kFeedback:
+      return "feedback";
+    case MessageKind::kPersons:
+      return "persons";
+    case MessageKind::kMap:
+      return "map";
   }
   return "?";
 }
 
-int cloud_bytes_per_point(int num_classes, int top_k) {
-  return top_k >= num_classes ? 6 + num_classes : 6 + 2 * top_k;
-}
+int cloud_bytes_per_point(int num_classes, int top_k) { return top_k >= num_classes ? 6 + num_classes : 6 + 2 * top_k; }
 
 float quantised_prob(float p) {
   return std::max(0.5f, static_cast<float>(std::lround(std::clamp(p, 0.f, 1.f) * 255.f))) / 255.f;
@@ -215,7 +219,9 @@ struct Region {
 };
 bool overlap(const Region& a, const Region& b) { return a.at < b.at + b.size && b.at < a.at + a.size; }
 // A verified table's soffset to its vtable, and the vtable itself.
-Region table_header(flatbuffers::Table* t) { return {reinterpret_cast<std::uint8_t*>(t), sizeof(flatbuffers::soffset_t)}; }
+Region table_header(flatbuffers::Table* t) {
+  return {reinterpret_cast<std::uint8_t*>(t), sizeof(flatbuffers::soffset_t)};
+}
 Region vtable(flatbuffers::Table* t) {
   auto* data = reinterpret_cast<std::uint8_t*>(t);
   auto* vt = data - flatbuffers::ReadScalar<flatbuffers::soffset_t>(data);
@@ -236,12 +242,23 @@ bool restamp(std::span<std::uint8_t> bytes, const Header& header, Stamp stamp, s
   if (!body) return false;
   flatbuffers::voffset_t field = 0;
   switch (env->body_type()) {
-    case fb::Body_Pose25DList: field = fb::Pose25DList::VT_STAMP; break;
-    case fb::Body_SemanticCloud: field = fb::SemanticCloud::VT_STAMP; break;
-    case fb::Body_Feedback: field = fb::Feedback::VT_SENSOR_STAMP; break;
-    case fb::Body_Persons3D: field = fb::Persons3D::VT_STAMP; break;
-    case fb::Body_MapUpdate: field = fb::MapUpdate::VT_STAMP; break;
-    default: return false;
+    case fb::Body_Pose25DList:
+      field = fb::Pose25DList::VT_STAMP;
+      break;
+    case fb::Body_SemanticCloud:
+      field = fb::SemanticCloud::VT_STAMP;
+      break;
+    case fb::Body_Feedback:
+      field = fb::Feedback::VT_SENSOR_STAMP;
+      break;
+    case fb::Body_Persons3D:
+      field = fb::Persons3D::VT_STAMP;
+      break;
+    case fb::Body_MapUpdate:
+      field = fb::MapUpdate::VT_STAMP;
+      break;
+    default:
+      return false;
   }
   const bool delay = feedback_delay && env->body_type() == fb::Body_Pose25DList;
   if (feedback_delay && (!delay || !(std::abs(*feedback_delay) <= FLT_MAX))) return false;  // also NaN
@@ -249,7 +266,8 @@ bool restamp(std::span<std::uint8_t> bytes, const Header& header, Stamp stamp, s
   // and in a hostile buffer one field may alias another table's vtable offset, so writing it first
   // would send the next write anywhere (the codec fuzz target found that). Every field present (forced
   // defaults), none overlapping another or either table's metadata, or nothing is written.
-  const Region writes[] = {{e->GetAddressOf(fb::Envelope::VT_SEQ), 8}, {e->GetAddressOf(fb::Envelope::VT_SENT), 8},
+  const Region writes[] = {{e->GetAddressOf(fb::Envelope::VT_SEQ), 8},
+                           {e->GetAddressOf(fb::Envelope::VT_SENT), 8},
                            {body->GetAddressOf(field), 8},
                            {delay ? body->GetAddressOf(fb::Pose25DList::VT_FEEDBACK_DELAY) : nullptr, 4}};
   const std::size_t n = delay ? 4 : 3;

@@ -43,7 +43,8 @@ std::string checked_id(const flatbuffers::String* s, const char* message, const 
 
 Eigen::Vector4d box4(const fb::Box4* b, const char* message) {
   if (!b) return Eigen::Vector4d::Zero();
-  if (!all_finite(b->x0(), b->y0(), b->x1(), b->y1())) throw Invalid{R::kNonFinite, std::string(message) + ": non-finite box"};
+  if (!all_finite(b->x0(), b->y0(), b->x1(), b->y1()))
+    throw Invalid{R::kNonFinite, std::string(message) + ": non-finite box"};
   return Eigen::Vector4d(b->x0(), b->y0(), b->x1(), b->y1());
 }
 
@@ -70,7 +71,8 @@ Eigen::Matrix2d checked_half_cov(const Record& k, const char* message, const cha
 
 template <class Vec>
 void check_joint_count(const Vec* v, const char* message) {
-  if (v && v->size() > kNumJoints) throw Invalid{R::kInconsistent, std::string(message) + ": more joints than joint slots"};
+  if (v && v->size() > kNumJoints)
+    throw Invalid{R::kInconsistent, std::string(message) + ": more joints than joint slots"};
 }
 
 void get_keypoints(const fb::Person25D& p, Person2D& q) {
@@ -128,7 +130,8 @@ void get_probs(const fb::SemanticCloud& m, int k, SemanticCloud& c) {
   const std::size_t n = c.points.size();
   const std::size_t np = m.probs() ? m.probs()->size() : 0;
   const std::size_t nc = m.classes() ? m.classes()->size() : 0;
-  if (np != n * static_cast<std::size_t>(k)) throw Invalid{R::kInconsistent, "SemanticCloud: probs size != points × top_k"};
+  if (np != n * static_cast<std::size_t>(k))
+    throw Invalid{R::kInconsistent, "SemanticCloud: probs size != points × top_k"};
   if (!all && nc != np) throw Invalid{R::kInconsistent, "SemanticCloud: classes size != probs size"};
   constexpr float kFloor = 0.5f / 255.f;
   c.probs.assign(n * C, 0.f);
@@ -232,7 +235,8 @@ Persons3D get(const fb::Persons3D& m, const CodecOptions&) {
       if (p->joints())
         for (flatbuffers::uoffset_t j = 0; j < p->joints()->size(); ++j) {
           const fb::Joint3D* k = p->joints()->Get(j);
-          if (!all_finite(k->x(), k->y(), k->z(), k->cxx(), k->cxy(), k->cxz(), k->cyy(), k->cyz(), k->czz(), k->conf()))
+          if (!all_finite(k->x(), k->y(), k->z(), k->cxx(), k->cxy(), k->cxz(), k->cyy(), k->cyz(), k->czz(),
+                          k->conf()))
             throw Invalid{R::kNonFinite, "Persons3D: non-finite joint"};
           Joint3D& o = q.joints[j];
           o.pos = {k->x(), k->y(), k->z()};
@@ -293,12 +297,23 @@ std::optional<Message> decode_aligned(std::span<const std::uint8_t> bytes, Decod
   m.header = {e->seq(), e->sent()};
   try {
     switch (e->body_type()) {
-      case fb::Body_Pose25DList: m.body = get(*e->body_as_Pose25DList(), o); break;
-      case fb::Body_SemanticCloud: m.body = get(*e->body_as_SemanticCloud(), o); break;
-      case fb::Body_Feedback: m.body = get(*e->body_as_Feedback(), o); break;
-      case fb::Body_Persons3D: m.body = get(*e->body_as_Persons3D(), o); break;
-      case fb::Body_MapUpdate: m.body = get(*e->body_as_MapUpdate(), o); break;
-      default: return fail(R::kNoBody, "unknown or empty message body");
+      case fb::Body_Pose25DList:
+        m.body = get(*e->body_as_Pose25DList(), o);
+        break;
+      case fb::Body_SemanticCloud:
+        m.body = get(*e->body_as_SemanticCloud(), o);
+        break;
+      case fb::Body_Feedback:
+        m.body = get(*e->body_as_Feedback(), o);
+        break;
+      case fb::Body_Persons3D:
+        m.body = get(*e->body_as_Persons3D(), o);
+        break;
+      case fb::Body_MapUpdate:
+        m.body = get(*e->body_as_MapUpdate(), o);
+        break;
+      default:
+        return fail(R::kNoBody, "unknown or empty message body");
     }
   } catch (const Invalid& x) {
     return fail(x.reason, x.why);

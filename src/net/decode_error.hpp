@@ -10,15 +10,15 @@
 namespace edgescene::net {
 
 enum class DecodeReason : std::uint8_t {
-  kTooShort,        ///< shorter than a FlatBuffer header
-  kNotEdgescene,    ///< wrong file identifier
-  kMalformed,       ///< the FlatBuffers verifier refused the buffer (offsets, sizes, alignment)
-  kNoBody,          ///< no body, or a body type this build does not know
-  kIdTooLong,       ///< a camera / sensor id longer than CodecOptions::max_id_bytes
-  kIdInvalidUtf8,   ///< a camera / sensor id that is not valid UTF-8
-  kIdControlChar,   ///< a camera / sensor id with a control character (C0, DEL, C1)
-  kNonFinite,       ///< a number that is (or decodes to) NaN or ±inf
-  kInconsistent,    ///< contents that break the core types' invariants (counts, sizes, indices, flags)
+  kTooShort,       ///< shorter than a FlatBuffer header
+  kNotEdgescene,   ///< wrong file identifier
+  kMalformed,      ///< the FlatBuffers verifier refused the buffer (offsets, sizes, alignment)
+  kNoBody,         ///< no body, or a body type this build does not know
+  kIdTooLong,      ///< a camera / sensor id longer than CodecOptions::max_id_bytes
+  kIdInvalidUtf8,  ///< a camera / sensor id that is not valid UTF-8
+  kIdControlChar,  ///< a camera / sensor id with a control character (C0, DEL, C1)
+  kNonFinite,      ///< a number that is (or decodes to) NaN or ±inf
+  kInconsistent,   ///< contents that break the core types' invariants (counts, sizes, indices, flags)
 };
 inline constexpr std::size_t kNumDecodeReasons = 9;
 

@@ -7,7 +7,6 @@
 #include <stdexcept>
 #include <vector>
 
-
 namespace edgescene::net {
 
 namespace {
@@ -19,7 +18,7 @@ std::uint32_t crc32_of(std::span<const std::uint8_t> data, std::uint32_t crc = 0
 
 constexpr char kMagicV1[8] = {'E', 'S', 'R', 'E', 'C', '0', '0', '1'};
 constexpr char kMagicV2[8] = {'E', 'S', 'R', 'E', 'C', '0', '0', '2'};
-constexpr std::uint32_t kSync = 0x3252E5E5;  // bytes E5 E5 'R' '2': rare in FlatBuffers payloads
+constexpr std::uint32_t kSync = 0x3252E5E5;      // bytes E5 E5 'R' '2': rare in FlatBuffers payloads
 constexpr std::uint32_t kMaxField = 256u << 20;  // a larger length is a corrupt file, not a message
 constexpr std::size_t kHeader = 12;              // sync, body bytes, CRC
 
@@ -72,13 +71,14 @@ RecordReader::RecordReader(const std::filesystem::path& path) : file_(std::fopen
   if (!file_) throw std::runtime_error("cannot open recording " + path.string() + ": " + std::strerror(errno));
   char magic[8];
   const bool read = std::fread(magic, 1, sizeof magic, file_) == sizeof magic;
-  if (read && std::memcmp(magic, kMagicV1, sizeof magic) == 0) version_ = 1;
+  if (read && std::memcmp(magic, kMagicV1, sizeof magic) == 0)
+    version_ = 1;
   else if (!read || std::memcmp(magic, kMagicV2, sizeof magic) != 0) {
     std::fclose(file_);
     file_ = nullptr;
     const bool newer = read && std::memcmp(magic, kMagicV2, 5) == 0;
-    throw std::runtime_error(path.string() + (newer ? " is a recording of a newer format (" + std::string(magic + 5, 3) +
-                                                          "); this build reads 001 and 002"
+    throw std::runtime_error(path.string() + (newer ? " is a recording of a newer format (" +
+                                                          std::string(magic + 5, 3) + "); this build reads 001 and 002"
                                                     : std::string(" is not an edgescene recording")));
   }
   std::fseek(file_, 0, SEEK_END);

@@ -18,7 +18,7 @@ struct SensorLinkOptions {
   std::string backend = "tcp://127.0.0.1:5555";  ///< the backend's listen endpoint
   SocketOptions sockets;
   CodecOptions codec;  ///< how pose lists and clouds are encoded (defaults: codec.hpp)
-  int pending = 64;  ///< sent stamps remembered for the round trip (2 s at 30 Hz ≫ any sane loop delay)
+  int pending = 64;    ///< sent stamps remembered for the round trip (2 s at 30 Hz ≫ any sane loop delay)
 };
 
 /// One pose list's loop on this process's steady clock: published → its feedback taken off the socket.

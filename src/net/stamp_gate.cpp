@@ -21,8 +21,8 @@ StampVerdict StampGate::check(const std::string& stream, Stamp stamp, Stamp now,
   // start, a backlog) must not lock itself out when it catches up, and no honest synchronised stamp is
   // ahead of the backend's clock. So the bound is max_jump_ahead_s above the larger of the two.
   if (offset > std::max(decayed, 0.0) + o_.max_jump_ahead_s) {
-    const bool agrees = s.rejected_run > 0 && std::max(s.run_max_s, offset) - std::min(s.run_min_s, offset) <=
-                                                  o_.max_jump_ahead_s;
+    const bool agrees =
+        s.rejected_run > 0 && std::max(s.run_max_s, offset) - std::min(s.run_min_s, offset) <= o_.max_jump_ahead_s;
     if (!agrees) s.rejected_run = 0, s.run_min_s = s.run_max_s = offset;  // a new run starts here
     s.run_min_s = std::min(s.run_min_s, offset);
     s.run_max_s = std::max(s.run_max_s, offset);

@@ -46,9 +46,9 @@ class StampGate {
 
  private:
   struct Stream {
-    double offset_s = 0;  // decaying max of stamp − now
-    Stamp updated = 0;    // now at the last accepted message
-    int rejected_run = 0;  // consecutive messages rejected as jumped ahead
+    double offset_s = 0;                  // decaying max of stamp − now
+    Stamp updated = 0;                    // now at the last accepted message
+    int rejected_run = 0;                 // consecutive messages rejected as jumped ahead
     double run_min_s = 0, run_max_s = 0;  // their offsets
   };
   StampGateOptions o_;

@@ -43,7 +43,6 @@ void poll_items(zmq::pollitem_t* items, std::size_t n, int timeout_ms) {
 }
 }  // namespace
 
-
 namespace {
 
 constexpr const char* kZapEndpoint = "inproc://zeromq.zap.01";  // fixed by the ZAP RFC (27/ZAP)
@@ -72,8 +71,10 @@ void apply(zmq::socket_t& s, const SocketOptions& o, bool publisher) {
 
 void open(zmq::socket_t& s, const std::string& endpoint, bool bind) {
   try {
-    if (bind) s.bind(endpoint);
-    else s.connect(endpoint);
+    if (bind)
+      s.bind(endpoint);
+    else
+      s.connect(endpoint);
   } catch (const zmq::error_t& e) {
     throw std::runtime_error(std::string(bind ? "cannot bind " : "cannot connect ") + endpoint + ": " + e.what());
   }
@@ -96,7 +97,8 @@ CurveKeys load_curve_keys(const std::string& path) {
   char buf[512];
   ssize_t n = 0;
   const bool stat_ok = ::fstat(fd, &st) == 0;
-  while (stat_ok && text.size() < 4096 && (n = ::read(fd, buf, sizeof buf)) > 0) text.append(buf, static_cast<std::size_t>(n));
+  while (stat_ok && text.size() < 4096 && (n = ::read(fd, buf, sizeof buf)) > 0)
+    text.append(buf, static_cast<std::size_t>(n));
   ::close(fd);
   if (!stat_ok || n < 0) throw std::runtime_error("cannot read key file " + path);
   std::istringstream in(text);
@@ -107,8 +109,8 @@ CurveKeys load_curve_keys(const std::string& path) {
     throw std::runtime_error(path + ": not a Z85 CURVE key file (40-character public, then secret line)");
   // A secret anyone else on the machine can read defeats CURVE (ssh refuses such keys for the same reason).
   if (!k.secret_key.empty() && (st.st_mode & (S_IRWXG | S_IRWXO)) != 0)
-    throw std::runtime_error(path + ": secret key file is accessible by group or others (mode " + mode_text(st.st_mode) +
-                             "); run chmod 600 " + path);
+    throw std::runtime_error(path + ": secret key file is accessible by group or others (mode " +
+                             mode_text(st.st_mode) + "); run chmod 600 " + path);
   return k;
 }
 
@@ -151,7 +153,8 @@ std::vector<AuthorisedKey> read_authorised_file(const std::string& path) {
     AuthorisedKey k{l.substr(start, space == std::string::npos ? std::string::npos : space - start), {}};
     std::uint8_t raw[32];
     if (k.public_key.size() != 40 || !zmq_z85_decode(raw, k.public_key.c_str()))
-      throw std::runtime_error(path + ":" + std::to_string(n + 1) + ": expected a 40-character Z85 public key, then optionally id1,id2,...");
+      throw std::runtime_error(path + ":" + std::to_string(n + 1) +
+                               ": expected a 40-character Z85 public key, then optionally id1,id2,...");
     if (space != std::string::npos) {
       std::string ids = l.substr(l.find_first_not_of(" \t", space));
       for (std::size_t a = 0; a <= ids.size();) {
@@ -160,7 +163,8 @@ std::vector<AuthorisedKey> read_authorised_file(const std::string& path) {
         a = b + 1;
       }
       if (k.camera_ids.empty() || ids.find_first_of(" \t") != std::string::npos)
-        throw std::runtime_error(path + ":" + std::to_string(n + 1) + ": camera ids must be one comma-separated list without spaces");
+        throw std::runtime_error(path + ":" + std::to_string(n + 1) +
+                                 ": camera ids must be one comma-separated list without spaces");
     }
     keys.push_back(std::move(k));
   }
@@ -175,7 +179,7 @@ struct Context::Impl {
   std::thread zap;
   std::atomic<bool> stop{false};
   std::atomic<long> accepted{0}, refused{0};
-  std::set<std::string> keys;  // Z85 public keys
+  std::set<std::string> keys;           // Z85 public keys
   std::set<std::string> refused_peers;  // addresses already logged (the handler thread only)
 
   // 27/ZAP: request = version, request id, domain, address, identity, mechanism, credentials…;
@@ -335,7 +339,8 @@ int endpoint_port(const std::string& endpoint) {
   if (colon == std::string::npos || endpoint.rfind("tcp://", 0) != 0 || colon < 6)
     throw std::invalid_argument("endpoint '" + endpoint + "': must be tcp://HOST:PORT");
   const std::string p = endpoint.substr(colon + 1);
-  const bool digits = !p.empty() && p.size() <= 5 && std::all_of(p.begin(), p.end(), [](char c) { return c >= '0' && c <= '9'; });
+  const bool digits =
+      !p.empty() && p.size() <= 5 && std::all_of(p.begin(), p.end(), [](char c) { return c >= '0' && c <= '9'; });
   const int port = digits ? std::stoi(p) : -1;
   if (port < 1 || port > 65535) throw std::invalid_argument("endpoint '" + endpoint + "': port must be 1..65535");
   return port;
@@ -343,7 +348,8 @@ int endpoint_port(const std::string& endpoint) {
 
 std::string next_port(const std::string& endpoint) {
   const int port = endpoint_port(endpoint);
-  if (port == 65535) throw std::invalid_argument("endpoint '" + endpoint + "': port must be below 65535 (outputs go on port + 1)");
+  if (port == 65535)
+    throw std::invalid_argument("endpoint '" + endpoint + "': port must be below 65535 (outputs go on port + 1)");
   return endpoint.substr(0, endpoint.rfind(':') + 1) + std::to_string(port + 1);
 }
 

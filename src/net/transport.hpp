@@ -63,8 +63,8 @@ class Context {
 };
 
 struct SocketOptions {
-  int hwm = 1000;  ///< messages queued per peer before sends fail (PUB) / messages are dropped (SUB); ≈ 30 s of
-                   ///< one sensor's 30 Hz poses (measured: no loss at 50 sensors × 30 Hz on loopback)
+  int hwm = 1000;     ///< messages queued per peer before sends fail (PUB) / messages are dropped (SUB); ≈ 30 s of
+                      ///< one sensor's 30 Hz poses (measured: no loss at 50 sensors × 30 Hz on loopback)
   int linger_ms = 0;  ///< close at once: a dead peer must not block shutdown
   std::optional<CurveOptions> curve;
 };

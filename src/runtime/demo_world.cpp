@@ -36,7 +36,8 @@ DemoWorldOptions demo_world_options(const std::string& arg) {
   if (n.empty() || ec == std::errc::invalid_argument || end != n.data() + n.size())
     throw std::runtime_error("rig '" + arg + "': N must be an integer (sim:N, N cameras)");
   if (ec == std::errc::result_out_of_range || cameras < 1 || cameras > kMaxSimCameras)
-    throw std::runtime_error("rig '" + arg + "': N must be 1.." + std::to_string(kMaxSimCameras) + " (" + kMaxSimCamerasWhy + ")");
+    throw std::runtime_error("rig '" + arg + "': N must be 1.." + std::to_string(kMaxSimCameras) + " (" +
+                             kMaxSimCamerasWhy + ")");
   o.cameras = cameras;
   return o;
 }

@@ -16,12 +16,12 @@
 namespace edgescene::runtime {
 
 struct DemoWorldOptions {
-  int cameras = 20;         ///< paper §V: the 20-sensor hall
-  int rgbd = -1;            ///< RGB-D (+ thermal) sensors; −1: one in five (paper §4: 4 of 20), at least 1
-  int persons = 8;          ///< paper §V: with 8 people
+  int cameras = 20;  ///< paper §V: the 20-sensor hall
+  int rgbd = -1;     ///< RGB-D (+ thermal) sensors; −1: one in five (paper §4: 4 of 20), at least 1
+  int persons = 8;   ///< paper §V: with 8 people
   std::uint64_t seed = 1;
-  double rate = 30;         ///< Hz; DESIGN: 2.5D poses at 30 Hz
-  bool clouds = true;       ///< segmentation + semantic clouds at ~1 Hz (RGB-D sensors)
+  double rate = 30;    ///< Hz; DESIGN: 2.5D poses at 30 Hz
+  bool clouds = true;  ///< segmentation + semantic clouds at ~1 Hz (RGB-D sensors)
   /// s the people's scripts cover before the scene repeats (people jump back to their starts then).
   /// An hour: planning it takes ≈ 0.3 s at start-up (120 s took 15 ms but made everyone jump every 2 min).
   double script_s = 3600;
@@ -31,8 +31,8 @@ struct DemoWorld {
   DemoWorldOptions options;
   Rig rig;
   std::unique_ptr<sim::VirtualSensorNetwork> network;
-  Stamp epoch = 0;          ///< system-clock ns of frame 0 (last UTC midnight)
-  int cycle_frames = 1;     ///< the people's scripts repeat after this many frames
+  Stamp epoch = 0;       ///< system-clock ns of frame 0 (last UTC midnight)
+  int cycle_frames = 1;  ///< the people's scripts repeat after this many frames
 };
 
 DemoWorld make_demo_world(const DemoWorldOptions& options);

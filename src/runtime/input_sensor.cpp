@@ -30,11 +30,18 @@ nlohmann::json to_json(const PoseView& view) {
     nlohmann::json kps = nlohmann::json::array();
     for (int j = 0; j < kNumCocoJoints; ++j) {
       const auto& k = p.keypoints[j];
-      kps.push_back({{"name", joint_name(j)}, {"x", k.px.x()}, {"y", k.px.y()}, {"conf", k.conf},
-                     {"cov", {k.cov(0, 0), k.cov(0, 1), k.cov(1, 1)}}, {"depth", k.depth},
-                     {"depth_sigma", k.depth_sigma}, {"occluded", k.occluded}});
+      kps.push_back({{"name", joint_name(j)},
+                     {"x", k.px.x()},
+                     {"y", k.px.y()},
+                     {"conf", k.conf},
+                     {"cov", {k.cov(0, 0), k.cov(0, 1), k.cov(1, 1)}},
+                     {"depth", k.depth},
+                     {"depth_sigma", k.depth_sigma},
+                     {"occluded", k.occluded}});
     }
-    persons.push_back({{"score", p.score}, {"box", {p.box[0], p.box[1], p.box[2], p.box[3]}}, {"track_id", p.track_id},
+    persons.push_back({{"score", p.score},
+                       {"box", {p.box[0], p.box[1], p.box[2], p.box[3]}},
+                       {"track_id", p.track_id},
                        {"keypoints", kps}});
   }
   return persons;
@@ -46,7 +53,8 @@ struct CloudSummary {
 
 /// Counts the cloud's floor-labelled points and, when `path` is set, writes it as PLY in the world
 /// frame (colour = argmax class, label, its probability).
-CloudSummary summarise_and_write(const SemanticCloud& cloud, const Eigen::Isometry3d& T_world_camera, const fs::path& path) {
+CloudSummary summarise_and_write(const SemanticCloud& cloud, const Eigen::Isometry3d& T_world_camera,
+                                 const fs::path& path) {
   CloudSummary summary;
   eval::PointCloudData ply;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
@@ -74,11 +82,13 @@ std::string two_decimals(double v) {
 Camera rig_camera(const InputSensorOptions& options, const Camera& input_camera) {
   const Rig rig = load_rig(options.rig_file);
   const Camera* c = rig.find(options.id);
-  if (!c) throw std::runtime_error("sensor: camera '" + options.id + "' is not in the rig " + options.rig_file + " (give --id)");
+  if (!c)
+    throw std::runtime_error("sensor: camera '" + options.id + "' is not in the rig " + options.rig_file +
+                             " (give --id)");
   const Eigen::Vector2i size = input_camera.image_size;
   if (c->image_size != size)
-    throw std::runtime_error("sensor: the rig's camera '" + options.id + "' is " + std::to_string(c->image_size.x()) + "x" +
-                             std::to_string(c->image_size.y()) + ", the input " + std::to_string(size.x()) + "x" +
+    throw std::runtime_error("sensor: the rig's camera '" + options.id + "' is " + std::to_string(c->image_size.x()) +
+                             "x" + std::to_string(c->image_size.y()) + ", the input " + std::to_string(size.x()) + "x" +
                              std::to_string(size.y()));
   return Camera(options.id, input_camera.kind, c->image_size, c->K(), c->distortion, c->T_world_camera());
 }
@@ -91,7 +101,8 @@ struct SensorCamera {
 
 /// This sensor's camera: the input's size and intrinsics, the rig's calibration when given, else the
 /// source's per-frame poses, else the floor of the first depth frame.
-SensorCamera make_camera(const InputSensorOptions& options, const io::FrameSource& source, const io::SourceFrame& first) {
+SensorCamera make_camera(const InputSensorOptions& options, const io::FrameSource& source,
+                         const io::SourceFrame& first) {
   const int w = first.rgb.width, h = first.rgb.height;
   Eigen::Matrix3d K = source.calibration().K;
   if (K(0, 0) == 0) K << w, 0, 0.5 * w, 0, w, 0.5 * h, 0, 0, 1;  // uncalibrated stills: ~53° field of view
@@ -101,7 +112,7 @@ SensorCamera make_camera(const InputSensorOptions& options, const io::FrameSourc
   bool have_pose = first.T_world_camera.has_value();
   const bool from_rig = !options.rig_file.empty();
   result.per_frame_pose = have_pose && !from_rig;  // the rig's mounting wins
-  if (from_rig) {  // a deployment's rig file: this sensor's calibration
+  if (from_rig) {                                  // a deployment's rig file: this sensor's calibration
     result.camera = rig_camera(options, result.camera);
     result.extrinsics = "rig " + options.rig_file;
     have_pose = true;
@@ -116,7 +127,8 @@ SensorCamera make_camera(const InputSensorOptions& options, const io::FrameSourc
     }
   }
   if (!have_pose && !first.depth.empty())
-    std::fprintf(stderr, "sensor: no extrinsics and no floor in view: the clouds' floor / wall labels are not meaningful\n");
+    std::fprintf(stderr,
+                 "sensor: no extrinsics and no floor in view: the clouds' floor / wall labels are not meaningful\n");
   if (result.per_frame_pose) result.camera.set_T_world_camera(*first.T_world_camera);
   return result;
 }
@@ -185,9 +197,15 @@ class InputSensorRun {
     if (!network_) return nullptr;
     network_->take_feedback(options_.final_feedback_ms);
     const NetworkedSensorReport r = network_->report();
-    return {{"backend", options_.link.backend}, {"id", r.id}, {"poses_sent", r.stats.poses_sent},
-            {"clouds_sent", r.stats.clouds_sent}, {"dropped", r.stats.dropped}, {"feedback", r.stats.feedback},
-            {"feedback_used", r.feedback_used}, {"unanswered", r.unanswered}, {"last_round_trip_s", r.last_round_trip_s}};
+    return {{"backend", options_.link.backend},
+            {"id", r.id},
+            {"poses_sent", r.stats.poses_sent},
+            {"clouds_sent", r.stats.clouds_sent},
+            {"dropped", r.stats.dropped},
+            {"feedback", r.stats.feedback},
+            {"feedback_used", r.feedback_used},
+            {"unanswered", r.unanswered},
+            {"last_round_trip_s", r.last_round_trip_s}};
   }
 
  private:
@@ -199,21 +217,31 @@ class InputSensorRun {
   Totals totals_;
 
   /// The frame's summary entry; its cloud (if any) counted and written.
-  nlohmann::json record(long index, const std::string& label, const sensor::SensorFrame& frame, const sensor::SensorOutput& output) {
+  nlohmann::json record(long index, const std::string& label, const sensor::SensorFrame& frame,
+                        const sensor::SensorOutput& output) {
     const auto& timings = output.timings;
     const double ms = timings.detect_ms + timings.pose_ms + timings.fusion_ms + timings.depth_ms;
     totals_.ms += ms;
     totals_.persons += output.poses.persons.size();
-    nlohmann::json entry{{"index", index}, {"source", label}, {"stamp", frame.stamp}, {"ms", ms}, {"detect_ms", timings.detect_ms},
-                         {"pose_ms", timings.pose_ms}, {"persons", to_json(output.poses)}};
+    nlohmann::json entry{{"index", index},
+                         {"source", label},
+                         {"stamp", frame.stamp},
+                         {"ms", ms},
+                         {"detect_ms", timings.detect_ms},
+                         {"pose_ms", timings.pose_ms},
+                         {"persons", to_json(output.poses)}};
     if (!output.cloud) return entry;
     char name[32];
     std::snprintf(name, sizeof name, "cloud_%05ld.ply", index);
-    const CloudSummary cloud = summarise_and_write(*output.cloud, node().camera().T_world_camera(),
-                                                   options_.out_dir.empty() ? fs::path() : fs::path(options_.out_dir) / name);
+    const CloudSummary cloud =
+        summarise_and_write(*output.cloud, node().camera().T_world_camera(),
+                            options_.out_dir.empty() ? fs::path() : fs::path(options_.out_dir) / name);
     ++totals_.clouds, totals_.cloud_points += cloud.points, totals_.cloud_floor += cloud.floor;
-    entry["cloud"] = {{"points", cloud.points}, {"floor_points", cloud.floor}, {"segment_ms", timings.segment_ms},
-                      {"cloud_ms", timings.cloud_ms}, {"file", options_.out_dir.empty() ? "" : name}};
+    entry["cloud"] = {{"points", cloud.points},
+                      {"floor_points", cloud.floor},
+                      {"segment_ms", timings.segment_ms},
+                      {"cloud_ms", timings.cloud_ms},
+                      {"file", options_.out_dir.empty() ? "" : name}};
     return entry;
   }
 };
@@ -221,9 +249,14 @@ class InputSensorRun {
 nlohmann::json summary(const InputSensorOptions& options, const Totals& t, const io::FrameSource& source,
                        const std::string& extrinsics) {
   const io::SourceStats stats = source.stats();
-  nlohmann::json r{{"frames", t.frames}, {"persons", t.persons}, {"ms_per_frame", t.ms / double(std::max(t.frames, 1L))},
-                   {"extrinsics", extrinsics}, {"clouds", t.clouds}, {"cloud_points", t.cloud_points},
-                   {"cloud_floor_points", t.cloud_floor}, {"poses", t.entries}};
+  nlohmann::json r{{"frames", t.frames},
+                   {"persons", t.persons},
+                   {"ms_per_frame", t.ms / double(std::max(t.frames, 1L))},
+                   {"extrinsics", extrinsics},
+                   {"clouds", t.clouds},
+                   {"cloud_points", t.cloud_points},
+                   {"cloud_floor_points", t.cloud_floor},
+                   {"poses", t.entries}};
   if (source.live()) {
     r["reconnects"] = stats.reconnects;
     r["gap_s"] = {{"total", stats.gap_total_s}, {"max", stats.gap_max_s}};
@@ -231,7 +264,8 @@ nlohmann::json summary(const InputSensorOptions& options, const Totals& t, const
     if (!source.error().empty()) r["error"] = source.error();
   }
   if (source.wall_clock_stamps() && !source.live())
-    r["playback"] = {{"speed", options.source.playback.speed}, {"late_frames", stats.late_frames}, {"max_lag_s", stats.max_lag_s}};
+    r["playback"] = {
+        {"speed", options.source.playback.speed}, {"late_frames", stats.late_frames}, {"max_lag_s", stats.max_lag_s}};
   return r;
 }
 
@@ -240,9 +274,11 @@ nlohmann::json summary(const InputSensorOptions& options, const Totals& t, const
 InputSensorResult run_input_sensor(const InputSensorOptions& options) {
   const std::unique_ptr<io::FrameSource> source = io::open_frame_source(options.inputs, options.source);
   std::optional<io::SourceFrame> frame = source->next();
-  if (!frame) throw std::runtime_error("no frames in the input" + (source->error().empty() ? "" : ": " + source->error()));
+  if (!frame)
+    throw std::runtime_error("no frames in the input" + (source->error().empty() ? "" : ": " + source->error()));
   const SensorCamera camera = make_camera(options, *source, *frame);
-  std::fprintf(stderr, "sensor: camera '%s', extrinsics from %s\n", camera.camera.id.c_str(), camera.extrinsics.c_str());
+  std::fprintf(stderr, "sensor: camera '%s', extrinsics from %s\n", camera.camera.id.c_str(),
+               camera.extrinsics.c_str());
   // Networked frames need system-clock stamps: live and paced ones have them, stills and RGB-D get them here.
   InputSensorRun run(options, make_node(options, camera.camera), options.networked && !source->wall_clock_stamps());
   if (!options.out_dir.empty()) fs::create_directories(options.out_dir);
@@ -253,7 +289,8 @@ InputSensorResult run_input_sensor(const InputSensorOptions& options) {
   }
   InputSensorResult result{summary(options, run.totals(), *source, camera.extrinsics), source->error()};
   if (const nlohmann::json network = run.finish_network(); !network.is_null()) result.summary["network"] = network;
-  if (!options.out_dir.empty()) std::ofstream(fs::path(options.out_dir) / "poses.json") << result.summary.dump(1) << "\n";
+  if (!options.out_dir.empty())
+    std::ofstream(fs::path(options.out_dir) / "poses.json") << result.summary.dump(1) << "\n";
   return result;
 }
 

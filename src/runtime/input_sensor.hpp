@@ -23,13 +23,13 @@ namespace edgescene::runtime {
 struct InputSensorOptions {
   std::vector<std::string> inputs;  ///< io::open_frame_source's inputs
   io::FrameSourceOptions source;
-  std::string id = "sensor";        ///< this sensor's camera id (its camera in rig_file)
-  std::string rig_file;             ///< empty: no rig (posed folder or RANSAC floor)
-  std::string models_dir;           ///< the converted networks (sensor::model_file)
+  std::string id = "sensor";  ///< this sensor's camera id (its camera in rig_file)
+  std::string rig_file;       ///< empty: no rig (posed folder or RANSAC floor)
+  std::string models_dir;     ///< the converted networks (sensor::model_file)
   sensor::EngineOptions engine;
   std::string pose_model = sensor::kLivePoseModel;  ///< sensor/pose_model.hpp: lightning (fastest) or thunder
-  double cloud_period = -1;         ///< s; < 0: SensorNodeOptions' default (1 Hz)
-  std::string out_dir;              ///< empty: no files
+  double cloud_period = -1;                         ///< s; < 0: SensorNodeOptions' default (1 Hz)
+  std::string out_dir;                              ///< empty: no files
   /// true: every output goes to link.backend and its feedback is applied (runtime/networked_sensor_loop.hpp).
   bool networked = false;
   net::SensorLinkOptions link;

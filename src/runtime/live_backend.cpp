@@ -135,7 +135,8 @@ void LiveBackend::save_periodic_snapshot() {  // backend thread: the map is not 
       map::write_snapshot(*bytes, options_.snapshot);
       ++snapshots_;
     } catch (const std::exception& e) {  // a full disk must not stop the backend: counted, said once
-      if (snapshot_errors_++ == 0) std::cerr << "backend: map snapshot failed (" << e.what() << "); counted in the summary\n";
+      if (snapshot_errors_++ == 0)
+        std::cerr << "backend: map snapshot failed (" << e.what() << "); counted in the summary\n";
     }
   });
 }
@@ -184,8 +185,11 @@ nlohmann::json LiveBackend::sensor_status(std::int64_t now, double dt, viewer::S
     p0 = t.poses, c0 = t.clouds, b0 = bytes;
     status.sensors.push_back(x);
     const double life = std::max(1e-9, to_seconds(t.last_seen_ns - t.first_seen_ns));
-    sensors[id] = {{"poses", t.poses}, {"clouds", t.clouds}, {"pose_bytes", t.pose_bytes},
-                   {"cloud_bytes", t.cloud_bytes}, {"kBps", static_cast<double>(bytes) / 1e3 / life}};
+    sensors[id] = {{"poses", t.poses},
+                   {"clouds", t.clouds},
+                   {"pose_bytes", t.pose_bytes},
+                   {"cloud_bytes", t.cloud_bytes},
+                   {"kBps", static_cast<double>(bytes) / 1e3 / life}};
   }
   return sensors;
 }

@@ -27,18 +27,18 @@ namespace edgescene::runtime {
 struct LiveBackendOptions {
   net::BackendServiceOptions service;
   BackendNodeOptions node;
-  int viewer_port = -1;        ///< −1: no viewer; 0: any free port
+  int viewer_port = -1;                   ///< −1: no viewer; 0: any free port
   std::string viewer_bind = "127.0.0.1";  ///< viewer::ViewerOptions::bind (`--bind`)
   std::string viewer_token;               ///< viewer::ViewerOptions::token (`--viewer-token`)
-  std::string record;          ///< file to record every incoming message to; empty = none
-  std::string mcap;            ///< MCAP file of the outputs and sensor messages (runtime/mcap_output.hpp); empty = none
+  std::string record;                     ///< file to record every incoming message to; empty = none
+  std::string mcap;  ///< MCAP file of the outputs and sensor messages (runtime/mcap_output.hpp); empty = none
   /// Live Foxglove WebSocket of the same channels (runtime/foxglove_output.hpp) on viewer_bind, with
   /// viewer_token; −1: none; 0: any free port.
   int foxglove_port = -1;
   /// CURVE on when service.sockets.curve is set: the keys admitted, each bound to the camera ids it may publish as.
   std::vector<net::AuthorisedKey> authorised_keys;
   double viewer_map_period_s = 3;  ///< full map to the viewer (≈ 2 MB of JSON for a furnished hall; display only)
-  double persons_hz = 15;      ///< skeleton updates to the viewer (display only; the browser needs no 30 Hz)
+  double persons_hz = 15;          ///< skeleton updates to the viewer (display only; the browser needs no 30 Hz)
   /// Map snapshot written every snapshot_period_s while running, on the backend thread between frame
   /// sets (atomic rename: a reader never sees a torn file). Empty path or period ≤ 0: none while running.
   std::string snapshot;
@@ -74,9 +74,11 @@ class LiveBackend {
   void make_status();
   void start_viewer();
   std::shared_ptr<net::Recorder> start_outputs();
-  /// Per sensor: its viewer status (rates since the last status, connected) into `status`; returns the summary's "sensors".
+  /// Per sensor: its viewer status (rates since the last status, connected) into `status`; returns the summary's
+  /// "sensors".
   nlohmann::json sensor_status(std::int64_t now, double dt, viewer::Status& status);
-  nlohmann::json run_summary(std::int64_t now, double run_s, nlohmann::json sensors, nlohmann::json rejected, long dropped) const;
+  nlohmann::json run_summary(std::int64_t now, double run_s, nlohmann::json sensors, nlohmann::json rejected,
+                             long dropped) const;
   Rig rig_;
   LiveBackendOptions options_;
   BackendNode node_;
@@ -96,7 +98,7 @@ class LiveBackend {
   std::int64_t started_ns_ = 0, last_status_ns_ = 0, last_persons_ns_ = 0, last_map_ns_ = 0, last_snapshot_ns_ = 0;
   std::thread snapshot_writer_;  ///< writes the encoded map to disk off the backend thread
   std::atomic<long> snapshots_{0}, snapshot_errors_{0};
-  double snapshot_ms_max_ = 0;   ///< the backend thread's pause: encoding the map
+  double snapshot_ms_max_ = 0;  ///< the backend thread's pause: encoding the map
   long last_fused_ = 0;
   bool said_stale_ = false;
   std::map<std::string, std::pair<long, long>> last_counts_;
@@ -108,7 +110,8 @@ class LiveBackend {
 inline constexpr const char* kViewerBindHelp =
     "Address the viewer listens on (default 127.0.0.1: this machine only); a non-loopback address needs --viewer-token";
 inline constexpr const char* kFoxglovePortHelp =
-    "Live Foxglove WebSocket (foxglove.websocket.v1) of the MCAP channels on --bind (0: any free port, -1: none; docs/interop.md)";
+    "Live Foxglove WebSocket (foxglove.websocket.v1) of the MCAP channels on --bind (0: any free port, -1: none; "
+    "docs/interop.md)";
 inline constexpr const char* kViewerTokenHelp =
     "Token every viewer request must carry (open http://HOST:PORT/?token=T; or Authorization: Bearer T); "
     "A-Z a-z 0-9 - . _ ~";

@@ -61,7 +61,8 @@ nlohmann::json stage_breakdown(const SimSensorReport& r, const std::deque<net::L
       const auto it = by_loop.find({s.id, l.stamp});
       if (it == by_loop.end()) continue;
       const net::LoopTrace& t = *it->second;
-      const std::int64_t at[] = {l.sent_ns, t.received_ns, t.decoded_ns, t.complete_ns, t.fused_ns, t.sent_ns, l.received_ns};
+      const std::int64_t at[] = {l.sent_ns,  t.received_ns, t.decoded_ns, t.complete_ns,
+                                 t.fused_ns, t.sent_ns,     l.received_ns};
       std::array<double, kN> d{};
       for (std::size_t k = 0; k < kN; ++k) d[k] = static_cast<double>(at[k + 1] - at[k]) * 1e-6;
       loops.push_back(d);
@@ -81,8 +82,10 @@ nlohmann::json stage_breakdown(const SimSensorReport& r, const std::deque<net::L
       sum += v[i];
       if (totals[i] >= p99) sum_slow += v[i];
     }
-    j[kStages[k]] = {{"p50_ms", percentile(v, 0.5)}, {"p99_ms", percentile(v, 0.99)},
-                     {"mean_ms", sum / static_cast<double>(v.size())}, {"max_ms", *std::max_element(v.begin(), v.end())}};
+    j[kStages[k]] = {{"p50_ms", percentile(v, 0.5)},
+                     {"p99_ms", percentile(v, 0.99)},
+                     {"mean_ms", sum / static_cast<double>(v.size())},
+                     {"max_ms", *std::max_element(v.begin(), v.end())}};
     slow[kStages[k]] = sum_slow / static_cast<double>(std::max<std::size_t>(n_slow, 1));
   }
   slow["loops"] = n_slow;

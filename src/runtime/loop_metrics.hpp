@@ -17,7 +17,6 @@ namespace edgescene::runtime {
 /// kB/s of a raw 848×480 RGB-D stream at 30 Hz: 3 bytes RGB + 2 bytes depth per pixel (D455, DESIGN).
 constexpr double kRawRgbdKBps = 848.0 * 480.0 * 5.0 * 30.0 / 1e3;
 
-
 /// {"p50_ms","p99_ms","max_ms","mean_ms","samples","bandwidth_kBps":{"rgbd","rgb"},"raw_rgbd_kBps",
 ///  "rgbd_fraction_of_raw_pct","sent","dropped_at_sensor","feedback_lost","late_frames"}
 nlohmann::json loop_report(const SimSensorReport& report);

@@ -6,8 +6,7 @@
 
 namespace edgescene::runtime {
 
-McapOutput::McapOutput(const std::filesystem::path& path, Rig rig, const McapOutputOptions& options,
-                       io::Ros2Sink* live)
+McapOutput::McapOutput(const std::filesystem::path& path, Rig rig, const McapOutputOptions& options, io::Ros2Sink* live)
     : path_(path), options_(options), recorder_(path, std::move(rig), options.recorder) {
   if (live) recorder_.add_sink(live);
   worker_ = std::thread([this] { run(); });
@@ -69,8 +68,10 @@ void McapOutput::on_raw(const net::Received& message) {
       ++undecodable_;
       return;
     }
-    if (const auto* v = std::get_if<PoseView>(&decoded->body)) r.add_pose_view(*v);
-    else if (const auto* c = std::get_if<SemanticCloud>(&decoded->body)) r.add_cloud(*c);
+    if (const auto* v = std::get_if<PoseView>(&decoded->body))
+      r.add_pose_view(*v);
+    else if (const auto* c = std::get_if<SemanticCloud>(&decoded->body))
+      r.add_cloud(*c);
   });
 }
 

@@ -42,7 +42,8 @@ double max_pelvis_step(const TrackHistory& track) {
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   std::sort(v.begin(), v.end());
-  const std::size_t i = static_cast<std::size_t>(std::clamp(std::ceil(q * double(v.size())) - 1, 0.0, double(v.size() - 1)));
+  const std::size_t i =
+      static_cast<std::size_t>(std::clamp(std::ceil(q * double(v.size())) - 1, 0.0, double(v.size() - 1)));
   return v[i];
 }
 

@@ -97,7 +97,8 @@ std::vector<std::string> joint_names() {
 }
 
 /// P<id>.trc for every track: one row per frame from its first to its last, empty cells where absent.
-json write_tracks(const fs::path& dir, const std::map<int, TrackHistory>& tracks, const std::vector<Stamp>& stamps, double fps) {
+json write_tracks(const fs::path& dir, const std::map<int, TrackHistory>& tracks, const std::vector<Stamp>& stamps,
+                  double fps) {
   json files = json::array();
   io::TrcOptions o;
   o.data_rate = fps;
@@ -123,8 +124,8 @@ json write_tracks(const fs::path& dir, const std::map<int, TrackHistory>& tracks
 /// One run: the cameras' videos and sensors, the backend, what is measured and written.
 class MocapRun {
  public:
-  MocapRun(const Rig& rig, const std::vector<fs::path>& videos, const MocapOptions& o) : rig_(rig), videos_(videos), o_(o),
-      backend_(rig, o.backend) {
+  MocapRun(const Rig& rig, const std::vector<fs::path>& videos, const MocapOptions& o)
+      : rig_(rig), videos_(videos), o_(o), backend_(rig, o.backend) {
     for (std::size_t c = 0; c < rig.size(); ++c) open_camera(c);
     if (o.max_frames > 0) expected_ = expected_ ? std::min(expected_, o.max_frames) : o.max_frames;
     if (!o.out_dir.empty()) {
@@ -163,7 +164,8 @@ class MocapRun {
       throw std::runtime_error(videos_[c].string() + ": the video is " + std::to_string(reader.width()) + "x" +
                                std::to_string(reader.height()) + ", the calibration's camera '" + cam.id + "' " +
                                std::to_string(cam.image_size.x()) + "x" + std::to_string(cam.image_size.y()));
-    if (reader.frame_count() > 0) expected_ = expected_ ? std::min(expected_, reader.frame_count()) : reader.frame_count();
+    if (reader.frame_count() > 0)
+      expected_ = expected_ ? std::min(expected_, reader.frame_count()) : reader.frame_count();
     cams_.push_back({std::move(reader), sensor::SensorNode(cam, o_.sensor, make_models(o_, pose_cpu_)), std::nullopt});
   }
 
@@ -217,7 +219,8 @@ class MocapRun {
     }
     std::vector<Person3D> persons;
     if (result) {
-      for (std::size_t c = 0; c < cams_.size() && c < result->feedback.size(); ++c) cams_[c].pending = result->feedback[c];
+      for (std::size_t c = 0; c < cams_.size() && c < result->feedback.size(); ++c)
+        cams_[c].pending = result->feedback[c];
       tot_.backend += backend_.refresh_occlusion();
       persons = result->fused.persons;
       if (o_.on_result) o_.on_result(*result);
@@ -271,8 +274,12 @@ json MocapRun::summary() {
   json track_list = json::array();
   for (const auto& [id, t] : tracks_) {
     if (!longest || t.frames.size() > longest->frames.size()) longest = &t;
-    track_list.push_back({{"id", id}, {"frames", t.frames.size()}, {"first_frame", t.first()}, {"last_frame", t.last()},
-                          {"bone_cv", number_or_null(bone_cv(t))}, {"max_pelvis_step_m", max_pelvis_step(t)}});
+    track_list.push_back({{"id", id},
+                          {"frames", t.frames.size()},
+                          {"first_frame", t.first()},
+                          {"last_frame", t.last()},
+                          {"bone_cv", number_or_null(bone_cv(t))},
+                          {"max_pelvis_step_m", max_pelvis_step(t)}});
   }
   json files = json::array();
   if (!o_.out_dir.empty()) {
@@ -281,30 +288,38 @@ json MocapRun::summary() {
   }
   json cameras = json::array();
   for (std::size_t c = 0; c < cams_.size(); ++c)
-    cameras.push_back({{"id", rig_.cameras[c].id}, {"video", videos_[c].string()},
+    cameras.push_back({{"id", rig_.cameras[c].id},
+                       {"video", videos_[c].string()},
                        {"feedback_used", cams_[c].node.counters().feedback_used}});
   const double nf = static_cast<double>(stamps_.size());
-  return {{"frames", stamps_.size()},
-          {"cameras", cameras},
-          {"fps", cams_[0].reader.fps()},
-          {"pose_model", o_.pose_model},
-          {"stopped", stop_reason_},
-          {"joint_names", joint_names()},
-          {"tracks", track_list},
-          {"trc_files", files},
-          {"frames_without_result", frames_without_result_},
-          {"reproj_px", {{"median", number_or_null(quantile(reproj_.samples_px, 0.5))},
-                         {"p90", number_or_null(quantile(reproj_.samples_px, 0.9))},
-                         {"samples", reproj_.samples_px.size()},
-                         {"persons_2d", reproj_.persons_2d},
-                         {"persons_2d_associated", reproj_.associated}}},
-          {"bone_cv", number_or_null(longest ? bone_cv(*longest) : std::numeric_limits<double>::quiet_NaN())},
-          {"ms_per_frame", tot_.wall / nf},
-          {"ms_split", {{"cnn", tot_.cnn / nf}, {"sensor_other", tot_.sensor_other / nf}, {"backend", tot_.backend / nf},
-                        {"decode", tot_.decode / nf}, {"outputs", tot_.outputs / nf}, {"pose", tot_.pose / nf}}},
-          {"pose_ms_per_crop", pose_cpu_->crops ? json(tot_.pose / double(pose_cpu_->crops)) : json(nullptr)},
-          {"pose_crops", pose_cpu_->crops},
-          {"pose_cpu_ms_per_crop", pose_cpu_->crops ? json(pose_cpu_->cpu_ms / double(pose_cpu_->crops)) : json(nullptr)}};
+  return {
+      {"frames", stamps_.size()},
+      {"cameras", cameras},
+      {"fps", cams_[0].reader.fps()},
+      {"pose_model", o_.pose_model},
+      {"stopped", stop_reason_},
+      {"joint_names", joint_names()},
+      {"tracks", track_list},
+      {"trc_files", files},
+      {"frames_without_result", frames_without_result_},
+      {"reproj_px",
+       {{"median", number_or_null(quantile(reproj_.samples_px, 0.5))},
+        {"p90", number_or_null(quantile(reproj_.samples_px, 0.9))},
+        {"samples", reproj_.samples_px.size()},
+        {"persons_2d", reproj_.persons_2d},
+        {"persons_2d_associated", reproj_.associated}}},
+      {"bone_cv", number_or_null(longest ? bone_cv(*longest) : std::numeric_limits<double>::quiet_NaN())},
+      {"ms_per_frame", tot_.wall / nf},
+      {"ms_split",
+       {{"cnn", tot_.cnn / nf},
+        {"sensor_other", tot_.sensor_other / nf},
+        {"backend", tot_.backend / nf},
+        {"decode", tot_.decode / nf},
+        {"outputs", tot_.outputs / nf},
+        {"pose", tot_.pose / nf}}},
+      {"pose_ms_per_crop", pose_cpu_->crops ? json(tot_.pose / double(pose_cpu_->crops)) : json(nullptr)},
+      {"pose_crops", pose_cpu_->crops},
+      {"pose_cpu_ms_per_crop", pose_cpu_->crops ? json(pose_cpu_->cpu_ms / double(pose_cpu_->crops)) : json(nullptr)}};
 }
 
 }  // namespace

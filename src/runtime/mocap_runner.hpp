@@ -25,14 +25,14 @@ namespace edgescene::runtime {
 inline constexpr const char* kMocapPoseModel = "thunder";
 
 struct MocapOptions {
-  std::string models_dir;            ///< the converted networks (apps: --models, else third_party/models)
-  sensor::EngineOptions engine;      ///< inference backend and threads (default: ONNX Runtime, 2 threads)
+  std::string models_dir;                    ///< the converted networks (apps: --models, else third_party/models)
+  sensor::EngineOptions engine;              ///< inference backend and threads (default: ONNX Runtime, 2 threads)
   std::string pose_model = kMocapPoseModel;  ///< sensor/pose_model.hpp name
-  long max_frames = 0;               ///< 0: until the shortest video ends
-  std::filesystem::path out_dir;     ///< empty: no files written
-  bool overlays = false;             ///< PNG per view and frame in out_dir/overlays
-  sensor::SensorNodeOptions sensor;  ///< defaults: the live sensor's
-  BackendNodeOptions backend;        ///< defaults: the live backend's
+  long max_frames = 0;                       ///< 0: until the shortest video ends
+  std::filesystem::path out_dir;             ///< empty: no files written
+  bool overlays = false;                     ///< PNG per view and frame in out_dir/overlays
+  sensor::SensorNodeOptions sensor;          ///< defaults: the live sensor's
+  BackendNodeOptions backend;                ///< defaults: the live backend's
   /// Called after each frame set (frames done, frames expected or 0 when unknown).
   std::function<void(long, long)> progress;
   /// Each view as its sensor produced it, and each fused frame set (`--mcap`, `--foxglove-port`).

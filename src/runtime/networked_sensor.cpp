@@ -15,7 +15,9 @@ namespace edgescene::runtime {
 
 namespace {
 using Clock = std::chrono::system_clock;
-Clock::time_point at(std::int64_t ns) { return Clock::time_point(std::chrono::duration_cast<Clock::duration>(std::chrono::nanoseconds(ns))); }
+Clock::time_point at(std::int64_t ns) {
+  return Clock::time_point(std::chrono::duration_cast<Clock::duration>(std::chrono::nanoseconds(ns)));
+}
 double ms_between(std::int64_t a, std::int64_t b) { return static_cast<double>(b - a) * 1e-6; }
 
 /// One camera's output of a frame rendered before the run, encoded once (restampable), with its stamps
@@ -62,7 +64,8 @@ class SimSensorLoop {
     // The run (warm-up, measured part, totals) starts after any precomputation.
     const std::int64_t start = system_clock_ns();
     const std::int64_t warm_end = start + static_cast<std::int64_t>(options_.warmup_s * 1e9);
-    const std::int64_t end = options_.duration_s > 0 ? warm_end + static_cast<std::int64_t>(options_.duration_s * 1e9) : INT64_MAX;
+    const std::int64_t end =
+        options_.duration_s > 0 ? warm_end + static_cast<std::int64_t>(options_.duration_s * 1e9) : INT64_MAX;
     bool warmed = options_.warmup_s <= 0;
     while (!(options_.stop && *options_.stop) && system_clock_ns() < end) {
       std::this_thread::sleep_until(at(frame_due_ns(world_, k)));
@@ -87,8 +90,8 @@ class SimSensorLoop {
   std::vector<NetworkedSensor> sensors_;
   std::vector<net::Subscriber*> feedback_sockets_;
   std::vector<int> ready_sockets_;
-  std::vector<std::vector<CachedOutput>> cache_;  ///< cache_[j][i]: sensor i's output of precomputed frame j
-  std::vector<std::optional<SemanticCloud>> clouds_;            ///< this frame's clouds, sent once its feedback is in
+  std::vector<std::vector<CachedOutput>> cache_;      ///< cache_[j][i]: sensor i's output of precomputed frame j
+  std::vector<std::optional<SemanticCloud>> clouds_;  ///< this frame's clouds, sent once its feedback is in
   std::vector<std::pair<net::Bytes*, Stamp>> prepared_clouds_;  ///< the same for precomputed outputs
   std::future<RenderedFrame> ahead_;
   int ahead_frame_ = -1;
@@ -154,7 +157,8 @@ class SimSensorLoop {
       NetworkedSensor& sensor = sensors_[i];
       if (!cache_.empty()) {
         CachedOutput& cached = cache_[static_cast<std::size_t>(report_.frames) % cache_.size()][i];
-        sensor.publish_prepared_poses(cached.poses, frame_due_ns(world_, k) + cached.pose_offset, cached.feedback_delay);
+        sensor.publish_prepared_poses(cached.poses, frame_due_ns(world_, k) + cached.pose_offset,
+                                      cached.feedback_delay);
         if (!cached.cloud.empty()) prepared_clouds_[i] = {&cached.cloud, frame_due_ns(world_, k) + cached.cloud_offset};
         continue;
       }
@@ -181,7 +185,8 @@ class SimSensorLoop {
     const std::int64_t cloud_after = system_clock_ns() + 10'000'000;
     bool clouds_done = false;
     for (;;) {
-      const bool outstanding = std::any_of(sensors_.begin(), sensors_.end(), [](const NetworkedSensor& s) { return s.awaiting_feedback(); });
+      const bool outstanding =
+          std::any_of(sensors_.begin(), sensors_.end(), [](const NetworkedSensor& s) { return s.awaiting_feedback(); });
       if (!clouds_done && (!outstanding || system_clock_ns() >= cloud_after)) {
         clouds_done = true;
         send_clouds();

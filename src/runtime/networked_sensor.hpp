@@ -18,9 +18,9 @@
 namespace edgescene::runtime {
 
 struct SimSensorRunOptions {
-  std::vector<int> cameras;    ///< rig indices to simulate; empty = all
-  double duration_s = 10;      ///< ≤ 0: until stop
-  double warmup_s = 0;         ///< latencies measured before this are discarded (connection set-up, track birth)
+  std::vector<int> cameras;  ///< rig indices to simulate; empty = all
+  double duration_s = 10;    ///< ≤ 0: until stop
+  double warmup_s = 0;       ///< latencies measured before this are discarded (connection set-up, track birth)
   net::SensorLinkOptions link;
   sensor::SensorNodeOptions sensor;  ///< every simulated sensor's node (defaults: sensor_node_options.hpp)
   /// > 0: render and process this many frames before the run and publish their outputs cyclically (stamps
@@ -36,10 +36,10 @@ struct SimSensorRunOptions {
 struct SimSensorReport {
   using Sensor = NetworkedSensorReport;
   std::vector<Sensor> sensors;
-  double elapsed_s = 0;    ///< measured part (after warm-up)
-  double total_s = 0;      ///< whole run (the byte counters cover it)
-  long late_ticks = 0;     ///< frames skipped because the previous one was not done in time (CPU-bound)
-  long frames = 0;         ///< frames rendered and published (all sensors each)
+  double elapsed_s = 0;              ///< measured part (after warm-up)
+  double total_s = 0;                ///< whole run (the byte counters cover it)
+  long late_ticks = 0;               ///< frames skipped because the previous one was not done in time (CPU-bound)
+  long frames = 0;                   ///< frames rendered and published (all sensors each)
   double sim_ms = 0, sensor_ms = 0;  ///< mean per frame: rendering all cameras; SensorNode::process, given sensors
 };
 

@@ -5,7 +5,8 @@
 namespace edgescene::runtime {
 
 Stamp system_clock_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 NetworkedSensor::NetworkedSensor(net::Context& context, sensor::SensorNode node, const NetworkedSensorOptions& options)
@@ -18,7 +19,8 @@ int NetworkedSensor::take_feedback(int timeout_ms) {
   while (auto feedback = link_->poll_feedback(timeout_ms)) {
     timeout_ms = 0;
     ++taken;
-    if (apply_feedback_) node_.apply(*feedback, system_clock_ns()), ++feedback_applied_;  // the sensor's clock at arrival
+    if (apply_feedback_)
+      node_.apply(*feedback, system_clock_ns()), ++feedback_applied_;  // the sensor's clock at arrival
     if (awaiting_ != 0 && feedback->sensor_stamp == awaiting_) awaiting_ = 0;
   }
   return taken;
@@ -39,12 +41,15 @@ bool NetworkedSensor::publish_poses(PoseView& poses) {
 bool NetworkedSensor::publish_cloud(const SemanticCloud& cloud) { return link_->send(cloud); }
 
 bool NetworkedSensor::publish_prepared_poses(net::Bytes& bytes, Stamp stamp, double feedback_delay) {
-  const bool sent = link_->send_prepared_poses(bytes, stamp, feedback_delay >= 0 ? feedback_delay : link_->last_round_trip());
+  const bool sent =
+      link_->send_prepared_poses(bytes, stamp, feedback_delay >= 0 ? feedback_delay : link_->last_round_trip());
   published(sent, stamp);
   return sent;
 }
 
-bool NetworkedSensor::publish_prepared_cloud(net::Bytes& bytes, Stamp stamp) { return link_->send_prepared_cloud(bytes, stamp); }
+bool NetworkedSensor::publish_prepared_cloud(net::Bytes& bytes, Stamp stamp) {
+  return link_->send_prepared_cloud(bytes, stamp);
+}
 
 sensor::SensorOutput NetworkedSensor::publish_output(sensor::SensorOutput output) {
   publish_poses(output.poses);

@@ -34,7 +34,7 @@ struct NetworkedSensorReport {
   long feedback_applied = 0;                 ///< feedback messages given to the node
   long feedback_used = 0;                    ///< frames that fused feedback (SensorCounters::feedback_used)
   long unanswered = 0;  ///< pose lists whose feedback had not come back when the next one went out (or at the end)
-  double last_round_trip_s = -1;             ///< −1: no feedback matched a sent pose list
+  double last_round_trip_s = -1;  ///< −1: no feedback matched a sent pose list
   std::vector<double> round_trips_ms;
   std::vector<net::LoopSample> loops;  ///< the same loops with stamps and clock readings (stage breakdown)
 };

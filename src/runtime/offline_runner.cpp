@@ -22,8 +22,6 @@ double OfflineRunner::mean_ms() const {
   return ms_.empty() ? 0 : std::accumulate(ms_.begin(), ms_.end(), 0.0) / static_cast<double>(ms_.size());
 }
 
-double OfflineRunner::median_ms() const {
-  return median(ms_);
-}
+double OfflineRunner::median_ms() const { return median(ms_); }
 
 }  // namespace edgescene::runtime

@@ -11,7 +11,9 @@ namespace edgescene::runtime {
 bool set_realtime_scheduling(int priority, std::string* error) {
   const int lo = sched_get_priority_min(SCHED_FIFO), hi = sched_get_priority_max(SCHED_FIFO);
   if (priority < lo || priority > hi) {
-    if (error) *error = "real-time priority " + std::to_string(priority) + " is outside " + std::to_string(lo) + ".." + std::to_string(hi);
+    if (error)
+      *error = "real-time priority " + std::to_string(priority) + " is outside " + std::to_string(lo) + ".." +
+               std::to_string(hi);
     return false;
   }
   sched_param p{};
@@ -20,7 +22,8 @@ bool set_realtime_scheduling(int priority, std::string* error) {
     const int e = errno;
     if (error) {
       *error = std::string("SCHED_FIFO refused: ") + std::strerror(e);
-      if (e == EPERM) *error += " (needs root, CAP_SYS_NICE or an RLIMIT_RTPRIO of at least " + std::to_string(priority) + ")";
+      if (e == EPERM)
+        *error += " (needs root, CAP_SYS_NICE or an RLIMIT_RTPRIO of at least " + std::to_string(priority) + ")";
     }
     return false;
   }

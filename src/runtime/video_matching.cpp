@@ -64,9 +64,11 @@ std::vector<fs::path> list_videos(const std::vector<std::string>& args) {
       std::vector<fs::path> found;
       for (const auto& e : fs::directory_iterator(p))
         if (e.is_regular_file() && io::is_video_file(e.path())) found.push_back(e.path());
-      if (found.empty()) throw std::runtime_error(a + ": no video files (.mp4 .avi .mov .mkv .webm .m4v .mpg) in the folder");
-      std::sort(found.begin(), found.end(),
-                [](const fs::path& x, const fs::path& y) { return natural_less(x.filename().string(), y.filename().string()); });
+      if (found.empty())
+        throw std::runtime_error(a + ": no video files (.mp4 .avi .mov .mkv .webm .m4v .mpg) in the folder");
+      std::sort(found.begin(), found.end(), [](const fs::path& x, const fs::path& y) {
+        return natural_less(x.filename().string(), y.filename().string());
+      });
       out.insert(out.end(), found.begin(), found.end());
     } else if (fs::exists(p, ec)) {
       out.push_back(p);
@@ -103,8 +105,8 @@ VideoMatch match_videos(const Rig& rig, const std::vector<fs::path>& videos) {
       throw std::runtime_error(videos[v].string() + ": the calibration has no camera '" + videos[v].stem().string() +
                                "' (cameras: " + ids + ")");
     if (video_of_camera[c] >= 0)
-      throw std::runtime_error("two videos for camera '" + rig.cameras[c].id + "': " + videos[video_of_camera[c]].string() +
-                               " and " + videos[v].string());
+      throw std::runtime_error("two videos for camera '" + rig.cameras[c].id +
+                               "': " + videos[video_of_camera[c]].string() + " and " + videos[v].string());
     video_of_camera[c] = static_cast<int>(v);
   }
   for (std::size_t c = 0; c < rig.size(); ++c) {

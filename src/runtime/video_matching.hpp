@@ -12,9 +12,9 @@
 namespace edgescene::runtime {
 
 struct VideoMatch {
-  Rig rig;                                     ///< the matched cameras, in calibration order
-  std::vector<std::filesystem::path> videos;   ///< videos[i] is rig.cameras[i]'s
-  std::vector<std::string> warnings;           ///< order fallback, cameras without a video
+  Rig rig;                                    ///< the matched cameras, in calibration order
+  std::vector<std::filesystem::path> videos;  ///< videos[i] is rig.cameras[i]'s
+  std::vector<std::string> warnings;          ///< order fallback, cameras without a video
 };
 
 /// "cam_01" → "cam1": lower case, letters and digits only, leading zeros of each number dropped.

@@ -12,7 +12,6 @@
 
 namespace edgescene::sensor {
 
-
 Detections non_max_suppression(Detections dets, double iou_threshold) {
   std::stable_sort(dets.begin(), dets.end(), [](const Detection& a, const Detection& b) { return a.score > b.score; });
   Detections kept;
@@ -39,7 +38,8 @@ Detections CenterNetDetector::detect(const ImageU8& image) {
   const int S = options_.input_size;
   // Letterbox (aspect kept, centred, zero padding), like the original's detector pre-processing.
   const double scale = double(S) / std::max(image.width, image.height);
-  const int rw = std::max(1, int(std::lround(image.width * scale))), rh = std::max(1, int(std::lround(image.height * scale)));
+  const int rw = std::max(1, int(std::lround(image.width * scale))),
+            rh = std::max(1, int(std::lround(image.height * scale)));
   const int ox = (S - rw) / 2, oy = (S - rh) / 2;
   const cv::Mat src = as_mat(image);
   cv::Mat canvas(S, S, CV_8UC3, cv::Scalar::all(0));
@@ -55,7 +55,10 @@ Detections CenterNetDetector::detect(const ImageU8& image) {
   const std::size_t plane = std::size_t(H) * W;
 
   // 3 × 3 peaks above the threshold (the graph's MaxPool == value test), best max_peaks of them.
-  struct Peak { float score; int c, y, x; };
+  struct Peak {
+    float score;
+    int c, y, x;
+  };
   std::vector<Peak> peaks;
   for (int c = 0; c < C; ++c) {
     const float* p = heat.data.data() + c * plane;
@@ -67,7 +70,10 @@ Detections CenterNetDetector::detect(const ImageU8& image) {
         for (int dy = -1; dy <= 1 && is_max; ++dy)
           for (int dx = -1; dx <= 1; ++dx) {
             const int yy = y + dy, xx = x + dx;
-            if ((dy || dx) && yy >= 0 && yy < H && xx >= 0 && xx < W && p[yy * W + xx] > v) { is_max = false; break; }
+            if ((dy || dx) && yy >= 0 && yy < H && xx >= 0 && xx < W && p[yy * W + xx] > v) {
+              is_max = false;
+              break;
+            }
           }
         if (is_max) peaks.push_back({v, c, y, x});
       }

@@ -11,7 +11,8 @@ namespace edgescene::sensor {
 CompositeSegmenter::CompositeSegmenter(const Eigen::Matrix3d& K, const Eigen::Isometry3d& T, double floor_z,
                                        CompositeSegmenterOptions options)
     : K_(K), T_world_camera_(T), floor_z_(floor_z), options_(options) {
-  if (options_.stride < 1 || options_.normal_step < 1) throw std::invalid_argument("CompositeSegmenter: stride and normal_step must be ≥ 1");
+  if (options_.stride < 1 || options_.normal_step < 1)
+    throw std::invalid_argument("CompositeSegmenter: stride and normal_step must be ≥ 1");
 }
 
 ClassLogits CompositeSegmenter::segment(const SensorFrame& frame, const Detections& detections) {

@@ -12,8 +12,8 @@ enum class DetectionSource { kRgb, kThermal, kKeypoints, kFeedback };
 struct Detection {
   Eigen::Vector4d box = Eigen::Vector4d::Zero();  ///< x0 y0 x1 y1, colour-image pixels
   double score = 0;                               ///< 0..1
-  int cls = -1;                                   ///< semantic class (core/semantic_classes.hpp), person = semantic::kPerson
-  int coco_class = -1;                            ///< detector's own class id when it has one (COCO-80), else −1
+  int cls = -1;         ///< semantic class (core/semantic_classes.hpp), person = semantic::kPerson
+  int coco_class = -1;  ///< detector's own class id when it has one (COCO-80), else −1
   DetectionSource source = DetectionSource::kRgb;
 };
 

@@ -54,7 +54,8 @@ void for_each_feedback_pixel(const FeedbackPerson& p, const JointHeatmaps& g, co
 
 }  // namespace
 
-std::vector<float> render_feedback_heatmaps(const FeedbackPerson& p, const JointHeatmaps& g, const FeedbackFusionOptions& o) {
+std::vector<float> render_feedback_heatmaps(const FeedbackPerson& p, const JointHeatmaps& g,
+                                            const FeedbackFusionOptions& o) {
   std::vector<float> F(std::size_t(kCocoJoints) * g.width * g.height, 0.f);
   for_each_feedback_pixel(p, g, o, [&F](std::size_t i, float v) { F[i] = v; });
   return F;

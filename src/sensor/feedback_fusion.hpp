@@ -14,13 +14,15 @@
 namespace edgescene::sensor {
 
 struct FeedbackFusionOptions {
-  double min_iou = 0.40;                 ///< reject pairs below (docs/reference/original-system.md §3.5 fb_min_iou)
-  double max_delay = 1.0;                ///< s; feedback valid when 0 ≤ stamp − fb stamp < 1.0 (docs/reference/original-system.md §3.5)
-  double sigma0 = 1.5;                   ///< grid cells; added isotropic σ and peak scale (docs/reference/original-system.md §3.5)
-  double sigma_max = 10;                 ///< grid cells; peak = σ0 / min(σ_max, √λ_max) (docs/reference/original-system.md §3.5)
-  double w_add = 0.056256;               ///< /wfb_add (docs/reference/original-system.md §3.5)
-  double w_mul = 0.876241;               ///< /wfb_mul (docs/reference/original-system.md §3.5)
-  double occluded_person_fraction = 0.5; ///< unassigned feedback with n_occ/n_valid above is re-added (docs/reference/original-system.md §3.5)
+  double min_iou = 0.40;  ///< reject pairs below (docs/reference/original-system.md §3.5 fb_min_iou)
+  double max_delay =
+      1.0;  ///< s; feedback valid when 0 ≤ stamp − fb stamp < 1.0 (docs/reference/original-system.md §3.5)
+  double sigma0 = 1.5;    ///< grid cells; added isotropic σ and peak scale (docs/reference/original-system.md §3.5)
+  double sigma_max = 10;  ///< grid cells; peak = σ0 / min(σ_max, √λ_max) (docs/reference/original-system.md §3.5)
+  double w_add = 0.056256;  ///< /wfb_add (docs/reference/original-system.md §3.5)
+  double w_mul = 0.876241;  ///< /wfb_mul (docs/reference/original-system.md §3.5)
+  double occluded_person_fraction =
+      0.5;  ///< unassigned feedback with n_occ/n_valid above is re-added (docs/reference/original-system.md §3.5)
   /// Ours, off by default (the paper decodes the fused heatmap): the fused peak picks the joint's mode,
   /// the network's own heatmap gives its position and covariance (localise_on_own_heatmaps). Measured
   /// in the simulated hall (docs/decisions.md): MPJPE −0.9 to −4.5 mm on three seeds, but more ID switches and a higher

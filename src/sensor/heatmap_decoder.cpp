@@ -46,7 +46,8 @@ Eigen::Vector2d sub_cell_2d(const At& at, int px, int py, int width, int height)
       h(0, 1) = h(1, 0) = 0.25 * (l[2][2] - l[2][0] - l[0][2] + l[0][0]);
       const double det = h(0, 0) * h(1, 1) - h(0, 1) * h(1, 0);
       if (h(0, 0) < 0 && det > 0) {  // negative definite: a real maximum
-        const Eigen::Vector2d step(-(h(1, 1) * g.x() - h(0, 1) * g.y()) / det, -(h(0, 0) * g.y() - h(1, 0) * g.x()) / det);
+        const Eigen::Vector2d step(-(h(1, 1) * g.x() - h(0, 1) * g.y()) / det,
+                                   -(h(0, 0) * g.y() - h(1, 0) * g.x()) / det);
         if (step.cwiseAbs().maxCoeff() <= 1.0) return step;
       }
     }
@@ -58,8 +59,8 @@ Eigen::Vector2d sub_cell_2d(const At& at, int px, int py, int width, int height)
 
 }  // namespace
 
-GridPeak decode_plane(const float* heat, int width, int height, const Eigen::Vector2f& coarse,
-                      const float* offset_y, const float* offset_x, const HeatmapDecoderOptions& options) {
+GridPeak decode_plane(const float* heat, int width, int height, const Eigen::Vector2f& coarse, const float* offset_y,
+                      const float* offset_x, const HeatmapDecoderOptions& options) {
   const bool weighted = std::isfinite(coarse.x()) && std::isfinite(coarse.y());
   int best = 0;
   double best_value = -std::numeric_limits<double>::infinity();
@@ -79,7 +80,9 @@ GridPeak decode_plane(const float* heat, int width, int height, const Eigen::Vec
   if (offset_y && offset_x) {
     out.pos = {px + offset_x[best], py + offset_y[best]};
   } else {
-    auto at = [&](int x, int y) { return double(heat[std::clamp(y, 0, height - 1) * width + std::clamp(x, 0, width - 1)]); };
+    auto at = [&](int x, int y) {
+      return double(heat[std::clamp(y, 0, height - 1) * width + std::clamp(x, 0, width - 1)]);
+    };
     out.pos = Eigen::Vector2d(px, py) + sub_cell_2d(at, px, py, width, height);
   }
 

@@ -8,7 +8,8 @@
 namespace edgescene::sensor {
 
 struct HeatmapDecoderOptions {
-  /// A joint whose peak heat is ≤ this is missing (conf 0). docs/reference/original-system.md §3.4: part threshold 0.30.
+  /// A joint whose peak heat is ≤ this is missing (conf 0). docs/reference/original-system.md §3.4: part threshold
+  /// 0.30.
   double min_confidence = 0.30;
   /// Heat below this is ignored in the covariance moments. docs/reference/original-system.md §3.1: hm_cov_thresh 0.05.
   double cov_threshold = 0.05;
@@ -38,7 +39,7 @@ struct GridPeak {
   double conf = 0;
   Eigen::Matrix2d cov = Eigen::Matrix2d::Identity();  ///< cells²
 };
-GridPeak decode_plane(const float* heat, int width, int height, const Eigen::Vector2f& coarse,
-                      const float* offset_y, const float* offset_x, const HeatmapDecoderOptions& options = {});
+GridPeak decode_plane(const float* heat, int width, int height, const Eigen::Vector2f& coarse, const float* offset_y,
+                      const float* offset_x, const HeatmapDecoderOptions& options = {});
 
 }  // namespace edgescene::sensor

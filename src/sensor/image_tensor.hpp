@@ -16,7 +16,8 @@ namespace edgescene::sensor {
 /// Index of the output called `name` among a model's outputs; a clear error naming the model when absent.
 inline int output_index(const std::vector<std::string>& names, const std::string& name, const std::string& model) {
   const auto it = std::find(names.begin(), names.end(), name);
-  if (it == names.end()) throw std::runtime_error(model + ": no output named '" + name + "' (re-run scripts/fetch_models)");
+  if (it == names.end())
+    throw std::runtime_error(model + ": no output named '" + name + "' (re-run scripts/fetch_models)");
   return int(it - names.begin());
 }
 

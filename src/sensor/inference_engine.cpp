@@ -17,9 +17,12 @@ bool onnxruntime_available() {
 
 const char* backend_name(EngineBackend backend) {
   switch (backend) {
-    case EngineBackend::kOnnxRuntime: return "onnxruntime";
-    case EngineBackend::kOpenCv: return "opencv";
-    default: return "auto";
+    case EngineBackend::kOnnxRuntime:
+      return "onnxruntime";
+    case EngineBackend::kOpenCv:
+      return "opencv";
+    default:
+      return "auto";
   }
 }
 
@@ -39,10 +42,12 @@ std::unique_ptr<InferenceEngine> make_inference_engine(const std::string& model_
   if (fs::file_size(model_path, ec) == 0 || !std::ifstream(model_path, std::ios::binary).good())
     throw std::runtime_error("model file empty or unreadable: " + model_path);
   EngineBackend backend = options.backend;
-  if (backend == EngineBackend::kAuto) backend = onnxruntime_available() ? EngineBackend::kOnnxRuntime : EngineBackend::kOpenCv;
+  if (backend == EngineBackend::kAuto)
+    backend = onnxruntime_available() ? EngineBackend::kOnnxRuntime : EngineBackend::kOpenCv;
   if (backend == EngineBackend::kOnnxRuntime) {
     if (!onnxruntime_available())
-      throw std::runtime_error("ONNX Runtime backend not built in (run scripts/fetch_models and reconfigure); model " + model_path);
+      throw std::runtime_error("ONNX Runtime backend not built in (run scripts/fetch_models and reconfigure); model " +
+                               model_path);
     return detail::make_onnxruntime_engine(model_path, options);
   }
   return detail::make_opencv_engine(model_path, options);

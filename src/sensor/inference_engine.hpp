@@ -36,7 +36,8 @@ class InferenceEngine {
 
 /// Opens a model. Throws std::runtime_error naming the file when it is missing, unreadable or not a
 /// valid model, or when the requested backend is not built in.
-std::unique_ptr<InferenceEngine> make_inference_engine(const std::string& model_path, const EngineOptions& options = {});
+std::unique_ptr<InferenceEngine> make_inference_engine(const std::string& model_path,
+                                                       const EngineOptions& options = {});
 
 /// The file of network `name` in `dir` for a backend: ONNX Runtime (also kAuto when built in) takes
 /// `<name>.ort.onnx` when it exists (ReLU6 as one Clip, which ORT fuses into the convolution: measured

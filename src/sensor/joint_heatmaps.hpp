@@ -30,8 +30,10 @@ struct JointHeatmaps {
   int track_id = -1;                              ///< from associated feedback, if any
 
   JointHeatmaps() { coarse.fill(Eigen::Vector2f::Constant(std::numeric_limits<float>::quiet_NaN())); }
-  bool consistent() const { return heat.size() == std::size_t(kCocoJoints) * width * height &&
-                                   (offsets.empty() || offsets.size() == 2 * heat.size()); }
+  bool consistent() const {
+    return heat.size() == std::size_t(kCocoJoints) * width * height &&
+           (offsets.empty() || offsets.size() == 2 * heat.size());
+  }
   float* joint(int k) { return heat.data() + std::size_t(k) * width * height; }
   const float* joint(int k) const { return heat.data() + std::size_t(k) * width * height; }
 };

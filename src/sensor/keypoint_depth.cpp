@@ -32,7 +32,8 @@ double window_depth(const DepthImage& depth, double u, double v, double quantile
 
 namespace {
 
-// Reference torso depth (docs/reference/original-system.md §3.7): left/right sides first, then top/bottom, else the mean.
+// Reference torso depth (docs/reference/original-system.md §3.7): left/right sides first, then top/bottom, else the
+// mean.
 double torso_reference(const Person2D& p, const KeypointDepthOptions& o) {
   auto d = [&](int j) { return p.keypoints[j].depth > 0 ? p.keypoints[j].depth : 0.0; };
   auto mean2 = [](double a, double b) { return a > 0 && b > 0 ? 0.5 * (a + b) : (a > 0 ? a : b); };

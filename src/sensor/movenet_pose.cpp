@@ -13,7 +13,6 @@
 
 namespace edgescene::sensor {
 
-
 Eigen::Vector4d square_crop(const Eigen::Vector4d& box, double factor) {
   const double cx = 0.5 * (box[0] + box[2]), cy = 0.5 * (box[1] + box[3]);
   const double half = 0.5 * factor * std::max({box[2] - box[0], box[3] - box[1], 1.0});
@@ -22,7 +21,8 @@ Eigen::Vector4d square_crop(const Eigen::Vector4d& box, double factor) {
 
 MoveNetPose::MoveNetPose(MoveNetOptions options) : options_(std::move(options)) {
   EngineBackend backend = options_.engine.backend;
-  if (backend == EngineBackend::kAuto) backend = onnxruntime_available() ? EngineBackend::kOnnxRuntime : EngineBackend::kOpenCv;
+  if (backend == EngineBackend::kAuto)
+    backend = onnxruntime_available() ? EngineBackend::kOnnxRuntime : EngineBackend::kOpenCv;
   const int threads = std::max(1, options_.engine.threads);
   if (options_.split_batch && backend == EngineBackend::kOnnxRuntime && threads > 1) {
     EngineOptions one = options_.engine;
@@ -41,19 +41,23 @@ MoveNetPose::MoveNetPose(MoveNetOptions options) : options_(std::move(options)) 
 MoveNetPose::~MoveNetPose() = default;
 
 std::vector<JointHeatmaps> MoveNetPose::estimate(const ImageU8& rgb, const std::vector<Eigen::Vector4d>& boxes) {
-  if (rgb.empty() || !rgb.consistent() || rgb.channels != 3) throw std::invalid_argument("MoveNetPose: empty or malformed RGB image");
+  if (rgb.empty() || !rgb.consistent() || rgb.channels != 3)
+    throw std::invalid_argument("MoveNetPose: empty or malformed RGB image");
   std::vector<JointHeatmaps> out;
   const std::size_t step = std::size_t(std::max(1, options_.max_batch));
   for (std::size_t i = 0; i < boxes.size(); i += step) {
-    const std::vector<Eigen::Vector4d> part(boxes.begin() + long(i), boxes.begin() + long(std::min(boxes.size(), i + step)));
+    const std::vector<Eigen::Vector4d> part(boxes.begin() + long(i),
+                                            boxes.begin() + long(std::min(boxes.size(), i + step)));
     auto maps = run_batch(rgb, part);
     std::move(maps.begin(), maps.end(), std::back_inserter(out));
   }
   return out;
 }
 
-std::vector<JointHeatmaps> MoveNetPose::estimate_one_by_one(const ImageU8& rgb, const std::vector<Eigen::Vector4d>& boxes) {
-  if (rgb.empty() || !rgb.consistent() || rgb.channels != 3) throw std::invalid_argument("MoveNetPose: empty or malformed RGB image");
+std::vector<JointHeatmaps> MoveNetPose::estimate_one_by_one(const ImageU8& rgb,
+                                                            const std::vector<Eigen::Vector4d>& boxes) {
+  if (rgb.empty() || !rgb.consistent() || rgb.channels != 3)
+    throw std::invalid_argument("MoveNetPose: empty or malformed RGB image");
   std::vector<JointHeatmaps> out;
   for (const auto& b : boxes) out.push_back(std::move(run_batch(rgb, {b}).front()));
   return out;
@@ -67,7 +71,8 @@ std::vector<JointHeatmaps> MoveNetPose::run_batch(const ImageU8& rgb, const std:
   // the start is small against a crop's ≈ 5 ms). Each crop's result is its session's.
   std::vector<std::vector<Eigen::Vector4d>> part(groups);
   for (std::size_t g = 0; g < groups; ++g)
-    part[g].assign(boxes.begin() + long(boxes.size() * g / groups), boxes.begin() + long(boxes.size() * (g + 1) / groups));
+    part[g].assign(boxes.begin() + long(boxes.size() * g / groups),
+                   boxes.begin() + long(boxes.size() * (g + 1) / groups));
   std::vector<std::vector<JointHeatmaps>> maps(groups);
   std::vector<std::exception_ptr> errors(groups);
   std::vector<std::thread> pool;
@@ -118,8 +123,9 @@ std::vector<JointHeatmaps> MoveNetPose::run_on(InferenceEngine& engine, const Im
     throw std::runtime_error("MoveNetPose: unexpected output shapes from " + options_.model);
   const int H = int(heat.shape[2]), W = int(heat.shape[3]);
   if (4 * H != S || 4 * W != S)  // MoveNet's stride is 4: another model's file with this input size
-    throw std::runtime_error("MoveNetPose: " + options_.model + " gives a " + std::to_string(W) + "x" + std::to_string(H) +
-                             " grid, not " + std::to_string(S / 4) + " for input size " + std::to_string(S));
+    throw std::runtime_error("MoveNetPose: " + options_.model + " gives a " + std::to_string(W) + "x" +
+                             std::to_string(H) + " grid, not " + std::to_string(S / 4) + " for input size " +
+                             std::to_string(S));
   const std::size_t plane = std::size_t(H) * W;
 
   std::vector<JointHeatmaps> result(boxes.size());
@@ -127,8 +133,10 @@ std::vector<JointHeatmaps> MoveNetPose::run_on(InferenceEngine& engine, const Im
     JointHeatmaps& hm = result[b];
     hm.width = W;
     hm.height = H;
-    hm.heat.assign(heat.data.begin() + long(b * kCocoJoints * plane), heat.data.begin() + long((b + 1) * kCocoJoints * plane));
-    hm.offsets.assign(off.data.begin() + long(b * 2 * kCocoJoints * plane), off.data.begin() + long((b + 1) * 2 * kCocoJoints * plane));
+    hm.heat.assign(heat.data.begin() + long(b * kCocoJoints * plane),
+                   heat.data.begin() + long((b + 1) * kCocoJoints * plane));
+    hm.offsets.assign(off.data.begin() + long(b * 2 * kCocoJoints * plane),
+                      off.data.begin() + long((b + 1) * 2 * kCocoJoints * plane));
     // Person centre: argmax of centre heat / (distance to the grid centre + 1.8); the joints' coarse
     // locations are the centre plus the regression head (dy, dx per joint) read there.
     const float* c = centre.data.data() + b * plane;
@@ -137,11 +145,15 @@ std::vector<JointHeatmaps> MoveNetPose::run_on(InferenceEngine& engine, const Im
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x) {
         const double v = c[y * W + x] / (std::hypot(x - 0.5 * W, y - 0.5 * H) + options_.centre_distance_bias);
-        if (v > best_v) { best_v = v; best = y * W + x; }
+        if (v > best_v) {
+          best_v = v;
+          best = y * W + x;
+        }
       }
     const float* r = reg.data.data() + b * 2 * kCocoJoints * plane;
     for (int k = 0; k < kCocoJoints; ++k)
-      hm.coarse[k] = Eigen::Vector2f(float(best % W) + r[(2 * k + 1) * plane + best], float(best / W) + r[(2 * k) * plane + best]);
+      hm.coarse[k] =
+          Eigen::Vector2f(float(best % W) + r[(2 * k + 1) * plane + best], float(best / W) + r[(2 * k) * plane + best]);
     // Cell (gx, gy) ↦ crop px (gx, gy) · S / W (MoveNet: position = (cell + offset) / G) ↦ image px.
     const Eigen::Vector4d& sq = squares[b];
     hm.grid_to_image << (sq[2] - sq[0]) / W, 0, sq[0], 0, (sq[3] - sq[1]) / H, sq[1];

@@ -1,8 +1,8 @@
 #pragma once
-// MoveNet SinglePose (Lightning 192 × 192 or Thunder 256 × 256, sensor/pose_model.hpp) as the top-down pose network: each
-// person box enlarged 1.25 and fixed to the square input, one affine warp per crop, ALL crops in one
-// batched run, the raw heads handed over as JointHeatmaps (heat, offsets, coarse joint locations from
-// the centre + regression heads, grid_to_image). Decoding is decode_heatmaps().
+// MoveNet SinglePose (Lightning 192 × 192 or Thunder 256 × 256, sensor/pose_model.hpp) as the top-down pose network:
+// each person box enlarged 1.25 and fixed to the square input, one affine warp per crop, ALL crops in one batched run,
+// the raw heads handed over as JointHeatmaps (heat, offsets, coarse joint locations from the centre + regression heads,
+// grid_to_image). Decoding is decode_heatmaps().
 #include <memory>
 #include <string>
 
@@ -14,9 +14,10 @@ namespace edgescene::sensor {
 struct MoveNetOptions {
   std::string model = "third_party/models/movenet-lightning.onnx";  ///< scripts/fetch_models
   EngineOptions engine{};
-  int input_size = 192;        ///< Lightning's square input (Thunder: 256); the output grid is input / 4
-  double crop_factor = 1.25;   ///< docs/reference/original-system.md §3.3: box enlarged by 1.25 (prev_crop_factor, calc_crop_info)
-  int max_batch = 16;          ///< crops per network run (the original's largest engine: 15)
+  int input_size = 192;  ///< Lightning's square input (Thunder: 256); the output grid is input / 4
+  double crop_factor =
+      1.25;  ///< docs/reference/original-system.md §3.3: box enlarged by 1.25 (prev_crop_factor, calc_crop_info)
+  int max_batch = 16;  ///< crops per network run (the original's largest engine: 15)
   /// How one call's crops use the engine's `threads` cores. true (default, ONNX Runtime only): `threads`
   /// sessions of one thread each, the crops split between them and run side by side (one crop: one
   /// session). false: one session whose layers use all `threads` (intra-op parallelism). MoveNet's
@@ -42,7 +43,8 @@ class MoveNetPose final : public PoseEstimator {
 
  private:
   std::vector<JointHeatmaps> run_batch(const ImageU8& rgb, const std::vector<Eigen::Vector4d>& boxes);
-  std::vector<JointHeatmaps> run_on(InferenceEngine& engine, const ImageU8& rgb, const std::vector<Eigen::Vector4d>& boxes);
+  std::vector<JointHeatmaps> run_on(InferenceEngine& engine, const ImageU8& rgb,
+                                    const std::vector<Eigen::Vector4d>& boxes);
   MoveNetOptions options_;
   std::vector<std::unique_ptr<InferenceEngine>> engines_;  ///< one, or one per core (split_batch)
   int heat_ = 0, centre_ = 1, regress_ = 2, offsets_ = 3;

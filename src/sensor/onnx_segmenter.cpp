@@ -42,7 +42,8 @@ ClassLogits OnnxSegmenter::segment(const SensorFrame& frame, const Detections&) 
   }
   const std::vector<Tensor> out = engine_->run(in);
   if (options_.output_index < 0 || options_.output_index >= static_cast<int>(out.size()))
-    throw std::runtime_error("OnnxSegmenter: " + options_.model + " has no output " + std::to_string(options_.output_index));
+    throw std::runtime_error("OnnxSegmenter: " + options_.model + " has no output " +
+                             std::to_string(options_.output_index));
   const Tensor& t = out[std::size_t(options_.output_index)];
   if (t.shape.size() != 4 || t.shape[0] != 1)
     throw std::runtime_error("OnnxSegmenter: " + options_.model + ": logits must be 1 × C × H × W (or 1 × H × W × C)");
@@ -52,7 +53,8 @@ ClassLogits OnnxSegmenter::segment(const SensorFrame& frame, const Detections&) 
   L.width = static_cast<int>(options_.output_nchw ? t.shape[3] : t.shape[2]);
   L.image_width = rgb.width;
   L.image_height = rgb.height;
-  if (L.num_classes <= 0 || L.width <= 0 || L.height <= 0 || t.size() != std::size_t(L.num_classes) * L.width * L.height)
+  if (L.num_classes <= 0 || L.width <= 0 || L.height <= 0 ||
+      t.size() != std::size_t(L.num_classes) * L.width * L.height)
     throw std::runtime_error("OnnxSegmenter: " + options_.model + ": inconsistent logits tensor");
   if (options_.output_nchw) {
     L.data = t.data;

@@ -12,14 +12,16 @@
 namespace edgescene::sensor {
 
 struct OnnxSegmenterOptions {
-  std::string model;                        ///< the .onnx file (required)
+  std::string model;  ///< the .onnx file (required)
   EngineOptions engine{};
-  int input_width = 513, input_height = 513;  ///< network input; the frame is resized to it (DeepLab: 513², docs/reference/original-system.md §3.8)
-  bool input_nchw = true;                   ///< input layout N C H W (PyTorch / most exports); false: N H W C (TF)
-  bool output_nchw = true;                  ///< logits layout N C H W; false: N H W C
-  int output_index = 0;                     ///< which output holds the logits
-  std::array<float, 3> mean{0, 0, 0};       ///< input = (rgb − mean) · scale per channel, rgb in 0..255
-  std::array<float, 3> scale{1, 1, 1};      ///< e.g. ImageNet: mean 123.7 116.3 103.5, scale 1/58.4 1/57.1 1/57.4
+  int input_width = 513,
+      input_height =
+          513;  ///< network input; the frame is resized to it (DeepLab: 513², docs/reference/original-system.md §3.8)
+  bool input_nchw = true;               ///< input layout N C H W (PyTorch / most exports); false: N H W C (TF)
+  bool output_nchw = true;              ///< logits layout N C H W; false: N H W C
+  int output_index = 0;                 ///< which output holds the logits
+  std::array<float, 3> mean{0, 0, 0};   ///< input = (rgb − mean) · scale per channel, rgb in 0..255
+  std::array<float, 3> scale{1, 1, 1};  ///< e.g. ImageNet: mean 123.7 116.3 103.5, scale 1/58.4 1/57.1 1/57.4
 };
 
 class OnnxSegmenter final : public Segmenter {

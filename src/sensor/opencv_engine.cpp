@@ -72,7 +72,8 @@ std::vector<std::string> onnx_output_names(const std::string& path) {
 
 class OpenCvEngine final : public InferenceEngine {
  public:
-  OpenCvEngine(const std::string& path, const EngineOptions& options) : path_(path), threads_(std::max(1, options.threads)) {
+  OpenCvEngine(const std::string& path, const EngineOptions& options)
+      : path_(path), threads_(std::max(1, options.threads)) {
     try {
       net_ = cv::dnn::readNetFromONNX(path);
     } catch (const cv::Exception& e) {

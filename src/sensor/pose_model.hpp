@@ -10,10 +10,10 @@
 namespace edgescene::sensor {
 
 struct PoseModelInfo {
-  std::string name;        ///< the `--pose-model` value
-  std::string file;        ///< network file stem in the models directory (model_file picks the variant)
-  int input_size = 0;      ///< square input, px
-  std::string source;      ///< npm package that ships the TF.js graph
+  std::string name;    ///< the `--pose-model` value
+  std::string file;    ///< network file stem in the models directory (model_file picks the variant)
+  int input_size = 0;  ///< square input, px
+  std::string source;  ///< npm package that ships the TF.js graph
 };
 
 /// Every selectable pose model, the live sensors' default first.

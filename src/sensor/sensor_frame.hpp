@@ -15,9 +15,9 @@ namespace edgescene::sensor {
 struct SensorFrame {
   std::string camera_id;
   Stamp stamp = 0;
-  ImageU8 rgb;        ///< 3 channels, RGB order
-  DepthImage depth;   ///< aligned to rgb (same size), metres; empty for RGB-only sensors
-  ImageU8 thermal;    ///< 1 channel, 8-bit; empty when the sensor has none
+  ImageU8 rgb;       ///< 3 channels, RGB order
+  DepthImage depth;  ///< aligned to rgb (same size), metres; empty for RGB-only sensors
+  ImageU8 thermal;   ///< 1 channel, 8-bit; empty when the sensor has none
 };
 
 /// One frame at the heatmap stage: what the CNNs produced, handed to the sensor's own decoding,

@@ -37,8 +37,8 @@ struct SensorNode::Impl {
   Impl(Camera c, const SensorNodeOptions& o, SensorModels m)
       : camera(std::move(c)), options(o), models(std::move(m)), thermal_detector(o.thermal_detector) {
     if (!models.segmenter && options.default_segmenter && options.ground_from_extrinsics)
-      models.segmenter = std::make_unique<CompositeSegmenter>(camera.K(), camera.T_world_camera(), options.floor_z,
-                                                              options.composite);
+      models.segmenter =
+          std::make_unique<CompositeSegmenter>(camera.K(), camera.T_world_camera(), options.floor_z, options.composite);
   }
 
   bool cloud_due(Stamp stamp) const {
@@ -92,8 +92,10 @@ struct SensorNode::Impl {
     // Semantic cloud when the segmentation came with this frame.
     if (!f.segmentation.empty() && ds > 0) {
       t0 = clock_type::now();
-      if (!f.segmentation.consistent()) ++counters.bad_logits;
-      else build_cloud(f, ds, out);
+      if (!f.segmentation.consistent())
+        ++counters.bad_logits;
+      else
+        build_cloud(f, ds, out);
       out.timings.cloud_ms = ms_since(t0);
     }
     return out;
@@ -110,8 +112,10 @@ struct SensorNode::Impl {
     FusedHeatmaps r;
     r.hms.reserve(f.persons.size());
     for (const auto& h : f.persons) {
-      if (h.consistent() && h.width > 0 && h.height > 0) r.hms.push_back(h);
-      else ++counters.bad_heatmaps;
+      if (h.consistent() && h.width > 0 && h.height > 0)
+        r.hms.push_back(h);
+      else
+        ++counters.bad_heatmaps;
     }
     r.feedback = usable_feedback(f.stamp);
     r.assign.assign(r.hms.size(), -1);
@@ -152,8 +156,10 @@ struct SensorNode::Impl {
     std::vector<Person2D> kept;
     for (int i : human_nms(persons, options.tracking)) {
       Person2D& p = persons[i];
-      const bool any_occ = std::any_of(p.keypoints.begin(), p.keypoints.end(), [](const Keypoint2D& k) { return k.occluded; });
-      const bool confident = p.num_valid() >= options.tracking.min_valid_joints && p.score > options.tracking.min_person_score;
+      const bool any_occ =
+          std::any_of(p.keypoints.begin(), p.keypoints.end(), [](const Keypoint2D& k) { return k.occluded; });
+      const bool confident =
+          p.num_valid() >= options.tracking.min_valid_joints && p.score > options.tracking.min_person_score;
       if (p.num_valid() > 0 && (confident || any_occ)) kept.push_back(std::move(p));
     }
     return kept;
@@ -247,7 +253,8 @@ struct SensorNode::Impl {
     std::vector<Eigen::Vector4d> boxes;
     for (const Detection& d : persons) boxes.push_back(d.box);
     if (!boxes.empty()) hf.persons = models.pose->estimate(f.rgb, boxes);
-    for (std::size_t i = 0; i < hf.persons.size() && i < persons.size(); ++i) hf.persons[i].box_score = persons[i].score;
+    for (std::size_t i = 0; i < hf.persons.size() && i < persons.size(); ++i)
+      hf.persons[i].box_score = persons[i].score;
     tm.pose_ms = ms_since(t0);
     if (models.segmenter && ds > 0 && cloud_due(f.stamp)) {
       t0 = clock_type::now();
@@ -276,7 +283,8 @@ struct SensorNode::Impl {
       const auto p = project_thermal_box(t, f.depth, camera.K(), *options.thermal, options.thermal_projection);
       if (!p) continue;
       bool overlaps = false;
-      for (std::size_t i = 0; i < rgb_count; ++i) overlaps = overlaps || iou(persons[i].box, p->box) >= options.thermal_max_iou;
+      for (std::size_t i = 0; i < rgb_count; ++i)
+        overlaps = overlaps || iou(persons[i].box, p->box) >= options.thermal_max_iou;
       if (!overlaps) persons.push_back(*p);
     }
   }
@@ -299,7 +307,8 @@ void SensorNode::apply(const Feedback& feedback, Stamp received) {
 void SensorNode::set_T_world_camera(const Eigen::Isometry3d& T) {
   impl_->camera.set_T_world_camera(T);
   // A composite segmenter (the default one, or one passed in) labels floor and walls from the pose.
-  if (auto* composite = dynamic_cast<CompositeSegmenter*>(impl_->models.segmenter.get())) composite->set_T_world_camera(T);
+  if (auto* composite = dynamic_cast<CompositeSegmenter*>(impl_->models.segmenter.get()))
+    composite->set_T_world_camera(T);
 }
 
 const Camera& SensorNode::camera() const { return impl_->camera; }

@@ -26,18 +26,18 @@ struct SensorTimings {
 /// Inputs skipped or degraded, counted since construction (bad input never throws inside a frame).
 struct SensorCounters {
   long frames = 0;
-  long bad_heatmaps = 0;       ///< inconsistent JointHeatmaps skipped
-  long bad_depth = 0;          ///< depth of the wrong size or malformed: ignored for that frame
-  long invalid_depth_px = 0;   ///< non-finite / zero / out-of-range depth pixels skipped by the cloud
-  long bad_logits = 0;         ///< malformed segmentation: no cloud that frame
-  long feedback_used = 0;      ///< frames that fused feedback
-  long feedback_stale = 0;     ///< frames whose stored feedback was outside the delay window
-  long readded = 0;            ///< fully occluded persons re-added from feedback
+  long bad_heatmaps = 0;      ///< inconsistent JointHeatmaps skipped
+  long bad_depth = 0;         ///< depth of the wrong size or malformed: ignored for that frame
+  long invalid_depth_px = 0;  ///< non-finite / zero / out-of-range depth pixels skipped by the cloud
+  long bad_logits = 0;        ///< malformed segmentation: no cloud that frame
+  long feedback_used = 0;     ///< frames that fused feedback
+  long feedback_stale = 0;    ///< frames whose stored feedback was outside the delay window
+  long readded = 0;           ///< fully occluded persons re-added from feedback
 };
 
 struct SensorOutput {
-  PoseView poses;                     ///< every frame (Pose25DList)
-  std::optional<SemanticCloud> cloud; ///< when one was due (sensor frame, metres)
+  PoseView poses;                      ///< every frame (Pose25DList)
+  std::optional<SemanticCloud> cloud;  ///< when one was due (sensor frame, metres)
   SensorTimings timings;
 };
 

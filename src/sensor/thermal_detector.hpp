@@ -1,7 +1,8 @@
 #pragma once
 // Persons in an 8-bit thermal image (paper §3.1: the optional FLIR Lepton): people are warm blobs.
 // Threshold, connected components (OpenCV), size filter; boxes in thermal pixels, and their projection
-// into the colour image through the colour-aligned depth (docs/reference/original-system.md §3.8: box-centre median depth).
+// into the colour image through the colour-aligned depth (docs/reference/original-system.md §3.8: box-centre median
+// depth).
 #include <Eigen/Geometry>
 #include <optional>
 
@@ -12,10 +13,11 @@
 namespace edgescene::sensor {
 
 struct ThermalDetectorOptions {
-  int threshold = 128;           ///< 8-bit level; 0–60 °C mapped linearly (docs/reference/original-system.md §3.8) → 128 ≈ 30 °C, skin/clothes
-  int min_area = 20;             ///< px of a 160×120 Lepton image; smaller blobs are noise (chosen)
-  double max_area_fraction = 0.5;///< blobs above half the image are a warm background, not a person (chosen)
-  double min_aspect = 0.3;       ///< height / width below this is not an upright or sitting person (chosen)
+  int threshold = 128;  ///< 8-bit level; 0–60 °C mapped linearly (docs/reference/original-system.md §3.8) → 128 ≈ 30
+                        ///< °C, skin/clothes
+  int min_area = 20;               ///< px of a 160×120 Lepton image; smaller blobs are noise (chosen)
+  double max_area_fraction = 0.5;  ///< blobs above half the image are a warm background, not a person (chosen)
+  double min_aspect = 0.3;         ///< height / width below this is not an upright or sitting person (chosen)
 };
 
 /// Blob detector on 1-channel 8-bit thermal images. Boxes are in thermal pixels (x0 y0 x1 y1, the
@@ -31,8 +33,9 @@ class ThermalDetector : public PersonDetector {
 
 /// The thermal camera relative to the colour camera.
 struct ThermalCamera {
-  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();                  ///< thermal pinhole
-  Eigen::Isometry3d T_colour_thermal = Eigen::Isometry3d::Identity(); ///< thermal → colour frame (original: t = (−0.01155, 0.02348, 0))
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();  ///< thermal pinhole
+  Eigen::Isometry3d T_colour_thermal =
+      Eigen::Isometry3d::Identity();  ///< thermal → colour frame (original: t = (−0.01155, 0.02348, 0))
 };
 
 struct ThermalProjectionOptions {

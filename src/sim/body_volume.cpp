@@ -12,10 +12,10 @@ BodyVolume body_volume(const Person3D& p, double s) {
   const Eigen::Vector3d head = 0.5 * (J(kLEar) + J(kREar));
   const Eigen::Vector3d neck = 0.5 * (J(kLShoulder) + J(kRShoulder));
   const Eigen::Vector3d pelvis = 0.5 * (J(kLHip) + J(kRHip));
-  cap(head, head + (head - neck).normalized() * 0.04 * s, 0.10);       // head
+  cap(head, head + (head - neck).normalized() * 0.04 * s, 0.10);              // head
   cap(pelvis + (neck - pelvis) * 0.15, neck - (neck - pelvis) * 0.12, 0.14);  // torso
-  cap(J(kLShoulder), J(kRShoulder), 0.06);                            // shoulder girdle
-  cap(J(kLHip), J(kRHip), 0.09);                                      // hips
+  cap(J(kLShoulder), J(kRShoulder), 0.06);                                    // shoulder girdle
+  cap(J(kLHip), J(kRHip), 0.09);                                              // hips
   cap(J(kLShoulder), J(kLElbow), 0.05);
   cap(J(kRShoulder), J(kRElbow), 0.05);
   cap(J(kLElbow), J(kLWrist), 0.04);
@@ -28,7 +28,8 @@ BodyVolume body_volume(const Person3D& p, double s) {
   Eigen::Vector3d lo = v.parts[0].a, hi = lo;
   for (const auto& c : v.parts)
     for (const auto& e : {c.a, c.b})
-      lo = lo.cwiseMin(e - Eigen::Vector3d::Constant(c.radius)), hi = hi.cwiseMax(e + Eigen::Vector3d::Constant(c.radius));
+      lo = lo.cwiseMin(e - Eigen::Vector3d::Constant(c.radius)),
+      hi = hi.cwiseMax(e + Eigen::Vector3d::Constant(c.radius));
   v.center = 0.5 * (lo + hi);
   v.radius = 0.5 * (hi - lo).norm();
   return v;

@@ -129,7 +129,9 @@ void apply_depth_noise(const DepthImage& clean, const std::vector<float>& noise,
 
 namespace {
 std::uint8_t thermal_level(int cls, const ThermalOptions& o) {
-  const double celsius = cls == semantic::kPerson ? o.body_celsius : cls == semantic::kComputer ? o.screen_celsius : o.ambient_celsius;
+  const double celsius = cls == semantic::kPerson     ? o.body_celsius
+                         : cls == semantic::kComputer ? o.screen_celsius
+                                                      : o.ambient_celsius;
   return static_cast<std::uint8_t>(std::clamp(celsius / o.range_celsius * 255.0, 0.0, 255.0));
 }
 }  // namespace
@@ -151,7 +153,7 @@ ImageU8 render_thermal(const SceneRaycaster& scene, const Camera& cam, const The
     for (int u = 0; u < img.width; ++u) {
       const Eigen::Vector2d xn = cam.normalize(Eigen::Vector2d(u, v));
       const RayHit h = scene.cast(c, (R * Eigen::Vector3d(xn.x(), xn.y(), 1)).normalized());
-      const double t = h.cls == semantic::kPerson ? o.body_celsius
+      const double t = h.cls == semantic::kPerson     ? o.body_celsius
                        : h.cls == semantic::kComputer ? o.screen_celsius
                                                       : o.ambient_celsius;
       img.at(u, v) = level(t);

@@ -15,19 +15,19 @@ namespace edgescene::sim {
 struct DepthNoiseOptions {
   // RealSense depth RMS error model (Intel, "Tuning depth cameras for best performance"):
   // σ_z = z² · subpixel / (f_px · baseline).
-  double subpixel = 0.08;      ///< px; typical D4xx sub-pixel disparity RMS
-  double baseline = 0.095;     ///< m; D455 stereo baseline
-  double focal_px = 424;       ///< px; D455 depth at 848×480
-  double min_depth = 0.4;      ///< m; D455 minimum range at 848×480 (datasheet ≈ 0.4 m)
-  double max_depth = 12.0;     ///< m; beyond, no depth (docs/reference/original-system.md §3.9 keeps ≤ 12 m)
+  double subpixel = 0.08;   ///< px; typical D4xx sub-pixel disparity RMS
+  double baseline = 0.095;  ///< m; D455 stereo baseline
+  double focal_px = 424;    ///< px; D455 depth at 848×480
+  double min_depth = 0.4;   ///< m; D455 minimum range at 848×480 (datasheet ≈ 0.4 m)
+  double max_depth = 12.0;  ///< m; beyond, no depth (docs/reference/original-system.md §3.9 keeps ≤ 12 m)
   double sigma(double z) const { return z * z * subpixel / (focal_px * baseline); }
 };
 
 struct ThermalOptions {
-  double body_celsius = 31;        ///< clothed body surface (skin ≈ 34 °C, clothes a few degrees less)
-  double ambient_celsius = 21;     ///< indoor surfaces
-  double screen_celsius = 30;      ///< powered screens are warm
-  double range_celsius = 60;       ///< docs/reference/original-system.md §3.8: Lepton 16-bit mapped linearly over 0–60 °C
+  double body_celsius = 31;     ///< clothed body surface (skin ≈ 34 °C, clothes a few degrees less)
+  double ambient_celsius = 21;  ///< indoor surfaces
+  double screen_celsius = 30;   ///< powered screens are warm
+  double range_celsius = 60;  ///< docs/reference/original-system.md §3.8: Lepton 16-bit mapped linearly over 0–60 °C
 };
 
 /// Unit ray directions (world frame) of every pixel centre, and depth per unit of ray length.

@@ -105,7 +105,8 @@ std::vector<double> nearest_other_person(const std::vector<eval::IdPose>& truth)
   for (std::size_t g = 0; g < truth.size(); ++g)
     for (std::size_t h = 0; h < truth.size(); ++h)
       if (g != h)
-        nearest[g] = std::min(nearest[g], (truth[g].joints.col(kMidHip).head<2>() - truth[h].joints.col(kMidHip).head<2>()).norm());
+        nearest[g] = std::min(nearest[g],
+                              (truth[g].joints.col(kMidHip).head<2>() - truth[h].joints.col(kMidHip).head<2>()).norm());
   return nearest;
 }
 
@@ -205,7 +206,8 @@ class ClosedLoopRun {
       views[c] = output.poses;
       if (auto fused = row.backend->push(output.poses)) {
         handle_result(row, *fused, k);
-        row.sum.pose_ms += row.backend->refresh_occlusion();  // 0 unless pose.deferred_occlusion (the live backend's place)
+        row.sum.pose_ms +=
+            row.backend->refresh_occlusion();  // 0 unless pose.deferred_occlusion (the live backend's place)
       }
       if (output.cloud) {
         row.sum.map_ms += row.backend->push(*output.cloud).ms;
@@ -255,7 +257,8 @@ class ClosedLoopRun {
     // Ground truth at the fused stamp; MPJPE over matched persons, ID switches.
     const double t = to_seconds(fused.stamp - start_stamp_);
     eval::IdFrame id_frame;
-    for (int i = 0; i < network_.people().size(); ++i) id_frame.gt.push_back(eval::id_pose(network_.people().pose(i, t)));
+    for (int i = 0; i < network_.people().size(); ++i)
+      id_frame.gt.push_back(eval::id_pose(network_.people().pose(i, t)));
     for (const Person3D& p : fused.fused.persons) id_frame.pred.push_back(eval::id_pose(p));
     const std::vector<double> nearest = nearest_other_person(id_frame.gt);
     FrameTrace trace = start_trace(row, fused, id_frame, nearest, j, t);
@@ -321,7 +324,8 @@ class ClosedLoopRun {
       person_trace.fused_id = person.id;
       person_trace.mean_err_m = cost(static_cast<Eigen::Index>(g), assignment[g]);
       person_trace.views = person.views;
-      if (person.joints[kMidHip].valid()) person_trace.mid_hip_error = person.joints[kMidHip].pos - person_trace.mid_hip;
+      if (person.joints[kMidHip].valid())
+        person_trace.mid_hip_error = person.joints[kMidHip].pos - person_trace.mid_hip;
       add_joint_errors(row, person, id_frame.gt[g], seated, trace, person_trace);
     }
   }
@@ -341,10 +345,14 @@ class ClosedLoopRun {
       row.class_sum[jc] += e;
       ++row.class_n[jc];
       row.joint_errors.push_back(static_cast<float>(e));
-      if (seated) row.seated_sum += e, ++row.seated_n;
-      else row.other_sum += e, ++row.other_n;
-      if (person.joints[k].carried) ++row.carried_n;
-      else row.measured_sum += e, ++row.measured_n;
+      if (seated)
+        row.seated_sum += e, ++row.seated_n;
+      else
+        row.other_sum += e, ++row.other_n;
+      if (person.joints[k].carried)
+        ++row.carried_n;
+      else
+        row.measured_sum += e, ++row.measured_n;
     }
   }
 
@@ -373,14 +381,16 @@ class ClosedLoopRun {
       r.feedback_used += node.counters().feedback_used;
     }
     std::vector<eval::LabelledVoxel> voxels;
-    for (const auto& v : map::occupied_voxels(row.backend->map())) voxels.push_back({v.position.cast<double>(), v.cls, v.prior});
+    for (const auto& v : map::occupied_voxels(row.backend->map()))
+      voxels.push_back({v.position.cast<double>(), v.cls, v.prior});
     r.map = eval::map_class_accuracy(voxels, [&](const Eigen::Vector3d& p) {
       std::vector<int> c;
       surface_class_near(scene_, p, t_end, options_.surface_tolerance, &c);
       return c;
     });
     const double nf = std::max(1, options_.frames);
-    r.ms_per_frame = {sim_ms / nf, row.sum.sensor_ms / nf, row.sum.pose_ms / nf, row.sum.map_ms / nf, row.sum.feedback_ms / nf};
+    r.ms_per_frame = {sim_ms / nf, row.sum.sensor_ms / nf, row.sum.pose_ms / nf, row.sum.map_ms / nf,
+                      row.sum.feedback_ms / nf};
     return r;
   }
 };

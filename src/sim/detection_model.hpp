@@ -10,13 +10,13 @@
 namespace edgescene::sim {
 
 struct DetectionOptions {
-  double pixel_sigma = 3.0;              ///< px per axis; ≈ 1.5 % of a 200 px tall person (assumed, top-down 2D nets)
-  double miss_probability = 0.05;        ///< per visible joint: missed or below the detector threshold (assumed)
-  int min_valid_joints = 9;              ///< fewer reported joints: the person is not reported (the backend
-                                         ///< pre-filter drops ≤ 8 anyway, docs/reference/original-system.md §4.1)
-  double false_positive_rate = 0.02;     ///< expected false persons per view and frame (Poisson; assumed)
-  double conf_min = 0.3;                 ///< confidences lie in (conf_min, conf_max]: the sensors send joints
-  double conf_max = 1.0;                 ///< above the 0.30 triangulation threshold (docs/reference/original-system.md §4.1)
+  double pixel_sigma = 3.0;           ///< px per axis; ≈ 1.5 % of a 200 px tall person (assumed, top-down 2D nets)
+  double miss_probability = 0.05;     ///< per visible joint: missed or below the detector threshold (assumed)
+  int min_valid_joints = 9;           ///< fewer reported joints: the person is not reported (the backend
+                                      ///< pre-filter drops ≤ 8 anyway, docs/reference/original-system.md §4.1)
+  double false_positive_rate = 0.02;  ///< expected false persons per view and frame (Poisson; assumed)
+  double conf_min = 0.3;              ///< confidences lie in (conf_min, conf_max]: the sensors send joints
+  double conf_max = 1.0;  ///< above the 0.30 triangulation threshold (docs/reference/original-system.md §4.1)
   double false_positive_conf_max = 0.7;  ///< false persons come with weaker joints
   double stamp_jitter_ms = 3.0;          ///< σ of a view's stamp around the frame time (camera trigger, NTP)
   double min_depth = 0.1;                ///< m; joints closer to the camera plane are not imaged

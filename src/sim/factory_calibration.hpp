@@ -14,9 +14,8 @@ struct FactoryCalibration {
 
 /// Nominal intrinsics jittered as factory calibrations differ: focal ±1 %, aspect ±0.2 %, principal point
 /// ± `principal_px`, k1/k2 scaled by 1 ± `radial_spread`. Draws exactly five values from `rng`.
-inline FactoryCalibration factory_calibration(double focal_px, const Eigen::Vector2i& image_size,
-                                              double principal_px, const Distortion& nominal, double radial_spread,
-                                              std::mt19937_64& rng) {
+inline FactoryCalibration factory_calibration(double focal_px, const Eigen::Vector2i& image_size, double principal_px,
+                                              const Distortion& nominal, double radial_spread, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   FactoryCalibration c;
   c.K(0, 0) = focal_px * (1 + 0.01 * unit(rng));

@@ -13,7 +13,8 @@
 namespace edgescene::sim {
 
 Rig make_hall_rig(const HallScene& scene, const HallRigOptions& o, RigExtras* extras) {
-  if (o.cameras < 1 || o.rgbd < 0 || o.rgbd > o.cameras) throw std::invalid_argument("make_hall_rig: bad camera counts");
+  if (o.cameras < 1 || o.rgbd < 0 || o.rgbd > o.cameras)
+    throw std::invalid_argument("make_hall_rig: bad camera counts");
   const double X = scene.size.x(), Y = scene.size.y(), Z = scene.size.z() - o.mount_below_ceiling;
   // Cameras per wall in proportion to its length: walls 0 (x = 0) and 2 (x = X) are the y-long ones.
   const double perimeter = 2 * (X + Y);
@@ -34,10 +35,18 @@ Rig make_hall_rig(const HallScene& scene, const HallRigOptions& o, RigExtras* ex
       const double f = (i + 0.5) / per_wall[w];
       Eigen::Vector2d xy;
       switch (w) {
-        case 0: xy = {o.wall_inset, f * Y}; break;
-        case 1: xy = {f * X, Y - o.wall_inset}; break;
-        case 2: xy = {X - o.wall_inset, (1 - f) * Y}; break;
-        default: xy = {(1 - f) * X, o.wall_inset}; break;
+        case 0:
+          xy = {o.wall_inset, f * Y};
+          break;
+        case 1:
+          xy = {f * X, Y - o.wall_inset};
+          break;
+        case 2:
+          xy = {X - o.wall_inset, (1 - f) * Y};
+          break;
+        default:
+          xy = {(1 - f) * X, o.wall_inset};
+          break;
       }
       mounts.push_back({xy, w % 2 == 0, f});
     }
@@ -80,7 +89,8 @@ Rig make_hall_rig(const HallScene& scene, const HallRigOptions& o, RigExtras* ex
       ex.depth = depth;
       SensorBlock th;
       th.image_size = o.thermal_size;
-      th.K << o.thermal_focal_px, 0, (o.thermal_size.x() - 1) / 2.0, 0, o.thermal_focal_px, (o.thermal_size.y() - 1) / 2.0, 0, 0, 1;
+      th.K << o.thermal_focal_px, 0, (o.thermal_size.x() - 1) / 2.0, 0, o.thermal_focal_px,
+          (o.thermal_size.y() - 1) / 2.0, 0, 0, 1;
       th.T_camera_sensor.translation() = Eigen::Vector3d(o.thermal_offset_x, 0, 0);
       ex.thermal = th;
       (*extras)[id] = ex;

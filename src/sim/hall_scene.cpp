@@ -19,7 +19,8 @@ namespace {
   throw std::runtime_error(source + ": " + what);
 }
 
-std::vector<double> numbers(const YAML::Node& n, std::size_t count, const std::string& source, const std::string& what) {
+std::vector<double> numbers(const YAML::Node& n, std::size_t count, const std::string& source,
+                            const std::string& what) {
   if (!n.IsSequence() || (count && n.size() != count))
     fail(source, what + " must be a list of " + std::to_string(count) + " numbers");
   std::vector<double> v;
@@ -77,8 +78,8 @@ void add_table(HallScene& s, const std::string& name, const Eigen::Vector2d& c) 
   const double hx = 0.8, hy = 0.4;
   add(s, name, {c.x() - hx, c.y() - hy, 0.70}, {c.x() + hx, c.y() + hy, 0.75}, semantic::kTable);
   for (double sx : {-1.0, 1.0})
-    add(s, name, {c.x() + sx * (hx - 0.05) - 0.03, c.y() - hy + 0.05, 0}, {c.x() + sx * (hx - 0.05) + 0.03, c.y() + hy - 0.05, 0.70},
-        semantic::kTable);
+    add(s, name, {c.x() + sx * (hx - 0.05) - 0.03, c.y() - hy + 0.05, 0},
+        {c.x() + sx * (hx - 0.05) + 0.03, c.y() + hy - 0.05, 0.70}, semantic::kTable);
   add(s, name + "_screen", {c.x() - 0.28, c.y() - 0.03, 0.75}, {c.x() + 0.28, c.y() + 0.03, 1.10}, semantic::kComputer);
   int k = 0;
   for (double sy : {-1.0, 1.0})
@@ -150,8 +151,8 @@ HallScene parse_hall_scene(const std::string& text, const std::string& source) {
   }
   for (const auto& o : root["objects"]) {
     const std::string name = o["name"] ? o["name"].Scalar() : "object_" + std::to_string(s.objects.size());
-    add(s, name, vec3(o["min"], source, "object '" + name + "' min"), vec3(o["max"], source, "object '" + name + "' max"),
-        class_of(o["class"], source, "object '" + name + "'"));
+    add(s, name, vec3(o["min"], source, "object '" + name + "' min"),
+        vec3(o["max"], source, "object '" + name + "' max"), class_of(o["class"], source, "object '" + name + "'"));
   }
   for (const auto& m : root["moves"]) {
     ObjectMove mv;

@@ -22,16 +22,16 @@ struct SceneObject {
 
 /// A chair people can sit on: the seat centre on the floor plane and the direction the sitter faces.
 struct Seat {
-  std::string chair;              ///< object name
-  Eigen::Vector2d position;       ///< seat centre (x, y)
-  Eigen::Vector2d facing;         ///< unit, axis-aligned
-  double seat_height = 0.45;      ///< m
+  std::string chair;          ///< object name
+  Eigen::Vector2d position;   ///< seat centre (x, y)
+  Eigen::Vector2d facing;     ///< unit, axis-aligned
+  double seat_height = 0.45;  ///< m
 };
 
 /// An object displaced at a moment of the run (the paper's "moved objects disappear" case).
 struct ObjectMove {
   std::string object;
-  double at_s = 0;                              ///< seconds after the start of the run
+  double at_s = 0;                                   ///< seconds after the start of the run
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< metres
 };
 

@@ -79,7 +79,8 @@ void fix_limbs(Person3D& p, double s) {
     const Eigen::Vector3d u = d.normalized();
     const double a = std::acos(std::clamp((thigh * thigh + len * len - shin * shin) / (2 * thigh * len), -1.0, 1.0));
     // Rotate the hip→ankle direction forward (+x) by a about the lateral axis.
-    const Eigen::Vector3d r(u.x() * std::cos(a) - u.z() * std::sin(a), u.y(), u.x() * std::sin(a) + u.z() * std::cos(a));
+    const Eigen::Vector3d r(u.x() * std::cos(a) - u.z() * std::sin(a), u.y(),
+                            u.x() * std::sin(a) + u.z() * std::cos(a));
     x[knee].pos = h + thigh * r.normalized();
     x[ankle].pos = x[knee].pos + shin * (h + len * u - x[knee].pos).normalized();
   }
@@ -184,8 +185,10 @@ struct Planner {
       walk_to({xb, to.p.y()});
       return walk_to(to.p);
     }
-    if (from.on_x) walk_to({from.p.x(), to.p.y()});
-    else walk_to({to.p.x(), from.p.y()});
+    if (from.on_x)
+      walk_to({from.p.x(), to.p.y()});
+    else
+      walk_to({to.p.x(), from.p.y()});
     walk_to(to.p);
   }
 };
@@ -193,7 +196,8 @@ struct Planner {
 }  // namespace
 
 People::People(const HallScene& scene, const PeopleOptions& o) : options_(o) {
-  if (o.persons < 0 || !(o.speed_min > 0) || o.speed_max < o.speed_min || !(o.scale_min > 0) || o.scale_max < o.scale_min)
+  if (o.persons < 0 || !(o.speed_min > 0) || o.speed_max < o.speed_min || !(o.scale_min > 0) ||
+      o.scale_max < o.scale_min)
     throw std::invalid_argument("People: bad options");
   // Seat reservations [from, to) so that two persons never share a chair; moved chairs are not used.
   std::vector<std::vector<std::pair<double, double>>> busy(scene.seats.size());
@@ -266,7 +270,8 @@ People::People(const HallScene& scene, const PeopleOptions& o) : options_(o) {
       pl.walk_to(entry.p);
       at = entry;
     }
-    for (const auto& g : pl.segs) s.segments.push_back({g.kind, g.t0, g.t1, g.p0, g.p1, g.yaw0, g.yaw1, g.clip_t0, g.seat});
+    for (const auto& g : pl.segs)
+      s.segments.push_back({g.kind, g.t0, g.t1, g.p0, g.p1, g.yaw0, g.yaw1, g.clip_t0, g.seat});
     if (s.segments.empty()) s.segments.push_back({Activity::kStand, 0, 0, pl.pos, pl.pos, pl.yaw, pl.yaw, 0, -1});
     persons_.push_back(std::move(s));
   }
@@ -315,7 +320,8 @@ void People::plan_spacing() {
             if (perp.norm() < 0.05) perp = Eigen::Vector2d(std::sin(yaw[i]), -std::cos(yaw[i]));  // i's right
             dir = perp.normalized();
           }
-          const double push = deficit / std::max(0.2, std::abs(dir.dot(dist > 1e-6 ? Eigen::Vector2d(sep / dist) : dir)));
+          const double push =
+              deficit / std::max(0.2, std::abs(dir.dot(dist > 1e-6 ? Eigen::Vector2d(sep / dist) : dir)));
           const double wi = fixed[i] ? 0 : fixed[j] ? 1 : 0.5;
           d[i] += wi * std::min(push, 0.1) * dir;
           d[j] -= (1 - wi) * std::min(push, 0.1) * dir;
@@ -338,9 +344,10 @@ Eigen::Vector2d People::sidestep(int i, double t) const {
 }
 
 const People::Segment& People::segment_at(const Script& s, double t, int* index) const {
-  const auto it = std::upper_bound(s.segments.begin(), s.segments.end(), t,
-                                   [](double tt, const Segment& g) { return tt < g.t1; });
-  const int k = it == s.segments.end() ? static_cast<int>(s.segments.size()) - 1 : static_cast<int>(it - s.segments.begin());
+  const auto it =
+      std::upper_bound(s.segments.begin(), s.segments.end(), t, [](double tt, const Segment& g) { return tt < g.t1; });
+  const int k =
+      it == s.segments.end() ? static_cast<int>(s.segments.size()) - 1 : static_cast<int>(it - s.segments.begin());
   if (index) *index = k;
   return s.segments[k];
 }

@@ -19,22 +19,24 @@
 namespace edgescene::sim {
 
 struct PeopleOptions {
-  int persons = 8;                 ///< paper §4: 8 persons
+  int persons = 8;  ///< paper §4: 8 persons
   std::uint64_t seed = 1;
-  double duration_s = 120;         ///< scripts cover this long; afterwards everyone stands still
-  double speed_min = 1.0, speed_max = 1.4;  ///< m/s; normal adult walking speeds
-  double scale_min = 0.92, scale_max = 1.08;  ///< body size vs. the bone priors (≈ 1.6–1.9 m tall)
-  double lane_offset_max = 0.35;   ///< m; each person walks this far at most beside the lane's centre line
+  double duration_s = 120;                      ///< scripts cover this long; afterwards everyone stands still
+  double speed_min = 1.0, speed_max = 1.4;      ///< m/s; normal adult walking speeds
+  double scale_min = 0.92, scale_max = 1.08;    ///< body size vs. the bone priors (≈ 1.6–1.9 m tall)
+  double lane_offset_max = 0.35;                ///< m; each person walks this far at most beside the lane's centre line
   double stand_min_s = 0.5, stand_max_s = 3.0;  ///< pauses at a destination (looking around)
-  double sit_probability = 0.3;    ///< a destination is a free chair with this probability
-  double sit_min_s = 3, sit_max_s = 8;  ///< time seated
-  double sit_transition_s = 1.2;   ///< sitting down / getting up (typical sit-to-stand duration 1–2 s)
-  double turn_rate = 2.5;          ///< rad/s turning in place (≈ 140°/s)
-  double blend_s = 0.3;            ///< pose blend between activities
-  double min_separation_m = 0.6;   ///< mid-hip to mid-hip on the floor; two torsos (capsule radius ≈ 0.17 m) plus swinging arms
-  double max_sidestep_m = 0.6;     ///< the spacing pass moves a person at most this far off its script
-  double sidestep_return = 0.05;   ///< share of the sidestep given back per sample when free (≈ 0.7 s to return at 30 Hz)
-  double spacing_rate_hz = 30;     ///< the spacing pass's sample rate (the sim's frame rate)
+  double sit_probability = 0.3;                 ///< a destination is a free chair with this probability
+  double sit_min_s = 3, sit_max_s = 8;          ///< time seated
+  double sit_transition_s = 1.2;                ///< sitting down / getting up (typical sit-to-stand duration 1–2 s)
+  double turn_rate = 2.5;                       ///< rad/s turning in place (≈ 140°/s)
+  double blend_s = 0.3;                         ///< pose blend between activities
+  double min_separation_m =
+      0.6;  ///< mid-hip to mid-hip on the floor; two torsos (capsule radius ≈ 0.17 m) plus swinging arms
+  double max_sidestep_m = 0.6;  ///< the spacing pass moves a person at most this far off its script
+  double sidestep_return =
+      0.05;  ///< share of the sidestep given back per sample when free (≈ 0.7 s to return at 30 Hz)
+  double spacing_rate_hz = 30;  ///< the spacing pass's sample rate (the sim's frame rate)
 };
 
 enum class Activity { kWalk, kTurn, kStand, kSitDown, kSit, kStandUp };

@@ -10,10 +10,23 @@ namespace edgescene::sim {
 namespace {
 
 // A generic upright person in box-relative coordinates (x right, y down), for false positive crops.
-constexpr std::array<std::array<double, 2>, sensor::kCocoJoints> kTemplate = {{
-    {0.50, 0.07}, {0.53, 0.05}, {0.47, 0.05}, {0.57, 0.07}, {0.43, 0.07}, {0.68, 0.20}, {0.32, 0.20},
-    {0.75, 0.36}, {0.25, 0.36}, {0.78, 0.50}, {0.22, 0.50}, {0.60, 0.52}, {0.40, 0.52}, {0.60, 0.73},
-    {0.40, 0.73}, {0.60, 0.94}, {0.40, 0.94}}};
+constexpr std::array<std::array<double, 2>, sensor::kCocoJoints> kTemplate = {{{0.50, 0.07},
+                                                                               {0.53, 0.05},
+                                                                               {0.47, 0.05},
+                                                                               {0.57, 0.07},
+                                                                               {0.43, 0.07},
+                                                                               {0.68, 0.20},
+                                                                               {0.32, 0.20},
+                                                                               {0.75, 0.36},
+                                                                               {0.25, 0.36},
+                                                                               {0.78, 0.50},
+                                                                               {0.22, 0.50},
+                                                                               {0.60, 0.52},
+                                                                               {0.40, 0.52},
+                                                                               {0.60, 0.73},
+                                                                               {0.40, 0.73},
+                                                                               {0.60, 0.94},
+                                                                               {0.40, 0.94}}};
 
 double cell_px(const sensor::JointHeatmaps& h) { return h.grid_to_image(0, 0); }
 
@@ -71,7 +84,8 @@ PersonCrops perceive_persons(const Camera& cam, const std::vector<PersonInView>&
     const double h = y1 - y0, m = o.box_margin * std::max(h, x1 - x0);
     if (h < o.min_box_height_px) continue;
     const double vf = p.visible_fraction();
-    const double ramp = std::clamp((vf - o.min_visible_fraction) / (o.full_visible_fraction - o.min_visible_fraction), 0.0, 1.0);
+    const double ramp =
+        std::clamp((vf - o.min_visible_fraction) / (o.full_visible_fraction - o.min_visible_fraction), 0.0, 1.0);
     if (!(unit(rng) < (1 - o.miss_probability) * ramp)) continue;
     Eigen::Vector4d box(x0 - m, y0 - m, x1 + m, y1 + m);
     for (int e = 0; e < 4; ++e) box[e] += o.box_jitter * h * gauss(rng);
@@ -100,7 +114,8 @@ PersonCrops perceive_persons(const Camera& cam, const std::vector<PersonInView>&
       // Occluded: collapse toward the visible side.
       int anchor = -1;
       const int mk = mirror_joint(k);
-      if (p.vis[mk] == JointVisibility::kVisible) anchor = mk;
+      if (p.vis[mk] == JointVisibility::kVisible)
+        anchor = mk;
       else {
         double best = 1e18;
         for (int j = 0; j < sensor::kCocoJoints; ++j)
@@ -109,7 +124,8 @@ PersonCrops perceive_persons(const Camera& cam, const std::vector<PersonInView>&
       }
       if (anchor < 0) continue;  // nothing visible to collapse onto: no response
       const double lambda = o.collapse_min + (o.collapse_max - o.collapse_min) * unit(rng);
-      const Eigen::Vector2d at = p.px[k] + lambda * (p.px[anchor] - p.px[k]) + sigma * Eigen::Vector2d(gauss(rng), gauss(rng));
+      const Eigen::Vector2d at =
+          p.px[k] + lambda * (p.px[anchor] - p.px[k]) + sigma * Eigen::Vector2d(gauss(rng), gauss(rng));
       const double amp = o.occluded_conf_min + (o.occluded_conf_max - o.occluded_conf_min) * unit(rng);
       draw_joint(hm, channel, at, o.occluded_sigma_factor * blob, amp);
     }
@@ -126,7 +142,8 @@ PersonCrops perceive_persons(const Camera& cam, const std::vector<PersonInView>&
     hm.box_score = 0.3 + 0.2 * unit(rng);
     const double sigma = o.rel_sigma * h * 3;
     for (int k = 0; k < sensor::kCocoJoints; ++k) {
-      const Eigen::Vector2d at(x + kTemplate[k][0] * w + sigma * gauss(rng), y + kTemplate[k][1] * h + sigma * gauss(rng));
+      const Eigen::Vector2d at(x + kTemplate[k][0] * w + sigma * gauss(rng),
+                               y + kTemplate[k][1] * h + sigma * gauss(rng));
       draw_joint(hm, k, at, std::max(o.min_blob_sigma_cells * cell_px(hm), sigma), 0.3 + 0.2 * unit(rng));
     }
     out.crops.push_back(std::move(hm));
@@ -135,7 +152,8 @@ PersonCrops perceive_persons(const Camera& cam, const std::vector<PersonInView>&
   return out;
 }
 
-sensor::ClassLogits segmentation_logits(const LabelImage& labels, int C, const PerceptionOptions& o, std::mt19937_64& rng) {
+sensor::ClassLogits segmentation_logits(const LabelImage& labels, int C, const PerceptionOptions& o,
+                                        std::mt19937_64& rng) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<float> gauss(0.f, 1.f);
   sensor::ClassLogits L;

@@ -49,7 +49,8 @@ Rig make_ceiling_ring_rig(int cameras, const RingRigOptions& o) {
     const Eigen::Vector3d pos(xy.x() + area.center.x(), xy.y() + area.center.y(), area.floor_z + height);
     const Eigen::Vector3d target(area.center.x() + o.aim_jitter * unit(rng), area.center.y() + o.aim_jitter * unit(rng),
                                  area.floor_z + o.aim_height);
-    const FactoryCalibration cal = factory_calibration(o.focal_px, o.image_size, 4, o.distortion, o.distortion_spread, rng);
+    const FactoryCalibration cal =
+        factory_calibration(o.focal_px, o.image_size, 4, o.distortion, o.distortion_spread, rng);
     const Eigen::Matrix3d& K = cal.K;
     Distortion d = cal.distortion;
     d.p1 *= 1 + o.distortion_spread * unit(rng);

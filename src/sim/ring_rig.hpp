@@ -39,5 +39,4 @@ Rig transform_rig(const Rig& rig, const Eigen::Isometry3d& T_new_old);
 /// `count` cameras of `rig` picked evenly by index (all when count ≥ size), keeping rig order.
 Rig select_cameras(const Rig& rig, int count);
 
-
 }  // namespace edgescene::sim

@@ -17,7 +17,7 @@ RoomScene furnished_room() {
   auto box = [&](double x0, double y0, double z0, double x1, double y1, double z1, int c) {
     s.boxes.push_back({{x0, y0, z0}, {x1, y1, z1}, c});
   };
-  box(2.2, 1.9, 0.70, 3.8, 2.8, 0.75, semantic::kTable);  // table top
+  box(2.2, 1.9, 0.70, 3.8, 2.8, 0.75, semantic::kTable);     // table top
   box(2.25, 1.95, 0.0, 2.35, 2.05, 0.70, semantic::kTable);  // legs
   box(3.65, 1.95, 0.0, 3.75, 2.05, 0.70, semantic::kTable);
   box(2.25, 2.65, 0.0, 2.35, 2.75, 0.70, semantic::kTable);
@@ -28,9 +28,9 @@ RoomScene furnished_room() {
     box(x, 2.9, 0.0, x + 0.45, 3.35, 0.45, semantic::kChair);
     box(x, 3.32, 0.45, x + 0.45, 3.40, 0.95, semantic::kChair);
   }
-  box(5.4, 0.5, 0.0, 6.0, 2.3, 1.9, semantic::kTable);     // cabinet against the far wall
+  box(5.4, 0.5, 0.0, 6.0, 2.3, 1.9, semantic::kTable);       // cabinet against the far wall
   box(2.9, 2.2, 0.75, 3.4, 2.25, 1.1, semantic::kComputer);  // monitor on the table
-  box(0.8, 4.4, 0.0, 1.1, 4.7, 1.7, semantic::kLamp);      // floor lamp
+  box(0.8, 4.4, 0.0, 1.1, 4.7, 1.7, semantic::kLamp);        // floor lamp
   box(5.5, 4.3, 0.0, 5.85, 4.65, 0.6, semantic::kTrashbin);
   box(4.6, 3.9, 0.0, 5.1, 4.4, 0.4, semantic::kBox);
   box(5.97, 3.0, 0.0, 6.0, 3.9, 2.1, semantic::kDoor);     // door in the far wall
@@ -115,7 +115,9 @@ SemanticCloud to_semantic_cloud(const DepthFrame& f, const SemanticCloudOptions&
       const double z = f.depth[i];
       if (z <= 0) continue;
       const Eigen::Vector3d p((u - c.cx) / c.fx * z, (v - c.cy) / c.fy * z, z);
-      const auto q = [&](double x) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x * inv)) + (1 << 20)) & 0x1fffff; };
+      const auto q = [&](double x) {
+        return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x * inv)) + (1 << 20)) & 0x1fffff;
+      };
       const std::uint64_t key = q(p.x()) | q(p.y()) << 21 | q(p.z()) << 42;
       auto [it, fresh] = cells.try_emplace(key);
       if (fresh) it->second.order = cells.size();
@@ -139,8 +141,7 @@ SemanticCloud to_semantic_cloud(const DepthFrame& f, const SemanticCloudOptions&
     const int cls = static_cast<int>(std::max_element(cell->votes.begin(), cell->votes.end()) - cell->votes.begin());
     float rest = 0;
     for (int k = 0; k < opt.num_classes; ++k) rest += row[k] = k == cls ? 0.f : u01(rng);
-    for (int k = 0; k < opt.num_classes; ++k)
-      row[k] = k == cls ? opt.true_prob : (1.f - opt.true_prob) * row[k] / rest;
+    for (int k = 0; k < opt.num_classes; ++k) row[k] = k == cls ? opt.true_prob : (1.f - opt.true_prob) * row[k] / rest;
     cloud.push_back((cell->sum / cell->n).cast<float>(), row);
   }
   return cloud;

@@ -1,8 +1,8 @@
 #pragma once
 // A furnished room rendered as a depth camera sees it, with per-pixel ground-truth classes, and the
 // semantic point cloud a sensor would send from it (5 cm voxel filter, 16-class probabilities).
-// Used by the map benchmark (one 848×480 depth frame of a furnished room, generated in code so the benchmark needs no data set)
-// and by the map tests.
+// Used by the map benchmark (one 848×480 depth frame of a furnished room, generated in code so the benchmark needs no
+// data set) and by the map tests.
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <vector>
@@ -27,8 +27,8 @@ struct RoomScene {
 RoomScene furnished_room();
 
 struct DepthCameraOptions {
-  int width = 848, height = 480;          ///< D455 depth at 848×480
-  double fx = 425, fy = 425;              ///< px; D455-like (mapping_anchors.md §2.2)
+  int width = 848, height = 480;  ///< D455 depth at 848×480
+  double fx = 425, fy = 425;      ///< px; D455-like (mapping_anchors.md §2.2)
   double cx = 423.5, cy = 239.5;
   double min_depth = 0.3, max_depth = 8;  ///< m; beyond max_depth the pixel is invalid
   double noise_sigma_z2 = 0;              ///< depth noise σ = k·z² (m); 0.005 ≈ D455 (mapping_anchors.md)
@@ -37,7 +37,7 @@ struct DepthCameraOptions {
 
 struct DepthFrame {
   int width = 0, height = 0;
-  std::vector<float> depth;  ///< z along the optical axis (m), 0 = invalid; row-major
+  std::vector<float> depth;        ///< z along the optical axis (m), 0 = invalid; row-major
   std::vector<std::int8_t> label;  ///< ground-truth class per pixel, −1 = invalid
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
   DepthCameraOptions camera;
@@ -51,8 +51,8 @@ DepthFrame render_depth(const RoomScene& scene, const Eigen::Isometry3d& T_world
                         const DepthCameraOptions& options = {});
 
 struct SemanticCloudOptions {
-  double voxel = 0.05;          ///< m; paper §3.3 / docs/reference/original-system.md §3.9 sensor-side voxel filter
-  float true_prob = 0.7f;       ///< probability on the ground-truth class; the rest is spread at random
+  double voxel = 0.05;     ///< m; paper §3.3 / docs/reference/original-system.md §3.9 sensor-side voxel filter
+  float true_prob = 0.7f;  ///< probability on the ground-truth class; the rest is spread at random
   int num_classes = semantic::kNumClasses;
   std::uint32_t seed = 7;
 };

@@ -12,8 +12,8 @@ namespace edgescene::sim {
 
 struct RayHit {
   double t = std::numeric_limits<double>::infinity();  ///< distance along the unit ray (m)
-  int cls = -1;                                         ///< semantic class of the surface hit
-  int person = -1;                                      ///< body index when a person was hit
+  int cls = -1;                                        ///< semantic class of the surface hit
+  int person = -1;                                     ///< body index when a person was hit
   bool hit() const { return cls >= 0; }
 };
 

@@ -58,7 +58,11 @@ struct VirtualSensorNetwork::Impl {
   int cloud_frames = 30;
 
   Impl(HallScene s, Rig r, RigExtras e, const VirtualNetworkOptions& opt)
-      : scene(std::move(s)), rig(std::move(r)), extras(std::move(e)), o(opt), people(scene, o.people),
+      : scene(std::move(s)),
+        rig(std::move(r)),
+        extras(std::move(e)),
+        o(opt),
+        people(scene, o.people),
         raycaster(scene.size, scene.boxes_at(0)) {
     if (rig.size() == 0) throw std::invalid_argument("VirtualSensorNetwork: empty rig");
     if (!(o.frame_rate > 0) || !(o.cloud_period_s > 0)) throw std::invalid_argument("VirtualSensorNetwork: bad rates");
@@ -79,9 +83,12 @@ struct VirtualSensorNetwork::Impl {
     for (const auto& ob : scene.objects) {
       const Box& b = ob.box;
       int coco = -1;
-      if (b.cls == semantic::kChair) coco = 56;
-      else if (b.cls == semantic::kTable && b.max.z() < 1.2) coco = 60;  // tables, not shelves
-      else if (b.cls == semantic::kComputer) coco = 62;
+      if (b.cls == semantic::kChair)
+        coco = 56;
+      else if (b.cls == semantic::kTable && b.max.z() < 1.2)
+        coco = 60;  // tables, not shelves
+      else if (b.cls == semantic::kComputer)
+        coco = 62;
       if (coco < 0 || std::any_of(objects.begin(), objects.end(), [&](const auto& d) { return d.name == ob.name; }))
         continue;
       objects.push_back({ob.name, b.cls, coco});
@@ -115,8 +122,10 @@ struct VirtualSensorNetwork::Impl {
       if (!cam.in_image(v.px[j])) continue;
       // Static geometry: the hall's depth at the joint's pixel is in front of the joint. People: ray cast.
       const double s = static_cast<double>(static_depth->width) / cam.image_size.x();
-      const int u = std::clamp(static_cast<int>(std::lround((v.px[j].x() + 0.5) * s - 0.5)), 0, static_depth->width - 1);
-      const int w = std::clamp(static_cast<int>(std::lround((v.px[j].y() + 0.5) * s - 0.5)), 0, static_depth->height - 1);
+      const int u =
+          std::clamp(static_cast<int>(std::lround((v.px[j].x() + 0.5) * s - 0.5)), 0, static_depth->width - 1);
+      const int w =
+          std::clamp(static_cast<int>(std::lround((v.px[j].y() + 0.5) * s - 0.5)), 0, static_depth->height - 1);
       const float z_static = static_depth->at(u, w);
       const bool by_scene = z_static > 0 && z_static < Xc.z() - kOcclusionMargin;
       const bool by_people = !by_scene && raycaster.blocker(cam.center(), X, i) >= 0;
@@ -138,7 +147,8 @@ struct VirtualSensorNetwork::Impl {
       for (int k = 0; k < 8 && ok; ++k) {
         const Eigen::Vector3d X(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
         const Eigen::Vector3d Xc = cam.to_camera(X);
-        if (Xc.z() < 0.3) ok = false;
+        if (Xc.z() < 0.3)
+          ok = false;
         else {
           const Eigen::Vector2d px = cam.project_camera(Xc);
           x0 = std::min(x0, px.x()), y0 = std::min(y0, px.y()), x1 = std::max(x1, px.x()), y1 = std::max(y1, px.y());
@@ -154,7 +164,8 @@ struct VirtualSensorNetwork::Impl {
       if (!(std::abs(h.t - (centre - cam.center()).norm()) < 0.5 * (hi - lo).norm())) continue;
       sensor::Detection det;
       det.box = {x0, y0, x1, y1};
-      det.score = o.perception.object_score_min + (o.perception.object_score_max - o.perception.object_score_min) * unit(rng);
+      det.score =
+          o.perception.object_score_min + (o.perception.object_score_max - o.perception.object_score_min) * unit(rng);
       det.cls = ob.cls;
       det.coco_class = ob.coco;
       det.source = sensor::DetectionSource::kRgb;
@@ -193,12 +204,14 @@ struct VirtualSensorNetwork::Impl {
       std::mt19937_64 rng(mix_seed(o.seed, static_cast<std::uint64_t>(k) * 4096 + c));
       SimView& v = f.views[c];
       if (cs.static_version != version) {
-        if (cam.kind == CameraKind::kRgbd) render_static(raycaster, cs.depth_camera, cs.rays, cs.static_depth, cs.static_labels);
+        if (cam.kind == CameraKind::kRgbd)
+          render_static(raycaster, cs.depth_camera, cs.rays, cs.static_depth, cs.static_labels);
         else {
           LabelImage unused;
           render_static(raycaster, cs.depth_camera, make_ray_table(cs.depth_camera), cs.static_depth, unused);
         }
-        if (cs.thermal) render_static(raycaster, *cs.thermal, cs.thermal_rays, cs.thermal_static_depth, cs.thermal_static_labels);
+        if (cs.thermal)
+          render_static(raycaster, *cs.thermal, cs.thermal_rays, cs.thermal_static_depth, cs.thermal_static_labels);
         cs.static_version = version;
       }
       for (int i = 0; i < people.size(); ++i) v.truth.push_back(view_of(cam, persons[i], i, &cs.static_depth));

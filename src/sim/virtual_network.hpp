@@ -33,13 +33,13 @@ struct VirtualNetworkOptions {
   std::uint64_t seed = 1;
   double frame_rate = 30;                 ///< paper: 2.5D poses at 30 Hz
   Stamp start_stamp = 1'000'000'000'000;  ///< ns; an arbitrary non-zero epoch (1000 s)
-  double cloud_period_s = 1.0;            ///< segmentation + semantic cloud ~1 Hz (docs/reference/original-system.md §3.8)
-  double thermal_rate = 9;                ///< Hz; FLIR Lepton (paper §3.1)
-  bool thermal = true;                    ///< render thermal images (the in-process loop does not use them)
-  double stamp_jitter_ms = 2.0;           ///< σ of a view's stamp about the frame time (trigger, NTP; assumed)
-  double min_joint_depth = 0.1;           ///< m; joints closer to the camera plane are not imaged
-  int depth_downsample = 2;               ///< aligned depth at colour / 2 = 424×240, a D455 depth mode; the
-                                          ///< SensorNode scales keypoints into it (4× less ray casting)
+  double cloud_period_s = 1.0;   ///< segmentation + semantic cloud ~1 Hz (docs/reference/original-system.md §3.8)
+  double thermal_rate = 9;       ///< Hz; FLIR Lepton (paper §3.1)
+  bool thermal = true;           ///< render thermal images (the in-process loop does not use them)
+  double stamp_jitter_ms = 2.0;  ///< σ of a view's stamp about the frame time (trigger, NTP; assumed)
+  double min_joint_depth = 0.1;  ///< m; joints closer to the camera plane are not imaged
+  int depth_downsample = 2;      ///< aligned depth at colour / 2 = 424×240, a D455 depth mode; the
+                                 ///< SensorNode scales keypoints into it (4× less ray casting)
   PeopleOptions people;
   PerceptionOptions perception;
   DepthNoiseOptions depth_noise;
@@ -47,16 +47,16 @@ struct VirtualNetworkOptions {
 };
 
 struct SimView {
-  sensor::HeatmapFrame frame;        ///< the sensor's network outputs (the SensorNode's input)
-  std::vector<int> crop_labels;      ///< true person per crop in frame.persons, −1 = false positive
-  std::vector<PersonInView> truth;   ///< every person's projection and per-joint visibility here
-  ImageU8 thermal;                   ///< when a thermal image is due (RGB-D sensors), else empty
+  sensor::HeatmapFrame frame;       ///< the sensor's network outputs (the SensorNode's input)
+  std::vector<int> crop_labels;     ///< true person per crop in frame.persons, −1 = false positive
+  std::vector<PersonInView> truth;  ///< every person's projection and per-joint visibility here
+  ImageU8 thermal;                  ///< when a thermal image is due (RGB-D sensors), else empty
 };
 
 struct SimFrame {
   int index = 0;
-  Stamp stamp = 0;   ///< nominal frame time (each view's stamp jitters about it)
-  double time_s = 0; ///< since the start
+  Stamp stamp = 0;             ///< nominal frame time (each view's stamp jitters about it)
+  double time_s = 0;           ///< since the start
   std::vector<SimView> views;  ///< rig order
   Persons3D truth;             ///< at `stamp`; ids 0..P−1, all joints valid
 };

@@ -46,12 +46,16 @@ std::string message_frame(std::uint64_t log_time, const std::vector<std::uint8_t
 
 struct ClientState {
   std::map<std::uint32_t, std::uint32_t> subscriptions;  // subscription id → channel id
-  std::uint32_t advertised_upto = 0;  // channel ids are given in increasing order
+  std::uint32_t advertised_upto = 0;                     // channel ids are given in increasing order
 };
 
 nlohmann::json channel_json(const Channel& c) {
-  return {{"id", c.id}, {"topic", c.topic}, {"encoding", "cdr"}, {"schemaName", c.schema_name},
-          {"schema", c.schema_text}, {"schemaEncoding", "ros2msg"}};
+  return {{"id", c.id},
+          {"topic", c.topic},
+          {"encoding", "cdr"},
+          {"schemaName", c.schema_name},
+          {"schema", c.schema_text},
+          {"schemaEncoding", "ros2msg"}};
 }
 
 }  // namespace
@@ -86,7 +90,8 @@ struct FoxgloveServer::Impl {
   // from its own origin by design); clients without an Origin are not browsers.
   bool origin_allowed(const std::string& origin, const std::string& host) const {
     if (origin.empty() || access.origin_ok(origin, host)) return true;
-    return std::find(options.allowed_origins.begin(), options.allowed_origins.end(), origin) != options.allowed_origins.end();
+    return std::find(options.allowed_origins.begin(), options.allowed_origins.end(), origin) !=
+           options.allowed_origins.end();
   }
 
   // The upgrade: the token when one is set (else a Host naming this server and an allowed Origin), and
@@ -114,8 +119,12 @@ struct FoxgloveServer::Impl {
   void on_open(Hdl h) {
     ClientState& st = states[h];
     clients = static_cast<int>(states.size());
-    send_text(h, {{"op", "serverInfo"}, {"name", options.name}, {"capabilities", nlohmann::json::array()},
-                  {"supportedEncodings", {"cdr"}}, {"metadata", nlohmann::json::object()}, {"sessionId", session_id}});
+    send_text(h, {{"op", "serverInfo"},
+                  {"name", options.name},
+                  {"capabilities", nlohmann::json::array()},
+                  {"supportedEncodings", {"cdr"}},
+                  {"metadata", nlohmann::json::object()},
+                  {"sessionId", session_id}});
     nlohmann::json list = nlohmann::json::array();
     {
       std::lock_guard lock(channels_mutex);
@@ -231,7 +240,8 @@ void FoxgloveServer::start() {
   const asio::ip::address address = asio::ip::make_address(o.bind, aec);
   if (aec) throw std::runtime_error("foxglove: --bind " + o.bind + " is not a numeric IPv4 or IPv6 address");
   if (!is_loopback_address(o.bind) && o.token.empty())
-    throw std::runtime_error("foxglove: --bind " + o.bind + " is not loopback: set --viewer-token T as well (connect to ws://HOST:P/?token=T)");
+    throw std::runtime_error("foxglove: --bind " + o.bind +
+                             " is not loopback: set --viewer-token T as well (connect to ws://HOST:P/?token=T)");
   d.session_id = std::to_string(std::chrono::system_clock::now().time_since_epoch().count());
   d.server.clear_access_channels(websocketpp::log::alevel::all);
   d.server.clear_error_channels(websocketpp::log::elevel::all);
@@ -244,7 +254,9 @@ void FoxgloveServer::start() {
   d.server.set_message_handler([&d](Hdl h, WsServer::message_ptr m) { d.on_message(h, m); });
   websocketpp::lib::error_code ec;
   d.server.listen(asio::ip::tcp::endpoint(address, static_cast<unsigned short>(o.port)), ec);
-  if (ec) throw std::runtime_error("foxglove: cannot listen on " + o.bind + " port " + std::to_string(o.port) + ": " + ec.message());
+  if (ec)
+    throw std::runtime_error("foxglove: cannot listen on " + o.bind + " port " + std::to_string(o.port) + ": " +
+                             ec.message());
   d.server.start_accept(ec);
   if (ec) throw std::runtime_error("foxglove: accept failed: " + ec.message());
   d.port = d.server.get_local_endpoint(aec).port();
@@ -299,9 +311,13 @@ nlohmann::json FoxgloveServer::summary() const {
     std::lock_guard lock(d.channels_mutex);
     n = d.channels.size();
   }
-  return {{"port", d.port.load()},          {"clients", d.clients.load()},
-          {"channels", n},                  {"sent", d.sent.load()}, {"sent_latched", d.sent_latched.load()},
-          {"dropped_slow_client", d.dropped_slow.load()}, {"dropped_backlog", d.dropped_backlog.load()},
+  return {{"port", d.port.load()},
+          {"clients", d.clients.load()},
+          {"channels", n},
+          {"sent", d.sent.load()},
+          {"sent_latched", d.sent_latched.load()},
+          {"dropped_slow_client", d.dropped_slow.load()},
+          {"dropped_backlog", d.dropped_backlog.load()},
           {"bad_requests", d.bad_requests.load()}};
 }
 

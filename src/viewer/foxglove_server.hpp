@@ -30,7 +30,7 @@ struct FoxgloveOptions {
   /// refused unless the token is set and given.
   std::vector<std::string> allowed_origins = {"https://app.foxglove.dev", "https://studio.foxglove.dev"};
   std::size_t max_buffered_bytes = 8u << 20;  ///< per client: ≈ 2 s of a 20-sensor run's channels
-  std::size_t max_pending = 4096;  ///< publish() posts not yet run by the I/O thread
+  std::size_t max_pending = 4096;             ///< publish() posts not yet run by the I/O thread
 };
 
 class FoxgloveServer {

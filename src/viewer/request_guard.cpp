@@ -28,7 +28,8 @@ bool safe_relative(std::string_view rel) {
   }
   for (std::size_t start = 0;;) {
     const std::size_t end = rel.find('/', start);
-    const std::string_view seg = rel.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
+    const std::string_view seg =
+        rel.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
     if (seg.empty() || seg == "." || seg == "..") return false;
     if (end == std::string_view::npos) return true;
     start = end + 1;
@@ -37,13 +38,15 @@ bool safe_relative(std::string_view rel) {
 
 bool equal_constant_time(std::string_view a, std::string_view b) {
   unsigned diff = a.size() == b.size() ? 0u : 1u;
-  for (std::size_t i = 0; i < b.size(); ++i) diff |= static_cast<unsigned char>(i < a.size() ? a[i] : 0) ^ static_cast<unsigned char>(b[i]);
+  for (std::size_t i = 0; i < b.size(); ++i)
+    diff |= static_cast<unsigned char>(i < a.size() ? a[i] : 0) ^ static_cast<unsigned char>(b[i]);
   return diff == 0;
 }
 
 std::string lower(std::string_view s) {
   std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(out.begin(), out.end(), out.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return out;
 }
 

@@ -20,9 +20,12 @@ std::string scene_json(const Rig& rig, const FrustumOptions& options) {
   for (const Camera& c : rig.cameras) {
     const double w = c.image_size.x(), h = c.image_size.y();
     json corners = json::array();
-    for (const Eigen::Vector2d& px : {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0), Eigen::Vector2d(w, h), Eigen::Vector2d(0, h)})
+    for (const Eigen::Vector2d& px :
+         {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0), Eigen::Vector2d(w, h), Eigen::Vector2d(0, h)})
       corners.push_back(vec(c.back_project(px, options.depth)));  // back_project gives world points
-    cams.push_back({{"id", c.id}, {"kind", c.kind == CameraKind::kRgbd ? "rgbd" : "rgb"}, {"center", vec(c.center())},
+    cams.push_back({{"id", c.id},
+                    {"kind", c.kind == CameraKind::kRgbd ? "rgbd" : "rgb"},
+                    {"center", vec(c.center())},
                     {"corners", corners}});
   }
   json palette = json::array();
@@ -32,7 +35,8 @@ std::string scene_json(const Rig& rig, const FrustumOptions& options) {
   }
   json bones = json::array();
   for (const Bone& b : bone_priors()) bones.push_back({b.a, b.b});
-  return json{{"type", "scene"}, {"cameras", cams}, {"palette", palette}, {"bones", bones}}.dump(-1, ' ', false, json::error_handler_t::replace);
+  return json{{"type", "scene"}, {"cameras", cams}, {"palette", palette}, {"bones", bones}}.dump(
+      -1, ' ', false, json::error_handler_t::replace);
 }
 
 std::string persons_json(const Persons3D& persons, const std::vector<Feedback>& feedback) {
@@ -50,7 +54,8 @@ std::string persons_json(const Persons3D& persons, const std::vector<Feedback>& 
     }
     ps.push_back({{"id", p.id}, {"joints", joints}});
   }
-  return json{{"type", "persons"}, {"stamp", persons.stamp}, {"persons", ps}}.dump(-1, ' ', false, json::error_handler_t::replace);
+  return json{{"type", "persons"}, {"stamp", persons.stamp}, {"persons", ps}}.dump(-1, ' ', false,
+                                                                                   json::error_handler_t::replace);
 }
 
 std::string map_json(const map::MapUpdate& update, double voxel_size) {
@@ -65,11 +70,11 @@ std::string status_json(const Status& s) {
   int connected = 0;
   for (const auto& x : s.sensors) {
     connected += x.connected ? 1 : 0;
-    sensors.push_back({{"id", x.id}, {"connected", x.connected}, {"pose_hz", x.pose_hz}, {"cloud_hz", x.cloud_hz},
-                       {"kBps", x.kBps}});
+    sensors.push_back(
+        {{"id", x.id}, {"connected", x.connected}, {"pose_hz", x.pose_hz}, {"cloud_hz", x.cloud_hz}, {"kBps", x.kBps}});
   }
-  json j{{"type", "status"}, {"sensors", sensors}, {"connected", connected}, {"fused_hz", s.fused_hz},
-         {"lost", s.lost}, {"bad", s.bad}, {"dropped", s.dropped}, {"rejected", s.rejected},
+  json j{{"type", "status"},     {"sensors", sensors}, {"connected", connected}, {"fused_hz", s.fused_hz},
+         {"lost", s.lost},       {"bad", s.bad},       {"dropped", s.dropped},   {"rejected", s.rejected},
          {"persons", s.persons}, {"voxels", s.voxels}};
   j["latency_p50_ms"] = s.latency_p50_ms >= 0 ? json(s.latency_p50_ms) : json(nullptr);
   j["latency_p99_ms"] = s.latency_p99_ms >= 0 ? json(s.latency_p99_ms) : json(nullptr);

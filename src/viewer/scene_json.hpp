@@ -37,8 +37,8 @@ struct Status {
   std::vector<SensorStatus> sensors;
   double fused_hz = 0;
   double latency_p50_ms = -1, latency_p99_ms = -1;  ///< loop latency reported by the sensors; −1 unknown
-  long lost = 0, bad = 0;  ///< bad: every rejected message (the sum of `rejected`)
-  long dropped = 0;        ///< valid messages that did not get through (lost, HWM, superseded clouds, stale views)
+  long lost = 0, bad = 0;                           ///< bad: every rejected message (the sum of `rejected`)
+  long dropped = 0;  ///< valid messages that did not get through (lost, HWM, superseded clouds, stale views)
   std::map<std::string, long> rejected;  ///< rejected messages by reason (net::Rejections)
   int persons = 0;
   long voxels = 0;

@@ -52,7 +52,7 @@ fs::path canonical_root(const fs::path& p) {
 
 struct ViewerServer::Impl {
   ViewerOptions options;
-  fs::path web, three;        // canonical roots
+  fs::path web, three;           // canonical roots
   fs::path three_build, addons;  // canonical: every served file must lie under one of these
   WsServer server;
   std::thread io;
@@ -72,7 +72,8 @@ struct ViewerServer::Impl {
   // The client's credentials and names: token (query, header or cookie), then Host when no token is set.
   bool admitted(WsServer::connection_ptr con) {
     if (!access.token.empty()) {
-      if (access.token_ok(con->get_resource(), con->get_request_header("Authorization"), con->get_request_header("Cookie")))
+      if (access.token_ok(con->get_resource(), con->get_request_header("Authorization"),
+                          con->get_request_header("Cookie")))
         return true;
       reply(con, websocketpp::http::status_code::unauthorized, "token required (?token=T or Authorization: Bearer T)");
       con->append_header("WWW-Authenticate", "Bearer");
@@ -155,7 +156,8 @@ ViewerServer::ViewerServer(const ViewerOptions& options) : impl_(std::make_uniqu
   impl_->options = options;
   const fs::path src = EDGESCENE_SOURCE_DIR;
   impl_->web = canonical_root(options.web_root.empty() ? src / "web" : fs::path(options.web_root));
-  impl_->three = canonical_root(options.three_root.empty() ? src / "third_party" / "three" / "package" : fs::path(options.three_root));
+  impl_->three = canonical_root(options.three_root.empty() ? src / "third_party" / "three" / "package"
+                                                           : fs::path(options.three_root));
   impl_->three_build = canonical_root(impl_->three / "build");
   impl_->addons = canonical_root(impl_->three / "examples" / "jsm");
 }
@@ -174,7 +176,9 @@ void ViewerServer::start() {
   const asio::ip::address address = asio::ip::make_address(o.bind, aec);
   if (aec) throw std::runtime_error("viewer: --bind " + o.bind + " is not a numeric IPv4 or IPv6 address");
   if (!is_loopback_address(o.bind) && o.token.empty())
-    throw std::runtime_error("viewer: --bind " + o.bind + " is not loopback: set --viewer-token T as well (anyone who can reach the port would see the scene)");
+    throw std::runtime_error(
+        "viewer: --bind " + o.bind +
+        " is not loopback: set --viewer-token T as well (anyone who can reach the port would see the scene)");
   d.server.clear_access_channels(websocketpp::log::alevel::all);
   d.server.clear_error_channels(websocketpp::log::elevel::all);
   d.server.init_asio();
@@ -186,7 +190,9 @@ void ViewerServer::start() {
   d.server.set_fail_handler([&d](Hdl h) { d.on_close(h); });
   websocketpp::lib::error_code ec;
   d.server.listen(asio::ip::tcp::endpoint(address, static_cast<unsigned short>(o.port)), ec);
-  if (ec) throw std::runtime_error("viewer: cannot listen on " + o.bind + " port " + std::to_string(o.port) + ": " + ec.message());
+  if (ec)
+    throw std::runtime_error("viewer: cannot listen on " + o.bind + " port " + std::to_string(o.port) + ": " +
+                             ec.message());
   d.server.start_accept(ec);
   if (ec) throw std::runtime_error("viewer: accept failed: " + ec.message());
   d.port = d.server.get_local_endpoint(aec).port();

@@ -12,13 +12,13 @@
 namespace edgescene::viewer {
 
 struct ViewerOptions {
-  int port = 8080;                ///< `--viewer-port 8080`; 0 = any free port (tests)
-  std::string bind = "127.0.0.1"; ///< loopback: nothing else can reach the page unless `--bind` says so
+  int port = 8080;                 ///< `--viewer-port 8080`; 0 = any free port (tests)
+  std::string bind = "127.0.0.1";  ///< loopback: nothing else can reach the page unless `--bind` says so
   /// Required on every HTTP request and the WebSocket upgrade when not empty (`?token=`, `Authorization:
   /// Bearer`, or the cookie the page gets); start() refuses a non-loopback bind without one.
   std::string token;
-  std::string web_root;           ///< folder with index.html; empty = <source>/web
-  std::string three_root;         ///< the three npm package folder; empty = <source>/third_party/three/package
+  std::string web_root;    ///< folder with index.html; empty = <source>/web
+  std::string three_root;  ///< the three npm package folder; empty = <source>/third_party/three/package
 };
 
 class ViewerServer {

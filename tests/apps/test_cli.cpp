@@ -29,7 +29,10 @@ TEST(Cli, RealtimeSchedulingIsAppliedOrRefusedWithAReason) {
   std::string out = run("bench latency --sensors 4 --realtime 200 --duration 1", &rc);
   EXPECT_NE(rc, 0);
   EXPECT_NE(out.find("--realtime: real-time priority 200 is outside 1..99"), std::string::npos) << out;
-  out = run("backend --rig sim:4 --listen tcp://127.0.0.1:5921 --viewer-port -1 --duration 0.5 --realtime 1 --deferred-occlusion --json", &rc);
+  out =
+      run("backend --rig sim:4 --listen tcp://127.0.0.1:5921 --viewer-port -1 --duration 0.5 --realtime 1 "
+          "--deferred-occlusion --json",
+          &rc);
   if (rc == 0) {
     EXPECT_NE(out.find("\"fused_frames\""), std::string::npos) << out;
   } else {

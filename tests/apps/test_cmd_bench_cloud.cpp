@@ -18,8 +18,8 @@ TEST(CmdBenchCloud, JsonHasTheDesignKeysAndPositiveNumbers) {
   EXPECT_GT(j["total_ms"].get<double>(), 0);
   ASSERT_TRUE(j["stages"].is_object());
   double sum = 0;
-  for (const char* stage : {"depth_to_points", "voxel_filter", "outlier_removal", "logit_projection", "ground_plane",
-                            "detection_fusion"}) {
+  for (const char* stage :
+       {"depth_to_points", "voxel_filter", "outlier_removal", "logit_projection", "ground_plane", "detection_fusion"}) {
     ASSERT_TRUE(j["stages"].contains(stage)) << stage;
     ASSERT_TRUE(j["stages"][stage].is_number()) << stage;
     EXPECT_GE(j["stages"][stage].get<double>(), 0) << stage;

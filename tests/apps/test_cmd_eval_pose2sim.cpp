@@ -42,7 +42,8 @@ TEST(CmdEvalPose2Sim, ReportsTheSideBySideWithPose2Sim) {
     const double ours = p["reprojection_median_px"]["ours"].get<double>();
     EXPECT_LE(ours, peer) << p["peer_person"];
     for (const json& a : absolute)
-      if (a["peer_person"] == p["peer_person"]) EXPECT_LT(ours, a["reprojection_median_px"]["ours"].get<double>() - 1.0);
+      if (a["peer_person"] == p["peer_person"])
+        EXPECT_LT(ours, a["reprojection_median_px"]["ours"].get<double>() - 1.0);
     const double tolerance = 0.015;
     for (auto& [name, b] : p["bones"].items())
       EXPECT_NEAR(b["ours_m"].get<double>(), b["peer_m"].get<double>(), tolerance) << name;

@@ -12,7 +12,8 @@
 namespace {
 
 std::string run(const std::string& args, int* rc, bool merge_stderr = false) {
-  const std::string cmd = edgescene::test::cli_binary().string() + " " + args + (merge_stderr ? " 2>&1" : " 2>/dev/null");
+  const std::string cmd =
+      edgescene::test::cli_binary().string() + " " + args + (merge_stderr ? " 2>&1" : " 2>/dev/null");
   std::string out;
   FILE* p = popen(cmd.c_str(), "r");
   char buf[4096];
@@ -26,8 +27,8 @@ TEST(CmdMap, BuildsTheIclNuimMapAndExportsAReadablePly) {
   const auto tmp = std::filesystem::temp_directory_path();
   const auto ply = tmp / "es_test_map.ply", snap = tmp / "es_test_map.esmap";
   int rc = 0;
-  const std::string out =
-      run("map build --rgbd " + dir.string() + " --out " + ply.string() + " --snapshot " + snap.string() + " --json", &rc);
+  const std::string out = run(
+      "map build --rgbd " + dir.string() + " --out " + ply.string() + " --snapshot " + snap.string() + " --json", &rc);
   ASSERT_EQ(rc, 0) << out;
   const nlohmann::json j = nlohmann::json::parse(out);
   EXPECT_EQ(j["frames"], 5);
@@ -59,7 +60,8 @@ TEST(CmdMap, BuildsTheIclNuimMapAndExportsAReadablePly) {
 
   // The prior option: the exported map as the prior of a second build contains at least as many voxels.
   const auto ply2 = tmp / "es_test_map2.ply";
-  const std::string out2 = run("map build --rgbd " + dir.string() + " --prior " + ply.string() + " --out " + ply2.string() + " --json", &rc);
+  const std::string out2 =
+      run("map build --rgbd " + dir.string() + " --prior " + ply.string() + " --out " + ply2.string() + " --json", &rc);
   ASSERT_EQ(rc, 0) << out2;
   const nlohmann::json j2 = nlohmann::json::parse(out2);
   EXPECT_EQ(j2["prior"]["points"].get<std::size_t>(), c.points.size());
@@ -84,7 +86,8 @@ TEST(CmdBenchMap, JsonHasTheDesignKeysAndConsistentRatios) {
     ASSERT_TRUE(j.contains(k)) << k;
     EXPECT_GT(j[k].get<double>(), 0.0) << k;
   }
-  EXPECT_NEAR(j["ratio_octomap"].get<double>(), j["octomap_discretize_ms"].get<double>() / j["ours_ms"].get<double>(), 1e-9);
+  EXPECT_NEAR(j["ratio_octomap"].get<double>(), j["octomap_discretize_ms"].get<double>() / j["ours_ms"].get<double>(),
+              1e-9);
   EXPECT_NEAR(j["ratio_floor"].get<double>(), j["ours_ms"].get<double>() / j["floor_ms"].get<double>(), 1e-9);
   EXPECT_EQ(j["frame"]["width"], 848);
   EXPECT_EQ(j["frame"]["height"], 480);

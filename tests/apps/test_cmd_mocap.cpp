@@ -20,9 +20,9 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 #define REQUIRE_MOCAP_INPUTS()                                                                   \
-  ES_REQUIRE_FILE(det_model, edgescene::test::model_path("centernet"));                         \
+  ES_REQUIRE_FILE(det_model, edgescene::test::model_path("centernet"));                          \
   ES_REQUIRE_FILE(pose_model, edgescene::test::model_path("movenet-thunder")); /* the default */ \
-  ES_REQUIRE_DATA(calib, "pose2sim-video/calibration/Calib.qca.txt");                          \
+  ES_REQUIRE_DATA(calib, "pose2sim-video/calibration/Calib.qca.txt");                            \
   ES_REQUIRE_DATA(videos, "pose2sim-video/videos")
 
 std::string slurp(const fs::path& p) {
@@ -129,13 +129,16 @@ TEST(CmdMocap, TwoRunsAreByteIdentical) {
     const std::string text = slurp(out / "poses3d.jsonl");
     EXPECT_EQ(count_lines(text), 62);
     EXPECT_NE(text.find("\"persons\":[{"), std::string::npos);
-    if (run == 0) first = text;
-    else EXPECT_TRUE(text == first) << "poses3d.jsonl differs between two runs";
+    if (run == 0)
+      first = text;
+    else
+      EXPECT_TRUE(text == first) << "poses3d.jsonl differs between two runs";
   }
 }
 
 // A folder of links to the real videos under other names, plus whatever `extra` holds.
-fs::path video_folder(const std::string& name, const fs::path& videos, const std::vector<std::pair<std::string, std::string>>& links) {
+fs::path video_folder(const std::string& name, const fs::path& videos,
+                      const std::vector<std::pair<std::string, std::string>>& links) {
   const fs::path d = fresh_dir(name);
   for (const auto& [from, to] : links) fs::create_symlink(videos / from, d / to);
   return d;
@@ -153,21 +156,22 @@ TEST(CmdMocap, BadInputIsAClearErrorOrADocumentedFallback) {
   one_line_error(mocap(calib, (videos / "cam01.mp4").string() + " " + (videos / "cam09.mp4").string(), "--frames 2"),
                  "cam09.mp4: cannot open video (missing)");
   // A corrupt video: a truncated copy of cam02 beside links to the others.
-  const fs::path corrupt = video_folder("mocap_corrupt", videos, {{"cam01.mp4", "cam01.mp4"}, {"cam03.mp4", "cam03.mp4"},
-                                                                  {"cam04.mp4", "cam04.mp4"}});
+  const fs::path corrupt = video_folder(
+      "mocap_corrupt", videos, {{"cam01.mp4", "cam01.mp4"}, {"cam03.mp4", "cam03.mp4"}, {"cam04.mp4", "cam04.mp4"}});
   const std::string bytes = slurp(videos / "cam02.mp4");
   std::ofstream(corrupt / "cam02.mp4", std::ios::binary) << bytes.substr(0, bytes.size() / 3);
   one_line_error(mocap(calib, corrupt.string(), "--frames 2"), "cam02.mp4: cannot open video");
   // A video of a camera the calibration does not have.
-  const fs::path extra = video_folder("mocap_extra", videos, {{"cam01.mp4", "cam01.mp4"}, {"cam02.mp4", "cam02.mp4"},
-                                                              {"cam03.mp4", "cam03.mp4"}, {"cam04.mp4", "cam05.mp4"}});
+  const fs::path extra = video_folder(
+      "mocap_extra", videos,
+      {{"cam01.mp4", "cam01.mp4"}, {"cam02.mp4", "cam02.mp4"}, {"cam03.mp4", "cam03.mp4"}, {"cam04.mp4", "cam05.mp4"}});
   one_line_error(mocap(calib, extra.string(), "--frames 2"), "the calibration has no camera 'cam05'");
   // One video only: no 3D.
   one_line_error(mocap(calib, (videos / "cam01.mp4").string(), "--frames 2"), "3D needs at least two");
 
   // One camera fewer than the calibration: runs with the other three, says so.
-  const fs::path three = video_folder("mocap_three", videos, {{"cam01.mp4", "cam01.mp4"}, {"cam02.mp4", "cam02.mp4"},
-                                                              {"cam03.mp4", "cam03.mp4"}});
+  const fs::path three = video_folder(
+      "mocap_three", videos, {{"cam01.mp4", "cam01.mp4"}, {"cam02.mp4", "cam02.mp4"}, {"cam03.mp4", "cam03.mp4"}});
   auto r = mocap(calib, three.string(), "--frames 3");
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_NE(r.err.find("camera 'cam04' has no video: running without it"), std::string::npos) << r.err;
@@ -175,8 +179,9 @@ TEST(CmdMocap, BadInputIsAClearErrorOrADocumentedFallback) {
   EXPECT_EQ(s["cameras"].size(), 3u);
   EXPECT_EQ(s["frames"].get<int>(), 3);
   // Videos named after no camera: matched by order, with a warning.
-  const fs::path unnamed = video_folder("mocap_unnamed", videos, {{"cam01.mp4", "a.mp4"}, {"cam02.mp4", "b.mp4"},
-                                                                  {"cam03.mp4", "c.mp4"}, {"cam04.mp4", "d.mp4"}});
+  const fs::path unnamed =
+      video_folder("mocap_unnamed", videos,
+                   {{"cam01.mp4", "a.mp4"}, {"cam02.mp4", "b.mp4"}, {"cam03.mp4", "c.mp4"}, {"cam04.mp4", "d.mp4"}});
   r = mocap(calib, unnamed.string(), "--frames 2");
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_NE(r.err.find("matched by order"), std::string::npos) << r.err;

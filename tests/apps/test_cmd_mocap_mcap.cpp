@@ -29,7 +29,8 @@ TEST(CmdMocapMcap, TheFileHoldsTheSensorsPoseListsAndTheJsonlSkeletons) {
   fs::create_directories(dir);
   const fs::path f = dir / "run.mcap";
   const auto r = edgescene::test::run_cli("mocap --calib " + calib.string() + " --videos " + videos.string() +
-                                          " --frames 20 --foxglove-port 0 --out " + dir.string() + " --mcap " + f.string() + " --json");
+                                          " --frames 20 --foxglove-port 0 --out " + dir.string() + " --mcap " +
+                                          f.string() + " --json");
   ASSERT_EQ(r.rc, 0) << r.err;
   const json s = json::parse(r.out);
   EXPECT_EQ(s["mcap"]["dropped"], 0) << "offline: the output waits, never drops";

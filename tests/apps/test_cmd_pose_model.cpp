@@ -13,9 +13,9 @@ namespace {
 
 using nlohmann::json;
 
-#define REQUIRE_POSE_MODELS()                                                        \
-  ES_REQUIRE_FILE(det_model, edgescene::test::model_path("centernet"));             \
-  ES_REQUIRE_FILE(lightning, edgescene::test::model_path("movenet-lightning"));     \
+#define REQUIRE_POSE_MODELS()                                                   \
+  ES_REQUIRE_FILE(det_model, edgescene::test::model_path("centernet"));         \
+  ES_REQUIRE_FILE(lightning, edgescene::test::model_path("movenet-lightning")); \
   ES_REQUIRE_FILE(thunder, edgescene::test::model_path("movenet-thunder"))
 
 TEST(CmdPoseModel, MocapRunsTheChosenModelThunderByDefault) {
@@ -32,7 +32,8 @@ TEST(CmdPoseModel, MocapRunsTheChosenModelThunderByDefault) {
     EXPECT_GE(s["pose_crops"].get<long>(), 16) << model;
     EXPECT_GT(s["pose_cpu_ms_per_crop"].get<double>(), 0) << model;
     EXPECT_GT(s["pose_ms_per_crop"].get<double>(), 0) << model;
-    EXPECT_LE(s["ms_split"]["pose"].get<double>(), s["ms_split"]["cnn"].get<double>()) << "pose is part of the CNN time";
+    EXPECT_LE(s["ms_split"]["pose"].get<double>(), s["ms_split"]["cnn"].get<double>())
+        << "pose is part of the CNN time";
   }
 }
 

@@ -19,8 +19,8 @@ namespace fs = std::filesystem;
 
 const fs::path kSamples = "/usr/share/doc/opencv-doc/examples/data";
 
-#define REQUIRE_MODELS()                                                              \
-  ES_REQUIRE_FILE(det_model, edgescene::test::model_path("centernet"));              \
+#define REQUIRE_MODELS()                                                \
+  ES_REQUIRE_FILE(det_model, edgescene::test::model_path("centernet")); \
   ES_REQUIRE_FILE(pose_model, edgescene::test::model_path("movenet-lightning"))
 
 // `sensor --input INPUT --out <build>/OUT_NAME EXTRA --json` in a fresh output folder.
@@ -31,7 +31,8 @@ struct SensorRun {
 SensorRun run_sensor(const fs::path& input, const std::string& out_name, const std::string& extra = "") {
   SensorRun r{::edgescene::test::binary_dir() / out_name, {}};
   fs::remove_all(r.out);
-  r.cli = edgescene::test::run_cli("sensor --input " + input.string() + " --out " + r.out.string() + " " + extra + " --json");
+  r.cli = edgescene::test::run_cli("sensor --input " + input.string() + " --out " + r.out.string() + " " + extra +
+                                   " --json");
   return r;
 }
 
@@ -79,7 +80,9 @@ TEST(CmdSensor, MessiJsonAndOverlay) {
   // The player: the tallest skeleton, 17 named keypoints, most of them confident.
   const json* player = &persons[0];
   for (const auto& p : persons)
-    if (p["box"][3].get<double>() - p["box"][1].get<double>() > (*player)["box"][3].get<double>() - (*player)["box"][1].get<double>()) player = &p;
+    if (p["box"][3].get<double>() - p["box"][1].get<double>() >
+        (*player)["box"][3].get<double>() - (*player)["box"][1].get<double>())
+      player = &p;
   ASSERT_EQ((*player)["keypoints"].size(), 17u);
   int valid = 0;
   for (const auto& k : (*player)["keypoints"]) valid += k["conf"].get<double>() > 0;
@@ -109,8 +112,10 @@ PlyFloor ply_floor(const fs::path& dir) {
       if (floor) ++q.labelled, q.labelled_off += std::abs(z) > 0.10;
     }
   }
-  std::printf("[ measured ] %zu PLYs, %zu points: %zu of %zu within 3 cm of z = 0 labelled floor, %zu of %zu floor labels > 10 cm off\n",
-              q.files, q.points, q.near_floor, q.near, q.labelled_off, q.labelled);
+  std::printf(
+      "[ measured ] %zu PLYs, %zu points: %zu of %zu within 3 cm of z = 0 labelled floor, %zu of %zu floor labels > 10 "
+      "cm off\n",
+      q.files, q.points, q.near_floor, q.near, q.labelled_off, q.labelled);
   return q;
 }
 
@@ -134,9 +139,9 @@ TEST(CmdSensor, FivePeoplePcdGivesDepthAndAFloorCalibratedCloud) {
   ASSERT_EQ(q.files, 1u);
   EXPECT_EQ(q.points, j["cloud_points"].get<std::size_t>());
   EXPECT_EQ(q.labelled, j["cloud_floor_points"].get<std::size_t>());
-  ASSERT_GE(q.near, 500u);  // measured 2163
-  EXPECT_GE(double(q.near_floor) / double(q.near), 0.90);         // measured 100 %
-  EXPECT_LE(double(q.labelled_off) / double(q.labelled), 0.10);   // measured 2.1 %
+  ASSERT_GE(q.near, 500u);                                       // measured 2163
+  EXPECT_GE(double(q.near_floor) / double(q.near), 0.90);        // measured 100 %
+  EXPECT_LE(double(q.labelled_off) / double(q.labelled), 0.10);  // measured 2.1 %
 }
 
 TEST(CmdSensor, PosedRgbdFolderWritesWorldFrameCloudsWithTheFloorLabelled) {
@@ -149,7 +154,7 @@ TEST(CmdSensor, PosedRgbdFolderWritesWorldFrameCloudsWithTheFloorLabelled) {
   EXPECT_EQ(j["clouds"].get<int>(), 5);  // --cloud-period 0: every frame
   const PlyFloor q = ply_floor(out);
   EXPECT_EQ(q.files, 5u);
-  ASSERT_GE(q.near, 300u);  // measured 733
+  ASSERT_GE(q.near, 300u);                                       // measured 733
   EXPECT_GE(double(q.near_floor) / double(q.near), 0.90);        // measured 100 %
   EXPECT_LE(double(q.labelled_off) / double(q.labelled), 0.15);  // measured 8.5 %
 }

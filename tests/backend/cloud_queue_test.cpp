@@ -43,7 +43,8 @@ TEST(CloudQueue, SensorsTakeTurnsWhateverTheirRates) {
     if (auto c = q.take()) ++taken[c->sensor_id];
   }
   while (auto c = q.take()) ++taken[c->sensor_id];
-  for (const char* id : {"a", "b", "c"}) EXPECT_EQ(taken[id], 30) << id << ": every cloud of a slow sensor reaches the map";
+  for (const char* id : {"a", "b", "c"})
+    EXPECT_EQ(taken[id], 30) << id << ": every cloud of a slow sensor reaches the map";
   EXPECT_GE(taken["busy"], 200);
   EXPECT_TRUE(q.empty());
   EXPECT_EQ(taken["busy"] + q.superseded(), 3000);

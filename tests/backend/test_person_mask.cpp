@@ -49,7 +49,7 @@ TEST(PersonMask, UsesTheSensorPoseOnlyValidJointsAndCanBeDisabled) {
   // A sensor frame shifted by 3 m along x (unrotated): sensor (0, 0, 1.2) is world (3, 0, 1.2).
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.translation() = Eigen::Vector3d(3, 0, 0);
-  cloud.push_back_label(Eigen::Vector3f(0, 0, 1.2f), semantic::kWall, 0.9f);   // world (3, 0, 1.2): the spine
+  cloud.push_back_label(Eigen::Vector3f(0, 0, 1.2f), semantic::kWall, 0.9f);      // world (3, 0, 1.2): the spine
   cloud.push_back_label(Eigen::Vector3f(0, 0.11f, 0.3f), semantic::kWall, 0.9f);  // world: the left shin
   SemanticCloud c1 = cloud;
   EXPECT_EQ(mask_person_points(c1, T, {person}, semantic::kPerson), 2u);

@@ -16,7 +16,7 @@ TEST(PclBaseline, FiltersWhenBuiltWithPcl) {
   ASSERT_EQ(run.has_value(), pcl_available());
   if (!run) GTEST_SKIP() << "built without PCL (EDGESCENE_WITH_PCL=1 scripts/setup, then reconfigure)";
   EXPECT_LE(run->points_out, 10u * 10u * 10u);  // at most one point per 5 cm voxel of the cube
-  EXPECT_GT(run->points_out, 250u);  // SOR at 0.5σ may drop the faces of the cube, not its 8³ interior
+  EXPECT_GT(run->points_out, 250u);             // SOR at 0.5σ may drop the faces of the cube, not its 8³ interior
   EXPECT_GE(run->ms, 0);
 }
 

@@ -11,7 +11,8 @@ namespace edgescene::test {
 
 /// A path in a per-process temporary folder (ctest runs tests as separate processes).
 inline std::filesystem::path rig_temp_path(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("edgescene_rig_" + std::to_string(::getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("edgescene_rig_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return dir / name;
 }

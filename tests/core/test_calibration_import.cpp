@@ -20,9 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
-fs::path temp_file(const std::string& name, const std::string& content) {
-  return test::rig_temp_file(name, content);
-}
+fs::path temp_file(const std::string& name, const std::string& content) { return test::rig_temp_file(name, content); }
 
 Json read_json(const fs::path& p) {
   std::ifstream in(p);
@@ -248,7 +246,8 @@ std::map<std::string, std::map<std::string, std::vector<double>>> toml_numbers(c
     key.erase(key.find_last_not_of(' ') + 1);
     std::vector<double>& v = out[section][key];
     const std::string value = line.substr(eq + 1);
-    for (std::sregex_iterator it(value.begin(), value.end(), num), end; it != end; ++it) v.push_back(std::stod(it->str()));
+    for (std::sregex_iterator it(value.begin(), value.end(), num), end; it != end; ++it)
+      v.push_back(std::stod(it->str()));
   }
   return out;
 }
@@ -267,8 +266,8 @@ TEST(ImportPose2Sim, DemoMatchesOpenCvProjection) {
     const auto& s = raw.at(name);
     Eigen::Matrix3d K;
     for (int i = 0; i < 9; ++i) K(i / 3, i % 3) = s.at("matrix")[static_cast<std::size_t>(i)];
-    const double d[5] = {s.at("distortions")[0], s.at("distortions")[1], s.at("distortions")[2],
-                         s.at("distortions")[3], 0.0};
+    const double d[5] = {s.at("distortions")[0], s.at("distortions")[1], s.at("distortions")[2], s.at("distortions")[3],
+                         0.0};
     // cv::Rodrigues: R = cos θ I + (1 − cos θ) k kᵀ + sin θ [k]×.
     const Eigen::Vector3d r(s.at("rotation")[0], s.at("rotation")[1], s.at("rotation")[2]);
     const Eigen::Vector3d t(s.at("translation")[0], s.at("translation")[1], s.at("translation")[2]);
@@ -405,7 +404,8 @@ TEST(ImportPanoptic, ZUpWorldPutsHeadsAboveFeet) {
   for (const Json& b : doc["bodies"]) {
     const auto& j = b["joints19"];
     auto joint = [&](int i) {
-      return panoptic_to_world(Eigen::Vector3d(j[4 * i].get<double>(), j[4 * i + 1].get<double>(), j[4 * i + 2].get<double>()));
+      return panoptic_to_world(
+          Eigen::Vector3d(j[4 * i].get<double>(), j[4 * i + 1].get<double>(), j[4 * i + 2].get<double>()));
     };
     // coco19: 0 neck, 8 lAnkle, 14 rAnkle. Seated people: the neck is ~0.8 m above the ankles.
     for (int ankle : {8, 14}) {

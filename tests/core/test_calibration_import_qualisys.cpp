@@ -99,7 +99,8 @@ TEST(ImportQualisys, ClearErrors) {
   EXPECT_ERROR(import_qualisys("/nonexistent/Calib.qca.txt"), "/nonexistent/Calib.qca.txt", "cannot open");
   EXPECT_ERROR(import_qualisys(rig_temp_file("trunc.qca.txt", qca("", kFov + kIntrinsic + kTransform).substr(0, 120))),
                "trunc.qca.txt", "invalid XML");
-  EXPECT_ERROR(import_qualisys(rig_temp_file("root.qca.txt", "<?xml version='1.0'?><other/>")), "no <calibration> root");
+  EXPECT_ERROR(import_qualisys(rig_temp_file("root.qca.txt", "<?xml version='1.0'?><other/>")),
+               "no <calibration> root");
   EXPECT_ERROR(import_qualisys(rig_temp_file("nocams.qca.txt", "<calibration/>")), "missing <cameras>");
   EXPECT_ERROR(import_qualisys(rig_temp_file("empty.qca.txt", "<calibration><cameras/></calibration>")), "no cameras");
   EXPECT_ERROR(import_qualisys(rig_temp_file("nofov.qca.txt", qca("", kIntrinsic + kTransform))), "camera 'c1'",
@@ -113,17 +114,20 @@ TEST(ImportQualisys, ClearErrors) {
                "no attribute 'focalLengthU'");
   std::string bad_x = kTransform;
   bad_x.replace(bad_x.find("\"1000\""), 6, "\"1e3mm\"");
-  EXPECT_ERROR(import_qualisys(rig_temp_file("badx.qca.txt", qca("", kFov + kIntrinsic + bad_x))), "'x' is not a number");
+  EXPECT_ERROR(import_qualisys(rig_temp_file("badx.qca.txt", qca("", kFov + kIntrinsic + bad_x))),
+               "'x' is not a number");
   std::string skewed = kTransform;
   skewed.replace(skewed.find("r11=\"1\""), 7, "r11=\"2\"");
   EXPECT_ERROR(import_qualisys(rig_temp_file("rot.qca.txt", qca("", kFov + kIntrinsic + skewed))), "not orthonormal");
-  EXPECT_ERROR(import_qualisys(rig_temp_file("vrot.qca.txt", qca("viewrotation=\"90\"", kFov + kIntrinsic + kTransform))),
-               "viewrotation 90 is not supported");
-  EXPECT_ERROR(import_qualisys(rig_temp_file("noserial.qca.txt", "<calibration><cameras><camera>" + kFov +
-                                                                     "</camera></cameras></calibration>")),
+  EXPECT_ERROR(
+      import_qualisys(rig_temp_file("vrot.qca.txt", qca("viewrotation=\"90\"", kFov + kIntrinsic + kTransform))),
+      "viewrotation 90 is not supported");
+  EXPECT_ERROR(import_qualisys(rig_temp_file(
+                   "noserial.qca.txt", "<calibration><cameras><camera>" + kFov + "</camera></cameras></calibration>")),
                "no serial");
   const std::string fov0 = R"(<fov_video left="10" top="0" right="9" bottom="479"/>)";
-  EXPECT_ERROR(import_qualisys(rig_temp_file("fov.qca.txt", qca("", fov0 + kIntrinsic + kTransform))), "must be positive");
+  EXPECT_ERROR(import_qualisys(rig_temp_file("fov.qca.txt", qca("", fov0 + kIntrinsic + kTransform))),
+               "must be positive");
 }
 
 }  // namespace

@@ -65,7 +65,8 @@ TEST(RigYaml, SaveLoadRoundTripIsExact) {
   thermal.image_size = {160, 120};
   thermal.K << 140, 0, 80, 0, 140, 60, 0, 0, 1;
   thermal.distortion.k1 = -0.3;
-  thermal.T_camera_sensor.translation() = Eigen::Vector3d(-0.01155, 0.02348, 0);  // docs/reference/original-system.md's JT offset
+  thermal.T_camera_sensor.translation() =
+      Eigen::Vector3d(-0.01155, 0.02348, 0);  // docs/reference/original-system.md's JT offset
   extras["cam 0"].depth = depth;
   extras["cam 0"].thermal = thermal;
   extras["0"].depth = depth;
@@ -194,12 +195,13 @@ TEST(RigYaml, ClearErrors) {
   EXPECT_ERROR(parse_rig_yaml(edit("kind: rgb", "kind: lidar"), "f.yaml"), "kind must be 'rgbd' or 'rgb'");
   EXPECT_ERROR(parse_rig_yaml(edit("[0, 0, 0, 0, 0]", "[0, 0, 0]"), "f.yaml"), "distortion must hold 5 numbers");
   EXPECT_ERROR(parse_rig_yaml(kValid + kValid.substr(kValid.find("  - id")), "f.yaml"), "duplicate camera id 'c0'");
-  EXPECT_ERROR(parse_rig_yaml(edit("    T_world", "    depth: {K: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}\n    T_world"),
-                              "f.yaml"),
-               "camera 'c0': depth", "missing key 'image_size'");
-  EXPECT_ERROR(parse_rig_yaml(edit("    T_world", "    thermal: {K: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], image_size: "
-                                                 "[160, 120], T_camera_depth: [[1, 0, 0, 0], [0, 1, 0, 0], "
-                                                 "[0, 0, 1, 0], [0, 0, 0, 1]]}\n    T_world"),
+  EXPECT_ERROR(
+      parse_rig_yaml(edit("    T_world", "    depth: {K: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}\n    T_world"), "f.yaml"),
+      "camera 'c0': depth", "missing key 'image_size'");
+  EXPECT_ERROR(parse_rig_yaml(edit("    T_world",
+                                   "    thermal: {K: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], image_size: "
+                                   "[160, 120], T_camera_depth: [[1, 0, 0, 0], [0, 1, 0, 0], "
+                                   "[0, 0, 1, 0], [0, 0, 0, 1]]}\n    T_world"),
                               "f.yaml"),
                "thermal", "missing key 'T_camera_thermal'");
 }
@@ -227,8 +229,8 @@ TEST(RigYaml, SaveRefusesAnInvalidRig) {
 }
 
 TEST(RigFormats, NamesAndDetection) {
-  for (RigFormat f : {RigFormat::kYaml, RigFormat::k4da, RigFormat::kVoxelPose, RigFormat::kPose2Sim,
-                      RigFormat::kPanoptic})
+  for (RigFormat f :
+       {RigFormat::kYaml, RigFormat::k4da, RigFormat::kVoxelPose, RigFormat::kPose2Sim, RigFormat::kPanoptic})
     EXPECT_EQ(parse_rig_format(to_string(f)), f);
   EXPECT_ERROR(parse_rig_format("csv"), "unknown rig format 'csv'");
 
@@ -238,8 +240,10 @@ TEST(RigFormats, NamesAndDetection) {
   EXPECT_EQ(detect_rig_format(temp_file("a.cfg", "[cam_1]\nname = \"x\"\n")), RigFormat::kPose2Sim);
   EXPECT_EQ(detect_rig_format(temp_file("a.json", R"({"0": {"K": [], "RT": []}})")), RigFormat::k4da);
   EXPECT_EQ(detect_rig_format(temp_file("b.json", R"({"0": {"R": [], "T": [], "fx": 1}})")), RigFormat::kVoxelPose);
-  EXPECT_EQ(detect_rig_format(temp_file("c.calib", R"({"calibDataSource": "x", "cameras": []})")), RigFormat::kPanoptic);
-  EXPECT_ERROR(detect_rig_format(temp_file("d.json", R"({"0": {"foo": 1}})")), "d.json", "unrecognised JSON calibration");
+  EXPECT_EQ(detect_rig_format(temp_file("c.calib", R"({"calibDataSource": "x", "cameras": []})")),
+            RigFormat::kPanoptic);
+  EXPECT_ERROR(detect_rig_format(temp_file("d.json", R"({"0": {"foo": 1}})")), "d.json",
+               "unrecognised JSON calibration");
   EXPECT_ERROR(detect_rig_format(temp_file("e.json", "{")), "e.json", "invalid JSON");
 }
 

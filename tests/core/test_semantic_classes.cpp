@@ -39,16 +39,17 @@ TEST(SemanticClasses, DetectorAndSegmentationMaps) {
     EXPECT_GE(from_coco(i), 0);
     EXPECT_LT(from_coco(i), kNumClasses);
   }
-  // docs/reference/original-system.md §5: detector → segmentation [0,14,17,16,15,9,10,8,27,26,24,24,22,20], then merged.
+  // docs/reference/original-system.md §5: detector → segmentation [0,14,17,16,15,9,10,8,27,26,24,24,22,20], then
+  // merged.
   EXPECT_EQ(from_detector13(0), kBackground);
   EXPECT_EQ(from_detector13(1), kPerson);
   EXPECT_EQ(from_detector13(2), kBike);
   EXPECT_EQ(from_detector13(5), kChair);
   EXPECT_EQ(from_detector13(6), kChair);  // couch → seat → chair
   EXPECT_EQ(from_detector13(7), kTable);
-  EXPECT_EQ(from_detector13(8), kComputer);  // tv
-  EXPECT_EQ(from_detector13(13), kOther);    // book
-  EXPECT_EQ(from_segmentation32(6), kWall);  // column
+  EXPECT_EQ(from_detector13(8), kComputer);    // tv
+  EXPECT_EQ(from_detector13(13), kOther);      // book
+  EXPECT_EQ(from_segmentation32(6), kWall);    // column
   EXPECT_EQ(from_segmentation32(12), kTable);  // shelf
   EXPECT_EQ(from_segmentation32(25), kTrashbin);
   EXPECT_EQ(from_segmentation32(32), -1);

@@ -26,7 +26,8 @@ inline int free_loopback_port() {
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   a.sin_port = 0;
   socklen_t len = sizeof a;
-  if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
+  if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
+      getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
     close(fd);
     return -1;
   }
@@ -36,11 +37,13 @@ inline int free_loopback_port() {
 
 class LoopbackStreamServer {
  public:
-  LoopbackStreamServer(const std::filesystem::path& video, int port) : url_("http://127.0.0.1:" + std::to_string(port)) {
+  LoopbackStreamServer(const std::filesystem::path& video, int port)
+      : url_("http://127.0.0.1:" + std::to_string(port)) {
     // -re: at the video's own rate, as a camera; looped, so the stream does not end while a test reads it.
     // vtest.avi is MS-MPEG4 v3, which MPEG-TS cannot carry: re-encoded as MPEG-4 part 2 (cheap at 768 × 576).
-    std::vector<std::string> args{"ffmpeg", "-nostdin", "-hide_banner", "-loglevel", "error", "-re", "-stream_loop", "-1",
-                                  "-i", video.string(), "-an", "-c:v", "mpeg4", "-q:v", "5", "-f", "mpegts", "-listen", "1", url_};
+    std::vector<std::string> args{"ffmpeg", "-nostdin", "-hide_banner", "-loglevel", "error", "-re",   "-stream_loop",
+                                  "-1",     "-i",       video.string(), "-an",       "-c:v",  "mpeg4", "-q:v",
+                                  "5",      "-f",       "mpegts",       "-listen",   "1",     url_};
     std::vector<char*> argv;
     for (auto& s : args) argv.push_back(s.data());
     argv.push_back(nullptr);

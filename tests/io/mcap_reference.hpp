@@ -14,7 +14,8 @@
 namespace edgescene::test {
 
 /// The reference readers' summary of `file` (mode: "indexed" or "stream"), or {"failed": output}.
-inline nlohmann::json read_mcap(const std::string& mode, const std::filesystem::path& file, const std::string& flags = "") {
+inline nlohmann::json read_mcap(const std::string& mode, const std::filesystem::path& file,
+                                const std::string& flags = "") {
   const std::string cmd = "node " + (source_dir() / "tests/io/read_mcap.mjs").string() + " " + mode + " " +
                           file.string() + " " + flags + " 2>&1";
   std::FILE* p = popen(cmd.c_str(), "r");
@@ -29,7 +30,8 @@ inline nlohmann::json read_mcap(const std::string& mode, const std::filesystem::
 
 /// Expects a decoded /skeletons message's joints (read_mcap.mjs: track id → [[x,y,z]…] of the valid
 /// joints) to equal a poses3d line's persons exactly; adds the joints compared to *joints.
-inline void expect_skeleton_joints_equal(const nlohmann::json& joints_by_id, const nlohmann::json& persons, long* joints) {
+inline void expect_skeleton_joints_equal(const nlohmann::json& joints_by_id, const nlohmann::json& persons,
+                                         long* joints) {
   ASSERT_EQ(joints_by_id.size(), persons.size());
   for (const nlohmann::json& p : persons) {
     const nlohmann::json& got = joints_by_id[std::to_string(p["id"].get<int>())];
@@ -47,9 +49,9 @@ inline void expect_skeleton_joints_equal(const nlohmann::json& joints_by_id, con
 }  // namespace edgescene::test
 
 // The reference readers, or a skip (a failure under CI=true) when scripts/fetch_test_js has not run.
-#define ES_REQUIRE_JS()                                                                                              \
-  if (!std::filesystem::exists(::edgescene::test::source_dir() /                                                     \
-                               "third_party/npm-test/node_modules/@mcap/core/package.json")) {                      \
-    if (::edgescene::test::in_ci()) FAIL() << "run scripts/fetch_test_js";                                           \
-    GTEST_SKIP() << "the npm reference readers are missing (scripts/fetch_test_js)";                                \
+#define ES_REQUIRE_JS()                                                                        \
+  if (!std::filesystem::exists(::edgescene::test::source_dir() /                               \
+                               "third_party/npm-test/node_modules/@mcap/core/package.json")) { \
+    if (::edgescene::test::in_ci()) FAIL() << "run scripts/fetch_test_js";                     \
+    GTEST_SKIP() << "the npm reference readers are missing (scripts/fetch_test_js)";           \
   }

@@ -14,10 +14,10 @@ TEST(CdrWriter, OpensWithTheLittleEndianEncapsulationHeader) {
 
 TEST(CdrWriter, AlignsEachPrimitiveToItsSizeAfterTheHeader) {
   CdrWriter w;
-  w.u8(7);      // offset 0
-  w.u32(1);     // padded to offset 4
-  w.u8(9);      // offset 8
-  w.f64(1.0);   // padded to offset 16 (XCDR1: 8-byte types align to 8)
+  w.u8(7);     // offset 0
+  w.u32(1);    // padded to offset 4
+  w.u8(9);     // offset 8
+  w.f64(1.0);  // padded to offset 16 (XCDR1: 8-byte types align to 8)
   const auto& d = w.data();
   ASSERT_EQ(d.size(), 4u + 24u);
   EXPECT_EQ(d[4], 7);

@@ -71,14 +71,18 @@ class CliProcess {
   pid_t pid_ = -1;
 };
 
-fs::path tmp(const std::string& name) { return test::binary_dir() / ("test_io_" + std::to_string(getpid()) + "_" + name); }
+fs::path tmp(const std::string& name) {
+  return test::binary_dir() / ("test_io_" + std::to_string(getpid()) + "_" + name);
+}
 
 /// `mocap` on the first `frames` frame sets of the same videos and calibration; its poses3d.jsonl.
-fs::path run_mocap(const fs::path& rig, const fs::path& videos, const std::string& frames, const std::string& pose_model) {
+fs::path run_mocap(const fs::path& rig, const fs::path& videos, const std::string& frames,
+                   const std::string& pose_model) {
   const fs::path dir = tmp("mocap");
   fs::remove_all(dir);
-  CliProcess mocap({"mocap", "--calib", rig.string(), "--videos", videos.string(), "--frames", frames, "--pose-model", pose_model,
-                    "--out", dir.string(), "--json"}, tmp("mocap.json"), tmp("mocap.err"));
+  CliProcess mocap({"mocap", "--calib", rig.string(), "--videos", videos.string(), "--frames", frames, "--pose-model",
+                    pose_model, "--out", dir.string(), "--json"},
+                   tmp("mocap.json"), tmp("mocap.err"));
   EXPECT_EQ(mocap.wait(600), 0) << "mocap failed: see " << tmp("mocap.err");
   return dir / "poses3d.jsonl";
 }
@@ -92,9 +96,11 @@ void expect_as_mocap(const std::vector<Poses3dFrame>& fused, const fs::path& rig
   co.b_offset_ns = start;
   co.b_scale = speed_factor;
   const Poses3dComparison c = compare_poses3d(read_poses3d(mocap_poses), fused, co);
-  std::printf("vs mocap: %ld of %ld / %ld frames matched, %ld person pairs, %ld joint pairs, median %.4f m; long tracks %d / %d\n",
-              c.matched_frames, c.frames_a, c.frames_b, c.person_pairs, c.joint_pairs, c.median_joint_distance_m, c.long_tracks_a,
-              c.long_tracks_b);
+  std::printf(
+      "vs mocap: %ld of %ld / %ld frames matched, %ld person pairs, %ld joint pairs, median %.4f m; long tracks %d / "
+      "%d\n",
+      c.matched_frames, c.frames_a, c.frames_b, c.person_pairs, c.joint_pairs, c.median_joint_distance_m,
+      c.long_tracks_a, c.long_tracks_b);
   EXPECT_EQ(c.frames_a, n);
   EXPECT_GE(c.matched_frames, long(fused.size()) - 1) << "fused sets without a mocap frame at their instant";
   EXPECT_GE(c.person_pairs, 2 * c.matched_frames * 8 / 10) << "both participants paired in most frames";
@@ -120,7 +126,8 @@ TEST(DistributedPlayback, FourRecordedSensorsAndABackendTrackBothParticipants) {
   const std::string speed = "0.01", frames = std::to_string(n);
   const std::string model_name = "lightning";  // the live sensors' default, given to both sides
   CliProcess backend({"backend", "--rig", rig.string(), "--listen", endpoint, "--viewer-port", "-1", "--poses-out",
-                      poses.string(), "--json"}, be_out, be_err);
+                      poses.string(), "--json"},
+                     be_out, be_err);
   // Every sensor connects and loads its networks before the common start (no frame lost to the
   // publisher's slow join); one that is late plays catch-up and its late frames are counted.
   const Stamp start = system_now_ns() + 20'000'000'000;
@@ -129,11 +136,28 @@ TEST(DistributedPlayback, FourRecordedSensorsAndABackendTrackBothParticipants) {
   for (int k = 1; k <= 4; ++k) {
     const std::string id = "cam_0" + std::to_string(k);
     outs.push_back(tmp(id + ".json"));
-    sensors.push_back(std::make_unique<CliProcess>(
-        std::vector<std::string>{"sensor", "--input", (videos / ("cam0" + std::to_string(k) + ".mp4")).string(), "--rig",
-                                 rig.string(), "--id", id, "--backend", endpoint, "--start-at", std::to_string(start), "--speed",
-                                 speed, "--frames", frames, "--threads", "1", "--pose-model", model_name, "--json"},
-        outs.back(), tmp(id + ".err")));
+    sensors.push_back(
+        std::make_unique<CliProcess>(std::vector<std::string>{"sensor",
+                                                              "--input",
+                                                              (videos / ("cam0" + std::to_string(k) + ".mp4")).string(),
+                                                              "--rig",
+                                                              rig.string(),
+                                                              "--id",
+                                                              id,
+                                                              "--backend",
+                                                              endpoint,
+                                                              "--start-at",
+                                                              std::to_string(start),
+                                                              "--speed",
+                                                              speed,
+                                                              "--frames",
+                                                              frames,
+                                                              "--threads",
+                                                              "1",
+                                                              "--pose-model",
+                                                              model_name,
+                                                              "--json"},
+                                     outs.back(), tmp(id + ".err")));
   }
   for (auto& s : sensors) EXPECT_EQ(s->wait(600), 0);
   backend.terminate();
@@ -152,8 +176,8 @@ TEST(DistributedPlayback, FourRecordedSensorsAndABackendTrackBothParticipants) {
       EXPECT_NEAR(double(p[i]["stamp"].get<Stamp>() - (start + from_seconds(double(i) / 60 / speed_factor))), 0.0, 1e3)
           << outs[k] << " frame " << i;
     late += r["playback"]["late_frames"].get<long>();
-    std::printf("%s: late frames %ld, max lag %.2f s\n", outs[k].filename().c_str(), r["playback"]["late_frames"].get<long>(),
-                r["playback"]["max_lag_s"].get<double>());
+    std::printf("%s: late frames %ld, max lag %.2f s\n", outs[k].filename().c_str(),
+                r["playback"]["late_frames"].get<long>(), r["playback"]["max_lag_s"].get<double>());
   }
   const std::vector<Poses3dFrame> fused = read_poses3d(poses);
   // Sensors that fell behind their schedule send frame k after the others' k + 1: the backend's sync
@@ -162,13 +186,15 @@ TEST(DistributedPlayback, FourRecordedSensorsAndABackendTrackBothParticipants) {
   if (late > n) {  // more than a quarter of the 4 · n frames
     for (const auto& f : outs) fs::remove(f);
     for (const auto& f : {poses, be_out, be_err}) fs::remove(f);
-    GTEST_SKIP() << late << " of " << 4 * n << " frames ran behind their schedule: the machine is too busy to judge fusion";
+    GTEST_SKIP() << late << " of " << 4 * n
+                 << " frames ran behind their schedule: the machine is too busy to judge fusion";
   }
   ASSERT_GE(fused.size(), 20u) << "the backend fused too few frame sets";
   // Both participants (the third person walks by at the back): two tracks in ≥ 80 % of the fused sets.
   const std::vector<int> long_ids = long_tracks(fused, 0.8);
   EXPECT_GE(long_ids.size(), 2u);
-  std::printf("%zu fused sets, %zu tracks in >= 80 %% of them, %ld of %ld frames late\n", fused.size(), long_ids.size(), late, 4 * n);
+  std::printf("%zu fused sets, %zu tracks in >= 80 %% of them, %ld of %ld frames late\n", fused.size(), long_ids.size(),
+              late, 4 * n);
   for (const auto& f : fused) {
     EXPECT_GE(f.stamp, start);
     const double k = to_seconds(f.stamp - start) * 60 * speed_factor;  // the frame index of the set's stamp

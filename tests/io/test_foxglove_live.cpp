@@ -25,11 +25,11 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 // The reference client as well as the MCAP readers: a skip (a failure under CI=true) without them.
-#define ES_REQUIRE_FOXGLOVE_JS()                                                                               \
-  ES_REQUIRE_JS();                                                                                             \
+#define ES_REQUIRE_FOXGLOVE_JS()                                                                                  \
+  ES_REQUIRE_JS();                                                                                                \
   if (!fs::exists(test::source_dir() / "third_party/npm-test/node_modules/@foxglove/ws-protocol/package.json")) { \
-    if (test::in_ci()) FAIL() << "run scripts/fetch_test_js";                                                  \
-    GTEST_SKIP() << "@foxglove/ws-protocol is missing (scripts/fetch_test_js)";                                \
+    if (test::in_ci()) FAIL() << "run scripts/fetch_test_js";                                                     \
+    GTEST_SKIP() << "@foxglove/ws-protocol is missing (scripts/fetch_test_js)";                                   \
   }
 
 struct Captured : Ros2Sink {
@@ -43,7 +43,8 @@ Rig one_camera_rig() {
   Rig rig;
   Eigen::Matrix3d K;
   K << 600, 0, 320, 0, 600, 240, 0, 0, 1;
-  rig.cameras.emplace_back("cam_0", CameraKind::kRgbd, Eigen::Vector2i(640, 480), K, Distortion{}, Eigen::Isometry3d::Identity());
+  rig.cameras.emplace_back("cam_0", CameraKind::kRgbd, Eigen::Vector2i(640, 480), K, Distortion{},
+                           Eigen::Isometry3d::Identity());
   return rig;
 }
 
@@ -108,8 +109,10 @@ int port() { return 25100 + getpid() % 300 * 2; }
 
 TEST(FoxgloveLive, DemoDeliversDecodableSkeletonsAndMapToTheReferenceClient) {
   ES_REQUIRE_FOXGLOVE_JS();
-  const json j = run_client("/skeletons,/semantic_map", "--cameras 8 --persons 4 --duration 8 --foxglove-port 0 "
-                                                        "--viewer-port -1 --port " + std::to_string(port()) + " --json");
+  const json j = run_client("/skeletons,/semantic_map",
+                            "--cameras 8 --persons 4 --duration 8 --foxglove-port 0 "
+                            "--viewer-port -1 --port " +
+                                std::to_string(port()) + " --json");
   ASSERT_FALSE(j.contains("failed")) << j.dump();
   EXPECT_TRUE(j["errors"].empty()) << j["errors"].dump();
   EXPECT_EQ(j["demo_rc"], 0);
@@ -120,16 +123,19 @@ TEST(FoxgloveLive, DemoDeliversDecodableSkeletonsAndMapToTheReferenceClient) {
   EXPECT_TRUE(info["capabilities"].empty());
   // The MCAP recorder's channels and schemas: every camera's camera_info among them.
   const json& adv = j["advertised"];
-  for (const auto& [topic, schema] : std::vector<std::pair<std::string, std::string>>{
-           {"/tf", "tf2_msgs/msg/TFMessage"}, {"/skeletons", "visualization_msgs/msg/MarkerArray"},
-           {"/semantic_map", "sensor_msgs/msg/PointCloud2"}, {"/cam_07/camera_info", "sensor_msgs/msg/CameraInfo"}}) {
+  for (const auto& [topic, schema] :
+       std::vector<std::pair<std::string, std::string>>{{"/tf", "tf2_msgs/msg/TFMessage"},
+                                                        {"/skeletons", "visualization_msgs/msg/MarkerArray"},
+                                                        {"/semantic_map", "sensor_msgs/msg/PointCloud2"},
+                                                        {"/cam_07/camera_info", "sensor_msgs/msg/CameraInfo"}}) {
     ASSERT_TRUE(adv.contains(topic)) << topic << ": " << adv.dump();
     EXPECT_EQ(adv[topic]["schemaName"], schema);
     EXPECT_EQ(adv[topic]["encoding"], "cdr");
     EXPECT_EQ(adv[topic]["schemaEncoding"], "ros2msg");
   }
   int cameras = 0;
-  for (const auto& [topic, c] : adv.items()) cameras += topic.size() > 12 && topic.substr(topic.size() - 12) == "/camera_info";
+  for (const auto& [topic, c] : adv.items())
+    cameras += topic.size() > 12 && topic.substr(topic.size() - 12) == "/camera_info";
   EXPECT_EQ(cameras, 8);
   // Skeletons: per track a LINE_LIST (5) of bones, a SPHERE_LIST (7) of joints and a TEXT (9) id.
   const json& sk = j["topics"]["/skeletons"];
@@ -214,7 +220,8 @@ TEST(FoxgloveLive, ALateSubscriberGetsTheRigAndTheMapAtOnce) {
   }
   EXPECT_EQ(cameras, 8);
   EXPECT_EQ(l["first"]["/tf"]["frames"].size(), 8u) << "every camera's pose";
-  EXPECT_GT(l["skeletons_new"].get<long>(), 0) << "the run ended before the second /skeletons subscription got a message";
+  EXPECT_GT(l["skeletons_new"].get<long>(), 0)
+      << "the run ended before the second /skeletons subscription got a message";
   const json& fox = j["demo"]["backend"]["foxglove"];
   EXPECT_GE(fox["sent_latched"].get<long>(), static_cast<long>(subscribed.size())) << fox.dump();
   EXPECT_EQ(fox["bad_requests"], 0);
@@ -222,8 +229,9 @@ TEST(FoxgloveLive, ALateSubscriberGetsTheRigAndTheMapAtOnce) {
 }
 
 TEST(FoxgloveLive, ANonLoopbackBindWithoutATokenIsRefused) {
-  const auto r = test::run_cli("demo --duration 1 --cameras 2 --persons 1 --viewer-port -1 --foxglove-port 0 --bind 0.0.0.0 --port " +
-                               std::to_string(port() + 2));
+  const auto r = test::run_cli(
+      "demo --duration 1 --cameras 2 --persons 1 --viewer-port -1 --foxglove-port 0 --bind 0.0.0.0 --port " +
+      std::to_string(port() + 2));
   EXPECT_NE(r.rc, 0);
   EXPECT_NE(r.err.find("not loopback"), std::string::npos) << r.err;
   const auto bad = test::run_cli("demo --duration 1 --viewer-port -1 --foxglove-port 70000");

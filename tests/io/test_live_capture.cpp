@@ -21,7 +21,7 @@ const std::filesystem::path kVideo = "/usr/share/doc/opencv-doc/examples/data/vt
 #define REQUIRE_FFMPEG_AND_VIDEO()                                                        \
   if (!::edgescene::test::have_ffmpeg() || !std::filesystem::exists(kVideo)) {            \
     if (::edgescene::test::in_ci()) FAIL() << "ffmpeg or " << kVideo << " missing in CI"; \
-    GTEST_SKIP() << "needs ffmpeg and opencv-doc's vtest.avi";                           \
+    GTEST_SKIP() << "needs ffmpeg and opencv-doc's vtest.avi";                            \
   }
 
 TEST(ReconnectBackoff, DoublesFromTheInitialWaitUpToTheMaximumAndRestartsAfterReset) {
@@ -70,8 +70,8 @@ TEST(LiveInput, StreamIsReadThenReconnectedAfterItsServerIsKilledAndRestarted) {
   FrameSourceOptions o;
   o.live.backoff_initial_s = 0.1;
   o.live.backoff_max_s = 1;
-  o.live.max_reconnect_s = 30;        // bounds the test if the restart never comes back
-  o.live.first_open_timeout_s = 30;   // ffmpeg needs a moment to listen on a loaded machine
+  o.live.max_reconnect_s = 30;       // bounds the test if the restart never comes back
+  o.live.first_open_timeout_s = 30;  // ffmpeg needs a moment to listen on a loaded machine
   o.live.read_timeout_ms = 3000;
   o.live.log = false;
   std::unique_ptr<FrameSource> src = open_frame_source({server->url()}, o);
@@ -149,7 +149,8 @@ TEST(LiveInput, SensorCommandOnAServedStreamReportsItsCounters) {
 }
 
 TEST(LiveInput, SensorCommandOnAnUnservedAddressFailsWithOneLine) {
-  const auto r = test::run_cli("sensor --input http://127.0.0.1:" + std::to_string(test::free_loopback_port()) + "/ --json");
+  const auto r =
+      test::run_cli("sensor --input http://127.0.0.1:" + std::to_string(test::free_loopback_port()) + "/ --json");
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("cannot open live input"), std::string::npos) << r.err;
   EXPECT_TRUE(r.out.empty());

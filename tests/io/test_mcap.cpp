@@ -29,7 +29,9 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using test::read_mcap;
 
-fs::path tmp(const std::string& name) { return test::binary_dir() / ("test_io_" + std::to_string(getpid()) + "_" + name); }
+fs::path tmp(const std::string& name) {
+  return test::binary_dir() / ("test_io_" + std::to_string(getpid()) + "_" + name);
+}
 std::string endpoint() { return "tcp://127.0.0.1:" + std::to_string(23800 + getpid() % 300 * 2); }
 
 Rig two_camera_rig() {
@@ -144,7 +146,8 @@ TEST(McapRecorder, EveryChannelDecodesWithItsOwnSchemaToTheValuesWritten) {
 
   EXPECT_EQ(j["last_map"]["width"], 3);
   EXPECT_EQ(j["last_map"]["fields"], json({"x", "y", "z", "rgb", "label", "confidence"}));
-  EXPECT_EQ(j["last_map"]["labels"], json({{std::to_string(semantic::kWall), 2}, {std::to_string(semantic::kFloor), 1}}));
+  EXPECT_EQ(j["last_map"]["labels"],
+            json({{std::to_string(semantic::kWall), 2}, {std::to_string(semantic::kFloor), 1}}));
   const json& cloud = ch["/cam_0/semantic_cloud"]["last_cloud"];
   EXPECT_EQ(cloud["frame"], "cam_0") << "sensor clouds stay in the camera frame; /tf places them";
   EXPECT_EQ(cloud["labels"], json({{std::to_string(semantic::kTable), 1}, {std::to_string(semantic::kChair), 1}}));
@@ -163,7 +166,8 @@ TEST(McapWriter, ATruncatedFileReadsUpToItsLastCompleteChunk) {
   {
     McapWriter w(f, o);
     const std::uint8_t schema[] = "uint8[] data\n";
-    const auto ch = w.add_channel(w.add_schema("test_msgs/msg/Blob", "ros2msg", {schema, sizeof schema - 1}), "/blob", "cdr");
+    const auto ch =
+        w.add_channel(w.add_schema("test_msgs/msg/Blob", "ros2msg", {schema, sizeof schema - 1}), "/blob", "cdr");
     std::vector<std::uint8_t> msg{0, 1, 0, 0, 100, 0, 0, 0};
     msg.resize(8 + 100, 7);
     for (int i = 0; i < 400; ++i) {

@@ -30,15 +30,17 @@ using test::read_mcap;
 using test::spawn;
 using test::wait_for;
 
-fs::path tmp(const std::string& name) { return test::binary_dir() / ("test_io_runs_" + std::to_string(getpid()) + "_" + name); }
+fs::path tmp(const std::string& name) {
+  return test::binary_dir() / ("test_io_runs_" + std::to_string(getpid()) + "_" + name);
+}
 // Below Linux's ephemeral port range, apart from test_net's.
 int port() { return 24400 + getpid() % 300 * 2; }
 
 TEST(McapRuns, DemoRecordingHoldsThePersonsTheMapAndEveryCamera) {
   ES_REQUIRE_JS();
   const fs::path f = tmp("demo.mcap");
-  const auto r = test::run_cli("demo --duration 5 --cameras 8 --persons 4 --viewer-port -1 --port " + std::to_string(port()) +
-                               " --mcap " + f.string() + " --json");
+  const auto r = test::run_cli("demo --duration 5 --cameras 8 --persons 4 --viewer-port -1 --port " +
+                               std::to_string(port()) + " --mcap " + f.string() + " --json");
   ASSERT_EQ(r.rc, 0) << r.err;
   const json demo = json::parse(r.out);
   const json& rec = demo["backend"]["mcap"];
@@ -64,19 +66,23 @@ TEST(McapRuns, DemoRecordingHoldsThePersonsTheMapAndEveryCamera) {
   EXPECT_EQ(j["last_map"]["width"], rec["last_map"]["voxels"]);
   EXPECT_GT(j["last_map"]["width"].get<long>(), 100);
   EXPECT_EQ(j["last_map"]["labels"], rec["last_map"]["labels"]);
-  for (int i = 0; i < 8; ++i) EXPECT_TRUE(j["channels"].contains("/" + j["tf_children"][i].get<std::string>() + "/camera_info"));
+  for (int i = 0; i < 8; ++i)
+    EXPECT_TRUE(j["channels"].contains("/" + j["tf_children"][i].get<std::string>() + "/camera_info"));
   EXPECT_EQ(j["tf_children"].size(), 8u);
   fs::remove(f);
 }
 
 TEST(McapRuns, ExportOfARecordingHasTheReplaysSkeletons) {
   ES_REQUIRE_JS();
-  const fs::path rec = tmp("run.esrec"), replay = tmp("replay.jsonl"), f = tmp("export.mcap"), be = tmp("be.json"), se = tmp("se.json");
+  const fs::path rec = tmp("run.esrec"), replay = tmp("replay.jsonl"), f = tmp("export.mcap"), be = tmp("be.json"),
+                 se = tmp("se.json");
   const std::string ep = "tcp://127.0.0.1:" + std::to_string(port());
-  const pid_t backend = spawn({"backend", "--rig", "sim:4", "--listen", ep, "--viewer-port", "-1", "--duration", "4", "--record",
-                               rec.string(), "--json"}, be);
+  const pid_t backend = spawn({"backend", "--rig", "sim:4", "--listen", ep, "--viewer-port", "-1", "--duration", "4",
+                               "--record", rec.string(), "--json"},
+                              be);
   std::this_thread::sleep_for(std::chrono::milliseconds(700));
-  const pid_t sensors = spawn({"sensor", "--input", "sim", "--rig", "sim:4", "--backend", ep, "--duration", "3", "--json"}, se);
+  const pid_t sensors =
+      spawn({"sensor", "--input", "sim", "--rig", "sim:4", "--backend", ep, "--duration", "3", "--json"}, se);
   EXPECT_EQ(wait_for(sensors, 30), 0);
   ASSERT_EQ(wait_for(backend, 30), 0);
   const auto r = test::run_cli("replay " + rec.string() + " --rig sim:4 --out " + replay.string());
@@ -105,8 +111,9 @@ TEST(McapRuns, ExportOfARecordingHasTheReplaysSkeletons) {
 TEST(McapRuns, AKilledRecorderLeavesEveryCompleteChunkReadable) {
   ES_REQUIRE_JS();
   const fs::path f = tmp("killed.mcap"), out = tmp("killed.json");
-  const pid_t demo = spawn({"demo", "--cameras", "6", "--persons", "3", "--viewer-port", "-1", "--port", std::to_string(port() + 1000),
-                            "--mcap", f.string()}, out);
+  const pid_t demo = spawn({"demo", "--cameras", "6", "--persons", "3", "--viewer-port", "-1", "--port",
+                            std::to_string(port() + 1000), "--mcap", f.string()},
+                           out);
   // Until the file grew three times (the writer flushes only after a chunk: three chunks on disk), or 90 s.
   std::uintmax_t size = 0;
   int growths = 0;

@@ -63,7 +63,8 @@ TEST(TrcWriter, AxesAreARotation) {
   EXPECT_EQ(from_trc_axes(to_trc_axes(x, true), true), x);
   EXPECT_EQ(to_trc_axes(x, false), x);
   // A cyclic permutation keeps handedness: e_x × e_y = e_z in both frames.
-  const Eigen::Vector3d ex = to_trc_axes({1, 0, 0}, true), ey = to_trc_axes({0, 1, 0}, true), ez = to_trc_axes({0, 0, 1}, true);
+  const Eigen::Vector3d ex = to_trc_axes({1, 0, 0}, true), ey = to_trc_axes({0, 1, 0}, true),
+                        ez = to_trc_axes({0, 0, 1}, true);
   EXPECT_EQ(ex.cross(ey), ez);
 }
 

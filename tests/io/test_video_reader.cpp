@@ -49,7 +49,8 @@ TEST(VideoReader, ReadsTheRecordingWithItsFrameTimes) {
 }
 
 TEST(VideoReader, ClearErrors) {
-  EXPECT_NE(error_of("/nonexistent/cam01.mp4").find("/nonexistent/cam01.mp4: cannot open video (missing"), std::string::npos);
+  EXPECT_NE(error_of("/nonexistent/cam01.mp4").find("/nonexistent/cam01.mp4: cannot open video (missing"),
+            std::string::npos);
   const fs::path dir = fs::temp_directory_path() / ("es_video_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::ofstream(dir / "garbage.mp4") << std::string(4096, 'x');

@@ -10,8 +10,8 @@
 namespace edgescene::test {
 
 struct ParsedTrc {
-  std::vector<std::string> header_lines;             ///< the five header lines
-  std::map<std::string, std::string> meta;           ///< DataRate … OrigNumFrames → value
+  std::vector<std::string> header_lines;    ///< the five header lines
+  std::map<std::string, std::string> meta;  ///< DataRate … OrigNumFrames → value
   std::vector<std::string> markers;
   std::vector<std::vector<std::optional<double>>> rows;  ///< Frame#, Time, then X Y Z per marker
 };
@@ -37,7 +37,8 @@ inline ParsedTrc parse_trc(const std::string& path) {
   for (std::size_t i = 2; i < names.size(); i += 3) t.markers.push_back(names[i]);
   while (std::getline(f, line)) {
     std::vector<std::optional<double>> row;
-    for (const std::string& c : split_tabs(line)) row.push_back(c.empty() ? std::nullopt : std::optional<double>(std::stod(c)));
+    for (const std::string& c : split_tabs(line))
+      row.push_back(c.empty() ? std::nullopt : std::optional<double>(std::stod(c)));
     t.rows.push_back(row);
   }
   return t;

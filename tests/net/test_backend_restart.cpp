@@ -32,7 +32,8 @@ TEST(BackendRestart, ResumesFromItsSnapshotUnlessAPriorMapIsGiven) {
   fs::create_directories(dir);
   map::save_snapshot(map_of(37), dir / "map.esmap");
   map::save_snapshot(map_of(11), dir / "prior.esmap");
-  const std::string base = "backend --rig sim:4 --listen " + endpoint() + " --viewer-port -1 --duration 0.3 --json --snapshot " + dir.string();
+  const std::string base = "backend --rig sim:4 --listen " + endpoint() +
+                           " --viewer-port -1 --duration 0.3 --json --snapshot " + dir.string();
 
   auto r = test::run_cli(base);
   ASSERT_EQ(r.rc, 0) << r.err;

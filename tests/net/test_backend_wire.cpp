@@ -22,7 +22,8 @@ namespace edgescene::net {
 namespace {
 
 Stamp wall_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 constexpr Stamp kFrame = 33'333'333;
 
@@ -61,8 +62,10 @@ TEST(StampGate, AStreamThatStartedBehindIsNotLockedOutAndAClockStepReanchors) {
   // A sensor whose clock steps 1.5 s ahead: rejected until reanchor_after agreeing stamps, then followed.
   int rejected = 0, k = 2;
   for (; k < 100; ++k)
-    if (g.check("a", now + k * kFrame + from_seconds(1.5), now + k * kFrame) != StampVerdict::kAccepted) ++rejected;
-    else break;
+    if (g.check("a", now + k * kFrame + from_seconds(1.5), now + k * kFrame) != StampVerdict::kAccepted)
+      ++rejected;
+    else
+      break;
   EXPECT_EQ(rejected, o.reanchor_after - 1);
   EXPECT_EQ(g.check("a", now + (k + 1) * kFrame + from_seconds(1.5), now + (k + 1) * kFrame), StampVerdict::kAccepted);
 }
@@ -74,7 +77,8 @@ TEST(WireText, EscapesEverythingButPrintableAscii) {
 }
 
 // Honest sensors: 4 cameras × `frames` pose lists at 30 Hz, stamped a little behind the wall clock.
-long feed_honest(BackendService& s, const Rig& rig, int frames, Stamp t0, int forge_at, const std::vector<Received>& forged) {
+long feed_honest(BackendService& s, const Rig& rig, int frames, Stamp t0, int forge_at,
+                 const std::vector<Received>& forged) {
   for (int k = 0; k < frames; ++k) {
     if (k == forge_at)
       for (const Received& f : forged) s.handle(f);
@@ -103,16 +107,16 @@ TEST(BackendWire, OneFarFuturePoseListIsRejectedAndCountedAndFusionGoesOn) {
   const std::string& id = rig.cameras[0].id;
   std::vector<Received> forged{
       pose_message(id, wall_ns() + from_seconds(3600), 1'000'000'000),  // an hour ahead, a sequence jump
-      pose_message(id, t0 + 10 * kFrame + from_seconds(1.5), 7),        // inside the clock bound, ahead of its own clock
-      pose_message(std::string("cam_\xff\xfe", 6), t0 + 10 * kFrame, 1),  // not UTF-8, not in the rig
-      pose_message("cam_99", t0 + 10 * kFrame, 1),                       // not in the rig
+      pose_message(id, t0 + 10 * kFrame + from_seconds(1.5), 7),  // inside the clock bound, ahead of its own clock
+      pose_message(std::string("cam_\xff\xfe", 6), t0 + 10 * kFrame, 1),      // not UTF-8, not in the rig
+      pose_message("cam_99", t0 + 10 * kFrame, 1),                            // not in the rig
       pose_message(rig.cameras[1].id, t0 + 10 * kFrame, 1, poses_topic(id)),  // cam 1 on cam 0's topic
   };
   map::MapUpdate update;
   update.stamp = t0;
   const Bytes mb = encode(update, Header{0, 0});
   forged.push_back(Received{poses_topic(id), std::vector<std::uint8_t>(mb.begin(), mb.end()), {}});  // a map on poses/
-  forged.push_back(Received{poses_topic(id), {1, 2, 3}, {}});                                       // not a message
+  forged.push_back(Received{poses_topic(id), {1, 2, 3}, {}});                                        // not a message
   const long fused = feed_honest(s, rig, 200, t0, 10, forged);
   EXPECT_GE(fused, honest * 9 / 10) << "honest frame sets fused: " << fused << " of " << honest;
   const Rejections r = s.rejections();
@@ -159,7 +163,9 @@ TEST(AuthorisedFile, ReadsKeyFilesAndKeyIdLines) {
   std::filesystem::remove(list);
 }
 
-std::string endpoint(int offset) { return "tcp://127.0.0.1:" + std::to_string(25100 + 2 * offset + (getpid() % 50) * 8); }
+std::string endpoint(int offset) {
+  return "tcp://127.0.0.1:" + std::to_string(25100 + 2 * offset + (getpid() % 50) * 8);
+}
 
 TEST(BackendWire, CurveKeyMayPublishOnlyAsItsBoundCameraIds) {
   const CurveKeys server = make_curve_keys(), sensor0 = make_curve_keys(), sensor1 = make_curve_keys();

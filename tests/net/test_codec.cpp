@@ -116,8 +116,8 @@ TEST(Codec, QuantisedRecordKeepsSmallValuesAndEdges) {
   v.camera_id = "cam_00";
   Person2D p;
   Keypoint2D& k = p.keypoints[0];
-  k.px = {4095.8, -4095.9};  // the range's edges
-  k.conf = 1e-4;             // tiny but present: must not become "missing"
+  k.px = {4095.8, -4095.9};           // the range's edges
+  k.conf = 1e-4;                      // tiny but present: must not become "missing"
   k.cov << 0.3, -0.299, -0.299, 0.3;  // positive definite, nearly singular: still so after float16
   k.depth = 0.0012;
   k.depth_sigma = 0.15;
@@ -151,15 +151,15 @@ TEST(Codec, UnrepresentablePersonsFallBackToTheFloatRecord) {
   const std::size_t quantised = encode(base).size();
   const std::size_t one_float_person = 20 * kNumJoints;  // 36 B instead of 16 B per slot
   for (auto change : std::vector<std::function<void(Keypoint2D&)>>{
-           [](Keypoint2D& k) { k.px.x() = 5000.3; },                      // beyond ±4096 px
-           [](Keypoint2D& k) { k.px.y() = -4200; },
-           [](Keypoint2D& k) { k.cov << 7e4, 0, 0, 1; },                   // beyond float16
-           [](Keypoint2D& k) { k.cov << 1, 1 - 1e-6, 1 - 1e-6, 1; },        // would stop being positive definite
-           [](Keypoint2D& k) { k.depth = 70.0; },                          // beyond 65.535 m
-           [](Keypoint2D& k) { k.depth = 0.0002; },                        // would round to "none"
-           [](Keypoint2D& k) { k.conf = 1.5; }}) {                         // outside [0, 1]
+           [](Keypoint2D& k) { k.px.x() = 5000.3; },                                               // beyond ±4096 px
+           [](Keypoint2D& k) { k.px.y() = -4200; }, [](Keypoint2D& k) { k.cov << 7e4, 0, 0, 1; },  // beyond float16
+           [](Keypoint2D& k) { k.cov << 1, 1 - 1e-6, 1 - 1e-6, 1; },  // would stop being positive definite
+           [](Keypoint2D& k) { k.depth = 70.0; },                     // beyond 65.535 m
+           [](Keypoint2D& k) { k.depth = 0.0002; },                   // would round to "none"
+           [](Keypoint2D& k) { k.conf = 1.5; }}) {                    // outside [0, 1]
     const std::size_t n = bytes_with(change);
-    EXPECT_NEAR(static_cast<double>(n), static_cast<double>(quantised + one_float_person), 32.0);  // + its own vtable, padding
+    EXPECT_NEAR(static_cast<double>(n), static_cast<double>(quantised + one_float_person),
+                32.0);  // + its own vtable, padding
   }
 }
 
@@ -217,7 +217,7 @@ TEST(Codec, MalformedQuantisedRecordsAreRejected) {
     const auto m = decode(std::span(b.GetBufferPointer(), b.GetSize()), &why);
     return m ? std::string() : why;
   };
-  EXPECT_EQ(pose(0x3c00, 1, false), "");  // the valid reference: cov 1 px², occluded
+  EXPECT_EQ(pose(0x3c00, 1, false), "");                                    // the valid reference: cov 1 px², occluded
   EXPECT_NE(pose(0x7c00, 0, false).find("non-finite"), std::string::npos);  // +inf
   EXPECT_NE(pose(0x7e00, 0, false).find("non-finite"), std::string::npos);  // NaN
   EXPECT_NE(pose(0x3c00, 2, false).find("flag"), std::string::npos);
@@ -461,7 +461,7 @@ TEST(Codec, InconsistentCloudsAreRefusedOnBothSides) {
     const bool ok = decode(std::span(b.GetBufferPointer(), b.GetSize()), &why).has_value();
     return ok ? std::string() : why;
   };
-  EXPECT_EQ(bad(16, 2, {100, 50}, {3, 4}), "");               // the valid reference
+  EXPECT_EQ(bad(16, 2, {100, 50}, {3, 4}), "");  // the valid reference
   EXPECT_NE(bad(16, 2, {100}, {3, 4}).find("probs"), std::string::npos);
   EXPECT_NE(bad(16, 2, {100, 50}, {3}).find("classes"), std::string::npos);
   EXPECT_NE(bad(16, 2, {100, 50}, {3, 16}).find("out of range"), std::string::npos);

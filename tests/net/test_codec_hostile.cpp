@@ -44,7 +44,7 @@ std::optional<DecodeReason> rejection(const Bytes& bytes) {
 TEST(CodecHostile, CloudWhosePointsOverflowToInfinityIsRejected) {
   EXPECT_EQ(rejection(cloud_with_scale(0.001f, 32767)), std::nullopt);  // the valid reference
   EXPECT_EQ(rejection(cloud_with_scale(3e38f, 32767)), DecodeReason::kNonFinite);
-  EXPECT_EQ(rejection(cloud_with_scale(3e38f, 0)), DecodeReason::kNonFinite);  // the scale alone decides
+  EXPECT_EQ(rejection(cloud_with_scale(3e38f, 0)), DecodeReason::kNonFinite);       // the scale alone decides
   EXPECT_EQ(rejection(cloud_with_scale(FLT_MAX / 32768.f, -32768)), std::nullopt);  // the largest safe scale
   EXPECT_EQ(rejection(cloud_with_scale(std::numeric_limits<float>::infinity(), 1)), DecodeReason::kNonFinite);
   EXPECT_EQ(rejection(cloud_with_scale(-1.f, 1)), DecodeReason::kInconsistent);
@@ -62,7 +62,8 @@ TEST(CodecHostile, NonFiniteBoxesAndScoresAreRejected) {
     const fb::Box4 box(box_x, 0, 10, 10);
     auto person = fb::CreatePerson25D(b, &box, score, -1);
     auto persons = b.CreateVector(std::vector{person});
-    return finished(b, fb::Body_Pose25DList, fb::CreatePose25DList(b, b.CreateString("cam_00"), 1, -1.f, persons).Union());
+    return finished(b, fb::Body_Pose25DList,
+                    fb::CreatePose25DList(b, b.CreateString("cam_00"), 1, -1.f, persons).Union());
   };
   EXPECT_EQ(rejection(pose(0.5f, 1)), std::nullopt);
   EXPECT_EQ(rejection(pose(std::nanf(""), 1)), DecodeReason::kNonFinite);
@@ -88,9 +89,9 @@ Bytes cloud_with_id(const std::string& id) {
 TEST(CodecHostile, CameraIdsAreCheckedWithTheirReasons) {
   for (auto make : {pose_list_with_id, feedback_with_id, cloud_with_id}) {
     EXPECT_EQ(rejection(make("cam_07")), std::nullopt);
-    EXPECT_EQ(rejection(make("")), std::nullopt);                       // absent
+    EXPECT_EQ(rejection(make("")), std::nullopt);                              // absent
     EXPECT_EQ(rejection(make("kamera_\xc3\xbc \xe2\x82\xac")), std::nullopt);  // "kamera_ü €": UTF-8, printable
-    EXPECT_EQ(rejection(make(std::string(64, 'a'))), std::nullopt);    // at the limit
+    EXPECT_EQ(rejection(make(std::string(64, 'a'))), std::nullopt);            // at the limit
     EXPECT_EQ(rejection(make(std::string(65, 'a'))), DecodeReason::kIdTooLong);
     EXPECT_EQ(rejection(make(std::string(100000, 'a'))), DecodeReason::kIdTooLong);
     EXPECT_EQ(rejection(make("cam_\xff")), DecodeReason::kIdInvalidUtf8);

@@ -78,8 +78,9 @@ TEST(KeyFiles, ReadableSecretKeyIsRefusedWithTheFix) {
 
   // The CLI says so in one line and exits non-zero.
   ::chmod(key.c_str(), 0644);
-  const test::CliResult r = test::run_cli("backend --rig sim:2 --listen tcp://127.0.0.1:" + std::to_string(25000 + getpid() % 300 * 2) + " --viewer-port -1 --duration 1 --curve-key " +
-                                          key.string() + " --authorised " + pub.string());
+  const test::CliResult r =
+      test::run_cli("backend --rig sim:2 --listen tcp://127.0.0.1:" + std::to_string(25000 + getpid() % 300 * 2) +
+                    " --viewer-port -1 --duration 1 --curve-key " + key.string() + " --authorised " + pub.string());
   EXPECT_NE(r.rc, 0);
   EXPECT_NE(r.err.find("chmod 600 " + key.string()), std::string::npos) << r.err;
 }

@@ -23,12 +23,14 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using test::read_json;
 using test::spawn;
 using test::wait_for;
-using test::read_json;
 using test::wait_for_file;
 
-fs::path tmp(const std::string& name) { return ::edgescene::test::binary_dir() / ("test_net_" + std::to_string(getpid()) + "_" + name); }
+fs::path tmp(const std::string& name) {
+  return ::edgescene::test::binary_dir() / ("test_net_" + std::to_string(getpid()) + "_" + name);
+}
 // Below Linux's ephemeral port range (32768–60999), like test_transport.cpp's ports.
 std::string endpoint() { return "tcp://127.0.0.1:" + std::to_string(23200 + getpid() % 300 * 2); }
 
@@ -37,17 +39,21 @@ TEST(Processes, KilledSensorRestartsAndRejoinsWhileTheBackendRuns) {
                  ready1 = tmp("ready1"), ready2 = tmp("ready2");
   // Event-driven, not timed: each life of the victim is killed / awaited only after it has published
   // (readiness files), and backend and steady sensor run until told to stop, however loaded the machine.
-  const pid_t backend = spawn({"backend", "--rig", "sim:4", "--listen", endpoint(), "--viewer-port", "-1", "--json"}, be_out);
+  const pid_t backend =
+      spawn({"backend", "--rig", "sim:4", "--listen", endpoint(), "--viewer-port", "-1", "--json"}, be_out);
   // cam_01 runs throughout; cam_00 is killed (SIGKILL: no goodbye) and started again.
-  const pid_t steady = spawn({"sensor", "--input", "sim", "--rig", "sim:4", "--id", "cam_01", "--backend", endpoint(), "--json"}, other);
+  const pid_t steady =
+      spawn({"sensor", "--input", "sim", "--rig", "sim:4", "--id", "cam_01", "--backend", endpoint(), "--json"}, other);
   pid_t victim = spawn({"sensor", "--input", "sim", "--rig", "sim:4", "--id", "cam_00", "--backend", endpoint(),
-                        "--ready-file", ready1.string(), "--json"}, s1);
+                        "--ready-file", ready1.string(), "--json"},
+                       s1);
   ASSERT_TRUE(wait_for_file(ready1, 60)) << "the first life never published";
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   kill(victim, SIGKILL);
   waitpid(victim, nullptr, 0);
-  victim = spawn({"sensor", "--input", "sim", "--rig", "sim:4", "--id", "cam_00", "--backend", endpoint(), "--duration", "2",
-                  "--ready-file", ready2.string(), "--json"}, s2);
+  victim = spawn({"sensor", "--input", "sim", "--rig", "sim:4", "--id", "cam_00", "--backend", endpoint(), "--duration",
+                  "2", "--ready-file", ready2.string(), "--json"},
+                 s2);
   EXPECT_TRUE(wait_for_file(ready2, 60)) << "the second life never published";
   EXPECT_EQ(wait_for(victim, 60), 0);
   kill(steady, SIGTERM);
@@ -75,15 +81,19 @@ TEST(Processes, RealInputSensorWithItsRigCameraFeedsTheBackend) {
   ES_REQUIRE_FILE(pose_model, test::model_path("movenet-lightning"));
   ES_REQUIRE_DATA(rgbd, "rgbd/kinect-slambook");
   const fs::path rig = tmp("rig.yaml"), be_out = tmp("real_backend.json"), se_out = tmp("real_sensor.json");
-  std::ofstream(rig) << "cameras:\n"
-                        "  - {id: kinect, kind: rgbd, image_size: [640, 480], K: [518, 0, 325.5, 0, 519, 253.5, 0, 0, 1],\n"
-                        "     T_world_camera: [0, 0, 1, 0, -1, 0, 0, 0, 0, -1, 0, 1.4, 0, 0, 0, 1]}\n"
-                        "  - {id: other, kind: rgb, image_size: [640, 480], K: [518, 0, 325.5, 0, 519, 253.5, 0, 0, 1],\n"
-                        "     T_world_camera: [0, 0, -1, 6, 1, 0, 0, 0, 0, -1, 0, 1.4, 0, 0, 0, 1]}\n";
-  const pid_t backend = spawn({"backend", "--rig", rig.string(), "--listen", endpoint(), "--viewer-port", "-1", "--json"}, be_out);
-  std::this_thread::sleep_for(std::chrono::seconds(2));  // bound before the sensor publishes (PUB drops before the subscription)
-  const pid_t sensor = spawn({"sensor", "--rig", rig.string(), "--id", "kinect", "--input", rgbd.string(), "--cloud-period", "0",
-                              "--backend", endpoint(), "--json"}, se_out);
+  std::ofstream(rig)
+      << "cameras:\n"
+         "  - {id: kinect, kind: rgbd, image_size: [640, 480], K: [518, 0, 325.5, 0, 519, 253.5, 0, 0, 1],\n"
+         "     T_world_camera: [0, 0, 1, 0, -1, 0, 0, 0, 0, -1, 0, 1.4, 0, 0, 0, 1]}\n"
+         "  - {id: other, kind: rgb, image_size: [640, 480], K: [518, 0, 325.5, 0, 519, 253.5, 0, 0, 1],\n"
+         "     T_world_camera: [0, 0, -1, 6, 1, 0, 0, 0, 0, -1, 0, 1.4, 0, 0, 0, 1]}\n";
+  const pid_t backend =
+      spawn({"backend", "--rig", rig.string(), "--listen", endpoint(), "--viewer-port", "-1", "--json"}, be_out);
+  std::this_thread::sleep_for(
+      std::chrono::seconds(2));  // bound before the sensor publishes (PUB drops before the subscription)
+  const pid_t sensor = spawn({"sensor", "--rig", rig.string(), "--id", "kinect", "--input", rgbd.string(),
+                              "--cloud-period", "0", "--backend", endpoint(), "--json"},
+                             se_out);
   EXPECT_EQ(wait_for(sensor, 120), 0);
   kill(backend, SIGTERM);
   ASSERT_EQ(wait_for(backend, 25), 0);
@@ -106,9 +116,11 @@ TEST(Processes, RealInputSensorWithItsRigCameraFeedsTheBackend) {
 TEST(Processes, BackendWritesMapSnapshotsWhileRunning) {
   const fs::path dir = tmp("snapshots"), be_out = tmp("snap_backend.json"), se_out = tmp("snap_sensor.json");
   fs::remove_all(dir);
-  const pid_t backend = spawn({"backend", "--rig", "sim:4", "--listen", endpoint(), "--viewer-port", "-1", "--snapshot", dir.string(),
-                               "--snapshot-period", "0.5", "--json"}, be_out);
-  const pid_t sensors = spawn({"sensor", "--input", "sim", "--rig", "sim:4", "--backend", endpoint(), "--json"}, se_out);
+  const pid_t backend = spawn({"backend", "--rig", "sim:4", "--listen", endpoint(), "--viewer-port", "-1", "--snapshot",
+                               dir.string(), "--snapshot-period", "0.5", "--json"},
+                              be_out);
+  const pid_t sensors =
+      spawn({"sensor", "--input", "sim", "--rig", "sim:4", "--backend", endpoint(), "--json"}, se_out);
   // A snapshot with mapped voxels appears while both still run (the RGB-D sensors' clouds at 1 Hz).
   std::size_t voxels = 0;
   for (int i = 0; i < 600 && voxels == 0; ++i) {
@@ -131,17 +143,21 @@ TEST(Processes, BackendWritesMapSnapshotsWhileRunning) {
   map::VoxelMap final_map;
   map::load_snapshot(dir / "map.esmap", &final_map);  // the one at exit
   EXPECT_EQ(final_map.size(), b["map_voxels"].get<std::size_t>());
-  EXPECT_NE(test::run_cli("backend --rig sim:4 --snapshot-period 1 --duration 0.1").rc, 0);  // a period needs --snapshot
+  EXPECT_NE(test::run_cli("backend --rig sim:4 --snapshot-period 1 --duration 0.1").rc,
+            0);  // a period needs --snapshot
   fs::remove_all(dir);
   for (const auto& f : {be_out, se_out}) fs::remove(f);
 }
 
 TEST(Processes, ReplayReproducesTheLiveResultsExactly) {
-  const fs::path rec = tmp("run.esrec"), live = tmp("live.jsonl"), replay = tmp("replay.jsonl"), be = tmp("be.json"), se = tmp("se.json");
-  const pid_t backend = spawn({"backend", "--rig", "sim:6", "--listen", endpoint(), "--viewer-port", "-1", "--duration", "5",
-                               "--record", rec.string(), "--out", live.string(), "--json"}, be);
+  const fs::path rec = tmp("run.esrec"), live = tmp("live.jsonl"), replay = tmp("replay.jsonl"), be = tmp("be.json"),
+                 se = tmp("se.json");
+  const pid_t backend = spawn({"backend", "--rig", "sim:6", "--listen", endpoint(), "--viewer-port", "-1", "--duration",
+                               "5", "--record", rec.string(), "--out", live.string(), "--json"},
+                              be);
   std::this_thread::sleep_for(std::chrono::milliseconds(700));
-  const pid_t sensors = spawn({"sensor", "--input", "sim", "--rig", "sim:6", "--backend", endpoint(), "--duration", "3", "--json"}, se);
+  const pid_t sensors =
+      spawn({"sensor", "--input", "sim", "--rig", "sim:6", "--backend", endpoint(), "--duration", "3", "--json"}, se);
   EXPECT_EQ(wait_for(sensors, 20), 0);
   ASSERT_EQ(wait_for(backend, 20), 0);
   const auto r = test::run_cli("replay " + rec.string() + " --rig sim:6 --out " + replay.string() + " --json");
@@ -161,11 +177,13 @@ TEST(Processes, ReplayReproducesTheLiveResultsExactly) {
   // Republished at full speed to a second running backend, as if the sensors were there, with the
   // deferred occlusion flags: the same as the local replay with them.
   const fs::path remote = tmp("remote.jsonl"), be2 = tmp("be2.json"), replay_deferred = tmp("replay_deferred.jsonl");
-  const auto rd = test::run_cli("replay " + rec.string() + " --rig sim:6 --deferred-occlusion --out " + replay_deferred.string());
+  const auto rd =
+      test::run_cli("replay " + rec.string() + " --rig sim:6 --deferred-occlusion --out " + replay_deferred.string());
   ASSERT_EQ(rd.rc, 0) << rd.err;
   const std::string ep2 = "tcp://127.0.0.1:" + std::to_string(24100 + getpid() % 300 * 2);
-  const pid_t backend2 = spawn({"backend", "--rig", "sim:6", "--listen", ep2, "--viewer-port", "-1", "--deferred-occlusion",
-                                "--stale-at-start", "0", "--out", remote.string(), "--json"}, be2);
+  const pid_t backend2 = spawn({"backend", "--rig", "sim:6", "--listen", ep2, "--viewer-port", "-1",
+                                "--deferred-occlusion", "--stale-at-start", "0", "--out", remote.string(), "--json"},
+                               be2);
   const auto rp = test::run_cli("replay " + rec.string() + " --to " + ep2 + " --connect-wait 1.5 --json");
   ASSERT_EQ(rp.rc, 0) << rp.err;
   const json jp = json::parse(rp.out);
@@ -186,7 +204,8 @@ TEST(Processes, BenchLatencyReportsTheDesignKeys) {
                                std::to_string(23900 + getpid() % 40 * 2) + " --json");
   ASSERT_EQ(r.rc, 0) << r.err;
   const json j = json::parse(r.out);
-  for (const char* k : {"sensors", "p50_ms", "p99_ms", "bandwidth_kBps", "raw_rgbd_kBps", "dropped"}) EXPECT_TRUE(j.contains(k)) << k;
+  for (const char* k : {"sensors", "p50_ms", "p99_ms", "bandwidth_kBps", "raw_rgbd_kBps", "dropped"})
+    EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_EQ(j["sensors"], 4);
   EXPECT_TRUE(j["bandwidth_kBps"].contains("rgbd") && j["bandwidth_kBps"].contains("rgb"));
   EXPECT_NEAR(j["raw_rgbd_kBps"].get<double>(), 61056, 1e-6);

@@ -24,11 +24,13 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using test::read_json;
 using test::spawn;
 using test::wait_for;
-using test::read_json;
 
-fs::path tmp(const std::string& name) { return ::edgescene::test::binary_dir() / ("test_hostile_" + std::to_string(getpid()) + "_" + name); }
+fs::path tmp(const std::string& name) {
+  return ::edgescene::test::binary_dir() / ("test_hostile_" + std::to_string(getpid()) + "_" + name);
+}
 std::string endpoint() { return "tcp://127.0.0.1:" + std::to_string(26200 + getpid() % 300 * 2); }
 
 Received forged(const std::string& id, Stamp stamp) {
@@ -41,17 +43,21 @@ Received forged(const std::string& id, Stamp stamp) {
 
 TEST(ProcessesHostile, ForgedFutureAndNonUtf8PoseListsAreCountedAndTheBackendKeepsAnswering) {
   const fs::path be = tmp("be.json"), se = tmp("se.json"), ready = tmp("ready");
-  const pid_t backend = spawn({"backend", "--rig", "sim:4", "--listen", endpoint(), "--viewer-port", "0", "--json"}, be);
+  const pid_t backend =
+      spawn({"backend", "--rig", "sim:4", "--listen", endpoint(), "--viewer-port", "0", "--json"}, be);
   const pid_t sensors = spawn({"sensor", "--input", "sim", "--rig", "sim:4", "--backend", endpoint(), "--duration", "6",
-                               "--ready-file", ready.string(), "--json"}, se);
+                               "--ready-file", ready.string(), "--json"},
+                              se);
   for (int i = 0; i < 1200 && !fs::exists(ready); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_TRUE(fs::exists(ready)) << "the sensors never published";
   {
     Context ctx;  // unauthenticated, like anyone who can reach the port
     Publisher attacker(ctx, endpoint(), false);
-    const Stamp now = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                          std::chrono::system_clock::now().time_since_epoch()).count();
-    const Received future = forged("cam_00", now + 3'600'000'000'000), bad_id = forged(std::string("cam_\xc3\x28\xff", 7), now);
+    const Stamp now =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+            .count();
+    const Received future = forged("cam_00", now + 3'600'000'000'000),
+                   bad_id = forged(std::string("cam_\xc3\x28\xff", 7), now);
     // PUB drops messages until its connection is up: repeat for a second (each copy is rejected again).
     for (int i = 0; i < 20; ++i) {
       attacker.send(future.topic, future.payload);

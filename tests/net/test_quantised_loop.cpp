@@ -95,7 +95,9 @@ Comparison compare(const Loop& a, const Loop& b, const std::vector<Persons3D>& t
   return c;
 }
 
-double at(const std::vector<double>& v, double q) { return v.empty() ? 0 : v[static_cast<std::size_t>(q * (v.size() - 1))]; }
+double at(const std::vector<double>& v, double q) {
+  return v.empty() ? 0 : v[static_cast<std::size_t>(q * (v.size() - 1))];
+}
 
 TEST(QuantisedRecords, ClosedLoopResultsStayWithinTheQuantisation) {
   sim::VirtualNetworkOptions o;
@@ -141,15 +143,16 @@ TEST(QuantisedRecords, ClosedLoopResultsStayWithinTheQuantisation) {
         if (out.cloud) l.backend->push(*out.cloud);  // clouds: the same in all loops
       }
     }
-    if (loops[0].results.size() > fused_before) truth.push_back(f.truth);  // the set completes with the frame's last view
+    if (loops[0].results.size() > fused_before)
+      truth.push_back(f.truth);  // the set completes with the frame's last view
   }
   ASSERT_EQ(loops[0].results.size(), truth.size());
   for (const Loop& l : loops) ASSERT_EQ(l.results.size(), truth.size());
   ASSERT_GT(truth.size(), 120u);
   const Comparison ref = compare(loops[0], loops[1], truth), q = compare(loops[1], loops[2], truth),
                    ctl = compare(loops[1], loops[3], truth);
-  std::cout << "doubles vs float records: median " << at(ref.diffs, 0.5) * 1e3 << " mm, p95 " << at(ref.diffs, 0.95) * 1e3
-            << " mm, unmatched " << ref.unmatched << " of " << ref.persons << "\n"
+  std::cout << "doubles vs float records: median " << at(ref.diffs, 0.5) * 1e3 << " mm, p95 "
+            << at(ref.diffs, 0.95) * 1e3 << " mm, unmatched " << ref.unmatched << " of " << ref.persons << "\n"
             << "float vs quantised records: median " << at(q.diffs, 0.5) * 1e3 << " mm, p95 " << at(q.diffs, 0.95) * 1e3
             << " mm, unmatched " << q.unmatched << " of " << q.persons << "; MPJPE " << q.mpjpe_a * 1e3 << " → "
             << q.mpjpe_b * 1e3 << " mm, found " << q.found_a << " → " << q.found_b << " of " << q.truth

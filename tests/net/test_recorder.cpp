@@ -16,7 +16,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path tmp(const std::string& name) { return test::binary_dir() / ("test_recorder_" + std::to_string(getpid()) + "_" + name); }
+fs::path tmp(const std::string& name) {
+  return test::binary_dir() / ("test_recorder_" + std::to_string(getpid()) + "_" + name);
+}
 
 std::vector<Record> sample(int n) {
   std::vector<Record> out;
@@ -25,7 +27,8 @@ std::vector<Record> sample(int n) {
     r.t = 1000 * i;
     r.message.topic = (i % 3 ? "poses/cam_0" : "cloud/cam_0") + std::to_string(i % 4);
     r.message.payload.resize(50 + 37 * i);
-    for (std::size_t k = 0; k < r.message.payload.size(); ++k) r.message.payload[k] = static_cast<std::uint8_t>(k * 7 + i);
+    for (std::size_t k = 0; k < r.message.payload.size(); ++k)
+      r.message.payload[k] = static_cast<std::uint8_t>(k * 7 + i);
     out.push_back(r);
   }
   return out;
@@ -50,10 +53,13 @@ std::vector<std::uint8_t> slurp(const fs::path& f) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 void dump(const fs::path& f, const std::vector<std::uint8_t>& b) {
-  std::ofstream(f, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+  std::ofstream(f, std::ios::binary)
+      .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
 }
 
-bool same(const Record& a, const Record& b) { return a.t == b.t && a.message.topic == b.message.topic && a.message.payload == b.message.payload; }
+bool same(const Record& a, const Record& b) {
+  return a.t == b.t && a.message.topic == b.message.topic && a.message.payload == b.message.payload;
+}
 
 TEST(Recorder, FlippedBytesCostTheirRecordOnly) {
   const std::vector<Record> records = sample(40);
@@ -69,7 +75,8 @@ TEST(Recorder, FlippedBytesCostTheirRecordOnly) {
     std::size_t offset;  // from the record's first byte
     int bytes;
   };
-  const std::vector<Damage> damage{{3, 12 + 16 + 20, 1}, {7, 5, 1}, {11, 1, 1}, {15, 9, 1}, {19, 14, 1}, {30, 12 + 20, 30}};
+  const std::vector<Damage> damage{{3, 12 + 16 + 20, 1}, {7, 5, 1},   {11, 1, 1},
+                                   {15, 9, 1},           {19, 14, 1}, {30, 12 + 20, 30}};
   for (const Damage& d : damage)
     for (int k = 0; k < d.bytes; ++k) bytes[spans[d.record].offset + d.offset + k] ^= 0x5A;
   dump(f, bytes);
@@ -80,7 +87,8 @@ TEST(Recorder, FlippedBytesCostTheirRecordOnly) {
   EXPECT_FALSE(torn);
   std::vector<Record> expected;
   for (int i = 0; i < static_cast<int>(records.size()); ++i)
-    if (std::none_of(damage.begin(), damage.end(), [i](const Damage& d) { return d.record == i; })) expected.push_back(records[i]);
+    if (std::none_of(damage.begin(), damage.end(), [i](const Damage& d) { return d.record == i; }))
+      expected.push_back(records[i]);
   ASSERT_EQ(got.size(), expected.size());
   for (std::size_t i = 0; i < got.size(); ++i) EXPECT_TRUE(same(got[i], expected[i])) << i;
   fs::remove(f);

@@ -18,21 +18,25 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-fs::path tmp(const std::string& name) { return test::binary_dir() / ("test_replay_damage_" + std::to_string(getpid()) + "_" + name); }
+fs::path tmp(const std::string& name) {
+  return test::binary_dir() / ("test_replay_damage_" + std::to_string(getpid()) + "_" + name);
+}
 
 std::vector<std::uint8_t> slurp(const fs::path& f) {
   std::ifstream in(f, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 void dump(const fs::path& f, const std::vector<std::uint8_t>& b) {
-  std::ofstream(f, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+  std::ofstream(f, std::ios::binary)
+      .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
 }
 
 // A short live run of 4 simulated sensors (RGB-D ones send clouds), recorded by `record`.
 fs::path record_run(const std::string& endpoint) {
   const fs::path rec = tmp("run.esrec");
   test::CliResult r, s;
-  std::thread recorder([&] { r = test::run_cli("record --listen " + endpoint + " --out " + rec.string() + " --duration 10 --json"); });
+  std::thread recorder(
+      [&] { r = test::run_cli("record --listen " + endpoint + " --out " + rec.string() + " --duration 10 --json"); });
   std::thread sensors([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the recorder has bound
     s = test::run_cli("sensor --input sim --rig sim:4 --backend " + endpoint + " --duration 6 --json");
@@ -92,15 +96,15 @@ TEST(ReplayDamage, ReproducesTheIntactMapMinusTheDamagedMessages) {
   EXPECT_FALSE(jd["torn_tail"].get<bool>());
   EXPECT_EQ(jd["map_voxels"], jr["map_voxels"]);
   EXPECT_EQ(jd["fused_frames"], jr["fused_frames"]);
-  EXPECT_GT(jd["map_voxels"].get<long>(), intact["map_voxels"].get<long>() / 2) << "the damage cost more than its messages";
+  EXPECT_GT(jd["map_voxels"].get<long>(), intact["map_voxels"].get<long>() / 2)
+      << "the damage cost more than its messages";
   EXPECT_EQ(slurp(s_damaged), slurp(s_removed)) << "the maps differ";
 
   // The same recording republished to a backend started after it: every frame predates the backend.
   const std::string ep2 = "tcp://127.0.0.1:" + std::to_string(25100 + getpid() % 150 * 2);
   test::CliResult be, rp;
-  std::thread backend([&] {
-    be = test::run_cli("backend --rig sim:4 --listen " + ep2 + " --viewer-port -1 --duration 4 --json");
-  });
+  std::thread backend(
+      [&] { be = test::run_cli("backend --rig sim:4 --listen " + ep2 + " --viewer-port -1 --duration 4 --json"); });
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   rp = test::run_cli("replay " + rec.string() + " --to " + ep2 + " --connect-wait 1.5 --json");
   backend.join();

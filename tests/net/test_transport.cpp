@@ -15,7 +15,9 @@ namespace {
 // Ports in a range the other suites do not use; each test its own.
 // Fixed test ports lie below Linux's ephemeral range (32768–60999): a port in it can be taken by another
 // test's outgoing connection at any moment ("Address already in use" under ctest -j2, seen once).
-std::string endpoint(int offset) { return "tcp://127.0.0.1:" + std::to_string(21100 + 2 * offset + (getpid() % 50) * 40); }
+std::string endpoint(int offset) {
+  return "tcp://127.0.0.1:" + std::to_string(21100 + 2 * offset + (getpid() % 50) * 40);
+}
 
 // PUB/SUB subscriptions propagate asynchronously: send until the first message arrives.
 bool await_link(Publisher& pub, Subscriber& sub, const std::string& topic) {

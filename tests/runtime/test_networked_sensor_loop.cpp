@@ -52,7 +52,8 @@ template <class Done>
 int run_frames(DemoWorld& world, Sensors& sensors, int max_frames, Done done) {
   int frames = 0;
   for (int k = current_frame(world) + 1; frames < max_frames && !done(); ++k, ++frames) {
-    std::this_thread::sleep_until(std::chrono::system_clock::time_point(std::chrono::nanoseconds(frame_due_ns(world, k))));
+    std::this_thread::sleep_until(
+        std::chrono::system_clock::time_point(std::chrono::nanoseconds(frame_due_ns(world, k))));
     const sim::SimFrame frame = render_frame(world, k);
     for (std::size_t i = 0; i < sensors.all.size(); ++i) sensors.all[i].process_and_publish(frame.views[i].frame);
     for (NetworkedSensor& s : sensors.all) s.take_feedback(5);
@@ -98,12 +99,15 @@ TEST(NetworkedSensorLoop, ADroppedBackendIsCountedAndARestartedOneIsRejoined) {
   const std::string listen = endpoint(1);
   auto backend = start_backend(world, listen);
   Sensors sensors(world, listen);
-  ASSERT_TRUE((run_frames(world, sensors, kMaxFrames, [&] { return sensors.feedback(0) > 0; }), sensors.feedback(0) > 0));
+  ASSERT_TRUE(
+      (run_frames(world, sensors, kMaxFrames, [&] { return sensors.feedback(0) > 0; }), sensors.feedback(0) > 0));
   backend.reset();  // stopped and gone: nothing answers
-  while (sensors.all[0].take_feedback(300) > 0) {}  // feedback already on its way when it went
+  while (sensors.all[0].take_feedback(300) > 0) {
+  }  // feedback already on its way when it went
   const NetworkedSensorReport before = sensors.all[0].report();
   constexpr int kDropped = 30;
-  EXPECT_EQ(run_frames(world, sensors, kDropped, [] { return false; }), kDropped);  // publishing goes on: no throw, no stall
+  EXPECT_EQ(run_frames(world, sensors, kDropped, [] { return false; }),
+            kDropped);  // publishing goes on: no throw, no stall
   const NetworkedSensorReport during = sensors.all[0].report();
   EXPECT_EQ(during.stats.poses_sent + during.stats.dropped - before.stats.poses_sent - before.stats.dropped, kDropped);
   EXPECT_EQ(during.stats.feedback, before.stats.feedback);

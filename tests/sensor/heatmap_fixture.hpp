@@ -27,7 +27,8 @@ inline void add_blob(JointHeatmaps& h, int k, const Eigen::Vector2d& px, double 
   for (int y = 0; y < h.height; ++y)
     for (int x = 0; x < h.width; ++x) {
       const double d2 = (x - g.x()) * (x - g.x()) + (y - g.y()) * (y - g.y());
-      p[y * h.width + x] = std::max(p[y * h.width + x], static_cast<float>(peak * std::exp(-0.5 * d2 / (sigma_cells * sigma_cells))));
+      p[y * h.width + x] =
+          std::max(p[y * h.width + x], static_cast<float>(peak * std::exp(-0.5 * d2 / (sigma_cells * sigma_cells))));
     }
 }
 

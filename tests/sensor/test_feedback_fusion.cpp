@@ -92,7 +92,7 @@ TEST(FeedbackFusion, OwnHeatmapLocalisesWhileTheFeedbackPicksTheMode) {
   Person2D ref = mine;
   ref.keypoints[kLWrist].px = truth;
   FeedbackPerson f = feedback_for(ref, 7);
-  f.joints[kNose].px += Eigen::Vector2d(12, 0);                   // the prediction is 1.5 cells off
+  f.joints[kNose].px += Eigen::Vector2d(12, 0);  // the prediction is 1.5 cells off
   f.joints[kNose].cov = Eigen::Matrix2d::Identity() * 400;
   f.joints[kRAnkle].px = Eigen::Vector2d(260, 390);
   fuse_feedback(h, f);

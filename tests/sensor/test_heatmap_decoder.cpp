@@ -99,7 +99,7 @@ TEST(HeatmapDecoder, CoarseLocationPicksTheNearerOfTwoBlobs) {
 
 TEST(HeatmapDecoder, WeakJointsAreMissingAndSigmaIsFloored) {
   JointHeatmaps hm = empty_maps();
-  add_gaussian(hm, kNose, {5, 5}, Eigen::Matrix2d::Identity(), 0.2);          // below 0.30
+  add_gaussian(hm, kNose, {5, 5}, Eigen::Matrix2d::Identity(), 0.2);         // below 0.30
   add_gaussian(hm, kLEye, {5, 5}, Eigen::Matrix2d::Identity() * 1e-4, 0.9);  // a single hot cell
   const Person2D p = decode_heatmaps(hm);
   EXPECT_EQ(p.keypoints[kNose].conf, 0);

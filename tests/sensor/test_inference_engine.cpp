@@ -58,7 +58,8 @@ std::vector<EngineBackend> backends() {
 
 /// `variant` "" = the portable file (both backends), "ort" = the ONNX-Runtime-only file (ReLU6 as Clip).
 void check_golden(const std::string& model, const std::string& variant = "") {
-  ES_REQUIRE_FILE(onnx, variant.empty() ? model_path(model) : third_party_dir() / "models" / (model + "." + variant + ".onnx"));
+  ES_REQUIRE_FILE(
+      onnx, variant.empty() ? model_path(model) : third_party_dir() / "models" / (model + "." + variant + ".onnx"));
   ES_REQUIRE_FILE(dir, third_party_dir() / "golden" / model);
   const auto meta = nlohmann::json::parse(std::ifstream(dir / "golden.json"));
   Tensor input;
@@ -75,13 +76,13 @@ void check_golden(const std::string& model, const std::string& variant = "") {
     for (const auto& [name, spec] : meta["outputs"].items()) {
       const auto it = std::find(names.begin(), names.end(), name);
       ASSERT_NE(it, names.end()) << name;
-      const Diff d = compare_nchw_to_nhwc(outs[std::size_t(it - names.begin())],
-                                          read_f32(dir / spec["file"].get<std::string>()),
-                                          spec["shape"].get<std::vector<int>>());
+      const Diff d =
+          compare_nchw_to_nhwc(outs[std::size_t(it - names.begin())], read_f32(dir / spec["file"].get<std::string>()),
+                               spec["shape"].get<std::vector<int>>());
       // ~1e-3 relative to the tensor's range (fp32 re-association across runtimes; the weights are fp16).
       EXPECT_LE(d.max_abs, 1e-3 * std::max(1.0, d.scale)) << model << "/" << name << " on " << engine->backend_name();
-      std::cerr << model << "/" << name << " " << engine->backend_name() << ": max |d| " << d.max_abs
-                << " (range " << d.scale << ")\n";
+      std::cerr << model << "/" << name << " " << engine->backend_name() << ": max |d| " << d.max_abs << " (range "
+                << d.scale << ")\n";
     }
   }
 }
@@ -112,7 +113,8 @@ TEST(InferenceEngine, BackendsAgreeAndBatchIsDynamic) {
       ASSERT_EQ(batch[o].shape[0], 3);
       const std::size_t per = single[o].size();
       double diff = 0;
-      for (std::size_t i = 0; i < per; ++i) diff = std::max(diff, double(std::abs(batch[o].data[per + i] - single[o].data[i])));
+      for (std::size_t i = 0; i < per; ++i)
+        diff = std::max(diff, double(std::abs(batch[o].data[per + i] - single[o].data[i])));
       EXPECT_LT(diff, 1e-4) << engine->backend_name() << " output " << o;
     }
   }
@@ -176,7 +178,8 @@ TEST(InferenceEngine, ModelFilePicksTheOrtVariantOnlyForOnnxRuntime) {
   std::ofstream(dir / "net.ort.onnx") << "x";
   EXPECT_EQ(model_file(d, "net", EngineBackend::kOnnxRuntime), d + "/net.ort.onnx");
   EXPECT_EQ(model_file(d, "net", EngineBackend::kOpenCv), d + "/net.onnx");
-  EXPECT_EQ(model_file(d, "net", EngineBackend::kAuto), onnxruntime_available() ? d + "/net.ort.onnx" : d + "/net.onnx");
+  EXPECT_EQ(model_file(d, "net", EngineBackend::kAuto),
+            onnxruntime_available() ? d + "/net.ort.onnx" : d + "/net.onnx");
   fs::remove_all(dir);
 }
 

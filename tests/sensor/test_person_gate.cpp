@@ -48,8 +48,8 @@ TEST(PersonGate, ManyModerateJointsKeptFewConfidentJointsDropped) {
   SensorNode node(camera(), o);
   // 17 joints at 0.42: below the original's det_thresh 0.5 (dropped before), a real MoveNet pedestrian.
   // 3 joints at 0.9: a cone or a rock the detector took for a person.
-  const auto out = node.process(frame({partial_person({100, 100, 140, 220}, 17, 0.42),
-                                       partial_person({400, 100, 440, 220}, 3, 0.9)}));
+  const auto out = node.process(
+      frame({partial_person({100, 100, 140, 220}, 17, 0.42), partial_person({400, 100, 440, 220}, 3, 0.9)}));
   ASSERT_EQ(out.poses.persons.size(), 1u);
   EXPECT_EQ(out.poses.persons[0].num_valid(), 17);
   EXPECT_NEAR(out.poses.persons[0].score, 0.42, 0.01);
@@ -61,8 +61,12 @@ TEST(PersonGate, ThresholdsAreTheOptions) {
   // Exactly min_valid_joints joints pass, one fewer does not.
   {
     SensorNode node(camera(), o);
-    EXPECT_EQ(node.process(frame({partial_person({100, 100, 140, 220}, o.tracking.min_valid_joints, 0.6)})).poses.persons.size(), 1u);
-    EXPECT_EQ(node.process(frame({partial_person({100, 100, 140, 220}, o.tracking.min_valid_joints - 1, 0.6)})).poses.persons.size(), 0u);
+    EXPECT_EQ(node.process(frame({partial_person({100, 100, 140, 220}, o.tracking.min_valid_joints, 0.6)}))
+                  .poses.persons.size(),
+              1u);
+    EXPECT_EQ(node.process(frame({partial_person({100, 100, 140, 220}, o.tracking.min_valid_joints - 1, 0.6)}))
+                  .poses.persons.size(),
+              0u);
   }
   // Mean confidence at or below min_person_score is dropped (0.33 joints are valid: above the 0.30 part threshold).
   {

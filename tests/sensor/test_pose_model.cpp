@@ -78,7 +78,8 @@ TEST(PoseModel, ThunderAgreesWithLightningOnARealPerson) {
 
 TEST(PoseModel, InputSizeOfAnotherModelFailsNamingTheFile) {
   ES_REQUIRE_FILE(thunder_model, test::model_path("movenet-thunder"));
-  MoveNetOptions o = movenet_options(thunder_model.parent_path().string(), "thunder", {EngineBackend::kOnnxRuntime, 1, false});
+  MoveNetOptions o =
+      movenet_options(thunder_model.parent_path().string(), "thunder", {EngineBackend::kOnnxRuntime, 1, false});
   if (!onnxruntime_available()) GTEST_SKIP() << "ONNX Runtime not built in";
   o.input_size = 192;  // Lightning's, with Thunder's file
   MoveNetPose pose(o);

@@ -66,7 +66,8 @@ TEST(RealImages, MessiYieldsThePlayerWithAPlausibleSkeleton) {
   std::cerr << "messi: box " << player.box.transpose() << " score " << player.score << ", " << p.num_valid()
             << " valid joints, person score " << p.score << "\n";
   for (int j = 0; j < kCocoJoints; ++j)
-    std::cerr << "  " << joint_name(j) << " " << p.keypoints[j].px.transpose() << " conf " << p.keypoints[j].conf << "\n";
+    std::cerr << "  " << joint_name(j) << " " << p.keypoints[j].px.transpose() << " conf " << p.keypoints[j].conf
+              << "\n";
   EXPECT_GE(p.num_valid(), 14);
   EXPECT_GT(p.score, 0.4);
   auto y = [&](int j) { return p.keypoints[j].px.y(); };
@@ -161,7 +162,7 @@ TEST(RealImages, VtestThroughSensorNodeYieldsAtLeastEightPedestrians) {
     if (i == 0) {  // the detector frame
       EXPECT_GE(ps.size(), 8u);
       for (const Person2D& p : ps) EXPECT_GT(p.box[3] - p.box[1], p.box[2] - p.box[0]) << "upright skeletons";
-    } else {       // crops from the previous frame's keypoints; one walker passes behind a sign
+    } else {  // crops from the previous frame's keypoints; one walker passes behind a sign
       EXPECT_GE(ps.size(), 7u) << "frame " << 700 + i;
     }
   }
@@ -178,7 +179,8 @@ TEST(RealImages, BatchedCropsEqualOneByOne) {
   for (std::size_t b = 0; b < 3; ++b) {
     EXPECT_EQ(batched[b].box, boxes[b]);
     for (int k = 0; k < kCocoJoints; ++k)
-      EXPECT_LT((decode_heatmaps(batched[b]).keypoints[k].px - decode_heatmaps(single[b]).keypoints[k].px).norm(), 1e-3);
+      EXPECT_LT((decode_heatmaps(batched[b]).keypoints[k].px - decode_heatmaps(single[b]).keypoints[k].px).norm(),
+                1e-3);
   }
 }
 

@@ -47,7 +47,8 @@ TEST(RealRgbd, FivePeopleKeypointDepthsAgreeWithTheCloud) {
     // The visible torso joints of one person lie within 0.5 m in depth (a body, not the background).
     std::vector<double> torso;
     for (int j : {kLShoulder, kRShoulder, kLHip, kRHip})
-      if (p.keypoints[j].valid() && p.keypoints[j].depth > 0 && p.keypoints[j].depth_sigma < options.depth.deviation_sigma - 1e-6)
+      if (p.keypoints[j].valid() && p.keypoints[j].depth > 0 &&
+          p.keypoints[j].depth_sigma < options.depth.deviation_sigma - 1e-6)
         torso.push_back(p.keypoints[j].depth);
     const double torso_lo = torso.empty() ? 0 : *std::min_element(torso.begin(), torso.end());
     const double torso_hi = torso.empty() ? 0 : *std::max_element(torso.begin(), torso.end());

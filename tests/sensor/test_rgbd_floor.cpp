@@ -21,7 +21,7 @@ namespace {
 
 struct FloorQuality {
   int frames_with_floor = 0;
-  std::size_t near = 0, near_floor = 0;      // points within 3 cm of the true plane, and those labelled floor
+  std::size_t near = 0, near_floor = 0;        // points within 3 cm of the true plane, and those labelled floor
   std::size_t labelled = 0, labelled_off = 0;  // points labelled floor, and those > 10 cm off the plane
   std::size_t points = 0;
   double recall() const { return near ? double(near_floor) / near : 0; }
@@ -95,10 +95,11 @@ FloorQuality run_sequence(const std::filesystem::path& dir, bool ground_plane, c
       if (floor) ++q.labelled, q.labelled_off += dist > 0.10;
     }
   }
-  std::printf("[ measured ] %s (%s): %d frames with floor, %zu points, %zu within 3 cm of the floor: %.1f %% labelled floor; "
-              "%zu labelled floor, %.1f %% of them > 10 cm off the floor\n",
-              name, ground_plane ? "chain with ground plane" : "segmenter alone", q.frames_with_floor, q.points, q.near,
-              100 * q.recall(), q.labelled, 100 * q.false_rate());
+  std::printf(
+      "[ measured ] %s (%s): %d frames with floor, %zu points, %zu within 3 cm of the floor: %.1f %% labelled floor; "
+      "%zu labelled floor, %.1f %% of them > 10 cm off the floor\n",
+      name, ground_plane ? "chain with ground plane" : "segmenter alone", q.frames_with_floor, q.points, q.near,
+      100 * q.recall(), q.labelled, 100 * q.false_rate());
   return q;
 }
 
@@ -144,8 +145,8 @@ TEST(RgbdFloor, OneKinectFrameGivesThePosedSequencesFloor) {
     worst_deg = std::max(worst_deg, std::acos(std::min(1.0, double(found->n.dot(ref.n)))) * 180 / M_PI);
     worst_m = std::max(worst_m, double(std::abs(found->d - ref.d)));
   }
-  std::printf("[ measured ] Kinect, floor of one frame against the posed floor: worst %.2f deg, %.3f m camera height\n", worst_deg,
-              worst_m);
+  std::printf("[ measured ] Kinect, floor of one frame against the posed floor: worst %.2f deg, %.3f m camera height\n",
+              worst_deg, worst_m);
   EXPECT_LT(worst_deg, 2.5);  // measured 1.8°
   EXPECT_LT(worst_m, 0.06);   // measured 0.039 m
 }

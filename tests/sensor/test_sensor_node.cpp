@@ -68,8 +68,8 @@ TEST(SensorNode, DuplicateCropsAreSuppressed) {
 TEST(SensorNode, BadInputIsSkippedAndCounted) {
   SensorNode node(test_camera(), SensorNodeOptions{});
   HeatmapFrame f = one_person_frame(5);
-  f.persons[0].heat.resize(10);            // inconsistent heatmaps
-  f.depth = DepthImage(100, 20, 1, 2.f);   // wrong aspect: depth ignored
+  f.persons[0].heat.resize(10);           // inconsistent heatmaps
+  f.depth = DepthImage(100, 20, 1, 2.f);  // wrong aspect: depth ignored
   const auto out = node.process(f);
   EXPECT_TRUE(out.poses.persons.empty());
   EXPECT_EQ(node.counters().bad_heatmaps, 1);
@@ -223,8 +223,9 @@ TEST(SensorNode, DefaultCompositeSegmenterGivesAFloorLabelledCloud) {
   ASSERT_TRUE(out.cloud.has_value());
   EXPECT_GT(out.timings.segment_ms, 0);
   const FloorLabels q = floor_labels(*out.cloud, room.r.T_world_camera, o.floor_z);
-  std::printf("[ measured ] rendered room, segmenter alone: %d of %d points below 3 cm labelled floor, %d of %d above 20 cm\n",
-              q.low_floor, q.low, q.high_floor, q.high);
+  std::printf(
+      "[ measured ] rendered room, segmenter alone: %d of %d points below 3 cm labelled floor, %d of %d above 20 cm\n",
+      q.low_floor, q.low, q.high_floor, q.high);
   ASSERT_GT(q.low, 100);
   // Measured 89 %: the misses are floor cells next to furniture edges (normal window crosses the edge).
   EXPECT_GT(q.recall(), 0.85);
@@ -245,7 +246,8 @@ TEST(SensorNode, NewExtrinsicsMoveTheFloorOfTheFollowingClouds) {
   const SensorOutput after = node.process(room.frame(from_seconds(1.0)));
   ASSERT_TRUE(after.cloud.has_value());
   const FloorLabels right = floor_labels(*after.cloud, room.r.T_world_camera, o.floor_z);
-  std::printf("[ measured ] floor recall with the identity pose %.3f, after set_T_world_camera %.3f\n", wrong.recall(), right.recall());
+  std::printf("[ measured ] floor recall with the identity pose %.3f, after set_T_world_camera %.3f\n", wrong.recall(),
+              right.recall());
   EXPECT_LT(wrong.recall(), 0.2);
   EXPECT_GT(right.recall(), 0.85);
   EXPECT_LT(right.false_rate(), 0.01);

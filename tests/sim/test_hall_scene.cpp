@@ -54,7 +54,7 @@ TEST(HallScene, SurfaceClassAndPriorPoints) {
   EXPECT_EQ(surface_class_near(s, {6, 11, 0.02}, 0, 0.1), semantic::kFloor);
   EXPECT_EQ(surface_class_near(s, {0.03, 15, 2.5}, 0, 0.1), semantic::kWall);
   EXPECT_EQ(surface_class_near(s, {3.2, 4.5, 0.76}, 0, 0.1), semantic::kTable);  // table t1's top, beside its screen
-  EXPECT_EQ(surface_class_near(s, {6, 11, 2.0}, 0, 0.1), -1);                      // mid-air
+  EXPECT_EQ(surface_class_near(s, {6, 11, 2.0}, 0, 0.1), -1);                    // mid-air
   std::vector<Eigen::Vector3f> pts;
   std::vector<int> labels;
   prior_points(s, pts, labels);

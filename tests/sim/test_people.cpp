@@ -47,8 +47,9 @@ std::pair<double, double> closest_approach(const People& people, double duration
     double frame_min = 1e9;
     for (int i = 0; i < people.size(); ++i)
       for (int j = i + 1; j < people.size(); ++j)
-        frame_min = std::min(frame_min, (people.pose(i, t).joints[kMidHip].pos.head<2>() -
-                                         people.pose(j, t).joints[kMidHip].pos.head<2>()).norm());
+        frame_min = std::min(
+            frame_min,
+            (people.pose(i, t).joints[kMidHip].pos.head<2>() - people.pose(j, t).joints[kMidHip].pos.head<2>()).norm());
     min_d = std::min(min_d, frame_min);
     if (frame_min < 0.4) close_s += 1 / 30.0;
   }

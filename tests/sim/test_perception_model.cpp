@@ -148,8 +148,10 @@ TEST(PerceptionModel, SegmentationErrsOnlyNearClassBoundaries) {
         if (L.plane(c)[y * L.width + x] > L.plane(best)[y * L.width + x]) best = c;
       const int truth = labels.at(x, y);
       const int dist = std::min(std::abs(x - 100), std::abs(x - 99));
-      if (dist > o.boundary_px + 1) ++interior, interior_wrong += best != truth;
-      else if (dist < o.boundary_px) ++edge, edge_wrong += best != truth;
+      if (dist > o.boundary_px + 1)
+        ++interior, interior_wrong += best != truth;
+      else if (dist < o.boundary_px)
+        ++edge, edge_wrong += best != truth;
     }
   EXPECT_LT(static_cast<double>(interior_wrong) / interior, 1e-3);
   EXPECT_NEAR(static_cast<double>(edge_wrong) / edge, o.boundary_error_probability, 0.05);

@@ -14,8 +14,8 @@ TEST(Visibility, AJointBehindAWallIsHidden) {
   const Box wall{{4.9, 0, 0}, {5.1, 10, 3}, semantic::kWall};
   const SceneRaycaster scene({10, 10, 3}, {wall});
   const Eigen::Vector3d cam(1, 5, 2.5);
-  EXPECT_TRUE(scene.blocked(cam, {8, 5, 1.0}, -1));   // behind the wall
-  EXPECT_FALSE(scene.blocked(cam, {4, 5, 1.0}, -1));  // in front of it
+  EXPECT_TRUE(scene.blocked(cam, {8, 5, 1.0}, -1));            // behind the wall
+  EXPECT_FALSE(scene.blocked(cam, {4, 5, 1.0}, -1));           // in front of it
   EXPECT_FALSE(scene.blocked(cam, {4.9 - 0.01, 5, 1.0}, -1));  // on its surface: not hidden by it
 }
 
@@ -28,7 +28,7 @@ TEST(Visibility, OtherBodiesHideButOnesOwnDoesNot) {
   b.center = {6, 5, 0.9}, b.radius = 0.95;
   scene.set_bodies({a, b});
   const Eigen::Vector3d cam(1, 5, 1.0), joint_b(6, 5, 1.0);
-  EXPECT_EQ(scene.blocker(cam, joint_b, 1), 0);   // body 0 stands between
+  EXPECT_EQ(scene.blocker(cam, joint_b, 1), 0);       // body 0 stands between
   EXPECT_EQ(scene.blocker(cam, {3, 5, 1.0}, 0), -1);  // own body ignored
 }
 
@@ -41,7 +41,8 @@ objects:
   - {name: partition, class: wall, min: [0, 6.0, 0], max: [10, 6.2, 3]}
 )";
   for (bool with_partition : {true, false}) {
-    HallScene scene = parse_hall_scene(with_partition ? scene_text : scene_text.substr(0, scene_text.find("objects")), "t");
+    HallScene scene =
+        parse_hall_scene(with_partition ? scene_text : scene_text.substr(0, scene_text.find("objects")), "t");
     Eigen::Matrix3d K;
     K << 300, 0, 319.5, 0, 300, 239.5, 0, 0, 1;
     Rig rig;

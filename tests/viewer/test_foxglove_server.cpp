@@ -31,9 +31,11 @@ int upgraded_socket(int port, std::string& response, const std::string& extra_he
   a.sin_port = htons(static_cast<std::uint16_t>(port));
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   if (connect(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) return close(s), -1;
-  const std::string req = "GET / HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) +
-                          "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
-                          "Sec-WebSocket-Version: 13\r\nSec-WebSocket-Protocol: foxglove.websocket.v1\r\n" + extra_headers + "\r\n";
+  const std::string req =
+      "GET / HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) +
+      "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
+      "Sec-WebSocket-Version: 13\r\nSec-WebSocket-Protocol: foxglove.websocket.v1\r\n" +
+      extra_headers + "\r\n";
   send(s, req.data(), req.size(), MSG_NOSIGNAL);
   char c;
   while (response.find("\r\n\r\n") == std::string::npos && recv(s, &c, 1, 0) == 1) response += c;
@@ -208,7 +210,8 @@ TEST(FoxgloveServer, BrowserPagesOnlyFromItsOwnOriginOrFoxglovesApp) {
   };
   EXPECT_NE(status_of("").find(" 101 "), std::string::npos) << "no Origin: not a browser";
   EXPECT_NE(status_of("Origin: https://app.foxglove.dev\r\n").find(" 101 "), std::string::npos);
-  EXPECT_NE(status_of("Origin: http://127.0.0.1:" + std::to_string(server.port()) + "\r\n").find(" 101 "), std::string::npos);
+  EXPECT_NE(status_of("Origin: http://127.0.0.1:" + std::to_string(server.port()) + "\r\n").find(" 101 "),
+            std::string::npos);
   EXPECT_NE(status_of("Origin: https://evil.example\r\n").find(" 403 "), std::string::npos);
   EXPECT_NE(status_of("Origin: https://app.foxglove.dev.evil.example\r\n").find(" 403 "), std::string::npos);
   server.stop();

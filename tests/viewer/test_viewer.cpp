@@ -73,7 +73,7 @@ TEST(SceneJson, FrustumsSitAtTheCameraAndPersonsCarryOcclusionByMajority) {
     FeedbackPerson q;
     q.track_id = 7;
     q.joints[0].score = q.joints[5].score = 1;
-    q.joints[0].occluded = i < 2;  // 2 of 3 views: occluded
+    q.joints[0].occluded = i < 2;   // 2 of 3 views: occluded
     q.joints[5].occluded = i == 0;  // 1 of 3: not
     fb[i].persons.push_back(q);
   }
@@ -121,11 +121,14 @@ Png read_png(const fs::path& file) {
   return p;
 }
 
-bool have(const char* tool) { return std::system((std::string("command -v ") + tool + " >/dev/null 2>&1").c_str()) == 0; }
+bool have(const char* tool) {
+  return std::system((std::string("command -v ") + tool + " >/dev/null 2>&1").c_str()) == 0;
+}
 
 TEST(ViewerScreenshot, DemoPageShowsSkeletonsAndVoxelColours) {
   const fs::path src = ::edgescene::test::source_dir();
-  const bool ready = have("chromium") && have("node") && fs::exists(src / "third_party/three/package/build/three.module.js");
+  const bool ready =
+      have("chromium") && have("node") && fs::exists(src / "third_party/three/package/build/three.module.js");
   if (!ready) {
     if (test::in_ci()) FAIL() << "chromium, node or three.js missing under CI (scripts/setup installs them)";
     GTEST_SKIP() << "chromium, node or third_party/three missing (run scripts/setup)";

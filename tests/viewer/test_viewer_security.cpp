@@ -62,7 +62,8 @@ Response upgrade(int port, const std::string& path, const std::string& headers =
   return request(port,
                  "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) +
                      "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
-                     "Sec-WebSocket-Version: 13\r\n" + headers + "\r\n",
+                     "Sec-WebSocket-Version: 13\r\n" +
+                     headers + "\r\n",
                  true);
 }
 
@@ -82,8 +83,8 @@ struct Roots {
     write(dir / "three/build/three.module.js", "export {};");
     write(dir / "three/examples/jsm/controls/OrbitControls.js", "export {};");
     write(secret, "TOPSECRET");
-    fs::create_symlink(secret, dir / "web/escape.txt");                 // points out of the root
-    fs::create_symlink("/etc", dir / "web/etc");                        // a folder out of the root
+    fs::create_symlink(secret, dir / "web/escape.txt");                    // points out of the root
+    fs::create_symlink("/etc", dir / "web/etc");                           // a folder out of the root
     fs::create_symlink(dir / "web/sub/inside.txt", dir / "web/link.txt");  // stays inside: served
   }
   ~Roots() { fs::remove_all(dir); }
@@ -108,13 +109,34 @@ TEST(ViewerSecurity, ServesOnlyFilesUnderItsRoots) {
   EXPECT_EQ(get(port, "/addons/controls/OrbitControls.js").status, 200);
 
   const std::string abs = roots.secret.string();  // "/tmp/…/secret.txt"
-  const std::vector<std::string> escapes = {
-      "//etc/passwd", "/three//etc/passwd", "/addons//etc/passwd", "//proc/self/environ", "/" + abs,
-      "/three/" + abs, "/addons/" + abs, "/../secret.txt", "/sub/../../secret.txt", "/three/../../secret.txt",
-      "/addons/../../../secret.txt", "/%2e%2e/secret.txt", "/..%2fsecret.txt", "/sub%2f..%2f..%2fsecret.txt",
-      "/%252e%252e/secret.txt", "/%2F%2Fetc/passwd", "/..\\secret.txt", "/sub\\..\\..\\secret.txt",
-      "/index.html%00.js", "/escape.txt", "/etc/passwd", "/./index.html", "/sub/", "/three/", "/three",
-      "http://127.0.0.1/etc/passwd", "/three/..", "/addons/%2e%2e/%2e%2e/%2e%2e/secret.txt"};
+  const std::vector<std::string> escapes = {"//etc/passwd",
+                                            "/three//etc/passwd",
+                                            "/addons//etc/passwd",
+                                            "//proc/self/environ",
+                                            "/" + abs,
+                                            "/three/" + abs,
+                                            "/addons/" + abs,
+                                            "/../secret.txt",
+                                            "/sub/../../secret.txt",
+                                            "/three/../../secret.txt",
+                                            "/addons/../../../secret.txt",
+                                            "/%2e%2e/secret.txt",
+                                            "/..%2fsecret.txt",
+                                            "/sub%2f..%2f..%2fsecret.txt",
+                                            "/%252e%252e/secret.txt",
+                                            "/%2F%2Fetc/passwd",
+                                            "/..\\secret.txt",
+                                            "/sub\\..\\..\\secret.txt",
+                                            "/index.html%00.js",
+                                            "/escape.txt",
+                                            "/etc/passwd",
+                                            "/./index.html",
+                                            "/sub/",
+                                            "/three/",
+                                            "/three",
+                                            "http://127.0.0.1/etc/passwd",
+                                            "/three/..",
+                                            "/addons/%2e%2e/%2e%2e/%2e%2e/secret.txt"};
   for (const std::string& path : escapes) {
     const Response r = get(port, path);
     EXPECT_TRUE(r.status == 404 || r.status == 403) << path << " → " << r.status;
@@ -228,8 +250,9 @@ TEST(ViewerSecurity, WebSocketOnlyFromItsOwnPagesAndHost) {
   EXPECT_EQ(upgrade(port, "/").status, 101) << "no Origin: a non-browser client";
   EXPECT_EQ(upgrade(port, "/", "Origin: http://127.0.0.1:" + p + "\r\n").status, 101);
   EXPECT_EQ(upgrade(port, "/", "Origin: http://localhost:" + p + "\r\n").status, 101);
-  for (const std::string& origin : std::vector<std::string>{"http://evil.example", "http://evil.example:" + p, "http://127.0.0.1:" + p + ".evil.example",
-                                    "https://127.0.0.1:1", "null", "http://localhost.evil.example:" + p})
+  for (const std::string& origin : std::vector<std::string>{
+           "http://evil.example", "http://evil.example:" + p, "http://127.0.0.1:" + p + ".evil.example",
+           "https://127.0.0.1:1", "null", "http://localhost.evil.example:" + p})
     EXPECT_EQ(upgrade(port, "/", "Origin: " + origin + "\r\n").status, 403) << origin;
   // A page fetched through a name that resolves to 127.0.0.1 (DNS rebinding) is refused without a token.
   const Response rebound = request(port, "GET / HTTP/1.1\r\nHost: evil.example:" + p + "\r\nConnection: close\r\n\r\n");

@@ -77,7 +77,7 @@ template <int N, int G>
 #if defined(__x86_64__) && defined(__GNUC__)
 #define EDGESCENE_FUSION_AVX2 1
 __attribute__((target("avx2"))) void fuse_batch_avx2(std::uint16_t* codes, const std::uint32_t* slots, const float* a,
-                                                    std::size_t n, float scale, float floor) {
+                                                     std::size_t n, float scale, float floor) {
   fuse_batch<kFusedClasses, kGroup>(codes, slots, a, n, scale, floor);
 }
 #endif

@@ -5,9 +5,9 @@
 //
 // The project builds for baseline x86-64 (SSE2: binaries that run anywhere). There, the code conversions
 // and every select of this loop cost several instructions each; an AVX2 build of the very same code ran
-// ≈ 2.2× faster when measured (docs/decisions.md), so it is compiled twice and picked at run time. The AVX2 copy does not
-// use FMA (no contraction: the same IEEE single operations in the same order), so both give identical
-// codes; test ClassFusion.Avx2AndBaselineGiveIdenticalCodesAndMatchTheLogFusion.
+// ≈ 2.2× faster when measured (docs/decisions.md), so it is compiled twice and picked at run time. The AVX2 copy does
+// not use FMA (no contraction: the same IEEE single operations in the same order), so both give identical codes; test
+// ClassFusion.Avx2AndBaselineGiveIdenticalCodesAndMatchTheLogFusion.
 #include <cstddef>
 #include <cstdint>
 

@@ -7,7 +7,8 @@
 
 namespace edgescene::map::simd {
 
-using V4 = float __attribute__((vector_size(16)));  // (no 8-wide type: passing one by value is ABI-dependent without AVX)
+using V4 =
+    float __attribute__((vector_size(16)));  // (no 8-wide type: passing one by value is ABI-dependent without AVX)
 
 [[gnu::always_inline]] inline V4 load4(const float* p) {
   V4 v;

@@ -87,7 +87,8 @@ std::size_t cast_free_space(const Eigen::Vector3d& origin, const std::vector<Vox
     return covered;
   }
   walked.ensure();
-  const Eigen::Vector3i o(static_cast<std::int32_t>(floor_to_int(origin.x())), static_cast<std::int32_t>(floor_to_int(origin.y())),
+  const Eigen::Vector3i o(static_cast<std::int32_t>(floor_to_int(origin.x())),
+                          static_cast<std::int32_t>(floor_to_int(origin.y())),
                           static_cast<std::int32_t>(floor_to_int(origin.z())));
   for (const VoxelIndex& e : endpoints) {
     begin(e);
@@ -108,7 +109,8 @@ std::size_t cast_free_space(const Eigen::Vector3d& origin, const std::vector<Vox
       return visit(x, y, z);
     });
     // The walk excludes its last voxel, the origin's: visit it like the exact walk does.
-    if (!stopped && e != o && !empty(o.x() >> Shift, o.y() >> Shift, o.z() >> Shift) && !walked.test_and_set(o.x(), o.y(), o.z()))
+    if (!stopped && e != o && !empty(o.x() >> Shift, o.y() >> Shift, o.z() >> Shift) &&
+        !walked.test_and_set(o.x(), o.y(), o.z()))
       visit(o.x(), o.y(), o.z());
   }
   walked.clear();

@@ -73,7 +73,8 @@ void sort_by_voxel(const VoxelIndex* idx, std::size_t n, const VoxelIndex& lo, c
 template <bool kChecked>
 [[gnu::always_inline]] inline bool world_voxel(const Eigen::Vector3f& w, double inv_res, VoxelIndex* v) {
   const double wx = w.x() * inv_res, wy = w.y() * inv_res, wz = w.z() * inv_res;
-  if (kChecked && !(std::abs(wx) < 2e9 && std::abs(wy) < 2e9 && std::abs(wz) < 2e9)) return false;  // far beyond any key
+  if (kChecked && !(std::abs(wx) < 2e9 && std::abs(wy) < 2e9 && std::abs(wz) < 2e9))
+    return false;  // far beyond any key
   const std::int64_t fx = floor_to_int(wx), fy = floor_to_int(wy), fz = floor_to_int(wz);
   if (kChecked && !index_in_range(fx, fy, fz)) return false;
   *v = VoxelIndex(static_cast<std::int32_t>(fx), static_cast<std::int32_t>(fy), static_cast<std::int32_t>(fz));
@@ -275,8 +276,10 @@ void Integrator::accumulate_points(const VoxelMap& map, const SemanticCloud& clo
     VoxelSums& g = geo_[r];
     float* a = acc_.data() + std::size_t{r} * C;
     RowFold fold;
-    if constexpr (N == kFusedClasses) fold = fold_row_fused(prob, person, floor_p, a, g.since_rescale);
-    else fold = fold_row(prob, C, person, floor_p, a, g.since_rescale);
+    if constexpr (N == kFusedClasses)
+      fold = fold_row_fused(prob, person, floor_p, a, g.since_rescale);
+    else
+      fold = fold_row(prob, C, person, floor_p, a, g.since_rescale);
     if (fold == RowFold::kPerson) {
       ++st.person_points;
       continue;

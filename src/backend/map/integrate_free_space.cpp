@@ -32,8 +32,10 @@ void Integrator::free_space(VoxelMap& map, const Eigen::Isometry3d& T_world_sens
   bool crossings = prefer_crossing_tests(map, origin);
   if (crossings) crossings = bundle_.build(origin, endpoints_);
   st.crossing_tests_used = crossings;
-  if (crossings) free_by_crossing_tests(map, T_world_sensor, frame, st);
-  else free_by_walks(map, T_world_sensor, origin, frame, st);
+  if (crossings)
+    free_by_crossing_tests(map, T_world_sensor, frame, st);
+  else
+    free_by_walks(map, T_world_sensor, origin, frame, st);
   // Occupied → free: erase (the voxel's semantics are gone). Descending order keeps the pending
   // slot ids valid under swap-remove.
   std::sort(to_erase_.begin(), to_erase_.end(), std::greater<>());

@@ -24,9 +24,7 @@ std::vector<OutputVoxel> occupied_voxels(const VoxelMap& map, const MapOutputOpt
   return out;
 }
 
-bool MapPublisher::due(Stamp now) const {
-  return !last_ || to_seconds(now - *last_) >= options_.min_period_s - 1e-9;
-}
+bool MapPublisher::due(Stamp now) const { return !last_ || to_seconds(now - *last_) >= options_.min_period_s - 1e-9; }
 
 std::optional<MapUpdate> MapPublisher::update(const VoxelMap& map, Stamp now) {
   if (!due(now)) return std::nullopt;
@@ -38,7 +36,8 @@ std::optional<MapUpdate> MapPublisher::update(const VoxelMap& map, Stamp now) {
   for (const OutputVoxel& v : u.voxels) {
     current.emplace(v.key, v);
     const auto it = previous_.find(v.key);
-    if (it == previous_.end() || it->second.cls != v.cls || std::abs(it->second.prob - v.prob) >= options_.min_prob_change)
+    if (it == previous_.end() || it->second.cls != v.cls ||
+        std::abs(it->second.prob - v.prob) >= options_.min_prob_change)
       u.changed.push_back(v);
   }
   for (const auto& [key, v] : previous_)
@@ -47,7 +46,8 @@ std::optional<MapUpdate> MapPublisher::update(const VoxelMap& map, Stamp now) {
   for (const OutputVoxel& v : u.changed) current[v.key] = v;
   for (auto& [key, v] : current) {
     const auto it = previous_.find(key);
-    if (it != previous_.end() && it->second.cls == v.cls && std::abs(it->second.prob - v.prob) < options_.min_prob_change)
+    if (it != previous_.end() && it->second.cls == v.cls &&
+        std::abs(it->second.prob - v.prob) < options_.min_prob_change)
       v = it->second;
   }
   previous_ = std::move(current);

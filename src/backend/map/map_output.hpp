@@ -21,10 +21,11 @@ struct OutputVoxel {
 };
 
 struct MapOutputOptions {
-  double min_period_s = 1.0;             ///< docs/reference/original-system.md §4.4: map output ≤ 1 Hz
-  int min_points = 1;                    ///< docs/reference/original-system.md §4.4: min_num_points_for_vis = 1
-  int exclude_class = semantic::kPerson; ///< docs/reference/original-system.md §4.4 excludes person (14 of 32) from the output
-  float min_prob_change = 0.05f;         ///< a probability change below this is not reported as a change
+  double min_period_s = 1.0;  ///< docs/reference/original-system.md §4.4: map output ≤ 1 Hz
+  int min_points = 1;         ///< docs/reference/original-system.md §4.4: min_num_points_for_vis = 1
+  int exclude_class =
+      semantic::kPerson;  ///< docs/reference/original-system.md §4.4 excludes person (14 of 32) from the output
+  float min_prob_change = 0.05f;  ///< a probability change below this is not reported as a change
 };
 
 /// The occupied voxels as clients see them (filtered by min_points and exclude_class; prior voxels

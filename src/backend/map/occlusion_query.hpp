@@ -13,8 +13,9 @@
 namespace edgescene::map {
 
 struct OcclusionOptions {
-  int min_occupied = 2;             ///< paper §3.4: k = 2 occupied voxels
-  double ignore_near_camera = 1.0;  ///< m; docs/reference/original-system.md §4.3 skips the first 10 cells (1 m at 10 cm)
+  int min_occupied = 2;  ///< paper §3.4: k = 2 occupied voxels
+  double ignore_near_camera =
+      1.0;  ///< m; docs/reference/original-system.md §4.3 skips the first 10 cells (1 m at 10 cm)
   double ignore_near_joint = 0.15;  ///< m; voxels whose centre is this close to the joint are the
                                     ///< person's own surroundings (the chair they sit on); original: 1 cell
   /// Jump column tiles with nothing stored at the ray's heights (traverse_tiles); false walks every voxel
@@ -31,8 +32,7 @@ bool occluded(const VoxelMap& map, const Eigen::Vector3d& camera_center, const E
 /// All joints × all cameras of one frame: result[c * joints.size() + j] is 1 when joint j is occluded
 /// in camera c.
 std::vector<std::uint8_t> occluded_batch(const VoxelMap& map, std::span<const Eigen::Vector3d> camera_centers,
-                                         std::span<const Eigen::Vector3d> joints,
-                                         const OcclusionOptions& options = {});
+                                         std::span<const Eigen::Vector3d> joints, const OcclusionOptions& options = {});
 
 /// Adapts the query to the pose backend's callback. The map is held by reference: it must outlive the
 /// returned function (and not be written concurrently with its calls).

@@ -14,7 +14,8 @@ bool RayBundle::build(const Eigen::Vector3d& origin, std::span<const VoxelIndex>
   cos_min_ = 1;
   // An origin beyond ±2^30 voxels is far outside the key range (its points would have been dropped).
   if (endpoints.empty() || !origin.allFinite() || origin.cwiseAbs().maxCoeff() > 1073741824.0) return false;
-  base_ = VoxelIndex(static_cast<std::int32_t>(floor_to_int(origin.x())), static_cast<std::int32_t>(floor_to_int(origin.y())),
+  base_ = VoxelIndex(static_cast<std::int32_t>(floor_to_int(origin.x())),
+                     static_cast<std::int32_t>(floor_to_int(origin.y())),
                      static_cast<std::int32_t>(floor_to_int(origin.z())));
   const Eigen::Vector3d o = origin - base_.cast<double>();
   o_ = o.cast<float>();

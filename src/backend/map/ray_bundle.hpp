@@ -63,22 +63,22 @@ class RayBundle {
 
  private:
   struct Ray {
-    float ix, iy, iz;       ///< 1 / direction per axis (±1e30 for a zero component)
+    float ix, iy, iz;        ///< 1 / direction per axis (±1e30 for a zero component)
     std::uint32_t endpoint;  ///< number of the endpoint voxel in build()'s span
   };
-  std::vector<Ray> rays_;               ///< sorted by cell
+  std::vector<Ray> rays_;                  ///< sorted by cell
   std::vector<std::uint32_t> cell_start_;  ///< rays of cell c: [cell_start_[c], cell_start_[c + 1])
   // Scratch of build(), kept so that a frame allocates nothing once the sizes have been seen.
   std::vector<std::uint32_t> cell_of_, fill_;
   std::vector<Eigen::Vector2f> proj_;
   std::vector<Ray> sorted_;
-  VoxelIndex base_ = VoxelIndex::Zero();  ///< floor(origin): all coordinates below are relative to it
+  VoxelIndex base_ = VoxelIndex::Zero();         ///< floor(origin): all coordinates below are relative to it
   Eigen::Vector3f o_ = Eigen::Vector3f::Zero();  ///< origin − base_, in [0, 1)³
-  Eigen::Vector3f axis_, eu_, ev_;       ///< mean direction and the projection plane's basis
-  float u0_ = 0, v0_ = 0, su_ = 0, sv_ = 0;  ///< cell = floor((p − p0) · s), p = (d·eu, d·ev) / (d·axis)
+  Eigen::Vector3f axis_, eu_, ev_;               ///< mean direction and the projection plane's basis
+  float u0_ = 0, v0_ = 0, su_ = 0, sv_ = 0;      ///< cell = floor((p − p0) · s), p = (d·eu, d·ev) / (d·axis)
   int nu_ = 0, nv_ = 0;
-  float reach2_ = 0;  ///< squared length of the longest ray
-  float cos_min_ = 1;  ///< smallest cosine between a ray and the axis
+  float reach2_ = 0;        ///< squared length of the longest ray
+  float cos_min_ = 1;       ///< smallest cosine between a ray and the axis
   std::int64_t reach_ = 0;  ///< the longest ray in whole voxels, plus a margin for the box
 };
 
@@ -121,8 +121,10 @@ std::size_t RayBundle::for_each_crossing(const VoxelIndex& v, Visit&& visit) con
       };
       // A margin for rounding: a ray binned in double may sit just outside the float footprint.
       constexpr float kMargin = 1e-4f;
-      cu0 = std::max(cell(umin - kMargin, u0_, su_, nu_), 0), cu1 = std::min(cell(umax + kMargin, u0_, su_, nu_), nu_ - 1);
-      cv0 = std::max(cell(vmin - kMargin, v0_, sv_, nv_), 0), cv1 = std::min(cell(vmax + kMargin, v0_, sv_, nv_), nv_ - 1);
+      cu0 = std::max(cell(umin - kMargin, u0_, su_, nu_), 0),
+      cu1 = std::min(cell(umax + kMargin, u0_, su_, nu_), nu_ - 1);
+      cv0 = std::max(cell(vmin - kMargin, v0_, sv_, nv_), 0),
+      cv1 = std::min(cell(vmax + kMargin, v0_, sv_, nv_), nv_ - 1);
       if (cu0 > cu1 || cv0 > cv1) return 0;  // outside every ray's direction
     }
   }

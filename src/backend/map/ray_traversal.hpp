@@ -57,7 +57,8 @@ inline int traverse_voxels(const Eigen::Vector3d& from, const Eigen::Vector3i& t
   w.z = static_cast<std::int32_t>(floor_to_int(from.z()));
   // Per axis: step direction, voxels left to cross, ray parameter of the next boundary and between
   // boundaries (t in [0, 1] from `from` to the centre of the end voxel).
-  auto setup = [](double f, std::int32_t v, std::int32_t e, std::int32_t* step, int* rem, double* t_max, double* t_delta) {
+  auto setup = [](double f, std::int32_t v, std::int32_t e, std::int32_t* step, int* rem, double* t_max,
+                  double* t_delta) {
     const double d = e + 0.5 - f;
     *rem = std::abs(e - v);
     *step = e > v ? 1 : -1;
@@ -89,20 +90,28 @@ inline int traverse_skipping(const Eigen::Vector3d& from, const Eigen::Vector3d&
                              Empty&& empty, Visit&& visit) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   constexpr std::int32_t B = 1 << Shift, M = ~(B - 1);
-  std::int32_t v[3] = {static_cast<std::int32_t>(floor_to_int(from.x())), static_cast<std::int32_t>(floor_to_int(from.y())),
+  std::int32_t v[3] = {static_cast<std::int32_t>(floor_to_int(from.x())),
+                       static_cast<std::int32_t>(floor_to_int(from.y())),
                        static_cast<std::int32_t>(floor_to_int(from.z()))};
   const std::int32_t e[3] = {to.x(), to.y(), to.z()};
-  std::int32_t step[3]; int rem[3]; double t_max[3], t_delta[3], d[3], inv_d[3];
+  std::int32_t step[3];
+  int rem[3];
+  double t_max[3], t_delta[3], d[3], inv_d[3];
   for (int a = 0; a < 3; ++a) {
-    d[a] = target[a] - from[a]; rem[a] = std::abs(e[a] - v[a]); step[a] = e[a] > v[a] ? 1 : -1;
-    inv_d[a] = d[a] != 0 ? 1.0 / d[a] : kInf; t_delta[a] = std::abs(inv_d[a]);
+    d[a] = target[a] - from[a];
+    rem[a] = std::abs(e[a] - v[a]);
+    step[a] = e[a] > v[a] ? 1 : -1;
+    inv_d[a] = d[a] != 0 ? 1.0 / d[a] : kInf;
+    t_delta[a] = std::abs(inv_d[a]);
     t_max[a] = rem[a] == 0 ? kInf : (d[a] > 0 ? (v[a] + 1.0 - from[a]) : (from[a] - v[a])) * t_delta[a];
   }
   const int n = rem[0] + rem[1] + rem[2];
   int i = 0;
   while (i < n) {
     if (empty(v[0] >> Shift, v[1] >> Shift, v[2] >> Shift)) {
-      std::int32_t lo[3]; double t_exit = kInf; int ax = -1;
+      std::int32_t lo[3];
+      double t_exit = kInf;
+      int ax = -1;
       for (int a = 0; a < 3; ++a) {
         lo[a] = v[a] & M;
         const bool beyond = step[a] > 0 ? e[a] >= lo[a] + B : e[a] < lo[a];
@@ -113,13 +122,18 @@ inline int traverse_skipping(const Eigen::Vector3d& from, const Eigen::Vector3d&
       int moved = 0;
       for (int a = 0; a < 3; ++a) {
         std::int32_t nv;
-        if (a == ax) nv = step[a] > 0 ? lo[a] + B : lo[a] - 1;
-        else if (rem[a] == 0) nv = v[a];
+        if (a == ax)
+          nv = step[a] > 0 ? lo[a] + B : lo[a] - 1;
+        else if (rem[a] == 0)
+          nv = v[a];
         else {
           nv = static_cast<std::int32_t>(floor_to_int(from[a] + t_exit * d[a]));
-          nv = step[a] > 0 ? std::clamp(nv, v[a], std::min(lo[a] + B - 1, e[a])) : std::clamp(nv, std::max(lo[a], e[a]), v[a]);
+          nv = step[a] > 0 ? std::clamp(nv, v[a], std::min(lo[a] + B - 1, e[a]))
+                           : std::clamp(nv, std::max(lo[a], e[a]), v[a]);
         }
-        moved += std::abs(nv - v[a]); v[a] = nv; rem[a] = std::abs(e[a] - nv);
+        moved += std::abs(nv - v[a]);
+        v[a] = nv;
+        rem[a] = std::abs(e[a] - nv);
         t_max[a] = rem[a] == 0 ? kInf : ((step[a] > 0 ? nv + 1.0 : double(nv)) - from[a]) * inv_d[a];
       }
       i += moved;
@@ -127,8 +141,12 @@ inline int traverse_skipping(const Eigen::Vector3d& from, const Eigen::Vector3d&
     }
     if (!visit(v[0], v[1], v[2])) return i + 1;
     const bool cx = t_max[0] <= t_max[1] && t_max[0] <= t_max[2], cy = !cx && t_max[1] <= t_max[2], cz = !cx && !cy;
-    v[0] += cx ? step[0] : 0; v[1] += cy ? step[1] : 0; v[2] += cz ? step[2] : 0;
-    rem[0] -= cx; rem[1] -= cy; rem[2] -= cz;
+    v[0] += cx ? step[0] : 0;
+    v[1] += cy ? step[1] : 0;
+    v[2] += cz ? step[2] : 0;
+    rem[0] -= cx;
+    rem[1] -= cy;
+    rem[2] -= cz;
     t_max[0] = rem[0] == 0 ? kInf : t_max[0] + (cx ? t_delta[0] : 0.0);
     t_max[1] = rem[1] == 0 ? kInf : t_max[1] + (cy ? t_delta[1] : 0.0);
     t_max[2] = rem[2] == 0 ? kInf : t_max[2] + (cz ? t_delta[2] : 0.0);
@@ -184,21 +202,25 @@ inline int traverse_tiles(const Eigen::Vector3d& from, const Eigen::Vector3i& to
       const double t = face(k, o, inv);
       return t < T || (wins_tie && t == T);
     };
-    if (c != c0 && !crossed(c - s)) c -= s;  // the estimate is off by at most one voxel (rounding)
-    else if (c != e && crossed(c)) c += s;
+    if (c != c0 && !crossed(c - s))
+      c -= s;  // the estimate is off by at most one voxel (rounding)
+    else if (c != e && crossed(c))
+      c += s;
     return c;
   };
   w.rx = std::abs(ex - w.x), w.ry = std::abs(ey - w.y), w.rz = std::abs(ez - w.z);
   const int n = w.rx + w.ry + w.rz;
   int i = 0;
   if (t_begin > 0) {
-    const std::int32_t nx = voxel_at(w.x, ex, sx, fx, ox, dx, ix, t_begin, false), ny = voxel_at(w.y, ey, sy, fy, oy, dy, iy, t_begin, false),
+    const std::int32_t nx = voxel_at(w.x, ex, sx, fx, ox, dx, ix, t_begin, false),
+                       ny = voxel_at(w.y, ey, sy, fy, oy, dy, iy, t_begin, false),
                        nz = voxel_at(w.z, ez, sz, fz, oz, dz, iz, t_begin, false);
     i = std::abs(nx - w.x) + std::abs(ny - w.y) + std::abs(nz - w.z);
     w.x = nx, w.y = ny, w.z = nz;
     w.rx = std::abs(ex - w.x), w.ry = std::abs(ey - w.y), w.rz = std::abs(ez - w.z);
   }
-  w.tx = w.rx == 0 ? kInf : face(w.x, ox, ix), w.ty = w.ry == 0 ? kInf : face(w.y, oy, iy), w.tz = w.rz == 0 ? kInf : face(w.z, oz, iz);
+  w.tx = w.rx == 0 ? kInf : face(w.x, ox, ix), w.ty = w.ry == 0 ? kInf : face(w.y, oy, iy),
+  w.tz = w.rz == 0 ? kInf : face(w.z, oz, iz);
   // Per tile: try the jump (outside the stepping loop, which stays traverse_voxels' tight loop).
   auto try_jump = [&]() {
     const std::int32_t lx = w.x & kLow, ly = w.y & kLow, hx = lx + kSpan, hy = ly + kSpan;

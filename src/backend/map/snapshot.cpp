@@ -11,7 +11,6 @@
 #include <stdexcept>
 #include <string>
 
-
 namespace edgescene::map {
 
 static_assert(std::endian::native == std::endian::little, "snapshot encoding assumes a little-endian host");
@@ -90,8 +89,9 @@ std::vector<std::uint8_t> encode_snapshot(const VoxelMap& map) {
 }
 
 VoxelMap decode_snapshot(std::span<const std::uint8_t> bytes) {
-  if (bytes.size() < kHeaderBytes + 4) refuse("truncated (" + std::to_string(bytes.size()) + " bytes, header needs " +
-                                              std::to_string(kHeaderBytes + 4) + ")");
+  if (bytes.size() < kHeaderBytes + 4)
+    refuse("truncated (" + std::to_string(bytes.size()) + " bytes, header needs " + std::to_string(kHeaderBytes + 4) +
+           ")");
   if (std::memcmp(bytes.data(), kMagic, 8) != 0) refuse("not a map snapshot (bad magic)");
   Reader r{bytes, 8};
   const auto version = r.get<std::uint32_t>();
@@ -147,7 +147,9 @@ VoxelMap decode_snapshot(std::span<const std::uint8_t> bytes) {
   return map;
 }
 
-void save_snapshot(const VoxelMap& map, const std::filesystem::path& path) { write_snapshot(encode_snapshot(map), path); }
+void save_snapshot(const VoxelMap& map, const std::filesystem::path& path) {
+  write_snapshot(encode_snapshot(map), path);
+}
 
 void write_snapshot(std::span<const std::uint8_t> bytes, const std::filesystem::path& path) {
   // Temporary in the same folder (rename is atomic only within one file system), fsync'd before the
@@ -176,7 +178,8 @@ void write_snapshot(std::span<const std::uint8_t> bytes, const std::filesystem::
   std::filesystem::rename(tmp, path, ec);
   if (ec) throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
   const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
-  if (const int d = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); d >= 0) {  // the rename itself made durable
+  if (const int d = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+      d >= 0) {  // the rename itself made durable
     ::fsync(d);
     ::close(d);
   }

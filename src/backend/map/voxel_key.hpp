@@ -3,8 +3,8 @@
 //
 // Integer voxel indices are unbounded in the sense that matters: 21 bits per axis give ±2^20 voxels,
 // ±104 km at 10 cm, so no point a sensor can see aliases (the original folds everything into a 30 m cube
-// with no bounds check, docs/reference/original-system.md §4.4). Points whose index would leave that range are rejected by the
-// callers and counted, never wrapped.
+// with no bounds check, docs/reference/original-system.md §4.4). Points whose index would leave that range are rejected
+// by the callers and counted, never wrapped.
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
@@ -19,8 +19,7 @@ inline constexpr std::int32_t kIndexMin = -(1 << (kKeyBits - 1));
 inline constexpr std::int32_t kIndexMax = (1 << (kKeyBits - 1)) - 1;
 
 inline bool index_in_range(std::int64_t x, std::int64_t y, std::int64_t z) {
-  return x >= kIndexMin && x <= kIndexMax && y >= kIndexMin && y <= kIndexMax && z >= kIndexMin &&
-         z <= kIndexMax;
+  return x >= kIndexMin && x <= kIndexMax && y >= kIndexMin && y <= kIndexMax && z >= kIndexMin && z <= kIndexMax;
 }
 
 inline VoxelKey pack_key(std::int32_t x, std::int32_t y, std::int32_t z) {

@@ -165,8 +165,7 @@ void VoxelMap::fuse(Slot s, std::span<const float> log_likelihood) {
 }
 
 void VoxelMap::reset_semantics(Slot s) {
-  std::fill_n(codes_.begin() + static_cast<std::size_t>(s) * options_.num_classes, options_.num_classes,
-              uniform_code_);
+  std::fill_n(codes_.begin() + static_cast<std::size_t>(s) * options_.num_classes, options_.num_classes, uniform_code_);
   state_[s].flags &= static_cast<std::uint8_t>(~VoxelState::kLabelled);
 }
 

@@ -24,24 +24,24 @@
 namespace edgescene::map {
 
 struct VoxelMapOptions {
-  double resolution = 0.10;                       ///< m; paper §3.3 (10 cm voxels)
-  int num_classes = semantic::kNumClasses;        ///< paper: 16 classes
-  float log_prob_floor = kDefaultLogProbFloor;    ///< core/log_prob.hpp: log(1e-4)
-  float hit = 0.85f;                              ///< log-odds per occupied observation; OctoMap default (p 0.7)
-  float miss = -0.4f;                             ///< log-odds per free observation; OctoMap default (p 0.4)
+  double resolution = 0.10;                     ///< m; paper §3.3 (10 cm voxels)
+  int num_classes = semantic::kNumClasses;      ///< paper: 16 classes
+  float log_prob_floor = kDefaultLogProbFloor;  ///< core/log_prob.hpp: log(1e-4)
+  float hit = 0.85f;                            ///< log-odds per occupied observation; OctoMap default (p 0.7)
+  float miss = -0.4f;                           ///< log-odds per free observation; OctoMap default (p 0.4)
   /// Clamp. 1.2 = 3 misses clear a saturated voxel, so a moved chair is gone within 3 map updates (the target;
   /// the hall simulation sees about one free-space ray per voxel and update there). 2.0 needed 5 updates.
   float max_occupancy = 1.2f;
-  int max_points = 1000;                          ///< docs/reference/original-system.md §4.4: point statistics capped at 1000
+  int max_points = 1000;  ///< docs/reference/original-system.md §4.4: point statistics capped at 1000
 };
 
 /// Per-voxel scalars that the integration loops touch.
 struct VoxelState {
-  std::int16_t occupancy = 0;    ///< clamped log-odds in units of 1/1000 (exact updates); > 0 = occupied
-  std::uint32_t stamp = 0;       ///< integration frame that last updated the voxel (per-frame dedupe)
-  std::uint32_t scratch = 0;     ///< integration-local row index, valid while stamp == current frame
-  std::uint16_t count = 0;       ///< points fused (saturates at max_points)
-  std::uint8_t flags = 0;        ///< kPrior | kLabelled
+  std::int16_t occupancy = 0;  ///< clamped log-odds in units of 1/1000 (exact updates); > 0 = occupied
+  std::uint32_t stamp = 0;     ///< integration frame that last updated the voxel (per-frame dedupe)
+  std::uint32_t scratch = 0;   ///< integration-local row index, valid while stamp == current frame
+  std::uint16_t count = 0;     ///< points fused (saturates at max_points)
+  std::uint8_t flags = 0;      ///< kPrior | kLabelled
   std::uint8_t spare = 0;
   static constexpr std::uint8_t kPrior = 1, kLabelled = 2;
   bool prior() const { return flags & kPrior; }
@@ -84,7 +84,9 @@ class VoxelMap {
   Slot find(const VoxelIndex& v) const { return find_key(pack_key(v)); }
   Slot find_key(VoxelKey key) const;
   /// Slot of v, inserting an empty voxel (occupancy 0, uniform semantics) when absent.
-  Slot find_or_insert(const VoxelIndex& v, bool* inserted = nullptr) { return find_or_insert_key(pack_key(v), inserted); }
+  Slot find_or_insert(const VoxelIndex& v, bool* inserted = nullptr) {
+    return find_or_insert_key(pack_key(v), inserted);
+  }
   Slot find_or_insert_key(VoxelKey key, bool* inserted = nullptr);
   /// Prefetches the hash slot of `key` (a lookup soon after finds it in cache).
   void prefetch_key(VoxelKey key) const;
@@ -181,7 +183,7 @@ class VoxelMap {
   struct Index;  // the hash table (absl::flat_hash_map), kept out of this header
   VoxelMapOptions options_;
   double inv_resolution_ = 10.0;
-  float code_scale_ = 0;  ///< log-prob per code unit (floor / 65535)
+  float code_scale_ = 0;                           ///< log-prob per code unit (floor / 65535)
   std::int16_t hit_ = 0, miss_ = 0, max_occ_ = 0;  ///< occupancy options in 1/1000 log-odds
   std::unique_ptr<Index> index_;
   std::vector<VoxelKey> keys_;
@@ -192,7 +194,6 @@ class VoxelMap {
   OccupancyFilter filter_;
   std::size_t stale_filter_bits_ = 0;
   std::uint32_t frame_ = 0;
-
 };
 
 }  // namespace edgescene::map

@@ -14,8 +14,7 @@ namespace {
 
 constexpr double kInfeasible = 1e6;
 
-std::optional<Eigen::Vector2d> transfer(const EpipolarGeometry& g, int a, int b, const Eigen::Vector2d& xa,
-                                        double z) {
+std::optional<Eigen::Vector2d> transfer(const EpipolarGeometry& g, int a, int b, const Eigen::Vector2d& xa, double z) {
   const Eigen::Vector3d Xb = g.R(a, b) * Eigen::Vector3d(xa.x() * z, xa.y() * z, z) + g.t(a, b);
   if (Xb.z() < 1e-3) return std::nullopt;
   return Eigen::Vector2d(Xb.head<2>() / Xb.z());
@@ -106,8 +105,8 @@ JointRow line_distances(const LineSet& l, const JointCols& x) {
 // Mean symmetric epipolar distance between detection a (camera ca) and b (camera cb) over their
 // shared joints, given a's lines in view b and b's lines in view a; −1 if they share none.
 double pair_cost(const EpipolarGeometry& g, int ca, const PreparedPerson& pa, const DetectionSoa& sa,
-                 const LineSet& a_in_b, int cb, const PreparedPerson& pb, const DetectionSoa& sb,
-                 const LineSet& b_in_a, const AssociationOptions& o) {
+                 const LineSet& a_in_b, int cb, const PreparedPerson& pb, const DetectionSoa& sb, const LineSet& b_in_a,
+                 const AssociationOptions& o) {
   const JointRow m = sa.mask * sb.mask;
   const double n = m.sum();
   if (n <= 0) return -1;
@@ -186,8 +185,9 @@ double association_cost(const Hypothesis& hyp, const std::vector<PreparedView>& 
     const PreparedPerson& po = views[v].persons[p];
     const DetectionSoa so = to_soa(po, o);
     const int co = views[v].camera;
-    acc.add(pair_cost(geometry, co, po, so, lines_in(geometry, co, cd, so), cd, pd, sd, lines_in(geometry, cd, co, sd), o),
-            po.score, o);
+    acc.add(
+        pair_cost(geometry, co, po, so, lines_in(geometry, co, cd, so), cd, pd, sd, lines_in(geometry, cd, co, sd), o),
+        po.score, o);
   }
   return acc.finish(veto);
 }
@@ -252,7 +252,8 @@ std::vector<Hypothesis> associate(const std::vector<PreparedView>& views, const 
               det_lines.push_back(lines_in(geometry, cv, co, soa[v][d]));
             }
             const PreparedPerson& po = views[ov].persons[op];
-            acc.add(pair_cost(geometry, co, po, soa[ov][op], obs_line(k), cv, pd, soa[v][d], det_lines[li], o), po.score, o);
+            acc.add(pair_cost(geometry, co, po, soa[ov][op], obs_line(k), cv, pd, soa[v][d], det_lines[li], o),
+                    po.score, o);
           }
           bool veto = false;
           const double c = acc.finish(&veto);

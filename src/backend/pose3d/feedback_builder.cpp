@@ -4,8 +4,8 @@
 
 namespace edgescene::pose3d {
 
-Feedback build_feedback(const std::vector<Person3D>& predicted, const Camera& camera, Stamp sensor_stamp,
-                        double delay, const OcclusionQuery& occlusion, const FeedbackOptions& o) {
+Feedback build_feedback(const std::vector<Person3D>& predicted, const Camera& camera, Stamp sensor_stamp, double delay,
+                        const OcclusionQuery& occlusion, const FeedbackOptions& o) {
   Feedback fb;
   fb.camera_id = camera.id;
   fb.sensor_stamp = sensor_stamp;

@@ -12,8 +12,8 @@
 namespace edgescene::pose3d {
 
 struct FeedbackOptions {
-  double min_depth = 0.1;    ///< m: joints closer to / behind the camera are dropped (original)
-  double image_margin = 0;   ///< px: joints projecting outside the image by more are dropped
+  double min_depth = 0.1;   ///< m: joints closer to / behind the camera are dropped (original)
+  double image_margin = 0;  ///< px: joints projecting outside the image by more are dropped
 };
 
 using OcclusionQuery = std::function<bool(const Eigen::Vector3d& camera_center, const Eigen::Vector3d& joint)>;

@@ -7,8 +7,8 @@
 namespace edgescene::pose3d {
 
 struct FrameSet {
-  Stamp stamp = 0;               ///< pivot stamp (the newest view)
-  std::vector<PoseView> views;   ///< rig order; a camera without data has an empty person list
+  Stamp stamp = 0;              ///< pivot stamp (the newest view)
+  std::vector<PoseView> views;  ///< rig order; a camera without data has an empty person list
 };
 
 }  // namespace edgescene::pose3d

@@ -30,8 +30,7 @@ std::optional<FrameSet> FrameSync::push(int camera, const PoseView& view) {
     oldest = std::min(oldest, c.front().stamp);
     newest = std::max(newest, c.back().stamp);
   }
-  if (all || (oldest != std::numeric_limits<Stamp>::max() && to_seconds(newest - oldest) > o_.max_wait))
-    return emit();
+  if (all || (oldest != std::numeric_limits<Stamp>::max() && to_seconds(newest - oldest) > o_.max_wait)) return emit();
   return std::nullopt;
 }
 

@@ -1,5 +1,6 @@
 #pragma once
-// N-camera approximate-time grouping of per-camera pose lists (docs/reference/original-system.md §4.1 "Synchronisation").
+// N-camera approximate-time grouping of per-camera pose lists (docs/reference/original-system.md §4.1
+// "Synchronisation").
 //
 // Each camera's messages queue up. A set is emitted when every camera has a message newer than the
 // last set, or when the newest queued message is `max_wait` ahead of the oldest one (a silent or
@@ -27,7 +28,7 @@ class FrameSync {
   /// Adds one camera's view (rig index). Returns a complete set when one is due.
   std::optional<FrameSet> push(int camera, const PoseView& view);
 
-  long dropped_late() const { return dropped_late_; }     ///< older than the last emitted pivot
+  long dropped_late() const { return dropped_late_; }  ///< older than the last emitted pivot
   long dropped_overflow() const { return dropped_overflow_; }
 
  private:

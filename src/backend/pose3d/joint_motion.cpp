@@ -7,7 +7,8 @@ namespace edgescene::pose3d {
 Matrix6d propagate_motion(const Matrix6d& P, double dt, double q) {
   // F P Fᵀ + Q by blocks (F = [I dt·I; 0 I]): a third of the 6×6 products, called twice per joint and frame.
   const double s = q * q;
-  const Eigen::Matrix3d Ppp = P.topLeftCorner<3, 3>(), Ppv = P.topRightCorner<3, 3>(), Pvv = P.bottomRightCorner<3, 3>();
+  const Eigen::Matrix3d Ppp = P.topLeftCorner<3, 3>(), Ppv = P.topRightCorner<3, 3>(),
+                        Pvv = P.bottomRightCorner<3, 3>();
   const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
   const Eigen::Matrix3d pv = Ppv + dt * Pvv + I * (s * dt * dt / 2);
   Matrix6d out;

@@ -2,12 +2,12 @@
 // Motion of one tracked joint: a Kalman filter on (position, velocity) with a constant-velocity model
 // and white-noise acceleration (Bar-Shalom, "Estimation with Applications to Tracking", §6.2).
 //
-// Ours, not the original's. The original (docs/reference/original-system.md §4.2) takes a joint's velocity as the mean of its
-// last 3 frame-to-frame differences and pulls the skeleton model towards the extrapolated position with
-// a fixed σ. Both ignore how well the joint is known: a joint seen only from one side of a hall is
-// uncertain by decimetres along the viewing rays and by centimetres across them. The filter carries that
-// covariance from frame to frame, so the skeleton model's temporal factor weighs the prediction most
-// where the measurement is weakest (docs/pose.md "Motion filter").
+// Ours, not the original's. The original (docs/reference/original-system.md §4.2) takes a joint's velocity as the mean
+// of its last 3 frame-to-frame differences and pulls the skeleton model towards the extrapolated position with a fixed
+// σ. Both ignore how well the joint is known: a joint seen only from one side of a hall is uncertain by decimetres
+// along the viewing rays and by centimetres across them. The filter carries that covariance from frame to frame, so the
+// skeleton model's temporal factor weighs the prediction most where the measurement is weakest (docs/pose.md "Motion
+// filter").
 //
 // The skeleton model is the filter's measurement update for the position (unary, bone, height and
 // temporal factors together); condition_on_position() then updates the velocity through the

@@ -36,9 +36,9 @@ struct PosePipeline::Impl {
   DelayEstimator delays;
   OcclusionQuery occlusion;
   DeferredOcclusion deferred;
-  std::vector<Person3D> last_predicted;               ///< for refresh_occlusion (deferred_occlusion)
-  std::vector<std::vector<Person3D>> last_own;        ///< per camera with its own delay, else empty
-  bool refreshed = true;                              ///< refresh_occlusion() ran since the last frame set
+  std::vector<Person3D> last_predicted;         ///< for refresh_occlusion (deferred_occlusion)
+  std::vector<std::vector<Person3D>> last_own;  ///< per camera with its own delay, else empty
+  bool refreshed = true;                        ///< refresh_occlusion() ran since the last frame set
   void refresh();
   long rejected = 0;
   double pending_sync_ms = 0;
@@ -233,7 +233,8 @@ void PosePipeline::set_occlusion_query(OcclusionQuery query) { impl_->occlusion 
 void PosePipeline::Impl::refresh() {
   for (std::size_t c = 0; c < rig.size(); ++c) {
     const bool own = c < last_own.size() && !last_own[c].empty();
-    deferred.refresh(static_cast<int>(c), rig.cameras[c], own ? last_own[c] : last_predicted, occlusion, options.feedback);
+    deferred.refresh(static_cast<int>(c), rig.cameras[c], own ? last_own[c] : last_predicted, occlusion,
+                     options.feedback);
   }
   refreshed = true;
 }

@@ -12,11 +12,11 @@
 namespace edgescene::pose3d {
 
 struct PredictorOptions {
-  double default_delay = 0.10;   ///< s: until a sensor reports one (original)
-  int delay_window = 3;          ///< frames in the moving average (original)
-  double max_delay = 1.0;        ///< s: reported delays above are ignored (sensor's validity window)
-  double velocity_noise = 1.2;   ///< m/s: covariance growth σ = q·Δt (0.12 m at the default delay, as the
-                                 ///< original's fixed +0.12 m σ)
+  double default_delay = 0.10;  ///< s: until a sensor reports one (original)
+  int delay_window = 3;         ///< frames in the moving average (original)
+  double max_delay = 1.0;       ///< s: reported delays above are ignored (sensor's validity window)
+  double velocity_noise = 1.2;  ///< m/s: covariance growth σ = q·Δt (0.12 m at the default delay, as the
+                                ///< original's fixed +0.12 m σ)
 };
 
 class DelayEstimator {

@@ -24,8 +24,7 @@ void derive_midpoint(PreparedPerson& p, int target, int a, int b) {
 }
 }  // namespace
 
-PreparedView prepare_view(const PoseView& view, const Camera& camera, int camera_index,
-                          const PrepareOptions& options) {
+PreparedView prepare_view(const PoseView& view, const Camera& camera, int camera_index, const PrepareOptions& options) {
   PreparedView out;
   out.camera = camera_index;
   out.persons.reserve(view.persons.size());

@@ -30,9 +30,9 @@ struct PreparedView {
 };
 
 struct PrepareOptions {
-  double min_joint_conf = 0.30;  ///< docs/reference/original-system.md §4.1: triangulation confidence 0.30
-  int min_valid_joints = 6;      ///< detections with fewer usable joints are skipped (original: > 8 of 17,
-                                 ///< lowered: partial persons behind furniture still carry information)
+  double min_joint_conf = 0.30;    ///< docs/reference/original-system.md §4.1: triangulation confidence 0.30
+  int min_valid_joints = 6;        ///< detections with fewer usable joints are skipped (original: > 8 of 17,
+                                   ///< lowered: partial persons behind furniture still carry information)
   bool derive_neck_midhip = true;  ///< fill Neck/MidHip from shoulders/hips when the detector lacks them
 };
 

@@ -156,7 +156,8 @@ bool refine_skeleton(Person3D& person, const SkeletonPrior* prior, const Skeleto
       active[j] = true;
       F[j].add(m.pos, m.cov);
       if (o.temporal && recent)
-        F[j].add(prior->predicted.joints[j].pos, prior->motion_covariance ? prior->predicted.joints[j].cov : temporal_cov);
+        F[j].add(prior->predicted.joints[j].pos,
+                 prior->motion_covariance ? prior->predicted.joints[j].cov : temporal_cov);
     } else if (recent) {
       X[j] = prior->predicted.joints[j].pos;
       active[j] = carried[j] = true;
@@ -173,7 +174,8 @@ bool refine_skeleton(Person3D& person, const SkeletonPrior* prior, const Skeleto
     }
   static const BoneLengths kAbsolute = absolute_bone_lengths();
   const BoneLengths& L = prior && prior->bones ? *prior->bones : kAbsolute;
-  const bool ok = o.solver == SkeletonSolver::kCeres ? solve_ceres(F, active, L, o, X) : solve_tree_gn(F, active, L, o, X);
+  const bool ok =
+      o.solver == SkeletonSolver::kCeres ? solve_ceres(F, active, L, o, X) : solve_tree_gn(F, active, L, o, X);
   if (!ok) return false;
   for (int j = 0; j < kNumJoints; ++j) {
     if (!active[j] || !X[j].allFinite()) continue;

@@ -12,7 +12,7 @@ namespace {
 struct Tree {
   std::array<int, kNumJoints> parent;
   std::array<int, kNumJoints> bone{};  ///< the edge to the parent (index in bone_priors())
-  std::array<int, kNumJoints> order;           ///< deepest joints first (leaves before parents)
+  std::array<int, kNumJoints> order;   ///< deepest joints first (leaves before parents)
   Tree() {
     parent.fill(-1);
     bone.fill(-1);
@@ -76,7 +76,7 @@ bool solve_tree(const TreeProblem& P, std::array<Eigen::Vector3d, kNumJoints>& X
       const Eigen::Vector3d d = X[j] - X[p];
       const double n = std::max(d.norm(), 1e-9);
       const double r = (n - P.length[j]) / P.sigma[j];
-      const double w = 1.0 / (1.0 + r * r / c2);  // IRLS weight of the Cauchy loss
+      const double w = 1.0 / (1.0 + r * r / c2);       // IRLS weight of the Cauchy loss
       const Eigen::Vector3d g = d / (n * P.sigma[j]);  // ∂r/∂X_j (= −∂r/∂X_p)
       const Eigen::Matrix3d H = w * g * g.transpose();
       D[j] += H;

@@ -152,8 +152,10 @@ std::vector<Person3D> Tracker::update(const std::vector<Person3D>& dets, const s
       continue;
     }
     Track& tr = tracks_[ti];
-    if (o_.motion_filter) update_motion(tr, det, stamp);
-    else update_differences(tr, det, stamp);
+    if (o_.motion_filter)
+      update_motion(tr, det, stamp);
+    else
+      update_differences(tr, det, stamp);
     tr.body.update(raw, o_.body);
     tr.bones = tr.body.lengths(o_.body);
     const int id = tr.id;

@@ -16,10 +16,10 @@
 namespace edgescene::pose3d {
 
 struct TrackerOptions {
-  double max_cost = 1.0;           ///< reject pairs above (original)
-  double min_dt = 0.3;             ///< s: floor of the time scale in the cost (original)
-  double timeout = 1.0;            ///< s: a track unseen this long dies (original)
-  double merge_distance = 0.20;    ///< m: tracks closer on average are merged (original)
+  double max_cost = 1.0;         ///< reject pairs above (original)
+  double min_dt = 0.3;           ///< s: floor of the time scale in the cost (original)
+  double timeout = 1.0;          ///< s: a track unseen this long dies (original)
+  double merge_distance = 0.20;  ///< m: tracks closer on average are merged (original)
   /// Also merge a track not seen now whose prediction lies within merge_distance of one seen now
   /// (ours; the original merges only tracks seen in the same frame). tracker.cpp says why.
   bool merge_unseen = true;
@@ -27,12 +27,12 @@ struct TrackerOptions {
   /// cost leaves unassigned whose mid-hip lies this near a track's prediction belongs to that track
   /// when no other detection claims it, and is a duplicate (kDuplicate) of the detection that does.
   double min_separation = 0.3;
-  int confirm_observations = 3;    ///< observations before a track is published (original: > 10 at 30 Hz)
-  int instant_confirm_joints = 15; ///< … or at once with this many joints triangulated
-  int instant_confirm_views = 3;   ///< … from at least this many cameras (two false detections in two
-                                   ///< views can look like one person; a third view rarely agrees)
-  int velocity_window = 3;         ///< frames averaged for the velocity (original; without motion_filter)
-  double min_conf = 0.10;          ///< joints below are ignored in the cost (original)
+  int confirm_observations = 3;     ///< observations before a track is published (original: > 10 at 30 Hz)
+  int instant_confirm_joints = 15;  ///< … or at once with this many joints triangulated
+  int instant_confirm_views = 3;    ///< … from at least this many cameras (two false detections in two
+                                    ///< views can look like one person; a third view rarely agrees)
+  int velocity_window = 3;          ///< frames averaged for the velocity (original; without motion_filter)
+  double min_conf = 0.10;           ///< joints below are ignored in the cost (original)
   /// m/s per joint (original: torso 1, elbows/knees/head 2, wrists/ankles 3).
   std::array<double, kNumJoints> velocity_sigma = {2, 2, 2, 2, 2, 1, 1, 2, 2, 3, 3, 1, 1, 2, 2, 3, 3, 1, 1};
   /// A Kalman filter per joint (joint_motion.hpp; ours): the velocity, and the covariance of the skeleton
@@ -51,17 +51,18 @@ struct TrackerOptions {
 
 struct Track {
   int id = -1;
-  Person3D person;                 ///< latest (refined) estimate
-  Stamp stamp = 0;                 ///< time of the latest estimate
+  Person3D person;  ///< latest (refined) estimate
+  Stamp stamp = 0;  ///< time of the latest estimate
   int observations = 0;
   bool confirmed = false;
-  std::array<Stamp, kNumJoints> joint_stamp{};       ///< when each joint was last measured
-  std::array<Eigen::Vector3d, kNumJoints> velocity{};  ///< the motion filter's (or the mean of the last velocity_window differences)
+  std::array<Stamp, kNumJoints> joint_stamp{};  ///< when each joint was last measured
+  std::array<Eigen::Vector3d, kNumJoints>
+      velocity{};  ///< the motion filter's (or the mean of the last velocity_window differences)
   std::array<std::array<Eigen::Vector3d, 4>, kNumJoints> vel_history{};
   std::array<int, kNumJoints> vel_count{};
   std::array<Matrix6d, kNumJoints> motion{};  ///< (position, velocity) covariance at `stamp` (motion_filter)
-  BodyModel body;        ///< the person's own bone lengths
-  BoneLengths bones{};   ///< body.lengths(), refreshed on each update (the skeleton prior points at it)
+  BodyModel body;                             ///< the person's own bone lengths
+  BoneLengths bones{};  ///< body.lengths(), refreshed on each update (the skeleton prior points at it)
 
   /// Constant-velocity extrapolation to `t` (covariances grown by `q` m/s · Δt).
   Person3D predict(Stamp t, double q) const;
@@ -81,8 +82,8 @@ class Tracker {
   /// published persons (confirmed tracks seen at `stamp`) with their ids. `measured`, when given,
   /// holds the same detections before the skeleton model: the body models learn from them (from
   /// the refined ones otherwise, which are pulled towards the model's own lengths).
-  std::vector<Person3D> update(const std::vector<Person3D>& detections, const std::vector<int>& assignment,
-                               Stamp stamp, const std::vector<Person3D>* measured = nullptr);
+  std::vector<Person3D> update(const std::vector<Person3D>& detections, const std::vector<int>& assignment, Stamp stamp,
+                               const std::vector<Person3D>* measured = nullptr);
 
   const std::vector<Track>& tracks() const { return tracks_; }
   long births() const { return next_id_; }

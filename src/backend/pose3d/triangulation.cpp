@@ -260,8 +260,10 @@ Person3D triangulate_person(const Hypothesis& hyp, const std::vector<PreparedVie
   // Root: MidHip, else the hips' midpoint.
   auto& J = person.joints;
   Eigen::Vector3d root;
-  if (J[kMidHip].valid()) root = J[kMidHip].pos;
-  else if (J[kLHip].valid() && J[kRHip].valid()) root = 0.5 * (J[kLHip].pos + J[kRHip].pos);
+  if (J[kMidHip].valid())
+    root = J[kMidHip].pos;
+  else if (J[kLHip].valid() && J[kRHip].valid())
+    root = 0.5 * (J[kLHip].pos + J[kRHip].pos);
   else {
     int n = 0;
     root.setZero();

@@ -13,14 +13,14 @@
 namespace edgescene::pose3d {
 
 struct TriangulationOptions {
-  double max_reprojection = 0.05;   ///< normalised units; above it views are pruned (original 0.05)
+  double max_reprojection = 0.05;  ///< normalised units; above it views are pruned (original 0.05)
   /// px (0 = off): the pruning threshold is also at most this many pixels, converted with the views'
   /// mean focal length — Pose2Sim's view exclusion by reprojection error (its demo: 15 px). 20 px:
   /// measured on the Pose2Sim demo, Shelf and Table 1 (docs/pose.md "Body model"); 15 px cost Shelf.
   double max_reprojection_px = 20;
-  double loo_improvement = 0.9;     ///< a leave-one-out subset is taken if its error < 0.9× (original)
-  int loo_candidates = 3;           ///< views tried per pruning step: those with the largest residuals (ours)
-  int refine_iterations = 1;        ///< Gauss–Newton steps after the DLT (0 = pure DLT as the original)
+  double loo_improvement = 0.9;  ///< a leave-one-out subset is taken if its error < 0.9× (original)
+  int loo_candidates = 3;        ///< views tried per pruning step: those with the largest residuals (ours)
+  int refine_iterations = 1;     ///< Gauss–Newton steps after the DLT (0 = pure DLT as the original)
   /// Robust refinement (ours, not the original's; docs/pose.md "Robust triangulation"): instead of the
   /// least-squares steps above, `robust_iterations` steps of iteratively reweighted least squares on
   /// the Cauchy loss of each view's squared Mahalanobis residual s (its weight: 1 / (1 + s / c²)).
@@ -28,15 +28,15 @@ struct TriangulationOptions {
   /// Welsch 1977), not a value fitted to our results; 0 = least squares only.
   double robust_scale = 2.385;
   int robust_iterations = 2;  ///< measured on Table 1: 2, 3, 5 and 10 steps agree within the loop's run-to-run spread
-  double max_root_distance = 2.0;   ///< m: joints farther from the root are dropped (original)
-  double ankle_z_min = -0.5;        ///< m: mean ankle height window in the world frame (original)
+  double max_root_distance = 2.0;  ///< m: joints farther from the root are dropped (original)
+  double ankle_z_min = -0.5;       ///< m: mean ankle height window in the world frame (original)
   /// Original: 0.95 m, which rejects a person sitting cross-legged on a table: the Pose2Sim demo's
   /// participant at 0.9 m (triangulated ankles 0.93–0.99 m) lost 9–12 of 100 frames to it. 1.2 m admits
   /// ankles up to 0.45 m above a 0.75 m table top (docs/pose.md "Robust triangulation").
   double ankle_z_max = 1.2;
-  int min_valid_joints = 10;        ///< publish persons with ≥ 10 joints (intent of the original's "> 9")
-  double merge_distance = 0.20;     ///< m: persons closer on average are merged (original)
-  double limb_penalty = 0.075;      ///< m: covariance inflation scale for bone-length violations (original)
+  int min_valid_joints = 10;     ///< publish persons with ≥ 10 joints (intent of the original's "> 9")
+  double merge_distance = 0.20;  ///< m: persons closer on average are merged (original)
+  double limb_penalty = 0.075;   ///< m: covariance inflation scale for bone-length violations (original)
   double shoulder_width = 0.35, shoulder_width_sigma = 0.15;  ///< original's shoulder check
   /// Compare the bones with the priors scaled to this person's own size (the median bone / prior ratio)
   /// instead of the absolute adult priors: a bone inconsistent with the rest of the body is still a
@@ -64,7 +64,7 @@ struct JointEstimate {
 struct JointObservation {
   const Camera* camera;
   Eigen::Vector2d xn;
-  Eigen::Matrix2d cov;   ///< normalised units
+  Eigen::Matrix2d cov;  ///< normalised units
   double conf;
   Eigen::Matrix2d info;  ///< cov⁻¹, computed once by the caller
 };

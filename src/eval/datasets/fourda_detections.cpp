@@ -17,7 +17,6 @@ constexpr std::array<std::pair<int, int>, kBody25Pafs> kPairs = {{
     {15, 17}, {16, 18}, {14, 19}, {19, 20}, {14, 21}, {11, 22}, {22, 23}, {11, 24},
 }};
 
-
 // More candidates than this per joint means the stream is misaligned (OpenPose keeps ≤ 128 peaks).
 constexpr int kMaxCandidates = 128;
 constexpr int kMaxFrames = 10'000'000;
@@ -26,8 +25,7 @@ constexpr int kMaxFrames = 10'000'000;
 
 const std::array<std::pair<int, int>, kBody25Pafs>& body25_paf_pairs() { return kPairs; }
 
-FourDADetections parse_fourda_detections(std::istream& in, const std::string& name,
-                                         const Eigen::Vector2i& image_size) {
+FourDADetections parse_fourda_detections(std::istream& in, const std::string& name, const Eigen::Vector2i& image_size) {
   if (image_size.x() < 1 || image_size.y() < 1)
     throw std::runtime_error("4DA detections " + name + ": image size must be positive");
   TokenReader tok(in, "4DA detections", name);
@@ -54,8 +52,7 @@ FourDADetections parse_fourda_detections(std::istream& in, const std::string& na
     for (int p = 0; p < kBody25Pafs; ++p) {
       const auto [a, b] = kPairs[p];
       Eigen::MatrixXd& m = fr.paf[p];
-      m.resize(static_cast<Eigen::Index>(fr.joints[a].size()),
-               static_cast<Eigen::Index>(fr.joints[b].size()));
+      m.resize(static_cast<Eigen::Index>(fr.joints[a].size()), static_cast<Eigen::Index>(fr.joints[b].size()));
       for (Eigen::Index r = 0; r < m.rows(); ++r)
         for (Eigen::Index col = 0; col < m.cols(); ++col) m(r, col) = tok.number("PAF score");
     }

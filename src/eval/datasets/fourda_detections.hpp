@@ -43,8 +43,7 @@ struct FourDADetections {
 /// appears in error messages; `image_size` (W, H) converts normalised coordinates to pixels.
 /// Throws std::runtime_error naming the file and frame on truncation, garbage, negative counts,
 /// unsupported skeleton types or trailing tokens.
-FourDADetections parse_fourda_detections(std::istream& in, const std::string& name,
-                                         const Eigen::Vector2i& image_size);
+FourDADetections parse_fourda_detections(std::istream& in, const std::string& name, const Eigen::Vector2i& image_size);
 
 /// Reads `file` (see parse_fourda_detections).
 FourDADetections read_fourda_detections(const std::filesystem::path& file, const Eigen::Vector2i& image_size);

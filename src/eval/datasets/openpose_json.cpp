@@ -26,8 +26,7 @@ std::vector<Person2D> parse_openpose_json(const std::string& text, const std::st
   } catch (const nlohmann::json::parse_error& e) {
     fail(name, std::string("invalid JSON: ") + e.what());
   }
-  if (!doc.is_object() || !doc.contains("people") || !doc["people"].is_array())
-    fail(name, "no 'people' list");
+  if (!doc.is_object() || !doc.contains("people") || !doc["people"].is_array()) fail(name, "no 'people' list");
   const auto& map = options.format == OpenPoseFormat::kBody25 ? body25_to_joint() : body25b_to_joint();
   std::vector<Person2D> out;
   int index = 0;

@@ -26,10 +26,14 @@ struct LineFit {
 
 OrganisedRgbd rgbd_from_organised_cloud(const PointCloudData& cloud) {
   const int W = cloud.width, H = cloud.height;
-  if (H <= 1 || W <= 1) throw std::invalid_argument("organised cloud expected (height > 1), got " + std::to_string(W) + " x " + std::to_string(H));
+  if (H <= 1 || W <= 1)
+    throw std::invalid_argument("organised cloud expected (height > 1), got " + std::to_string(W) + " x " +
+                                std::to_string(H));
   const std::size_t n = std::size_t(W) * H;
-  if (cloud.points.size() != n) throw std::invalid_argument("organised cloud: point count does not match width x height");
-  if (cloud.colors.size() != n) throw std::invalid_argument("organised cloud: no colour per point (an RGB-D cloud is needed)");
+  if (cloud.points.size() != n)
+    throw std::invalid_argument("organised cloud: point count does not match width x height");
+  if (cloud.colors.size() != n)
+    throw std::invalid_argument("organised cloud: no colour per point (an RGB-D cloud is needed)");
   OrganisedRgbd out;
   out.rgb = ImageU8(W, H, 3);
   out.depth = DepthImage(W, H, 1, 0.f);
@@ -47,7 +51,8 @@ OrganisedRgbd rgbd_from_organised_cloud(const PointCloudData& cloud) {
   out.fit_points = fu.n;
   double fx, cx, fy, cy, eu, ev;
   if (fu.n < 100 || !fu.solve(&fx, &cx, &eu) || !fv.solve(&fy, &cy, &ev))
-    throw std::invalid_argument("organised cloud: too few finite points to fit the intrinsics (" + std::to_string(fu.n) + ")");
+    throw std::invalid_argument("organised cloud: too few finite points to fit the intrinsics (" +
+                                std::to_string(fu.n) + ")");
   out.K << fx, 0, cx, 0, fy, cy, 0, 0, 1;
   out.fit_rms_px = std::sqrt((eu + ev) / double(2 * fu.n));
   return out;

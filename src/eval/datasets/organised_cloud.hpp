@@ -11,11 +11,11 @@
 namespace edgescene::eval {
 
 struct OrganisedRgbd {
-  ImageU8 rgb;                 ///< width × height, RGB; black where the cloud has no colour
-  DepthImage depth;            ///< z (m) of the pixel's point; 0 where it is not finite or z ≤ 0
+  ImageU8 rgb;                                      ///< width × height, RGB; black where the cloud has no colour
+  DepthImage depth;                                 ///< z (m) of the pixel's point; 0 where it is not finite or z ≤ 0
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();  ///< fitted: u = fx·x/z + cx, v = fy·y/z + cy
-  double fit_rms_px = 0;       ///< rms of the fit's residuals over the points used (px)
-  std::size_t fit_points = 0;  ///< finite points with z > 0 (all of them enter the fit)
+  double fit_rms_px = 0;                            ///< rms of the fit's residuals over the points used (px)
+  std::size_t fit_points = 0;                       ///< finite points with z > 0 (all of them enter the fit)
 };
 
 /// Pixel (u, v) is point v·width + u, pixel centres at integer coordinates (so an ideal centred camera

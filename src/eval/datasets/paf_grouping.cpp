@@ -14,9 +14,9 @@ namespace {
 // OpenPose's BODY_25 connection order (root outward). The last limb of each tree branch is visited
 // after its parent, so a normal person is built by extension only.
 constexpr std::array<std::pair<int, int>, kBody25Pafs> kConnectOrder = {{
-    {1, 8},  {1, 2},   {1, 5},   {2, 3},   {3, 4},  {5, 6},   {6, 7},   {8, 9},   {9, 10},
-    {10, 11}, {8, 12}, {12, 13}, {13, 14}, {1, 0},  {0, 15},  {15, 17}, {0, 16},  {16, 18},
-    {2, 17}, {5, 18},  {14, 19}, {19, 20}, {14, 21}, {11, 22}, {22, 23}, {11, 24},
+    {1, 8},   {1, 2},  {1, 5},   {2, 3},   {3, 4},   {5, 6},   {6, 7},   {8, 9},   {9, 10},
+    {10, 11}, {8, 12}, {12, 13}, {13, 14}, {1, 0},   {0, 15},  {15, 17}, {0, 16},  {16, 18},
+    {2, 17},  {5, 18}, {14, 19}, {19, 20}, {14, 21}, {11, 22}, {22, 23}, {11, 24},
 }};
 
 bool redundant(std::pair<int, int> limb) { return limb == std::pair{2, 17} || limb == std::pair{5, 18}; }
@@ -150,12 +150,13 @@ std::vector<std::vector<PoseView>> read_fourda_shelf(const std::filesystem::path
   for (const Camera& cam : rig.cameras) {
     const std::filesystem::path file = dir / "detection" / (cam.id + ".txt");
     if (!std::filesystem::exists(file))
-      throw std::runtime_error("read_fourda_shelf: no detection file " + file.string() + " for camera '" + cam.id + "'");
+      throw std::runtime_error("read_fourda_shelf: no detection file " + file.string() + " for camera '" + cam.id +
+                               "'");
     det.push_back(read_fourda_detections(file, cam.image_size));
     if (det.back().frames.size() != det.front().frames.size())
       throw std::runtime_error("read_fourda_shelf: " + file.string() + " has " +
-                               std::to_string(det.back().frames.size()) + " frames, camera '" +
-                               rig.cameras.front().id + "' has " + std::to_string(det.front().frames.size()));
+                               std::to_string(det.back().frames.size()) + " frames, camera '" + rig.cameras.front().id +
+                               "' has " + std::to_string(det.front().frames.size()));
   }
   const std::size_t frames = det.front().frames.size();
   std::vector<std::vector<PoseView>> out(frames);

@@ -11,9 +11,9 @@ namespace edgescene::eval {
 
 namespace {
 
-constexpr std::array<int, 19> kCoco19 = {kNeck,   kNose,   kMidHip, kLShoulder, kLElbow, kLWrist, kLHip,
-                                         kLKnee,  kLAnkle, kRShoulder, kRElbow, kRWrist, kRHip, kRKnee,
-                                         kRAnkle, kLEye,   kLEar,   kREye,      kREar};
+constexpr std::array<int, 19> kCoco19 = {kNeck,   kNose,   kMidHip,    kLShoulder, kLElbow, kLWrist, kLHip,
+                                         kLKnee,  kLAnkle, kRShoulder, kRElbow,    kRWrist, kRHip,   kRKnee,
+                                         kRAnkle, kLEye,   kLEar,      kREye,      kREar};
 
 [[noreturn]] void fail(const std::string& name, const std::string& what) {
   throw std::runtime_error("Panoptic skeleton " + name + ": " + what);

@@ -28,7 +28,8 @@ inline std::vector<std::uint8_t> slurp(const std::filesystem::path& p) {
 }
 
 // Header numbers: a clear error with the file name instead of std::stoi's bare "stoi".
-inline long long header_int(const std::filesystem::path& p, const std::string& key, const std::string& v, long long lo, long long hi) {
+inline long long header_int(const std::filesystem::path& p, const std::string& key, const std::string& v, long long lo,
+                            long long hi) {
   std::size_t used = 0;
   long long x = 0;
   try {
@@ -43,11 +44,12 @@ inline long long header_int(const std::filesystem::path& p, const std::string& k
 
 // Element counts are checked against the bytes the file actually has before anything is allocated:
 // a corrupt or hostile header must not make the reader ask for gigabytes.
-inline void check_fits(const std::filesystem::path& p, std::size_t count, std::size_t min_bytes_each, std::size_t available,
-                const std::string& what) {
+inline void check_fits(const std::filesystem::path& p, std::size_t count, std::size_t min_bytes_each,
+                       std::size_t available, const std::string& what) {
   if (min_bytes_each > 0 && count > available / min_bytes_each)
-    fail(p, what + ": the header promises " + std::to_string(count) + " points of at least " + std::to_string(min_bytes_each) +
-                " bytes, the file has " + std::to_string(available) + " bytes of data");
+    fail(p, what + ": the header promises " + std::to_string(count) + " points of at least " +
+                std::to_string(min_bytes_each) + " bytes, the file has " + std::to_string(available) +
+                " bytes of data");
 }
 
 // Scalar types of both formats, as (size, kind) where kind is i(nt), u(nsigned) or f(loat).
@@ -58,10 +60,10 @@ struct Scalar {
 
 inline bool ply_type(const std::string& t, Scalar* s) {
   static const std::pair<const char*, Scalar> kTypes[] = {
-      {"char", {1, 'i'}},   {"int8", {1, 'i'}},    {"uchar", {1, 'u'}},  {"uint8", {1, 'u'}},
-      {"short", {2, 'i'}},  {"int16", {2, 'i'}},   {"ushort", {2, 'u'}}, {"uint16", {2, 'u'}},
-      {"int", {4, 'i'}},    {"int32", {4, 'i'}},   {"uint", {4, 'u'}},   {"uint32", {4, 'u'}},
-      {"float", {4, 'f'}},  {"float32", {4, 'f'}}, {"double", {8, 'f'}}, {"float64", {8, 'f'}}};
+      {"char", {1, 'i'}},  {"int8", {1, 'i'}},    {"uchar", {1, 'u'}},  {"uint8", {1, 'u'}},
+      {"short", {2, 'i'}}, {"int16", {2, 'i'}},   {"ushort", {2, 'u'}}, {"uint16", {2, 'u'}},
+      {"int", {4, 'i'}},   {"int32", {4, 'i'}},   {"uint", {4, 'u'}},   {"uint32", {4, 'u'}},
+      {"float", {4, 'f'}}, {"float32", {4, 'f'}}, {"double", {8, 'f'}}, {"float64", {8, 'f'}}};
   for (const auto& [name, sc] : kTypes)
     if (t == name) return *s = sc, true;
   return false;
@@ -114,7 +116,7 @@ struct Field {
 };
 
 inline void finish_fields(const std::vector<Field>& fields, const std::filesystem::path& p, bool* color, bool* label,
-                   bool* prob) {
+                          bool* prob) {
   bool x = false, y = false, z = false;
   for (const auto& f : fields) {
     x |= f.role == kX;
@@ -130,21 +132,39 @@ inline void finish_fields(const std::vector<Field>& fields, const std::filesyste
 // Stores one decoded field value into point i.
 inline void store(PointCloudData& c, std::size_t i, const Field& f, double v, const std::uint8_t* raw) {
   switch (f.role) {
-    case kX: c.points[i].x() = static_cast<float>(v); break;
-    case kY: c.points[i].y() = static_cast<float>(v); break;
-    case kZ: c.points[i].z() = static_cast<float>(v); break;
-    case kR: c.colors[i][0] = static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0)); break;
-    case kG: c.colors[i][1] = static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0)); break;
-    case kB: c.colors[i][2] = static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0)); break;
+    case kX:
+      c.points[i].x() = static_cast<float>(v);
+      break;
+    case kY:
+      c.points[i].y() = static_cast<float>(v);
+      break;
+    case kZ:
+      c.points[i].z() = static_cast<float>(v);
+      break;
+    case kR:
+      c.colors[i][0] = static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0));
+      break;
+    case kG:
+      c.colors[i][1] = static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0));
+      break;
+    case kB:
+      c.colors[i][2] = static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0));
+      break;
     case kPackedRgb: {  // PCL packs 0x00RRGGBB (or AARRGGBB) into 4 bytes, stored as F or U
       std::uint32_t u;
       std::memcpy(&u, raw, 4);
-      c.colors[i] = {static_cast<std::uint8_t>(u >> 16), static_cast<std::uint8_t>(u >> 8), static_cast<std::uint8_t>(u)};
+      c.colors[i] = {static_cast<std::uint8_t>(u >> 16), static_cast<std::uint8_t>(u >> 8),
+                     static_cast<std::uint8_t>(u)};
       break;
     }
-    case kLabel: c.labels[i] = std::isfinite(v) ? static_cast<int>(v) : -1; break;
-    case kProb: c.probs[i] = static_cast<float>(v); break;
-    default: break;
+    case kLabel:
+      c.labels[i] = std::isfinite(v) ? static_cast<int>(v) : -1;
+      break;
+    case kProb:
+      c.probs[i] = static_cast<float>(v);
+      break;
+    default:
+      break;
   }
 }
 
@@ -157,7 +177,8 @@ inline void allocate(PointCloudData& c, std::size_t n, bool color, bool label, b
 
 // The next header line of either format (without its '\n' and a trailing '\r'), from bytes[pos];
 // advances pos past it. A header that runs to the end of the file is an error.
-inline std::string next_header_line(const std::vector<std::uint8_t>& bytes, std::size_t& pos, const std::filesystem::path& path) {
+inline std::string next_header_line(const std::vector<std::uint8_t>& bytes, std::size_t& pos,
+                                    const std::filesystem::path& path) {
   const std::size_t start = pos;
   while (pos < bytes.size() && bytes[pos] != '\n') ++pos;
   if (pos >= bytes.size()) fail(path, "truncated header");

@@ -66,7 +66,8 @@ PlyHeader read_ply_header(const std::vector<std::uint8_t>& bytes, const std::fil
     std::string kw;
     ls >> kw;
     if (kw == "end_header") break;
-    if (kw == "format") ls >> format;
+    if (kw == "format")
+      ls >> format;
     else if (kw == "element") {
       PlyElement e;
       std::string count;
@@ -183,19 +184,19 @@ PointCloudData read_ply_file(const std::filesystem::path& path) {
     read_ply_element(body, e, vertex ? &c : nullptr);
     if (vertex) break;  // later elements (faces) are not needed
   }
-  if (c.points.empty() &&
-      std::none_of(header.elements.begin(), header.elements.end(), [](const PlyElement& e) { return e.name == "vertex"; }))
+  if (c.points.empty() && std::none_of(header.elements.begin(), header.elements.end(),
+                                       [](const PlyElement& e) { return e.name == "vertex"; }))
     fail(path, "no vertex element");
   return c;
 }
 
 struct PcdHeader {
-  std::vector<Field> fields;    ///< with type, count and offset in a binary record
-  std::size_t record = 0;       ///< bytes per point in binary data
-  std::size_t points = 0;       ///< POINTS, or WIDTH × HEIGHT when absent
+  std::vector<Field> fields;  ///< with type, count and offset in a binary record
+  std::size_t record = 0;     ///< bytes per point in binary data
+  std::size_t points = 0;     ///< POINTS, or WIDTH × HEIGHT when absent
   int width = 0, height = 1;
-  std::string data;             ///< DATA: ascii, binary or binary_compressed
-  std::size_t body = 0;         ///< offset of the first byte after the DATA line
+  std::string data;      ///< DATA: ascii, binary or binary_compressed
+  std::size_t body = 0;  ///< offset of the first byte after the DATA line
 };
 
 // The header's lines up to DATA; SIZE, TYPE and COUNT stay text until every line is read.
@@ -221,13 +222,20 @@ PcdHeaderLines read_pcd_header_lines(const std::vector<std::uint8_t>& bytes, con
         f.role = role_of(n);
         h.fields.push_back(f);
       }
-    } else if (kw == "SIZE") lines.sizes = rest;
-    else if (kw == "TYPE") lines.types = rest;
-    else if (kw == "COUNT") lines.counts = rest;
-    else if (kw == "WIDTH" && !rest.empty()) h.width = static_cast<int>(header_int(path, "WIDTH", rest[0], 0, 1 << 30));
-    else if (kw == "HEIGHT" && !rest.empty()) h.height = static_cast<int>(header_int(path, "HEIGHT", rest[0], 1, 1 << 30));
-    else if (kw == "POINTS" && !rest.empty()) h.points = static_cast<std::size_t>(header_int(path, "POINTS", rest[0], 0, 1LL << 40));
-    else if (kw == "DATA" && !rest.empty()) h.data = rest[0];
+    } else if (kw == "SIZE")
+      lines.sizes = rest;
+    else if (kw == "TYPE")
+      lines.types = rest;
+    else if (kw == "COUNT")
+      lines.counts = rest;
+    else if (kw == "WIDTH" && !rest.empty())
+      h.width = static_cast<int>(header_int(path, "WIDTH", rest[0], 0, 1 << 30));
+    else if (kw == "HEIGHT" && !rest.empty())
+      h.height = static_cast<int>(header_int(path, "HEIGHT", rest[0], 1, 1 << 30));
+    else if (kw == "POINTS" && !rest.empty())
+      h.points = static_cast<std::size_t>(header_int(path, "POINTS", rest[0], 0, 1LL << 40));
+    else if (kw == "DATA" && !rest.empty())
+      h.data = rest[0];
   }
   h.body = pos;
   return lines;
@@ -242,9 +250,10 @@ PcdHeader read_pcd_header(const std::vector<std::uint8_t>& bytes, const std::fil
   for (std::size_t i = 0; i < fields.size(); ++i) {
     fields[i].type = {static_cast<int>(header_int(path, "SIZE of " + fields[i].name, lines.sizes[i], 1, 8)),
                       static_cast<char>(std::tolower(lines.types[i][0]))};
-    fields[i].count = lines.counts.size() == fields.size()
-                          ? static_cast<int>(header_int(path, "COUNT of " + fields[i].name, lines.counts[i], 1, 1 << 16))
-                          : 1;
+    fields[i].count =
+        lines.counts.size() == fields.size()
+            ? static_cast<int>(header_int(path, "COUNT of " + fields[i].name, lines.counts[i], 1, 1 << 16))
+            : 1;
     if (fields[i].type.size != 1 && fields[i].type.size != 2 && fields[i].type.size != 4 && fields[i].type.size != 8)
       fail(path, "bad field size");
     fields[i].offset = h.record;
@@ -258,8 +267,10 @@ PcdHeader read_pcd_header(const std::vector<std::uint8_t>& bytes, const std::fil
 void check_pcd_fits(const PcdHeader& h, std::size_t data_bytes, const std::filesystem::path& path) {
   std::size_t ascii_each = 0;  // a digit and a space per value at least
   for (const Field& f : h.fields) ascii_each += 2 * static_cast<std::size_t>(f.count);
-  if (h.data == "ascii") check_fits(path, h.points, ascii_each, data_bytes + 1, "ascii data");
-  else if (h.data == "binary") check_fits(path, h.points, h.record, data_bytes, "binary data");
+  if (h.data == "ascii")
+    check_fits(path, h.points, ascii_each, data_bytes + 1, "ascii data");
+  else if (h.data == "binary")
+    check_fits(path, h.points, h.record, data_bytes, "binary data");
   else if (h.data == "binary_compressed")  // LZF expands at most 88× (a 3-byte back reference copies ≤ 264 bytes)
     check_fits(path, h.points, h.record, 88 * data_bytes, "compressed data");
 }
@@ -335,10 +346,14 @@ PointCloudData read_pcd_file(const std::filesystem::path& path) {
   allocate(c, h.points, color, label, prob);
   c.width = h.width;
   c.height = h.height;
-  if (h.data == "ascii") read_pcd_ascii(bytes, h, path, c);
-  else if (h.data == "binary") read_pcd_binary(bytes, h, path, c);
-  else if (h.data == "binary_compressed") read_pcd_compressed(bytes, h, path, c);
-  else fail(path, "unknown DATA '" + h.data + "'");
+  if (h.data == "ascii")
+    read_pcd_ascii(bytes, h, path, c);
+  else if (h.data == "binary")
+    read_pcd_binary(bytes, h, path, c);
+  else if (h.data == "binary_compressed")
+    read_pcd_compressed(bytes, h, path, c);
+  else
+    fail(path, "unknown DATA '" + h.data + "'");
   return c;
 }
 

@@ -73,15 +73,16 @@ void write_pcd(const std::filesystem::path& path, const PointCloudData& c, Encod
   h << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z" << (col ? " rgb" : "")
     << (lab ? " label" : "") << (pr ? " prob" : "") << "\nSIZE 4 4 4" << (col ? " 4" : "") << (lab ? " 4" : "")
     << (pr ? " 4" : "") << "\nTYPE F F F" << (col ? " U" : "") << (lab ? " I" : "") << (pr ? " F" : "")
-    << "\nCOUNT 1 1 1" << (col ? " 1" : "") << (lab ? " 1" : "") << (pr ? " 1" : "") << "\nWIDTH "
-    << c.points.size() << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << c.points.size() << "\nDATA "
+    << "\nCOUNT 1 1 1" << (col ? " 1" : "") << (lab ? " 1" : "") << (pr ? " 1" : "") << "\nWIDTH " << c.points.size()
+    << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << c.points.size() << "\nDATA "
     << (enc == Encoding::kAscii ? "ascii" : "binary") << "\n";
   std::string s = h.str();
   std::ostringstream t;
   t.precision(9);
   for (std::size_t i = 0; i < c.points.size(); ++i) {
     const auto& p = c.points[i];
-    const std::uint32_t rgb = col ? (std::uint32_t(c.colors[i][0]) << 16 | std::uint32_t(c.colors[i][1]) << 8 | c.colors[i][2]) : 0;
+    const std::uint32_t rgb =
+        col ? (std::uint32_t(c.colors[i][0]) << 16 | std::uint32_t(c.colors[i][1]) << 8 | c.colors[i][2]) : 0;
     if (enc == Encoding::kAscii) {
       t << p.x() << ' ' << p.y() << ' ' << p.z();
       if (col) t << ' ' << rgb;

@@ -7,9 +7,9 @@ namespace edgescene::eval {
 
 std::vector<Person3D> pose2sim_trc_persons(const TrcData& trc) {
   static const std::pair<const char*, int> kMarkers[] = {
-      {"RHip", kRHip},           {"RKnee", kRKnee},     {"RAnkle", kRAnkle}, {"LHip", kLHip},
-      {"LKnee", kLKnee},         {"LAnkle", kLAnkle},   {"Nose", kNose},     {"RShoulder", kRShoulder},
-      {"RElbow", kRElbow},       {"RWrist", kRWrist},   {"LShoulder", kLShoulder}, {"LElbow", kLElbow},
+      {"RHip", kRHip},     {"RKnee", kRKnee},   {"RAnkle", kRAnkle},       {"LHip", kLHip},
+      {"LKnee", kLKnee},   {"LAnkle", kLAnkle}, {"Nose", kNose},           {"RShoulder", kRShoulder},
+      {"RElbow", kRElbow}, {"RWrist", kRWrist}, {"LShoulder", kLShoulder}, {"LElbow", kLElbow},
       {"LWrist", kLWrist}};
   const double scale = trc.units == "mm" ? 1e-3 : trc.units == "cm" ? 1e-2 : 1.0;
   std::vector<std::pair<int, int>> map;  // (marker index, joint)

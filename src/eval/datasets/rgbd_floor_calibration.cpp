@@ -11,7 +11,8 @@ namespace edgescene::eval {
 
 FloorCalibration calibrate_floor(const RgbdSequence& all, std::size_t max_frames) {
   if (all.T_world_camera.size() != all.depth_files.size() || all.depth_files.empty())
-    throw std::invalid_argument("calibrate_floor: " + all.dir.string() + " has no camera pose per depth image (pose.txt)");
+    throw std::invalid_argument("calibrate_floor: " + all.dir.string() +
+                                " has no camera pose per depth image (pose.txt)");
   RgbdSequence seq = all;
   if (max_frames > 0 && all.depth_files.size() > max_frames) {
     seq.depth_files.clear();
@@ -31,7 +32,8 @@ FloorCalibration calibrate_floor(const RgbdSequence& all, std::size_t max_frames
     for (int v = 0; v < raw.height; v += 4)
       for (int u = 0; u < raw.width; u += 4) {
         const double z = raw.raw[std::size_t(v) * raw.width + u] * I.depth_scale;
-        if (z > 0.3 && z < 12) pts.push_back(seq.T_world_camera[f] * Eigen::Vector3d((u - I.cx) / I.fx * z, (v - I.cy) / I.fy * z, z));
+        if (z > 0.3 && z < 12)
+          pts.push_back(seq.T_world_camera[f] * Eigen::Vector3d((u - I.cx) / I.fx * z, (v - I.cy) / I.fy * z, z));
       }
   }
   FloorCalibration out;

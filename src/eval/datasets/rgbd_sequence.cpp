@@ -43,7 +43,8 @@ DepthImage read_png16(const std::filesystem::path& path) {
   std::vector<std::uint8_t> row8;
   if (depth == 16) {
     rows.resize(img.height);
-    for (int v = 0; v < img.height; ++v) rows[v] = reinterpret_cast<png_bytep>(img.raw.data() + std::size_t(v) * img.width);
+    for (int v = 0; v < img.height; ++v)
+      rows[v] = reinterpret_cast<png_bytep>(img.raw.data() + std::size_t(v) * img.width);
     png_read_image(png, rows.data());
   } else {
     row8.resize(img.width);
@@ -118,7 +119,8 @@ std::vector<Eigen::Isometry3d> read_pose_file(const std::filesystem::path& path)
     if (line.find_first_not_of(" \t\r") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
     std::istringstream ls(line);
     double tx, ty, tz, qx, qy, qz, qw;
-    if (!(ls >> tx >> ty >> tz >> qx >> qy >> qz >> qw)) fail(path, "line " + std::to_string(n) + ": want tx ty tz qx qy qz qw");
+    if (!(ls >> tx >> ty >> tz >> qx >> qy >> qz >> qw))
+      fail(path, "line " + std::to_string(n) + ": want tx ty tz qx qy qz qw");
     const Eigen::Quaterniond q(qw, qx, qy, qz);
     if (std::abs(q.norm() - 1.0) > 1e-3) fail(path, "line " + std::to_string(n) + ": quaternion is not unit");
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -133,7 +135,8 @@ std::optional<RgbdIntrinsics> read_intrinsics_file(const std::filesystem::path& 
   std::ifstream k(dir / "intrinsics.txt");
   if (!k) return std::nullopt;
   RgbdIntrinsics K;
-  if (!(k >> K.fx >> K.fy >> K.cx >> K.cy >> K.depth_scale)) fail(dir / "intrinsics.txt", "want fx fy cx cy depth_scale");
+  if (!(k >> K.fx >> K.fy >> K.cx >> K.cy >> K.depth_scale))
+    fail(dir / "intrinsics.txt", "want fx fy cx cy depth_scale");
   return K;
 }
 
@@ -155,13 +158,13 @@ RgbdSequence open_rgbd_sequence(const std::filesystem::path& dir, RgbdPoses pose
       return -1L;
     }
   };
-  std::sort(s.depth_files.begin(), s.depth_files.end(), [&](const auto& a, const auto& b) {
-    return num(a) != num(b) ? num(a) < num(b) : a < b;
-  });
+  std::sort(s.depth_files.begin(), s.depth_files.end(),
+            [&](const auto& a, const auto& b) { return num(a) != num(b) ? num(a) < num(b) : a < b; });
   if (poses == RgbdPoses::kRequired || std::filesystem::exists(dir / "pose.txt")) {
     s.T_world_camera = read_pose_file(dir / "pose.txt");
     if (s.T_world_camera.size() != s.depth_files.size())
-      fail(dir, std::to_string(s.T_world_camera.size()) + " poses for " + std::to_string(s.depth_files.size()) + " depth images");
+      fail(dir, std::to_string(s.T_world_camera.size()) + " poses for " + std::to_string(s.depth_files.size()) +
+                    " depth images");
   }
   if (const auto K = read_intrinsics_file(dir)) {
     s.intrinsics = *K;

@@ -9,10 +9,7 @@
 
 namespace edgescene::eval {
 
-namespace {
-
-
-}  // namespace
+namespace {}  // namespace
 
 std::vector<bool> SkeletonBody::active_flags() const {
   std::vector<bool> a(static_cast<std::size_t>(conf.size()));

@@ -49,8 +49,10 @@ TrcData parse_trc(const std::string& text, const std::string& name) {
   std::istringstream in(text);
   std::vector<std::string> header(5);
   for (int i = 0; i < 5; ++i)
-    if (!std::getline(in, header[i])) throw std::runtime_error(name + ": TRC header ends before line " + std::to_string(i + 1));
-  if (header[0].rfind("PathFileType", 0) != 0) throw std::runtime_error(name + ": not a TRC file (no PathFileType line)");
+    if (!std::getline(in, header[i]))
+      throw std::runtime_error(name + ": TRC header ends before line " + std::to_string(i + 1));
+  if (header[0].rfind("PathFileType", 0) != 0)
+    throw std::runtime_error(name + ": not a TRC file (no PathFileType line)");
   const auto keys = split_tabs(header[1]), values = split_tabs(header[2]);
   TrcData d;
   for (std::size_t i = 0; i < keys.size() && i < values.size(); ++i) {
@@ -58,7 +60,8 @@ TrcData parse_trc(const std::string& text, const std::string& name) {
     if (keys[i] == "Units") d.units = values[i];
   }
   const auto names = split_tabs(header[3]);
-  if (names.size() < 3 || names[0] != "Frame#") throw std::runtime_error(name + ":4: expected 'Frame#' and marker names");
+  if (names.size() < 3 || names[0] != "Frame#")
+    throw std::runtime_error(name + ":4: expected 'Frame#' and marker names");
   for (std::size_t i = 2; i < names.size(); ++i)
     if (!names[i].empty()) d.marker_names.push_back(names[i]);
   const std::size_t m = d.marker_names.size();

@@ -11,8 +11,8 @@
 namespace edgescene::eval {
 
 struct TrcFrame {
-  int frame = 0;      ///< the file's Frame#
-  double time = 0;    ///< s
+  int frame = 0;                         ///< the file's Frame#
+  double time = 0;                       ///< s
   std::vector<Eigen::Vector3d> markers;  ///< one per marker name; NaN where the file has no value
 };
 

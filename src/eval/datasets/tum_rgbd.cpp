@@ -104,7 +104,8 @@ TumSequence open_tum_rgbd(const std::filesystem::path& dir, const TumOptions& o)
   if (std::filesystem::exists(dir / "groundtruth.txt")) gt = read_groundtruth(dir / "groundtruth.txt");
   for (const Stamped& c : rgb) {
     // Nearest depth stamp (the lists are sorted).
-    const auto it = std::lower_bound(depth.begin(), depth.end(), c.t, [](const Stamped& d, double v) { return d.t < v; });
+    const auto it =
+        std::lower_bound(depth.begin(), depth.end(), c.t, [](const Stamped& d, double v) { return d.t < v; });
     const Stamped* best = nullptr;
     if (it != depth.end()) best = &*it;
     if (it != depth.begin() && (!best || c.t - (it - 1)->t < best->t - c.t)) best = &*(it - 1);

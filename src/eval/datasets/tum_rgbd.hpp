@@ -14,14 +14,15 @@
 namespace edgescene::eval {
 
 struct TumFrame {
-  double stamp = 0;                    ///< s, the colour image's timestamp
+  double stamp = 0;  ///< s, the colour image's timestamp
   std::filesystem::path rgb, depth;
   std::optional<Eigen::Isometry3d> T_world_camera;  ///< nullopt: no ground truth within max_pose_gap
 };
 
 struct TumSequence {
   std::filesystem::path dir;
-  RgbdIntrinsics intrinsics;  ///< DIR/intrinsics.txt ("fx fy cx cy depth_scale") or TUM's default 525 / 319.5 / 239.5, 1/5000
+  RgbdIntrinsics
+      intrinsics;  ///< DIR/intrinsics.txt ("fx fy cx cy depth_scale") or TUM's default 525 / 319.5 / 239.5, 1/5000
   std::vector<TumFrame> frames;
   std::size_t unmatched_rgb = 0;  ///< colour images without a depth image within max_association_dt (skipped)
 };

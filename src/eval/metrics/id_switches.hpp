@@ -34,8 +34,8 @@ struct IdSwitchOptions {
 
 struct ActorIdStats {
   int id = -1;
-  int frames = 0;    ///< frames with GT
-  int matched = 0;   ///< of those, matched to a prediction
+  int frames = 0;   ///< frames with GT
+  int matched = 0;  ///< of those, matched to a prediction
   int switches = 0;
   std::vector<int> pred_ids;  ///< distinct predicted ids, in order of first appearance
 };

@@ -20,10 +20,10 @@ struct LabelledVoxel {
 using SurfaceClasses = std::function<std::vector<int>(const Eigen::Vector3d&)>;
 
 struct MapAccuracy {
-  long voxels = 0, correct = 0;                    ///< all occupied voxels
-  long observed = 0, observed_correct = 0;         ///< non-prior voxels only
-  long phantom = 0;                                ///< voxels with no scene surface near
-  double accuracy() const { return voxels ? 100.0 * correct / voxels : 0.0; }            ///< %
+  long voxels = 0, correct = 0;                                                ///< all occupied voxels
+  long observed = 0, observed_correct = 0;                                     ///< non-prior voxels only
+  long phantom = 0;                                                            ///< voxels with no scene surface near
+  double accuracy() const { return voxels ? 100.0 * correct / voxels : 0.0; }  ///< %
   double observed_accuracy() const { return observed ? 100.0 * observed_correct / observed : 0.0; }  ///< %
 };
 

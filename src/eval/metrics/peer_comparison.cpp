@@ -72,10 +72,11 @@ std::vector<int> match_view(const Camera& cam, const PoseView& view, const std::
 
 const std::vector<NamedBone>& compared_bones() {
   static const std::vector<NamedBone> b = {
-      {"r_thigh", kRHip, kRKnee},         {"l_thigh", kLHip, kLKnee},         {"r_shank", kRKnee, kRAnkle},
-      {"l_shank", kLKnee, kLAnkle},       {"r_upper_arm", kRShoulder, kRElbow}, {"l_upper_arm", kLShoulder, kLElbow},
-      {"r_forearm", kRElbow, kRWrist},    {"l_forearm", kLElbow, kLWrist},    {"hip_width", kLHip, kRHip},
-      {"shoulder_width", kLShoulder, kRShoulder}};
+      {"r_thigh", kRHip, kRKnee},           {"l_thigh", kLHip, kLKnee},
+      {"r_shank", kRKnee, kRAnkle},         {"l_shank", kLKnee, kLAnkle},
+      {"r_upper_arm", kRShoulder, kRElbow}, {"l_upper_arm", kLShoulder, kLElbow},
+      {"r_forearm", kRElbow, kRWrist},      {"l_forearm", kLElbow, kLWrist},
+      {"hip_width", kLHip, kRHip},          {"shoulder_width", kLShoulder, kRShoulder}};
   return b;
 }
 
@@ -93,8 +94,7 @@ std::vector<PeerPersonComparison> compare_with_peer(const Rig& rig, const std::v
   const auto& bones = compared_bones();
   std::vector<PeerPersonComparison> out(peer.size());
   std::vector<std::vector<double>> dist(peer.size()), err_ours(peer.size()), err_peer(peer.size());
-  std::vector<std::vector<double>> sum_ours(peer.size(), std::vector<double>(bones.size(), 0)),
-      sum_peer = sum_ours;
+  std::vector<std::vector<double>> sum_ours(peer.size(), std::vector<double>(bones.size(), 0)), sum_peer = sum_ours;
   std::vector<std::vector<int>> n_ours(peer.size(), std::vector<int>(bones.size(), 0)), n_peer = n_ours;
   for (std::size_t q = 0; q < peer.size(); ++q) {
     out[q].name = peer[q].name;
@@ -130,7 +130,8 @@ std::vector<PeerPersonComparison> compare_with_peer(const Rig& rig, const std::v
         if (det[q] < 0 || !mine[q]) continue;
         const Person2D& d = view.persons[static_cast<std::size_t>(det[q])];
         for (int j = 0; j < kNumJoints; ++j) {
-          if (d.keypoints[j].conf <= o.min_conf || !peers[q]->joints[j].valid() || !mine[q]->joints[j].valid()) continue;
+          if (d.keypoints[j].conf <= o.min_conf || !peers[q]->joints[j].valid() || !mine[q]->joints[j].valid())
+            continue;
           const auto a = cam->project(mine[q]->joints[j].pos), b = cam->project(peers[q]->joints[j].pos);
           if (!a || !b) continue;
           err_ours[q].push_back((*a - d.keypoints[j].px).norm());

@@ -17,9 +17,9 @@
 namespace edgescene::eval {
 
 struct PeerComparisonOptions {
-  double min_conf = 0.3;       ///< 2D joints compared (Pose2Sim's likelihood threshold)
-  double view_gate_px = 100;   ///< a 2D detection farther from the peer's projection is no match (our choice)
-  double match_gate_m = 0.5;   ///< a track farther from the peer person (mean over joints) is no match
+  double min_conf = 0.3;      ///< 2D joints compared (Pose2Sim's likelihood threshold)
+  double view_gate_px = 100;  ///< a 2D detection farther from the peer's projection is no match (our choice)
+  double match_gate_m = 0.5;  ///< a track farther from the peer person (mean over joints) is no match
 };
 
 /// A peer person's 3D joints per frame (same frame indexing as ours; invalid joints where it has none).
@@ -35,8 +35,8 @@ struct BoneComparison {
 
 struct PeerPersonComparison {
   std::string name;
-  int track_id = -1;            ///< our matched track (-1: none)
-  int frames_compared = 0;      ///< frames where both have the person
+  int track_id = -1;                                 ///< our matched track (-1: none)
+  int frames_compared = 0;                           ///< frames where both have the person
   double distance_median_m = 0, distance_p90_m = 0;  ///< per joint, over the common joints
   double reprojection_median_ours_px = 0, reprojection_median_peer_px = 0;
   long reprojection_samples = 0;

@@ -75,8 +75,7 @@ ShelfPose ShelfPose::complete(const Shelf14& joints, int id) {
 const char* head_rule_name(HeadRule rule) { return rule == HeadRule::kFourDA ? "4da" : "voxelpose"; }
 
 HeadJoints fourda_head(const Eigen::Vector3d& r_shoulder, const Eigen::Vector3d& l_shoulder,
-                       const Eigen::Vector3d& ear_centre, const Eigen::Vector3d& neck,
-                       const Eigen::Vector3d& pelvis) {
+                       const Eigen::Vector3d& ear_centre, const Eigen::Vector3d& neck, const Eigen::Vector3d& pelvis) {
   const Eigen::Vector3d shoulder_centre = (r_shoulder + l_shoulder) / 2;
   const Eigen::Vector3d face = (neck - pelvis).cross(r_shoulder - l_shoulder).normalized();
   HeadJoints h;

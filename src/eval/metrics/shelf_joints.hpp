@@ -49,8 +49,7 @@ struct HeadJoints {
   Eigen::Vector3d bottom, top;
 };
 HeadJoints fourda_head(const Eigen::Vector3d& r_shoulder, const Eigen::Vector3d& l_shoulder,
-                       const Eigen::Vector3d& ear_centre, const Eigen::Vector3d& neck,
-                       const Eigen::Vector3d& pelvis);
+                       const Eigen::Vector3d& ear_centre, const Eigen::Vector3d& neck, const Eigen::Vector3d& pelvis);
 /// VoxelPose head joints (world z up: the 1.5 factor acts on z).
 HeadJoints voxelpose_head(const Eigen::Vector3d& shoulder_centre, const Eigen::Vector3d& nose,
                           const Eigen::Vector3d& ear_centre);

@@ -10,11 +10,20 @@ namespace edgescene::eval {
 namespace {
 
 constexpr std::array<std::pair<int, int>, kShelfParts> kParts = {{
-    {0, 1}, {1, 2}, {3, 4}, {4, 5}, {6, 7}, {7, 8}, {9, 10}, {10, 11}, {12, 13}, {-1, 12},
+    {0, 1},
+    {1, 2},
+    {3, 4},
+    {4, 5},
+    {6, 7},
+    {7, 8},
+    {9, 10},
+    {10, 11},
+    {12, 13},
+    {-1, 12},
 }};
-constexpr std::array<const char*, kShelfParts> kPartNames = {
-    "r_lower_leg", "r_upper_leg", "l_upper_leg", "l_lower_leg", "r_lower_arm",
-    "r_upper_arm", "l_upper_arm", "l_lower_arm", "head",        "torso"};
+constexpr std::array<const char*, kShelfParts> kPartNames = {"r_lower_leg", "r_upper_leg", "l_upper_leg", "l_lower_leg",
+                                                             "r_lower_arm", "r_upper_arm", "l_upper_arm", "l_lower_arm",
+                                                             "head",        "torso"};
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -32,7 +41,7 @@ const char* shelf_part_name(int part) { return part >= 0 && part < kShelfParts ?
 
 const std::vector<PartGroup>& shelf_part_groups() {
   static const std::vector<PartGroup> groups = {
-      {"head", {8}},        {"torso", {9}},       {"upper_arms", {5, 6}},
+      {"head", {8}},          {"torso", {9}},         {"upper_arms", {5, 6}},
       {"lower_arms", {4, 7}}, {"upper_legs", {1, 2}}, {"lower_legs", {0, 3}},
   };
   return groups;

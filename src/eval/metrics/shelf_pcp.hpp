@@ -36,8 +36,8 @@ struct PartGroup {
 const std::vector<PartGroup>& shelf_part_groups();
 
 struct ShelfPcpOptions {
-  double alpha = 0.5;                          ///< standard PCP threshold factor
-  PartTest test = PartTest::kAverage;          ///< published numbers use the average form
+  double alpha = 0.5;                           ///< standard PCP threshold factor
+  PartTest test = PartTest::kAverage;           ///< published numbers use the average form
   std::vector<int> average_actors = {0, 1, 2};  ///< GT ids of actors 1–3 (papers leave actor 4 out)
   /// MPJPE only counts matches whose mean joint error is below this (m); +inf = every match, as PCP.
   double mpjpe_max_error_m = std::numeric_limits<double>::infinity();
@@ -58,14 +58,14 @@ struct ActorPcp {
   int mpjpe_joints = 0;
 
   int correct() const;
-  double pcp() const;             ///< percent; NaN without frames
+  double pcp() const;               ///< percent; NaN without frames
   double part_pcp(int part) const;  ///< percent of frames in which `part` was correct
   double group_pcp(const PartGroup& g) const;
-  double mpjpe_mm() const;        ///< NaN without matches
+  double mpjpe_mm() const;  ///< NaN without matches
 };
 
 struct ShelfPcpResult {
-  std::vector<ActorPcp> actors;  ///< every GT id seen, ascending
+  std::vector<ActorPcp> actors;                               ///< every GT id seen, ascending
   double average = std::numeric_limits<double>::quiet_NaN();  ///< mean PCP of the present average_actors
   const ActorPcp* find(int id) const;
 };
@@ -77,8 +77,8 @@ double shelf_mean_distance(const ShelfPose& a, const ShelfPose& b);
 int nearest_prediction(const ShelfPose& gt, const std::vector<ShelfPose>& pred);
 
 /// Whether each part of `pred` is correct against `gt` (an invalid end point makes a part wrong).
-std::array<bool, kShelfParts> correct_parts(const ShelfPose& gt, const ShelfPose& pred,
-                                            double alpha = 0.5, PartTest test = PartTest::kAverage);
+std::array<bool, kShelfParts> correct_parts(const ShelfPose& gt, const ShelfPose& pred, double alpha = 0.5,
+                                            PartTest test = PartTest::kAverage);
 
 ShelfPcpResult evaluate_shelf_pcp(const std::vector<PcpFrame>& frames, const ShelfPcpOptions& options = {});
 

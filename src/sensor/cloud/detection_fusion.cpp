@@ -12,7 +12,8 @@ namespace {
 
 double area(const Eigen::Vector4d& b) { return std::max(0.0, b[2] - b[0]) * std::max(0.0, b[3] - b[1]); }
 double overlap(const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
-  return std::max(0.0, std::min(a[2], b[2]) - std::max(a[0], b[0])) * std::max(0.0, std::min(a[3], b[3]) - std::max(a[1], b[1]));
+  return std::max(0.0, std::min(a[2], b[2]) - std::max(a[0], b[0])) *
+         std::max(0.0, std::min(a[3], b[3]) - std::max(a[1], b[1]));
 }
 bool contains(const Eigen::Vector4d& b, const Eigen::Vector2f& p) {
   return p.x() >= b[0] && p.x() <= b[2] && p.y() >= b[1] && p.y() <= b[3];
@@ -74,8 +75,8 @@ void fuse_box(const DetectionFusionInput& in, const Detection& d, const std::vec
 
 }  // namespace
 
-DetectionFusionStats fuse_detections(const DetectionFusionInput& in, const Detections& dets, int C, std::span<float> probs,
-                                     const DetectionFusionOptions& o) {
+DetectionFusionStats fuse_detections(const DetectionFusionInput& in, const Detections& dets, int C,
+                                     std::span<float> probs, const DetectionFusionOptions& o) {
   DetectionFusionStats stats;
   const std::size_t n = in.points.size();
   const int B = static_cast<int>(dets.size());

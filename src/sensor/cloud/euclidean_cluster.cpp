@@ -50,7 +50,8 @@ std::vector<std::uint32_t> grow_cluster(std::span<const Eigen::Vector3f> points,
   auto cell_of = [&](const Eigen::Vector3f& p) {
     std::int64_t id = 0;
     for (int a = 2; a >= 0; --a) {
-      const auto c = std::min<std::int64_t>(static_cast<std::int64_t>((static_cast<double>(p[a]) - lo[a]) * inv_h), dim[a] - 3);
+      const auto c =
+          std::min<std::int64_t>(static_cast<std::int64_t>((static_cast<double>(p[a]) - lo[a]) * inv_h), dim[a] - 3);
       id = id * dim[a] + c + 1;
     }
     return static_cast<std::size_t>(id);

@@ -1,7 +1,7 @@
 #pragma once
-// Euclidean region growing from a seed point (docs/reference/original-system.md §3.9 step 6): the cluster takes every point
-// within a range-dependent tolerance of a cluster point, so that only an object's own points inside a
-// detection box take its class, not the wall or floor behind it.
+// Euclidean region growing from a seed point (docs/reference/original-system.md §3.9 step 6): the cluster takes every
+// point within a range-dependent tolerance of a cluster point, so that only an object's own points inside a detection
+// box take its class, not the wall or floor behind it.
 #include <Eigen/Core>
 #include <span>
 #include <vector>

@@ -60,10 +60,10 @@ FiniteBox finite_box(std::span<const Eigen::Vector3f> points, GridKnnStats& st) 
 // within R of any occupied cell stays inside the grid).
 struct CellGrid {
   Eigen::Vector3d lo;
-  int R = 1;                             ///< GridKnnOptions::max_ring, clamped
-  double h = 0, inv_h = 0;               ///< cell edge (m) and its inverse
-  std::array<std::int64_t, 3> raw{};     ///< cells per axis over the box
-  std::array<std::int64_t, 3> dim{};     ///< raw + 2R
+  int R = 1;                          ///< GridKnnOptions::max_ring, clamped
+  double h = 0, inv_h = 0;            ///< cell edge (m) and its inverse
+  std::array<std::int64_t, 3> raw{};  ///< cells per axis over the box
+  std::array<std::int64_t, 3> dim{};  ///< raw + 2R
   std::size_t ncells = 0;
   // The cell of p (linear id in the padded grid) and, when asked, p's fractional position in it per axis.
   std::size_t cell_of(const Eigen::Vector3f& p, std::array<double, 3>* frac) const {
@@ -103,10 +103,10 @@ CellGrid make_grid(const FiniteBox& box, const GridKnnOptions& o) {
 
 // The finite points counting-sorted by cell: cell c holds sorted[begin[c] .. begin[c + 1]).
 struct CellSortedPoints {
-  std::vector<std::uint32_t> begin;      ///< ncells + 1 entries
-  std::vector<std::uint32_t> cell;       ///< per input point (finite ones only): its cell
-  std::vector<Eigen::Vector3f> sorted;   ///< the finite points in cell order
-  std::vector<std::uint32_t> original;   ///< per sorted point: its input index
+  std::vector<std::uint32_t> begin;     ///< ncells + 1 entries
+  std::vector<std::uint32_t> cell;      ///< per input point (finite ones only): its cell
+  std::vector<Eigen::Vector3f> sorted;  ///< the finite points in cell order
+  std::vector<std::uint32_t> original;  ///< per sorted point: its input index
 };
 CellSortedPoints sort_by_cell(std::span<const Eigen::Vector3f> points, const CellGrid& grid, std::size_t finite) {
   const std::size_t n = points.size(), ncells = grid.ncells;
@@ -175,8 +175,15 @@ class SliceQueries {
  public:
   SliceQueries(const CellGrid& grid, const CellSortedPoints& cells, const std::vector<Offset>& offsets,
                const std::vector<std::int64_t>& block, int K, int max_shell, GridKnnStats& st, std::vector<float>& mean)
-      : grid_(grid), cells_(cells), offsets_(offsets), block_(block), K_(K), max_shell_(std::max(grid.R, max_shell)),
-        h2_(static_cast<float>(grid.h * grid.h * kSlack * kSlack)), st_(st), mean_(mean) {
+      : grid_(grid),
+        cells_(cells),
+        offsets_(offsets),
+        block_(block),
+        K_(K),
+        max_shell_(std::max(grid.R, max_shell)),
+        h2_(static_cast<float>(grid.h * grid.h * kSlack * kSlack)),
+        st_(st),
+        mean_(mean) {
     top_.k = K;
   }
 
@@ -371,9 +378,9 @@ class SliceQueries {
   std::vector<float>& mean_;
   TopK top_;
   std::array<std::array<float, 33>, 3> gap2_{};  ///< per axis, per offset d + R: squared distance to that cell slab
-  std::vector<float> bx_, by_, bz_, bd_, bc_;     ///< the gathered block (SoA), its distances, the candidates
-  float guess_ = kInf;                            ///< the previous query's k-th distance × kGuess
-  std::optional<PointSpanAdaptor> adaptor_;       ///< the KD-tree fallback, built lazily
+  std::vector<float> bx_, by_, bz_, bd_, bc_;    ///< the gathered block (SoA), its distances, the candidates
+  float guess_ = kInf;                           ///< the previous query's k-th distance × kGuess
+  std::optional<PointSpanAdaptor> adaptor_;      ///< the KD-tree fallback, built lazily
   std::unique_ptr<PointKdTree> tree_;
 };
 
@@ -398,7 +405,8 @@ std::vector<float> knn_mean_distances(std::span<const Eigen::Vector3f> points, i
   std::vector<float> mean(n, kInf);
   const FiniteBox box = finite_box(points, st);
   const std::size_t finite = box.finite;
-  const int K = static_cast<int>(std::min<std::size_t>(std::clamp(neighbours, 0, kMaxNeighbours), finite ? finite - 1 : 0));
+  const int K =
+      static_cast<int>(std::min<std::size_t>(std::clamp(neighbours, 0, kMaxNeighbours), finite ? finite - 1 : 0));
   if (K == 0) {
     for (std::size_t i = 0; i < n; ++i)
       if (points[i].allFinite()) mean[i] = 0;

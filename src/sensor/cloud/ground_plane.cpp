@@ -70,7 +70,8 @@ std::optional<Plane> ransac_ground(std::span<const Eigen::Vector3f> pts, const R
   return plane;
 }
 
-std::optional<Plane> floor_from_depth(const DepthImage& depth, const Eigen::Matrix3d& K, const FloorFromDepthOptions& o) {
+std::optional<Plane> floor_from_depth(const DepthImage& depth, const Eigen::Matrix3d& K,
+                                      const FloorFromDepthOptions& o) {
   if (depth.empty() || !depth.consistent() || depth.channels != 1) return std::nullopt;
   const double fx = K(0, 0), fy = K(1, 1), cx = K(0, 2), cy = K(1, 2);
   const auto valid = [&](int u, int v) {

@@ -31,8 +31,8 @@ std::vector<int> logit_class_map(int num_logit_classes, int num_classes) {
   } else if (num_logit_classes == 32 && num_classes == semantic::kNumClasses) {
     for (int c = 0; c < 32; ++c) m[c] = semantic::from_segmentation32(c);
   } else {
-    throw std::invalid_argument("segmentation has " + std::to_string(num_logit_classes) +
-                                " classes; expected " + std::to_string(num_classes) + " or the 32-class ADE20K remap");
+    throw std::invalid_argument("segmentation has " + std::to_string(num_logit_classes) + " classes; expected " +
+                                std::to_string(num_classes) + " or the 32-class ADE20K remap");
   }
   return m;
 }

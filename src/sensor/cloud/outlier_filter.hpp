@@ -1,6 +1,6 @@
 #pragma once
-// Stage 3: statistical outlier removal (docs/reference/original-system.md §3.9): a point whose mean distance to its k − 1
-// nearest other points exceeds mean + α·σ of that statistic over the cloud is removed.
+// Stage 3: statistical outlier removal (docs/reference/original-system.md §3.9): a point whose mean distance to its k −
+// 1 nearest other points exceeds mean + α·σ of that statistic over the cloud is removed.
 #include <Eigen/Core>
 #include <span>
 #include <vector>
@@ -10,7 +10,7 @@
 namespace edgescene::sensor::cloud {
 
 struct OutlierFilterOptions {
-  int k = 10;            ///< neighbours incl. the point itself: the mean over 9 others (docs/reference/original-system.md §3.9)
+  int k = 10;  ///< neighbours incl. the point itself: the mean over 9 others (docs/reference/original-system.md §3.9)
   double std_mul = 0.5;  ///< threshold mean + 0.5·σ (docs/reference/original-system.md §3.9)
   /// The exact grid kNN (the original used a KD-tree; same result, see grid_knn.hpp). The semantic
   /// cloud builder sets grid.cell to its voxel size.

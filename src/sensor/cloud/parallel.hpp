@@ -26,7 +26,8 @@ namespace edgescene::sensor::cloud {
 /// hardware's thread count; never more than one thread per `min_items` items.
 inline int thread_count(int requested, std::size_t work, std::size_t min_items = 1024) {
   int t = requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  return static_cast<int>(std::clamp<std::size_t>(work / std::max<std::size_t>(1, min_items), 1, static_cast<std::size_t>(t)));
+  return static_cast<int>(
+      std::clamp<std::size_t>(work / std::max<std::size_t>(1, min_items), 1, static_cast<std::size_t>(t)));
 }
 
 /// Helper threads that run slices 1 … n − 1 of each run() call while the caller runs slice 0. While a

@@ -12,7 +12,9 @@ struct PointSpanAdaptor {
   std::size_t kdtree_get_point_count() const { return pts.size(); }
   float kdtree_get_pt(std::size_t i, std::size_t d) const { return pts[i][static_cast<int>(d)]; }
   template <class Bbox>
-  bool kdtree_get_bbox(Bbox&) const { return false; }
+  bool kdtree_get_bbox(Bbox&) const {
+    return false;
+  }
 };
 
 using PointKdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointSpanAdaptor>,

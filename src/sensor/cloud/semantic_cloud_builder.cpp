@@ -95,7 +95,8 @@ void fuse_boxes(const SemanticCloudInput& in, const std::vector<Eigen::Vector3f>
 
 }  // namespace
 
-SemanticCloud build_semantic_cloud(const SemanticCloudInput& in, const SemanticCloudOptions& o, SemanticCloudStats* out_stats) {
+SemanticCloud build_semantic_cloud(const SemanticCloudInput& in, const SemanticCloudOptions& o,
+                                   SemanticCloudStats* out_stats) {
   if (!in.depth || in.depth->empty() || !in.depth->consistent())
     throw std::invalid_argument("build_semantic_cloud: empty or malformed depth image");
   SemanticCloudStats st;

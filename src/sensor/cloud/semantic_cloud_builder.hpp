@@ -23,7 +23,7 @@ struct SemanticCloudOptions {
   cloud::DepthPointsOptions depth;
   cloud::VoxelFilterOptions voxel;
   cloud::OutlierFilterOptions outliers;
-  bool remove_outliers = true;     ///< docs/reference/original-system.md §3.9 step 3
+  bool remove_outliers = true;  ///< docs/reference/original-system.md §3.9 step 3
   cloud::LogitProjectionOptions logits;
   cloud::RansacGroundOptions ransac;
   double floor_band = 0.13;        ///< m; |height| below this is floor (docs/reference/original-system.md §3.9 step 4)
@@ -38,10 +38,10 @@ struct SemanticCloudOptions {
 };
 
 struct SemanticCloudInput {
-  const DepthImage* depth = nullptr;          ///< metres, aligned with the colour image (required)
+  const DepthImage* depth = nullptr;                ///< metres, aligned with the colour image (required)
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();  ///< pinhole of the depth image (= colour when aligned)
-  const ClassLogits* logits = nullptr;        ///< null or empty: every point starts uniform
-  const Detections* detections = nullptr;     ///< boxes in colour-image pixels (null: none)
+  const ClassLogits* logits = nullptr;              ///< null or empty: every point starts uniform
+  const Detections* detections = nullptr;           ///< boxes in colour-image pixels (null: none)
   /// Sensor pose (camera → world, world z up, floor at z = floor_z); nullopt: RANSAC ground plane.
   std::optional<Eigen::Isometry3d> T_world_camera;
   double floor_z = 0;

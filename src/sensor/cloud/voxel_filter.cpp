@@ -9,7 +9,6 @@
 
 #include "sensor/cloud/parallel.hpp"
 
-
 namespace edgescene::sensor::cloud {
 namespace {
 
@@ -61,7 +60,9 @@ class KeyTable {
 
  private:
   // Fibonacci hashing: the product's top bits depend on every key bit (the low bits would ignore x).
-  std::size_t hash(Key k) const { return static_cast<std::size_t>((std::uint64_t(k) * 0x9E3779B97F4A7C15ull) >> shift_); }
+  std::size_t hash(Key k) const {
+    return static_cast<std::size_t>((std::uint64_t(k) * 0x9E3779B97F4A7C15ull) >> shift_);
+  }
   void resize(std::size_t cap) {
     keys_.assign(cap, 0);
     vals_.assign(cap, 0);
@@ -108,7 +109,8 @@ void chunk_keys(const Eigen::Vector3f* p, std::size_t n, float inv, float ext, s
   for (std::size_t i = 0; i < n; ++i) {
     const float x = xs[i], y = ys[i], z = zs[i];
     const bool in = (std::abs(x) < ext) & (std::abs(y) < ext) & (std::abs(z) < ext);
-    const Key kx = static_cast<Key>(Wide(floor_int(x * inv)) + off), ky = static_cast<Key>(Wide(floor_int(y * inv)) + off);
+    const Key kx = static_cast<Key>(Wide(floor_int(x * inv)) + off),
+              ky = static_cast<Key>(Wide(floor_int(y * inv)) + off);
     const Key kz = static_cast<Key>(Wide(floor_int(z * inv)) + off);
     out[i] = in ? static_cast<Key>((kx << (2 * bits)) | (ky << bits) | kz) : Key(0);
   }
@@ -181,8 +183,10 @@ std::vector<Eigen::Vector3f> voxel_filter_with(std::span<const Eigen::Vector3f> 
     const std::size_t h = n / 2 / kChunk * kChunk;
     Partial<Key> first(h / 8), second((n - h) / 8);
     run_slices(2, [&](int s) {
-      if (s == 0) accumulate<false>(points, 0, h, inv, ext, off, bits, first);
-      else accumulate<true>(points, h, n, inv, ext, off, bits, second);
+      if (s == 0)
+        accumulate<false>(points, 0, h, inv, ext, off, bits, first);
+      else
+        accumulate<true>(points, h, n, inv, ext, off, bits, second);
     });
     acc = std::move(first.acc);
     acc.reserve(acc.size() + second.acc.size());

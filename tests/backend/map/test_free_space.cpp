@@ -21,87 +21,89 @@ using namespace semantic;
 
 TEST(Integrate, MovedChairDisappearsFromAAndAppearsAtB) {
   for (const auto method : {FreeSpaceOptions::Method::kCrossings, FreeSpaceOptions::Method::kWalks}) {
-  SCOPED_TRACE(method == FreeSpaceOptions::Method::kWalks ? "walks" : "crossings");
-  IntegrateOptions o;
-  o.free_space.method = method;
-  VoxelMap m;
-  // Chair surfaces (a solid block of points at 5 cm, offset into the voxel interiors), on a floor in
-  // front of a wall. When the chair moves from A to B, the floor under A and the wall behind it become
-  // visible and their rays cross A.
-  const Eigen::Vector3d a_lo(2.025, -0.175, 0.075), a_hi(2.375, 0.175, 0.425);
-  const Eigen::Vector3d b_lo(2.025, 1.025, 0.075), b_hi(2.375, 1.375, 0.425);
-  SemanticCloud at_a, at_b;
-  for (SemanticCloud* c : {&at_a, &at_b}) {
-    add_x_plane(*c, kSensor, 4.025, -0.975, 1.975, 0.025, 1.475, kWall);
-    const Eigen::Isometry3d Tsw = kSensor.inverse();
-    for (double x = 0.825; x < 4.0; x += 0.05)
-      for (double y = -0.975; y < 2.0; y += 0.05) {
-        const bool under_a = x > 2.0 && x < 2.4 && y > -0.2 && y < 0.2;
-        const bool under_b = x > 2.0 && x < 2.4 && y > 1.0 && y < 1.4;
-        if ((c == &at_a && under_a) || (c == &at_b && under_b)) continue;
-        c->push_back_label((Tsw * Eigen::Vector3d(x, y, 0.025)).cast<float>(), kFloor, 0.8f);
-      }
-  }
-  add_box(at_a, kSensor, a_lo, a_hi, kChair);
-  add_box(at_b, kSensor, b_lo, b_hi, kChair);
-  for (int i = 0; i < 5; ++i) integrate(m, at_a, kSensor, o);
-  const Eigen::Vector3d pad(0.05, 0.05, 0.05);
-  const int chair_a = count_class_in(m, a_lo - pad, a_hi + pad, kChair);
-  EXPECT_EQ(chair_a, 4 * 4 * 5);  // the block covers 4 × 4 × 5 voxels
-  int updates_to_clear = -1;
-  std::size_t freed = 0;
-  for (int i = 1; i <= 10 && updates_to_clear < 0; ++i) {
-    freed += integrate(m, at_b, kSensor, o).freed;
-    if (count_class_in(m, a_lo - pad, a_hi + pad, kChair) == 0) updates_to_clear = i;
-  }
-  for (VoxelMap::Slot s = 0; s < m.size(); ++s) {
-    const Eigen::Vector3d c = m.center_of(m.index(s));
-    if ((c.array() >= (a_lo - pad).array()).all() && (c.array() <= (a_hi + pad).array()).all() && m.best_class(s).cls == kChair)
-      ADD_FAILURE() << "chair voxel left at " << m.index(s).transpose() << ", log-odds " << m.occupancy_log_odds(s);
-  }
-  // Saturated at +1.2 log-odds and −0.4 per miss: three updates clear a voxel (the target: gone within ≤ 3 map updates).
-  EXPECT_GE(updates_to_clear, 1);
-  EXPECT_LE(updates_to_clear, 3);
-  EXPECT_GE(freed, static_cast<std::size_t>(chair_a) / 2);  // most were erased, the rest relabelled floor
-  EXPECT_EQ(count_class_in(m, b_lo - pad, b_hi + pad, kChair), chair_a);
+    SCOPED_TRACE(method == FreeSpaceOptions::Method::kWalks ? "walks" : "crossings");
+    IntegrateOptions o;
+    o.free_space.method = method;
+    VoxelMap m;
+    // Chair surfaces (a solid block of points at 5 cm, offset into the voxel interiors), on a floor in
+    // front of a wall. When the chair moves from A to B, the floor under A and the wall behind it become
+    // visible and their rays cross A.
+    const Eigen::Vector3d a_lo(2.025, -0.175, 0.075), a_hi(2.375, 0.175, 0.425);
+    const Eigen::Vector3d b_lo(2.025, 1.025, 0.075), b_hi(2.375, 1.375, 0.425);
+    SemanticCloud at_a, at_b;
+    for (SemanticCloud* c : {&at_a, &at_b}) {
+      add_x_plane(*c, kSensor, 4.025, -0.975, 1.975, 0.025, 1.475, kWall);
+      const Eigen::Isometry3d Tsw = kSensor.inverse();
+      for (double x = 0.825; x < 4.0; x += 0.05)
+        for (double y = -0.975; y < 2.0; y += 0.05) {
+          const bool under_a = x > 2.0 && x < 2.4 && y > -0.2 && y < 0.2;
+          const bool under_b = x > 2.0 && x < 2.4 && y > 1.0 && y < 1.4;
+          if ((c == &at_a && under_a) || (c == &at_b && under_b)) continue;
+          c->push_back_label((Tsw * Eigen::Vector3d(x, y, 0.025)).cast<float>(), kFloor, 0.8f);
+        }
+    }
+    add_box(at_a, kSensor, a_lo, a_hi, kChair);
+    add_box(at_b, kSensor, b_lo, b_hi, kChair);
+    for (int i = 0; i < 5; ++i) integrate(m, at_a, kSensor, o);
+    const Eigen::Vector3d pad(0.05, 0.05, 0.05);
+    const int chair_a = count_class_in(m, a_lo - pad, a_hi + pad, kChair);
+    EXPECT_EQ(chair_a, 4 * 4 * 5);  // the block covers 4 × 4 × 5 voxels
+    int updates_to_clear = -1;
+    std::size_t freed = 0;
+    for (int i = 1; i <= 10 && updates_to_clear < 0; ++i) {
+      freed += integrate(m, at_b, kSensor, o).freed;
+      if (count_class_in(m, a_lo - pad, a_hi + pad, kChair) == 0) updates_to_clear = i;
+    }
+    for (VoxelMap::Slot s = 0; s < m.size(); ++s) {
+      const Eigen::Vector3d c = m.center_of(m.index(s));
+      if ((c.array() >= (a_lo - pad).array()).all() && (c.array() <= (a_hi + pad).array()).all() &&
+          m.best_class(s).cls == kChair)
+        ADD_FAILURE() << "chair voxel left at " << m.index(s).transpose() << ", log-odds " << m.occupancy_log_odds(s);
+    }
+    // Saturated at +1.2 log-odds and −0.4 per miss: three updates clear a voxel (the target: gone within ≤ 3 map
+    // updates).
+    EXPECT_GE(updates_to_clear, 1);
+    EXPECT_LE(updates_to_clear, 3);
+    EXPECT_GE(freed, static_cast<std::size_t>(chair_a) / 2);  // most were erased, the rest relabelled floor
+    EXPECT_EQ(count_class_in(m, b_lo - pad, b_hi + pad, kChair), chair_a);
   }
 }
 
 TEST(Integrate, PriorWallSurvivesFreeSpaceRays) {
   for (const auto method : {FreeSpaceOptions::Method::kCrossings, FreeSpaceOptions::Method::kWalks}) {
-  SCOPED_TRACE(method == FreeSpaceOptions::Method::kWalks ? "walks" : "crossings");
-  IntegrateOptions o;
-  o.free_space.method = method;
-  VoxelMap m;
-  // A prior wall at x = 2 (one voxel thick), then observations of a wall behind it at x = 4 whose rays
-  // pass straight through the prior voxels.
-  for (int y = -5; y <= 5; ++y)
-    for (int z = 0; z <= 10; ++z) {
-      const auto s = m.find_or_insert({20, y, z});
-      m.state(s).flags |= VoxelState::kPrior;
-      m.hit(s);
+    SCOPED_TRACE(method == FreeSpaceOptions::Method::kWalks ? "walks" : "crossings");
+    IntegrateOptions o;
+    o.free_space.method = method;
+    VoxelMap m;
+    // A prior wall at x = 2 (one voxel thick), then observations of a wall behind it at x = 4 whose rays
+    // pass straight through the prior voxels.
+    for (int y = -5; y <= 5; ++y)
+      for (int z = 0; z <= 10; ++z) {
+        const auto s = m.find_or_insert({20, y, z});
+        m.state(s).flags |= VoxelState::kPrior;
+        m.hit(s);
+      }
+    const std::size_t prior = m.size();
+    SemanticCloud c;
+    add_x_plane(c, kSensor, 4.0, -1.2, 1.2, -1.2, 1.4, kWall);  // its rays cover the whole prior wall
+    std::size_t visits = 0;
+    for (int i = 0; i < 20; ++i) visits += integrate(m, c, kSensor, o).visits;
+    if (method == FreeSpaceOptions::Method::kWalks) {
+      EXPECT_GT(visits, 20u * 100);
     }
-  const std::size_t prior = m.size();
-  SemanticCloud c;
-  add_x_plane(c, kSensor, 4.0, -1.2, 1.2, -1.2, 1.4, kWall);  // its rays cover the whole prior wall
-  std::size_t visits = 0;
-  for (int i = 0; i < 20; ++i) visits += integrate(m, c, kSensor, o).visits;
-  if (method == FreeSpaceOptions::Method::kWalks) {
-    EXPECT_GT(visits, 20u * 100);
-  }
-  int kept = 0;
-  for (int y = -5; y <= 5; ++y)
-    for (int z = 0; z <= 10; ++z) kept += m.occupied(VoxelIndex(20, y, z));
-  EXPECT_EQ(kept, static_cast<int>(prior));
-  // The same wall without the prior flag is cleared.
-  VoxelMap m2;
-  for (int y = -5; y <= 5; ++y)
-    for (int z = 0; z <= 10; ++z) m2.hit(m2.find_or_insert({20, y, z}));
-  for (int i = 0; i < 20; ++i) integrate(m2, c, kSensor, o);
-  int kept2 = 0;
-  for (int y = -5; y <= 5; ++y)
-    for (int z = 0; z <= 10; ++z) kept2 += m2.occupied(VoxelIndex(20, y, z));
-  EXPECT_LT(kept2, static_cast<int>(prior) / 2);
+    int kept = 0;
+    for (int y = -5; y <= 5; ++y)
+      for (int z = 0; z <= 10; ++z) kept += m.occupied(VoxelIndex(20, y, z));
+    EXPECT_EQ(kept, static_cast<int>(prior));
+    // The same wall without the prior flag is cleared.
+    VoxelMap m2;
+    for (int y = -5; y <= 5; ++y)
+      for (int z = 0; z <= 10; ++z) m2.hit(m2.find_or_insert({20, y, z}));
+    for (int i = 0; i < 20; ++i) integrate(m2, c, kSensor, o);
+    int kept2 = 0;
+    for (int y = -5; y <= 5; ++y)
+      for (int z = 0; z <= 10; ++z) kept2 += m2.occupied(VoxelIndex(20, y, z));
+    EXPECT_LT(kept2, static_cast<int>(prior) / 2);
   }
 }
 
@@ -134,8 +136,10 @@ TEST(Integrate, GrazingGuardProtectsAFloorSeenAtAShallowAngle) {
     for (int i = 0; i < 10; ++i) skipped += integrate(m, beyond, low, o).grazing_skipped;
     int k = 0;
     for (VoxelMap::Slot s = 0; s < m.size(); ++s) k += m.center_of(m.index(s)).x() < 4.0;
-    if (run < 2) kept[guard] = k;
-    else EXPECT_EQ(k, kept[guard]) << "walks and crossing tests free the same voxels (guard " << guard << ")";
+    if (run < 2)
+      kept[guard] = k;
+    else
+      EXPECT_EQ(k, kept[guard]) << "walks and crossing tests free the same voxels (guard " << guard << ")";
   }
   EXPECT_GT(skipped, 0u);
   EXPECT_LT(kept[0], 80) << "without the guard the shallow rays erode the patch";
@@ -191,7 +195,8 @@ TEST(Integrate, CrossingTestsGiveTheMapOfTheFullTraversal) {
     add_box(c, T, {3.025, 1.025, 0.025}, {3.325, 1.325, 0.875}, kChair, 0.7f);
     const Eigen::Isometry3d Tsw = T.inverse();
     for (double x = 0.825; x < 4.0; x += 0.05)
-      for (double y = -1.975; y < 2.0; y += 0.05) c.push_back_label((Tsw * Eigen::Vector3d(x, y, 0.025)).cast<float>(), kFloor, 0.8f);
+      for (double y = -1.975; y < 2.0; y += 0.05)
+        c.push_back_label((Tsw * Eigen::Vector3d(x, y, 0.025)).cast<float>(), kFloor, 0.8f);
     return c;
   };
   IntegrateOptions crossings, exact;
@@ -215,7 +220,7 @@ TEST(Integrate, CrossingTestsGiveTheMapOfTheFullTraversal) {
     std::string why;
     EXPECT_TRUE(same_map(mc, me, &why)) << "frame " << f << ": " << why;
   }
-  EXPECT_GT(freed, 20u);   // the moved table's voxels, at least
+  EXPECT_GT(freed, 20u);  // the moved table's voxels, at least
   EXPECT_GT(tested, 100u);
 }
 
@@ -232,7 +237,9 @@ TEST(Integrate, AutoWalksWhenTheMapIsLargeOrTheCloudPanoramic) {
   SemanticCloud around;
   for (double x : {-2.0, 2.0}) add_x_plane(around, kSensor, 0.05 + x, -1.0, 1.0, 0.0, 2.0, kWall);
   for (double a = 0; a < 6.28; a += 0.05)
-    around.push_back_label((kSensor.inverse() * Eigen::Vector3d(0.05 + 1.5 * std::cos(a), 0.05 + 1.5 * std::sin(a), 1.0)).cast<float>(), kWall, 0.8f);
+    around.push_back_label(
+        (kSensor.inverse() * Eigen::Vector3d(0.05 + 1.5 * std::cos(a), 0.05 + 1.5 * std::sin(a), 1.0)).cast<float>(),
+        kWall, 0.8f);
   VoxelMap m;
   IntegrateOptions forced;
   forced.free_space.method = FreeSpaceOptions::Method::kCrossings;

@@ -60,8 +60,8 @@ TEST(Integrate, NonFiniteAndOutOfRangePointsAreCountedAndSkipped) {
   c.push_back_label({nan, 0, 1}, kTable, 0.9f);
   c.push_back_label({0, inf, 1}, kTable, 0.9f);
   c.push_back_label({0, 0, -inf}, kTable, 0.9f);
-  c.push_back_label({50, 0, 0}, kTable, 0.9f);   // beyond max_range
-  c.push_back_label({0.1f, 0, 0}, kTable, 0.9f); // inside min_range
+  c.push_back_label({50, 0, 0}, kTable, 0.9f);    // beyond max_range
+  c.push_back_label({0.1f, 0, 0}, kTable, 0.9f);  // inside min_range
   const auto st = integrate(m, c, kSensor);
   EXPECT_EQ(st.nonfinite, 3u);
   EXPECT_EQ(st.out_of_range, 2u);
@@ -89,7 +89,8 @@ TEST(Integrate, InvalidProbabilityEntriesCountAsZeroOrMakeTheRowUniform) {
   auto fused = [](const float* row, IntegrationStats* st) {
     VoxelMap m;
     SemanticCloud c;
-    for (int i = 0; i < 5; ++i) c.push_back({2.0f + 0.01f * i, 0.02f, 0.03f}, std::span<const float>(row, 16));  // 1 voxel
+    for (int i = 0; i < 5; ++i)
+      c.push_back({2.0f + 0.01f * i, 0.02f, 0.03f}, std::span<const float>(row, 16));  // 1 voxel
     IntegrateOptions o;
     o.ray_cast = false;
     *st = integrate(m, c, kSensor, o);
@@ -104,7 +105,7 @@ TEST(Integrate, InvalidProbabilityEntriesCountAsZeroOrMakeTheRowUniform) {
   EXPECT_EQ(sd.points_fused, 5u);
   EXPECT_EQ(si.bad_probs, 5u);
   EXPECT_EQ(si.points_fused, 5u);  // the geometry still counts
-  VoxelMap fresh;  // the codes of a voxel that fused nothing (uniform), to within one code step
+  VoxelMap fresh;                  // the codes of a voxel that fused nothing (uniform), to within one code step
   const auto u = fresh.codes(fresh.find_or_insert({0, 0, 0}));
   for (int k = 0; k < 16; ++k) EXPECT_LE(std::abs(static_cast<int>(i[k]) - static_cast<int>(u[k])), 1) << k;
   EXPECT_GT(std::abs(static_cast<int>(c[1]) - static_cast<int>(u[1])), 1000);  // the clean row did fuse
@@ -170,7 +171,11 @@ TEST(Integrate, BinnedFusionEqualsSequentialPerPointFusion) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> u(0.3f, 1.f), jitter(-0.03f, 0.03f);
   std::uniform_int_distribution<int> count(1, 5);
-  struct P { VoxelIndex v; Eigen::Vector3f p; std::vector<float> row; };
+  struct P {
+    VoxelIndex v;
+    Eigen::Vector3f p;
+    std::vector<float> row;
+  };
   std::vector<P> pts;
   for (int y = -10; y < 10; ++y)
     for (int z = 0; z < 20; ++z) {
@@ -217,7 +222,6 @@ TEST(Integrate, BinnedFusionEqualsSequentialPerPointFusion) {
   }
   EXPECT_LT(worst, 2e-4) << "largest |log p| difference";
 }
-
 
 TEST(Integrate, SortedAndGridNumberingGiveTheSameVoxels) {
   // Voxels are numbered through a dense grid over the frame's box, or by a sort when the box exceeds

@@ -73,7 +73,6 @@ TEST(Occlusion, BatchAndAdapterAgreeWithSingleQueries) {
   EXPECT_GE(occluded_count, 4);
 }
 
-
 TEST(Occlusion, TileJumpsGiveTheFlagsOfTheWalkOverEveryVoxel) {
   // A 12 × 22 m hall: floor, ceiling, walls, and boxes of furniture at assorted heights; cameras under the
   // ceiling by the walls, joints anywhere at body height.
@@ -97,7 +96,8 @@ TEST(Occlusion, TileJumpsGiveTheFlagsOfTheWalkOverEveryVoxel) {
   every.jump_tiles = false;
   int queries = 0, differ = 0, hidden = 0;
   for (int q = 0; q < 4000; ++q) {
-    const Eigen::Vector3d cam = side(rng) < 0.5 ? Eigen::Vector3d(0.23, uy(rng), 3.57) : Eigen::Vector3d(ux(rng), 21.77, 3.61);
+    const Eigen::Vector3d cam =
+        side(rng) < 0.5 ? Eigen::Vector3d(0.23, uy(rng), 3.57) : Eigen::Vector3d(ux(rng), 21.77, 3.61);
     const Eigen::Vector3d joint(ux(rng), uy(rng), uz(rng));
     const bool a = occluded(m, cam, joint), b = occluded(m, cam, joint, every);
     ++queries;

@@ -120,7 +120,8 @@ TEST(RayBundle, OriginOnVoxelFacesStartsInTheWalksFirstVoxel) {
   // out of it at t = 0. Both must agree on that voxel and its neighbours.
   std::mt19937 rng(11);
   const Eigen::Vector3d origin(12.0, -3.0, 26.0);
-  const std::vector<VoxelIndex> ends = cone_endpoints(rng, origin, Eigen::Vector3d(0.3, 0.2, -1).normalized(), 0.7, 200);
+  const std::vector<VoxelIndex> ends =
+      cone_endpoints(rng, origin, Eigen::Vector3d(0.3, 0.2, -1).normalized(), 0.7, 200);
   const Comparison c = compare_with_walks(origin, ends);
   EXPECT_GT(c.pairs, 200u * 10);
   // From a voxel corner to voxel centres, segments pass exactly through edges and corners: there the walk

@@ -61,11 +61,12 @@ TEST(RayTraversal, AxisAlignedAndStop) {
   });
   EXPECT_EQ(n, 10);
   int seen = 0;
-  n = traverse_voxels(Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3i(0, -10, 0), [&](int, int, int) { return ++seen < 3; });
+  n = traverse_voxels(Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3i(0, -10, 0),
+                      [&](int, int, int) { return ++seen < 3; });
   EXPECT_EQ(n, 3);
-  EXPECT_EQ(traverse_voxels(Eigen::Vector3d(2.2, 3.3, 4.4), Eigen::Vector3i(2, 3, 4), [](int, int, int) { return true; }), 0);
+  EXPECT_EQ(
+      traverse_voxels(Eigen::Vector3d(2.2, 3.3, 4.4), Eigen::Vector3i(2, 3, 4), [](int, int, int) { return true; }), 0);
 }
-
 
 }  // namespace
 }  // namespace edgescene::map
@@ -105,10 +106,9 @@ TEST(RayTraversal, SkippingEmptyBlocksVisitsTheSameStoredVoxels) {
     }
   }
   EXPECT_LE(differing, rays / 100) << differing << " of " << rays;  // only FP ties after a jump
-  EXPECT_LT(visited_skip, visited_full / 2);  // most of the walk crosses empty blocks
+  EXPECT_LT(visited_skip, visited_full / 2);                        // most of the walk crosses empty blocks
   EXPECT_GT(covered, 50000);
 }
-
 
 // A hall-like set of stored voxels and its filter: a floor slab, a wall, and furniture boxes at assorted
 // heights, spread over more than the filter's wraps so that aliased tiles and levels occur.

@@ -54,7 +54,8 @@ TEST(Snapshot, CorruptOrTruncatedIsRefusedAndNothingIsLoaded) {
   const VoxelMap m = sample_map();
   const auto bytes = encode_snapshot(m);
   // Every flipped byte position class: magic, header, records, checksum.
-  for (std::size_t pos : {std::size_t{2}, std::size_t{9}, std::size_t{30}, bytes.size() / 2, bytes.size() - 10, bytes.size() - 1}) {
+  for (std::size_t pos :
+       {std::size_t{2}, std::size_t{9}, std::size_t{30}, bytes.size() / 2, bytes.size() - 10, bytes.size() - 1}) {
     auto bad = bytes;
     bad[pos] ^= 0x40;
     EXPECT_THROW(decode_snapshot(bad), std::runtime_error) << "flipped byte " << pos;

@@ -17,8 +17,8 @@ inline Rig ring_rig(int n, double r = 4.0, double h = 2.5) {
     const double a = 2 * M_PI * i / n;
     const Eigen::Vector3d c(r * std::cos(a), r * std::sin(a), h);
     const Eigen::Isometry3d T = look_at(c, Eigen::Vector3d(0, 0, 1));
-    rig.cameras.emplace_back("cam" + std::to_string(i), CameraKind::kRgb, Eigen::Vector2i(1280, 720), K,
-                             Distortion{}, T);
+    rig.cameras.emplace_back("cam" + std::to_string(i), CameraKind::kRgb, Eigen::Vector2i(1280, 720), K, Distortion{},
+                             T);
   }
   return rig;
 }
@@ -27,16 +27,16 @@ inline Rig ring_rig(int n, double r = 4.0, double h = 2.5) {
 inline Person3D standing_person(double x, double y, double yaw = 0) {
   // Local frame: x forward, y left, z up.
   const std::array<Eigen::Vector3d, kNumJoints> local = {{
-      {0.10, 0.00, 1.62},   // nose
-      {0.08, 0.03, 1.66},  {0.08, -0.03, 1.66},  // eyes
-      {0.00, 0.08, 1.63},  {0.00, -0.08, 1.63},  // ears
-      {0.00, 0.18, 1.45},  {0.00, -0.18, 1.45},  // shoulders
-      {0.00, 0.22, 1.17},  {0.00, -0.22, 1.17},  // elbows
-      {0.05, 0.22, 0.93},  {0.05, -0.22, 0.93},  // wrists
-      {0.00, 0.10, 0.95},  {0.00, -0.10, 0.95},  // hips
-      {0.02, 0.11, 0.51},  {0.02, -0.11, 0.51},  // knees
-      {0.00, 0.11, 0.07},  {0.00, -0.11, 0.07},  // ankles
-      {0.00, 0.00, 1.45},  {0.00, 0.00, 0.95},   // neck, mid-hip
+      {0.10, 0.00, 1.62},                       // nose
+      {0.08, 0.03, 1.66}, {0.08, -0.03, 1.66},  // eyes
+      {0.00, 0.08, 1.63}, {0.00, -0.08, 1.63},  // ears
+      {0.00, 0.18, 1.45}, {0.00, -0.18, 1.45},  // shoulders
+      {0.00, 0.22, 1.17}, {0.00, -0.22, 1.17},  // elbows
+      {0.05, 0.22, 0.93}, {0.05, -0.22, 0.93},  // wrists
+      {0.00, 0.10, 0.95}, {0.00, -0.10, 0.95},  // hips
+      {0.02, 0.11, 0.51}, {0.02, -0.11, 0.51},  // knees
+      {0.00, 0.11, 0.07}, {0.00, -0.11, 0.07},  // ankles
+      {0.00, 0.00, 1.45}, {0.00, 0.00, 0.95},   // neck, mid-hip
   }};
   const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   Person3D p;
@@ -49,8 +49,8 @@ inline Person3D standing_person(double x, double y, double yaw = 0) {
 }
 
 /// Projects persons into a camera: COCO-17 keypoints (Neck/MidHip left for the backend to derive).
-inline PoseView project_view(const Camera& cam, const std::vector<Person3D>& persons, Stamp stamp,
-                             double noise_px = 0, std::mt19937* rng = nullptr) {
+inline PoseView project_view(const Camera& cam, const std::vector<Person3D>& persons, Stamp stamp, double noise_px = 0,
+                             std::mt19937* rng = nullptr) {
   PoseView v;
   v.camera_id = cam.id;
   v.stamp = stamp;

@@ -168,7 +168,8 @@ TEST(BodyModel, FusedLengthsDoNotJumpWithOneOutlierView) {
     for (int b = 0; b < kNumBones; ++b) {
       ASSERT_GT(clean[k][b], 0);
       ASSERT_GT(bad[k][b], 0);
-      EXPECT_NEAR(bad[k][b], clean[k][b], k == outlier ? 0.01 : 0.003) << "frame " << k << " " << joint_name(bone_priors()[b].b);
+      EXPECT_NEAR(bad[k][b], clean[k][b], k == outlier ? 0.01 : 0.003)
+          << "frame " << k << " " << joint_name(bone_priors()[b].b);
     }
 }
 

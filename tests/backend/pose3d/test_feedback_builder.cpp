@@ -32,8 +32,8 @@ TEST(FeedbackBuilder, ProjectsJointsWithCovarianceAndFlags) {
   Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
   const int N = 4000;
   for (int i = 0; i < N; ++i) {
-    const Eigen::Vector2d d = *rig.cameras[0].project(p.joints[kNose].pos + Eigen::Vector3d(n(rng), n(rng), n(rng))) -
-                              fp.joints[kNose].px;
+    const Eigen::Vector2d d =
+        *rig.cameras[0].project(p.joints[kNose].pos + Eigen::Vector3d(n(rng), n(rng), n(rng))) - fp.joints[kNose].px;
     S += d * d.transpose();
   }
   S /= N;

@@ -98,7 +98,8 @@ TEST(PosePipeline, DeferredOcclusionFlagsEqualTheSynchronousOnesOneFrameLater) {
   for (int f = 0; f < 12; ++f) {
     FrameSet set;
     set.stamp = from_seconds(f / 30.0);
-    for (const auto& cam : rig.cameras) set.views.push_back(test::project_view(cam, {test::standing_person(0, 0)}, set.stamp));
+    for (const auto& cam : rig.cameras)
+      set.views.push_back(test::project_view(cam, {test::standing_person(0, 0)}, set.stamp));
     const PoseFrameResult a = sync.process(set);
     const int before = queries;
     const PoseFrameResult b = deferred.process(set);
@@ -130,7 +131,8 @@ TEST(PosePipeline, DeferredOcclusionFlagsEqualTheSynchronousOnesOneFrameLater) {
   for (int f = 0; f < 3; ++f) {
     FrameSet set;
     set.stamp = from_seconds(f / 30.0);
-    for (const auto& cam : rig.cameras) set.views.push_back(test::project_view(cam, {test::standing_person(0, 0)}, set.stamp));
+    for (const auto& cam : rig.cameras)
+      set.views.push_back(test::project_view(cam, {test::standing_person(0, 0)}, set.stamp));
     for (const Feedback& fb : forgetful.process(set).feedback)
       for (const FeedbackPerson& p : fb.persons) (f == 0 ? compared : flagged) += p.num_occluded();
   }

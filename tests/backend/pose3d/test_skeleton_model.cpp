@@ -66,7 +66,7 @@ TEST(SkeletonModel, TreeSolverAgreesWithCeres) {
       const Eigen::Vector3d s(0.01 + std::abs(n(rng)), 0.01 + std::abs(n(rng)), 0.01 + std::abs(n(rng)));
       j.cov = s.cwiseAbs2().asDiagonal();
     }
-    if (trial % 3 == 0) p.joints[kLElbow].conf = 0;  // a gap splits the tree
+    if (trial % 3 == 0) p.joints[kLElbow].conf = 0;       // a gap splits the tree
     if (trial % 4 == 0) p.joints[kRKnee].pos.x() += 0.3;  // a gross outlier
     SkeletonPrior prior;
     prior.predicted = test::standing_person(0.1 * trial, 0, 0.3 * trial);

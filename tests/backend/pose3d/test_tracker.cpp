@@ -79,7 +79,9 @@ TEST(Tracker, AnUnseenDuplicateIsAbsorbedIntoTheOlderId) {
     o.merge_unseen = merge_unseen;
     o.min_separation = 0;  // the pelvis gate would mark the second estimate a duplicate at once
     Tracker tracker(o);
-    auto step = [&](int f, std::vector<Person3D> d) { return tracker.update(d, tracker.assign(d, from_seconds(f / 30.0)), from_seconds(f / 30.0)); };
+    auto step = [&](int f, std::vector<Person3D> d) {
+      return tracker.update(d, tracker.assign(d, from_seconds(f / 30.0)), from_seconds(f / 30.0));
+    };
     ASSERT_EQ(step(0, {at(0, 0)}).size(), 1u);
     ASSERT_EQ(step(1, {at(0, 0), shifted(at(0, 0), {0.21, 0, 0})}).size(), 2u);
     const auto out = step(2, {shifted(at(0, 0), {0.105, 0, 0})});
@@ -97,7 +99,9 @@ TEST(Tracker, AnUnseenDuplicateIsAbsorbedIntoTheOlderId) {
 
 TEST(Tracker, AnUnseenPersonBesideAnotherIsNotMerged) {
   Tracker tracker;
-  auto step = [&](int f, std::vector<Person3D> d) { return tracker.update(d, tracker.assign(d, from_seconds(f / 30.0)), from_seconds(f / 30.0)); };
+  auto step = [&](int f, std::vector<Person3D> d) {
+    return tracker.update(d, tracker.assign(d, from_seconds(f / 30.0)), from_seconds(f / 30.0));
+  };
   const auto first = step(0, {at(0, 0), at(0, 1.0)});
   ASSERT_EQ(first.size(), 2u);
   for (int f = 1; f < 10; ++f) step(f, {at(0, 0)});  // the second person is hidden for 0.3 s

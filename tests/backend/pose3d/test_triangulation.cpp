@@ -36,7 +36,7 @@ TEST(Triangulation, OutlierViewIsRemoved) {
   TriangulationOptions plain;
   plain.max_reprojection = 1e9;  // no pruning
   plain.max_reprojection_px = 0;
-  plain.robust_scale = 0;        // and least squares
+  plain.robust_scale = 0;  // and least squares
   const JointEstimate bad = triangulate_joint(obs, plain);
   const JointEstimate good = triangulate_joint(obs);
   EXPECT_EQ(good.views, 4);
@@ -108,7 +108,8 @@ TEST(Triangulation, CovarianceMatchesEmpiricalScatter) {
   }
   scatter /= N;
   predicted /= N;
-  for (int k = 0; k < 3; ++k) EXPECT_NEAR(std::sqrt(scatter(k, k)), std::sqrt(predicted(k, k)), 0.2 * std::sqrt(predicted(k, k)));
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(std::sqrt(scatter(k, k)), std::sqrt(predicted(k, k)), 0.2 * std::sqrt(predicted(k, k)));
 }
 
 TEST(Triangulation, PersonSanityChecksAndMerge) {

@@ -63,8 +63,10 @@ std::string error_of(const std::string& text) {
 }
 
 TEST(FourDADetections, PafPairsMatchReadme) {
-  const std::array<int, 26> A = {1, 9, 10, 8, 8, 12, 13, 1, 2, 3, 2, 1, 5, 6, 5, 1, 0, 0, 15, 16, 14, 19, 14, 11, 22, 11};
-  const std::array<int, 26> B = {8, 10, 11, 9, 12, 13, 14, 2, 3, 4, 17, 5, 6, 7, 18, 0, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24};
+  const std::array<int, 26> A = {1, 9, 10, 8, 8, 12, 13, 1,  2,  3,  2,  1,  5,
+                                 6, 5, 1,  0, 0, 15, 16, 14, 19, 14, 11, 22, 11};
+  const std::array<int, 26> B = {8, 10, 11, 9,  12, 13, 14, 2,  3,  4,  17, 5,  6,
+                                 7, 18, 0,  15, 16, 17, 18, 19, 20, 21, 22, 23, 24};
   for (int p = 0; p < kBody25Pafs; ++p) EXPECT_EQ(body25_paf_pairs()[p], std::make_pair(A[p], B[p])) << p;
 }
 

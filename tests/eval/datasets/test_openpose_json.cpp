@@ -17,8 +17,8 @@ std::string keypoints(std::initializer_list<int> missing = {}) {
   std::string s = "[";
   for (int j = 0; j < 25; ++j) {
     const bool miss = std::find(missing.begin(), missing.end(), j) != missing.end();
-    s += (j ? ", " : "") + (miss ? std::string("0, 0, 0")
-                                 : std::to_string(10 * j) + ", " + std::to_string(20 * j) + ", 0.5");
+    s += (j ? ", " : "") +
+         (miss ? std::string("0, 0, 0") : std::to_string(10 * j) + ", " + std::to_string(20 * j) + ", 0.5");
   }
   return s + "]";
 }
@@ -37,10 +37,10 @@ TEST(OpenPoseJson, Body25MapsNeckAndMidHipAndDropsFeet) {
   const Person2D& p = persons[0];
   EXPECT_EQ(p.num_valid(), 18);  // 19 body joints, R-elbow (BODY_25 3) missing
   EXPECT_FALSE(p.keypoints[kRElbow].valid());
-  EXPECT_DOUBLE_EQ(p.keypoints[kNeck].px.x(), 10);       // BODY_25 1
-  EXPECT_DOUBLE_EQ(p.keypoints[kMidHip].px.y(), 160);    // BODY_25 8
-  EXPECT_DOUBLE_EQ(p.keypoints[kLEar].px.x(), 180);      // BODY_25 18
-  EXPECT_DOUBLE_EQ(p.keypoints[kRAnkle].conf, 0.5);      // BODY_25 11
+  EXPECT_DOUBLE_EQ(p.keypoints[kNeck].px.x(), 10);          // BODY_25 1
+  EXPECT_DOUBLE_EQ(p.keypoints[kMidHip].px.y(), 160);       // BODY_25 8
+  EXPECT_DOUBLE_EQ(p.keypoints[kLEar].px.x(), 180);         // BODY_25 18
+  EXPECT_DOUBLE_EQ(p.keypoints[kRAnkle].conf, 0.5);         // BODY_25 11
   EXPECT_NEAR(p.keypoints[kRAnkle].cov(1, 1), 36.0, 1e-9);  // (3 px / 0.5)²
   EXPECT_DOUBLE_EQ(p.score, 0.5);
   EXPECT_DOUBLE_EQ(p.box[3], 20 * 18);  // the lowest kept joint is L-ear (18); feet dropped
@@ -51,8 +51,8 @@ TEST(OpenPoseJson, Body25BIsCocoFirst) {
   o.format = OpenPoseFormat::kBody25B;
   const auto persons = parse_openpose_json(doc({keypoints()}), "f.json", o);
   ASSERT_EQ(persons.size(), 1u);
-  EXPECT_EQ(persons[0].num_valid(), kNumCocoJoints);  // UpperNeck, HeadTop and feet dropped
-  EXPECT_DOUBLE_EQ(persons[0].keypoints[kLEye].px.x(), 10);   // BODY_25B 1
+  EXPECT_EQ(persons[0].num_valid(), kNumCocoJoints);            // UpperNeck, HeadTop and feet dropped
+  EXPECT_DOUBLE_EQ(persons[0].keypoints[kLEye].px.x(), 10);     // BODY_25B 1
   EXPECT_DOUBLE_EQ(persons[0].keypoints[kRAnkle].px.x(), 160);  // BODY_25B 16
   EXPECT_FALSE(persons[0].keypoints[kNeck].valid());
 }

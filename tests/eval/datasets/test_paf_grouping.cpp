@@ -222,9 +222,7 @@ TEST(PafGrouping, DropRulesAndPafPower) {
   EXPECT_EQ(group_body25(view, powered).size(), 2u);
 }
 
-TEST(PafGrouping, EmptyViewGivesNoPersons) {
-  EXPECT_TRUE(group_persons(ViewBuilder().finish()).empty());
-}
+TEST(PafGrouping, EmptyViewGivesNoPersons) { EXPECT_TRUE(group_persons(ViewBuilder().finish()).empty()); }
 
 // Real data: group every shelf-dev view and check the persons against the GT projected into it.
 TEST(PafGroupingData, ShelfDevPersonsAgreeWithProjectedGroundTruth) {

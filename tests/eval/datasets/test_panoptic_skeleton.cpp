@@ -18,14 +18,14 @@ std::string body(int id, const std::vector<double>& j76) {
 TEST(PanopticSkeleton, ConvertsCentimetresYDownToMetresZUp) {
   std::vector<double> j(76, 0.0);
   for (int k = 0; k < 19; ++k) {
-    j[4 * k] = 10.0 * k;       // x (cm)
-    j[4 * k + 1] = -100.0;     // y (cm, down): 1 m above the floor
-    j[4 * k + 2] = 50.0;       // z (cm)
+    j[4 * k] = 10.0 * k;    // x (cm)
+    j[4 * k + 1] = -100.0;  // y (cm, down): 1 m above the floor
+    j[4 * k + 2] = 50.0;    // z (cm)
     j[4 * k + 3] = 0.5;
   }
   j[4 * 16 + 3] = -1;  // lEar missing
-  const std::string text = R"({"version": 0.7, "univTime": 1500.5, "fpsType": "hd_29_97", "bodies": [)" +
-                           body(7, j) + "]}";
+  const std::string text =
+      R"({"version": 0.7, "univTime": 1500.5, "fpsType": "hd_29_97", "bodies": [)" + body(7, j) + "]}";
   const PanopticFrame f = parse_panoptic_skeleton(text, "mem");
   EXPECT_EQ(f.fps_type, "hd_29_97");
   EXPECT_EQ(f.persons.stamp, from_seconds(1.5005));

@@ -119,7 +119,8 @@ TEST(PointCloudIo, RealBinaryCompressedKinectPcd) {
       ++finite;
       zmin = std::min<double>(zmin, p.z());
       zmax = std::max<double>(zmax, p.z());
-      worst = std::max({worst, std::abs(p.x() - (u - 320.0) * p.z() / 525.0), std::abs(p.y() - (v - 240.0) * p.z() / 525.0)});
+      worst = std::max(
+          {worst, std::abs(p.x() - (u - 320.0) * p.z() / 525.0), std::abs(p.y() - (v - 240.0) * p.z() / 525.0)});
     }
   EXPECT_NEAR(double(finite) / c.points.size(), 0.8835, 0.002);
   EXPECT_GE(zmin, 0.666 - 1e-3);  // the README's range over the three frames
@@ -129,7 +130,6 @@ TEST(PointCloudIo, RealBinaryCompressedKinectPcd) {
   EXPECT_LT(worst, 1e-5);
 }
 
-
 // Files written on Windows: every line, the header's included, ends in "\r\n"; both readers share
 // one header-line reader, which drops the '\r'.
 TEST(PointCloudIo, CrlfLineEndingsReadLikeLf) {
@@ -137,8 +137,10 @@ TEST(PointCloudIo, CrlfLineEndingsReadLikeLf) {
   const PointCloudData c = sample();
   for (const char* name : {"es_test_crlf.ply", "es_test_crlf.pcd"}) {
     const std::filesystem::path path = dir / name;
-    if (path.extension() == ".ply") write_ply(path, c, Encoding::kAscii);
-    else write_pcd(path, c, Encoding::kAscii);
+    if (path.extension() == ".ply")
+      write_ply(path, c, Encoding::kAscii);
+    else
+      write_pcd(path, c, Encoding::kAscii);
     const PointCloudData lf = read_point_cloud(path);
     std::string text;
     {

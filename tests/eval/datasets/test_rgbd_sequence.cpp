@@ -139,7 +139,8 @@ TEST(FloorCalibration, KinectFloorIsLevelAtZero) {
       for (int u = 0; u < d.width; u += 4) {
         const double z = d.raw[std::size_t(v) * d.width + u] * I.depth_scale;
         if (z <= 0.3 || z >= 12) continue;
-        const double wz = (cal.align * s.T_world_camera[f] * Eigen::Vector3d((u - I.cx) / I.fx * z, (v - I.cy) / I.fy * z, z)).z();
+        const double wz =
+            (cal.align * s.T_world_camera[f] * Eigen::Vector3d((u - I.cx) / I.fx * z, (v - I.cy) / I.fy * z, z)).z();
         if (std::abs(wz) < 0.05) h.push_back(wz);
       }
   }
@@ -163,7 +164,8 @@ TEST(FloorCalibration, ReadsAtMostMaxFramesEvenlySpaced) {
   // Each camera's height above the floor is about the same: fewer frames are a coarser estimate of the
   // same floor (measured 2.8–5.3 cm apart from the 5-frame one), not another plane.
   for (std::size_t i = 0; i < s.T_world_camera.size(); ++i) {
-    const double h_all = (all.align * s.T_world_camera[i]).translation().z(), h_two = (two.align * s.T_world_camera[i]).translation().z();
+    const double h_all = (all.align * s.T_world_camera[i]).translation().z(),
+                 h_two = (two.align * s.T_world_camera[i]).translation().z();
     EXPECT_NEAR(h_all, h_two, 0.08) << i;
   }
 }

@@ -49,8 +49,7 @@ TEST(SkeletonText, ReportsTruncationGarbageAndTrailingTokens) {
   };
   const std::string ok = "2 2\n1 " + body_tokens(0, 2, 0) + "\n0\n";
   EXPECT_EQ(error_of(ok), "no error");
-  EXPECT_NE(error_of(ok.substr(0, ok.size() - 2)).find("frame 1: truncated: expected person count"),
-            std::string::npos);
+  EXPECT_NE(error_of(ok.substr(0, ok.size() - 2)).find("frame 1: truncated: expected person count"), std::string::npos);
   EXPECT_NE(error_of(ok.substr(0, ok.size() - 5)).find("frame 0: truncated: expected joint confidence"),
             std::string::npos);
   EXPECT_NE(error_of("2 2\n1 0 0 1 2 x 4 5 1 1 0").find("frame 0: bad joint coordinate 'x'"), std::string::npos);
@@ -67,25 +66,25 @@ SkeletonBody skel19_person() {
   b.joints.resize(3, kSkel19Joints);
   b.conf = Eigen::VectorXd::Ones(kSkel19Joints);
   auto set = [&](int j, double x, double y, double z) { b.joints.col(j) = Eigen::Vector3d(x, y, z); };
-  set(0, 0, 0, 1.0);       // pelvis
-  set(1, 0, 0, 1.5);       // neck
-  set(2, -0.1, 0, 1.0);    // R-hip
-  set(3, 0.1, 0, 1.0);     // L-hip
-  set(4, 0, -0.1, 1.65);   // nose
-  set(5, -0.2, 0, 1.45);   // R-shoulder
-  set(6, 0.2, 0, 1.45);    // L-shoulder
-  set(7, -0.1, 0, 0.55);   // R-knee
-  set(8, 0.1, 0, 0.55);    // L-knee
-  set(9, -0.08, 0, 1.65);  // R-ear
-  set(10, 0.08, 0, 1.65);  // L-ear
-  set(11, -0.25, 0, 1.15); // R-elbow
-  set(12, 0.25, 0, 1.15);  // L-elbow
-  set(13, -0.1, 0, 0.1);   // R-ankle
-  set(14, 0.1, 0, 0.1);    // L-ankle
-  set(15, -0.25, 0, 0.9);  // R-wrist
-  set(16, 0.25, 0, 0.9);   // L-wrist
-  set(17, 0.1, 0.15, 0);   // L-big-toe
-  set(18, -0.1, 0.15, 0);  // R-big-toe
+  set(0, 0, 0, 1.0);        // pelvis
+  set(1, 0, 0, 1.5);        // neck
+  set(2, -0.1, 0, 1.0);     // R-hip
+  set(3, 0.1, 0, 1.0);      // L-hip
+  set(4, 0, -0.1, 1.65);    // nose
+  set(5, -0.2, 0, 1.45);    // R-shoulder
+  set(6, 0.2, 0, 1.45);     // L-shoulder
+  set(7, -0.1, 0, 0.55);    // R-knee
+  set(8, 0.1, 0, 0.55);     // L-knee
+  set(9, -0.08, 0, 1.65);   // R-ear
+  set(10, 0.08, 0, 1.65);   // L-ear
+  set(11, -0.25, 0, 1.15);  // R-elbow
+  set(12, 0.25, 0, 1.15);   // L-elbow
+  set(13, -0.1, 0, 0.1);    // R-ankle
+  set(14, 0.1, 0, 0.1);     // L-ankle
+  set(15, -0.25, 0, 0.9);   // R-wrist
+  set(16, 0.25, 0, 0.9);    // L-wrist
+  set(17, 0.1, 0.15, 0);    // L-big-toe
+  set(18, -0.1, 0.15, 0);   // R-big-toe
   return b;
 }
 

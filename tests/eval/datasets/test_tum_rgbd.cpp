@@ -21,8 +21,9 @@ fs::path make_dir(const std::string& name) {
 
 TEST(TumRgbd, AssociatesByNearestStampAndInterpolatesTheGroundTruth) {
   const fs::path d = make_dir("test_tum_assoc");
-  std::ofstream(d / "rgb.txt") << "# color images\n# file: 'x.bag'\n# timestamp filename\n"
-                                  "10.000 rgb/10.000.png\n10.033 rgb/10.033.png\n\n10.066 rgb/10.066.png\n10.100 rgb/10.100.png\n";
+  std::ofstream(d / "rgb.txt")
+      << "# color images\n# file: 'x.bag'\n# timestamp filename\n"
+         "10.000 rgb/10.000.png\n10.033 rgb/10.033.png\n\n10.066 rgb/10.066.png\n10.100 rgb/10.100.png\n";
   // Out of order on purpose; 10.100 has no depth within 20 ms (nearest 10.140, 10.061).
   std::ofstream(d / "depth.txt") << "10.040 depth/a.png\n10.004 depth/b.png\n10.140 depth/c.png\n10.061 depth/d.png\n";
   // Identity at 9.99, 0.6 m along x and 90° about z at 10.05; then a 0.2 s gap to 10.25.

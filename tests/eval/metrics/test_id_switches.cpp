@@ -45,8 +45,8 @@ TEST(IdSwitches, SwapAndReacquisitionAreCounted) {
 
 TEST(IdSwitches, GapDoesNotResetTheLastId) {
   // Matched as 5, unmatched for two frames, matched as 5 again: no switch.
-  std::vector<IdFrame> frames = {{{at(0, 0)}, {at(5, 0)}}, {{at(0, 0)}, {}}, {{at(0, 0)}, {at(5, 2)}},
-                                 {{at(0, 0)}, {at(5, 0.1)}}};
+  std::vector<IdFrame> frames = {
+      {{at(0, 0)}, {at(5, 0)}}, {{at(0, 0)}, {}}, {{at(0, 0)}, {at(5, 2)}}, {{at(0, 0)}, {at(5, 0.1)}}};
   const auto r = count_id_switches(frames);
   EXPECT_EQ(r.switches, 0);
   EXPECT_EQ(r.actors[0].frames, 4);
@@ -67,7 +67,7 @@ TEST(IdSwitches, GateAndOneToOneMatching) {
 
 TEST(IdSwitches, InvalidJointsAreIgnoredInTheError) {
   IdPose gt = at(0, 0), pred = at(3, 0);
-  pred.joints(0, 2) += 10;  // one joint wildly off...
+  pred.joints(0, 2) += 10;           // one joint wildly off...
   pred.valid = {true, true, false};  // ...but flagged invalid
   EXPECT_DOUBLE_EQ(mean_joint_error(gt, pred), 0.0);
   pred.valid = {false, false, false};

@@ -40,10 +40,10 @@ TEST(ShelfJoints, BodyJointsFollowShelfOrder) {
   const ShelfPose s = to_shelf14(upright());
   EXPECT_EQ(s.id, 3);
   EXPECT_EQ(s.num_valid(), 14);
-  EXPECT_TRUE(s.joints.col(0).isApprox(Eigen::Vector3d(0.1, 0, 0.1)));     // R-ankle
-  EXPECT_TRUE(s.joints.col(3).isApprox(Eigen::Vector3d(-0.1, 0, 1.0)));    // L-hip
-  EXPECT_TRUE(s.joints.col(6).isApprox(Eigen::Vector3d(0.25, 0, 0.9)));    // R-wrist
-  EXPECT_TRUE(s.joints.col(9).isApprox(Eigen::Vector3d(-0.2, 0, 1.45)));   // L-shoulder
+  EXPECT_TRUE(s.joints.col(0).isApprox(Eigen::Vector3d(0.1, 0, 0.1)));    // R-ankle
+  EXPECT_TRUE(s.joints.col(3).isApprox(Eigen::Vector3d(-0.1, 0, 1.0)));   // L-hip
+  EXPECT_TRUE(s.joints.col(6).isApprox(Eigen::Vector3d(0.25, 0, 0.9)));   // R-wrist
+  EXPECT_TRUE(s.joints.col(9).isApprox(Eigen::Vector3d(-0.2, 0, 1.45)));  // L-shoulder
 }
 
 TEST(ShelfJoints, FourDAHeadRule) {

@@ -30,8 +30,8 @@ TEST(DepthPoints, BackProjectsAndCountsInvalid) {
   DepthImage d(4, 3, 1, 2.0f);
   d.at(0, 0) = std::numeric_limits<float>::quiet_NaN();
   d.at(1, 0) = 0;
-  d.at(2, 0) = 0.1f;   // below 0.3 m
-  d.at(3, 0) = 50.f;   // beyond 12 m
+  d.at(2, 0) = 0.1f;  // below 0.3 m
+  d.at(3, 0) = 50.f;  // beyond 12 m
   const DepthPoints p = depth_to_points(d, K_of(100, 1.5, 1));
   EXPECT_EQ(p.invalid, 4u);
   ASSERT_EQ(p.points.size(), 8u);
@@ -66,7 +66,7 @@ TEST(DepthPoints, BandsOfRowsGiveTheSingleThreadedPointsInOrder) {
 
 TEST(VoxelFilter, OneCentroidPerCellInFirstSeenOrder) {
   const std::vector<Eigen::Vector3f> pts{{0.01f, 0.01f, 0.01f}, {0.03f, 0.01f, 0.01f}, {0.07f, 0.f, 0.f},
-                                         {0.02f, 0.04f, 0.01f}, {-0.01f, 0.f, 0.f}, {20.f, 0.f, 0.f}};
+                                         {0.02f, 0.04f, 0.01f}, {-0.01f, 0.f, 0.f},    {20.f, 0.f, 0.f}};
   const auto c = voxel_filter(pts);
   ASSERT_EQ(c.size(), 3u);  // (0,0,0) cell with three points, (1,0,0), (−1,0,0); 20 m dropped
   EXPECT_NEAR(c[0].x(), 0.02f, 1e-6);
@@ -115,12 +115,17 @@ TEST(VoxelFilter, ManyCellsGrowTheTable) {
 
 // Reference: a std::map keyed by std::floor cells, sums in point order, centroids in first-seen order.
 std::vector<Eigen::Vector3f> voxel_reference(const std::vector<Eigen::Vector3f>& pts, double voxel, float ext) {
-  struct Sum { double x = 0, y = 0, z = 0; std::uint32_t n = 0; std::size_t order = 0; };
+  struct Sum {
+    double x = 0, y = 0, z = 0;
+    std::uint32_t n = 0;
+    std::size_t order = 0;
+  };
   std::map<std::tuple<long, long, long>, Sum> cells;
   const float inv = static_cast<float>(1.0 / voxel);
   for (const auto& p : pts) {
     if (!(std::abs(p.x()) < ext && std::abs(p.y()) < ext && std::abs(p.z()) < ext)) continue;
-    const auto key = std::make_tuple(long(std::floor(p.x() * inv)), long(std::floor(p.y() * inv)), long(std::floor(p.z() * inv)));
+    const auto key =
+        std::make_tuple(long(std::floor(p.x() * inv)), long(std::floor(p.y() * inv)), long(std::floor(p.z() * inv)));
     auto [it, fresh] = cells.try_emplace(key);
     if (fresh) it->second.order = cells.size() - 1;
     it->second.x += p.x(), it->second.y += p.y(), it->second.z += p.z(), ++it->second.n;
@@ -162,7 +167,8 @@ TEST(VoxelFilter, CubeEdgesAndTheWideKeyPathMatchTheReference) {
   std::vector<Eigen::Vector3f> pts;
   for (int i = 0; i < 3000; ++i) {
     const float e = i % 2 ? 9.99999f : -9.99999f;
-    pts.emplace_back(e - 0.02f * std::abs(u(rng)) * (e > 0 ? 1 : -1), 9.9f * u(rng), -9.9999f + 0.01f * std::abs(u(rng)));
+    pts.emplace_back(e - 0.02f * std::abs(u(rng)) * (e > 0 ? 1 : -1), 9.9f * u(rng),
+                     -9.9999f + 0.01f * std::abs(u(rng)));
     pts.emplace_back(900.f * u(rng), 900.f * u(rng), 5.f * u(rng));
   }
   pts.emplace_back(10.f, 0.f, 0.f);  // on the boundary: dropped
@@ -308,7 +314,7 @@ TEST(GroundPlane, FromExtrinsicsGivesHeightAboveFloor) {
   T.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;
   T.translation() = Eigen::Vector3d(1, 2, 2);
   const Plane p = ground_from_extrinsics(T);
-  EXPECT_NEAR(p.height(Eigen::Vector3f(0, 0, 2)), 0.f, 1e-6);     // 2 m in front = on the floor
+  EXPECT_NEAR(p.height(Eigen::Vector3f(0, 0, 2)), 0.f, 1e-6);  // 2 m in front = on the floor
   EXPECT_NEAR(p.height(Eigen::Vector3f(0.3f, 0, 1.5f)), 0.5f, 1e-6);
 }
 
@@ -340,7 +346,8 @@ TEST(GroundPlane, FloorFromDepthIsTheLowestPlaneNotTheBiggest) {
       double z = 5;  // wall
       int hit = 0;
       if (dy > 0 && 1.4 / dy < z) z = 1.4 / dy, hit = 1;
-      if (dy > 0 && 0.6 / dy < z && 0.6 / dy > 0.8 && 0.6 / dy < 2 && std::abs(dx * 0.6 / dy) < 0.8) z = 0.6 / dy, hit = 2;
+      if (dy > 0 && 0.6 / dy < z && 0.6 / dy > 0.8 && 0.6 / dy < 2 && std::abs(dx * 0.6 / dy) < 0.8)
+        z = 0.6 / dy, hit = 2;
       depth.at(u, v) = float(z);
       table_px += hit == 2, floor_px += hit == 1;
     }
@@ -365,7 +372,8 @@ TEST(GroundPlane, ExtrinsicsFromTheFloorPutItAtZeroWithTheCameraAbove) {
   // pose under which they lie at z = 0, the camera at z = 2.5 and world up is the true up.
   const Eigen::Matrix3d R_true = (Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
                                   Eigen::AngleAxisd(-M_PI / 2 - 35 * M_PI / 180, Eigen::Vector3d::UnitX()) *
-                                  Eigen::AngleAxisd(5 * M_PI / 180, Eigen::Vector3d::UnitZ())).toRotationMatrix();
+                                  Eigen::AngleAxisd(5 * M_PI / 180, Eigen::Vector3d::UnitZ()))
+                                     .toRotationMatrix();
   Eigen::Isometry3d T_true = Eigen::Isometry3d::Identity();
   T_true.linear() = R_true;
   T_true.translation() = Eigen::Vector3d(3, -1, 2.5);
@@ -383,7 +391,8 @@ TEST(GroundPlane, ExtrinsicsFromTheFloorPutItAtZeroWithTheCameraAbove) {
   EXPECT_NEAR(T.linear().determinant(), 1.0, 1e-9);
   EXPECT_NEAR(T.translation().z(), 2.5, 1e-3);
   for (std::size_t k = 0; k < floor_cam.size(); k += 97) EXPECT_NEAR((T * floor_cam[k]).z(), 0.0, 1e-3);
-  EXPECT_GT((T.linear().transpose() * Eigen::Vector3d::UnitZ()).dot(R_true.transpose() * Eigen::Vector3d::UnitZ()), 0.99999);
+  EXPECT_GT((T.linear().transpose() * Eigen::Vector3d::UnitZ()).dot(R_true.transpose() * Eigen::Vector3d::UnitZ()),
+            0.99999);
   // The optical axis points along world +x, level.
   EXPECT_NEAR((T.linear() * Eigen::Vector3d::UnitZ()).y(), 0.0, 1e-9);
   EXPECT_GT((T.linear() * Eigen::Vector3d::UnitZ()).x(), 0.5);
@@ -395,8 +404,8 @@ TEST(GroundPlane, ExtrinsicsFromTheFloorPutItAtZeroWithTheCameraAbove) {
 
 TEST(EuclideanCluster, StopsAtGaps) {
   std::vector<Eigen::Vector3f> pts;
-  for (int i = 0; i < 20; ++i) pts.emplace_back(0.04f * i, 0, 2);        // object, 4 cm spacing
-  for (int i = 0; i < 20; ++i) pts.emplace_back(0.04f * i, 0, 2.5f);     // 50 cm behind
+  for (int i = 0; i < 20; ++i) pts.emplace_back(0.04f * i, 0, 2);     // object, 4 cm spacing
+  for (int i = 0; i < 20; ++i) pts.emplace_back(0.04f * i, 0, 2.5f);  // 50 cm behind
   const auto c = grow_cluster(pts, 3, ClusterTolerance{0.05, 0.0021, 1.5});
   ASSERT_EQ(c.size(), 20u);
   EXPECT_EQ(c.front(), 0u);

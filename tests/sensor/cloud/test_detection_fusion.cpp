@@ -55,7 +55,8 @@ TEST(DetectionFusion, ThreadsGiveTheSingleThreadedRowsWithManyBoxes) {
     for (int j = 0; j < 120; ++j) pts.emplace_back(-2.f + 0.02f * i, -1.2f + 0.02f * j, 4.f + jitter(rng));
   for (int o = 0; o < 6; ++o)
     for (int i = 0; i < 10 + 6 * o; ++i)
-      for (int j = 0; j < 20; ++j) pts.emplace_back(-1.8f + 0.6f * o + 0.015f * i, -0.5f + 0.015f * j, 2.5f + jitter(rng));
+      for (int j = 0; j < 20; ++j)
+        pts.emplace_back(-1.8f + 0.6f * o + 0.015f * i, -0.5f + 0.015f * j, 2.5f + jitter(rng));
   Eigen::Matrix3d K;
   K << 400, 0, 400, 0, 400, 240, 0, 0, 1;
   const std::vector<Eigen::Vector2f> px = project_to_image(pts, K);
@@ -65,7 +66,8 @@ TEST(DetectionFusion, ThreadsGiveTheSingleThreadedRowsWithManyBoxes) {
   std::vector<char> fixed(pts.size(), 0);
   for (std::size_t i = 0; i < pts.size(); i += 17) fixed[i] = 1;
   Detections boxes;
-  const int cls[6] = {semantic::kChair, semantic::kTable, semantic::kPerson, semantic::kChair, semantic::kComputer, semantic::kTable};
+  const int cls[6] = {semantic::kChair, semantic::kTable,    semantic::kPerson,
+                      semantic::kChair, semantic::kComputer, semantic::kTable};
   for (int o = 0; o < 6; ++o) {
     Detection d;
     const double u0 = 400 + 400 * (-1.8 + 0.6 * o) / 2.5;

@@ -94,9 +94,9 @@ TEST(GridKnn, IsolatedPointsUseShellsAndTheKdTreeFallback) {
   std::normal_distribution<float> g(0.f, 0.05f);
   std::vector<Eigen::Vector3f> pts;
   for (int i = 0; i < 400; ++i) pts.emplace_back(g(rng), g(rng), 2.f + g(rng));
-  pts.emplace_back(1.f, 0.f, 2.f);    // 1 m away: shell search
-  pts.emplace_back(-6.f, 4.f, 9.f);   // far away: beyond max_shell with a small limit
-  pts.emplace_back(1.f, 0.f, 2.f);    // a duplicate of the first isolated point
+  pts.emplace_back(1.f, 0.f, 2.f);   // 1 m away: shell search
+  pts.emplace_back(-6.f, 4.f, 9.f);  // far away: beyond max_shell with a small limit
+  pts.emplace_back(1.f, 0.f, 2.f);   // a duplicate of the first isolated point
   GridKnnOptions o;
   o.max_shell = 8;
   GridKnnStats st;

@@ -34,9 +34,10 @@ TEST(SlicePool, RunsEverySliceOnceOnItsHelpersAndTheCaller) {
 TEST(SlicePool, ASlicesExceptionReachesTheCallerAndThePoolGoesOn) {
   SlicePool pool(1);
   const SlicePool::Scope scope(&pool);
-  EXPECT_THROW(run_slices(2, [](int s) {
-                 if (s == 1) throw std::runtime_error("slice 1");
-               }),
+  EXPECT_THROW(run_slices(2,
+                          [](int s) {
+                            if (s == 1) throw std::runtime_error("slice 1");
+                          }),
                std::runtime_error);
   int sum = 0;
   std::atomic<int> other{0};
