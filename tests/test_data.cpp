@@ -14,6 +14,10 @@ namespace edgescene::test {
 std::filesystem::path source_dir() { return EDGESCENE_SOURCE_DIR; }
 std::filesystem::path binary_dir() { return EDGESCENE_BINARY_DIR; }
 
+std::filesystem::path temp_path(const std::string& prefix, const std::string& name) {
+  return binary_dir() / (prefix + "_" + std::to_string(getpid()) + "_" + name);
+}
+
 std::filesystem::path data_root() {
   if (const char* env = std::getenv("EDGESCENE_DATA"); env && *env) return env;
   return source_dir().parent_path() / "shared" / "data";

@@ -17,6 +17,8 @@ std::filesystem::path data_root();
 /// command the same across checkouts, so ccache shares them).
 std::filesystem::path source_dir();
 std::filesystem::path binary_dir();
+/// A scratch file in the build tree, unique to this test process: <build>/<prefix>_<pid>_<name>.
+std::filesystem::path temp_path(const std::string& prefix, const std::string& name);
 
 /// True under CI=true: missing data must fail there, not skip.
 bool in_ci();

@@ -21,6 +21,7 @@
 
 #include "apps/command.hpp"
 #include "apps/output.hpp"
+#include "apps/pose_ablations.hpp"
 #include "backend/pose3d/pose_pipeline.hpp"
 #include "backend/pose3d/pose_pipeline_options.hpp"
 #include "core/calibration_import.hpp"
@@ -55,8 +56,7 @@ struct BenchPoseArgs {
   double miss_probability = sim::DetectionOptions{}.miss_probability;
   double false_positive_rate = sim::DetectionOptions{}.false_positive_rate;
   bool no_pin = false;
-  bool no_motion_filter = false;
-  bool absolute_bone_priors = false;
+  PoseAblations ablations;
   bool json_out = false;
 };
 
@@ -261,8 +261,7 @@ json run_point(const BenchPoseArgs& a, const Setup& setup, int cameras, int pers
   const auto [rig, area] = point_rig(setup, cameras);
   const sim::PoseScene scene(rig, area, setup.clips, scene_options(a, setup, persons));
   pose3d::PosePipelineOptions pipeline_options;
-  pipeline_options.tracker.motion_filter = !a.no_motion_filter;
-  pipeline_options.tracker.body.absolute_bone_priors = a.absolute_bone_priors;
+  apply_pose_ablations(a.ablations, pipeline_options);
   pose3d::PosePipeline pipeline(rig, pipeline_options);
 
   PointTimings timings;
@@ -433,11 +432,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--miss", a->miss_probability, "Probability that a visible joint is not reported (default 0.05)");
   c->add_option("--false-positives", a->false_positive_rate, "False persons per view and frame (default 0.02)");
   c->add_flag("--no-pin", a->no_pin, "Do not pin the process to one core");
-  c->add_flag("--absolute-bone-priors", a->absolute_bone_priors,
-              "The skeleton model's bone factors take the original's absolute adult priors instead of each track's own "
-              "lengths (ablation; backend/pose3d/body_model.hpp)");
-  c->add_flag("--no-motion-filter", a->no_motion_filter,
-              "The tracker's joint velocities as the original's (TrackerOptions::motion_filter off)");
+  add_pose_ablation_flags(c, a->ablations);
   c->add_flag("--json", a->json_out, "Print one JSON object with the results on stdout");
   c->callback([a] { run(*a); });
 });

@@ -12,6 +12,7 @@
 #include "apps/command.hpp"
 #include "runtime/offline_runner.hpp"
 #include "apps/output.hpp"
+#include "apps/pose_ablations.hpp"
 #include "backend/pose3d/pose_pipeline.hpp"
 #include "backend/pose3d/pose_pipeline_options.hpp"
 #include "core/calibration_import.hpp"
@@ -32,18 +33,13 @@ struct Args {
   std::string data;
   std::string out;
   bool json_out = false;
-  bool absolute_bone_priors = false, no_skeleton = false, no_temporal = false, no_motion_filter = false,
-       no_ground_contact = false;
+  PoseAblations ablations;
   double max_reprojection = -1, model_sigma = -1, symmetry_sigma = -1;  // < 0: the default
 };
 
 pose3d::PosePipelineOptions pipeline_options(const Args& a) {
   pose3d::PosePipelineOptions o;
-  o.tracker.body.absolute_bone_priors = a.absolute_bone_priors;
-  o.skeleton.enabled = !a.no_skeleton;
-  o.skeleton.temporal = !a.no_temporal;
-  o.tracker.motion_filter = !a.no_motion_filter;
-  o.skeleton.ground_contact = !a.no_ground_contact;
+  apply_pose_ablations(a.ablations, o);
   if (a.max_reprojection >= 0) o.triangulation.max_reprojection = a.max_reprojection;
   if (a.model_sigma >= 0) o.tracker.body.model_sigma = a.model_sigma;
   if (a.symmetry_sigma >= 0) o.tracker.body.symmetry_sigma = a.symmetry_sigma;
@@ -199,15 +195,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--data", args->data, "Folder in the shared/data/pose2sim-demo layout")->required();
   c->add_option("--out", args->out, "Write the fused 3D poses (19 named joints, metres), one JSON line per frame");
   c->add_flag("--json", args->json_out, "Print one JSON object with the results on stdout");
-  c->add_flag("--absolute-bone-priors", args->absolute_bone_priors,
-              "The skeleton model's bone factors take the original's absolute adult priors instead of each track's own "
-              "lengths (ablation; backend/pose3d/body_model.hpp)");
-  c->add_flag("--no-skeleton", args->no_skeleton, "Disable the skeleton model (ablation)");
-  c->add_flag("--no-temporal", args->no_temporal, "Disable the skeleton model's temporal factor (ablation)");
-  c->add_flag("--no-motion-filter", args->no_motion_filter,
-              "Joint velocities as the original's (ablation; TrackerOptions::motion_filter)");
-  c->add_flag("--no-ground-contact", args->no_ground_contact,
-              "Disable the skeleton model's ankle height factor (ablation)");
+  add_pose_ablation_flags(c, args->ablations);
   c->add_option("--max-reprojection", args->max_reprojection,
                 "TriangulationOptions::max_reprojection (normalised; ablation)");
   c->add_option("--model-sigma", args->model_sigma, "BodyModelOptions::model_sigma (m; ablation)");

@@ -10,6 +10,7 @@
 #include "apps/command.hpp"
 #include "runtime/offline_runner.hpp"
 #include "apps/output.hpp"
+#include "apps/pose_ablations.hpp"
 #include "backend/pose3d/pose_pipeline.hpp"
 #include "backend/pose3d/pose_pipeline_options.hpp"
 #include "core/calibration_import.hpp"
@@ -30,9 +31,7 @@ struct EvalShelfArgs {
   std::string out;
   std::string head_rule = "4da";
   bool json_out = false;
-  bool no_skeleton = false;
-  bool no_temporal = false;
-  bool absolute_bone_priors = false;
+  PoseAblations ablations;
   double floor_z = std::numeric_limits<double>::quiet_NaN();
   std::string solver = "tree";
 };
@@ -77,13 +76,11 @@ int count_switches(const std::vector<eval::PcpFrame>& frames) {
 
 pose3d::PosePipelineOptions pipeline_options(const EvalShelfArgs& args) {
   pose3d::PosePipelineOptions options;
-  options.skeleton.enabled = !args.no_skeleton;
-  options.skeleton.temporal = !args.no_temporal;
-  options.tracker.body.absolute_bone_priors = args.absolute_bone_priors;
   // Shelf's world does not follow the project's floor convention (z = 0; its GT ankles are at about
   // −0.05 m): ground contact only with a floor height given (docs/pose.md "Ground contact").
   options.skeleton.ground_contact = std::isfinite(args.floor_z);
   if (options.skeleton.ground_contact) options.skeleton.floor_z = args.floor_z;
+  apply_pose_ablations(args.ablations, options);
   if (args.solver != "tree" && args.solver != "ceres")
     throw std::runtime_error("eval shelf: --skeleton-solver must be tree or ceres");
   options.skeleton.solver =
@@ -202,11 +199,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--data", args->data, "Folder in the shared/data/shelf-dev layout")->required();
   c->add_option("--out", args->out, "Write the fused Shelf-14 poses, one JSON line per frame");
   c->add_option("--head-rule", args->head_rule, "Head joints for Shelf-14: 4da (default) or voxelpose");
-  c->add_flag("--no-skeleton", args->no_skeleton, "Disable the skeleton model (ablation)");
-  c->add_flag("--no-temporal", args->no_temporal, "Disable the skeleton model's temporal factor (ablation)");
-  c->add_flag("--absolute-bone-priors", args->absolute_bone_priors,
-              "The skeleton model's bone factors take the original's absolute adult priors instead of each track's own "
-              "lengths (ablation; backend/pose3d/body_model.hpp)");
+  add_pose_ablation_flags(c, args->ablations);
   c->add_option("--floor-z", args->floor_z, "World floor height (m): enables the skeleton model's ankle height factor");
   c->add_option("--skeleton-solver", args->solver, "tree (default) or ceres (the reference solver)");
   c->add_flag("--json", args->json_out, "Print one JSON object with the results on stdout");

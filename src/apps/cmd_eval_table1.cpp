@@ -12,6 +12,7 @@
 
 #include "apps/command.hpp"
 #include "apps/output.hpp"
+#include "apps/pose_ablations.hpp"
 #include "core/rig_io.hpp"
 #include "sim/closed_loop.hpp"
 
@@ -26,9 +27,9 @@ struct Args {
   int persons = 8;
   double delay = 0.1;
   std::string scene, rig, save_rig, trace, person_trace, only_row;
-  bool no_ground_contact = false;
+  PoseAblations ablations;
   bool no_person_mask = false, own_localisation = false, no_birth_support = false, no_pelvis_gate = false,
-       no_merge_unseen = false, no_motion_filter = false, deferred_occlusion = false, absolute_bone_priors = false;
+       no_merge_unseen = false, deferred_occlusion = false;
   bool json_out = false;
   double separation = 0.6;
 };
@@ -52,13 +53,11 @@ sim::ClosedLoopOptions loop_options(const Args& a) {
   options.frames = a.frames;
   options.feedback_delay_s = a.delay;
   options.progress = [](int done, int total) { progress("eval table1", done, total); };
-  options.backend.pose.skeleton.ground_contact = !a.no_ground_contact;
+  apply_pose_ablations(a.ablations, options.backend.pose);
   if (a.no_person_mask) options.backend.person_mask.radius = 0;
   if (a.no_birth_support) options.backend.pose.min_birth_support = 0;
   if (a.no_pelvis_gate) options.backend.pose.tracker.min_separation = 0;
   if (a.no_merge_unseen) options.backend.pose.tracker.merge_unseen = false;
-  if (a.no_motion_filter) options.backend.pose.tracker.motion_filter = false;
-  options.backend.pose.tracker.body.absolute_bone_priors = a.absolute_bone_priors;
   if (a.deferred_occlusion) options.backend.pose.deferred_occlusion = true;
   options.sensor.feedback.localise_on_own_heatmap = a.own_localisation;
   if (!a.only_row.empty()) {
@@ -244,23 +243,16 @@ const CommandRegistrar reg([](CLI::App& root) {
                 "Write a CSV line per row and fused frame (MPJPE, ID switches, closest persons)");
   c->add_option("--person-trace", args->person_trace,
                 "Write a CSV line per row, fused frame and true person (match, error, worst joint, activity)");
-  c->add_flag("--no-ground-contact", args->no_ground_contact,
-              "Disable the skeleton model's ankle height factor (ablation)");
   c->add_flag("--no-person-mask", args->no_person_mask,
               "Keep cloud points inside the fused persons' bodies unless their class is person (ablation; "
               "backend/person_mask.hpp)");
   c->add_flag(
       "--no-birth-support", args->no_birth_support,
       "New tracks need no share of the cameras in view to have seen them (ablation; backend/pose3d/view_support.hpp)");
+  add_pose_ablation_flags(c, args->ablations);
   c->add_flag("--deferred-occlusion", args->deferred_occlusion,
               "Occlusion flags computed after each frame set's feedback, for the next one, as backend "
               "--deferred-occlusion does (PosePipelineOptions::deferred_occlusion)");
-  c->add_flag("--absolute-bone-priors", args->absolute_bone_priors,
-              "The skeleton model's bone factors take the original's absolute adult priors instead of each track's own "
-              "lengths (ablation; backend/pose3d/body_model.hpp)");
-  c->add_flag("--no-motion-filter", args->no_motion_filter,
-              "Joint velocities from the last 3 differences and a fixed temporal sigma, as the original (ablation; "
-              "TrackerOptions::motion_filter)");
   c->add_flag("--no-merge-unseen", args->no_merge_unseen,
               "The tracker merges only duplicates seen in the same frame, as the original (ablation; "
               "TrackerOptions::merge_unseen)");

@@ -8,6 +8,7 @@
 #include "apps/command.hpp"
 #include "apps/models_dir.hpp"
 #include "apps/output.hpp"
+#include "apps/pose_ablations.hpp"
 #include "core/rig_io.hpp"
 #include "runtime/foxglove_output.hpp"
 #include "runtime/live_backend.hpp"
@@ -25,7 +26,8 @@ struct MocapArgs {
   int foxglove_port = -1;
   std::vector<std::string> videos;
   long frames = 0;
-  bool overlays = false, json_out = false, absolute_bone_priors = false;
+  bool overlays = false, json_out = false;
+  PoseAblations ablations;
 };
 
 void print_summary(const nlohmann::json& s, const std::string& out) {
@@ -64,7 +66,7 @@ void run(const MocapArgs& a) {
   o.max_frames = a.frames;
   o.out_dir = a.out;
   o.overlays = a.overlays;
-  o.backend.pose.tracker.body.absolute_bone_priors = a.absolute_bone_priors;
+  apply_pose_ablations(a.ablations, o.backend.pose);
   o.progress = [](long done, long total) { progress("mocap", done, total); };
   o.warn = [](const std::string& w) { std::fprintf(stderr, "mocap: %s\n", w.c_str()); };
   // MCAP and the live Foxglove server share one encoder on the MCAP output's thread; offline, it waits
@@ -127,8 +129,7 @@ const CommandRegistrar reg([](CLI::App& root) {
   c->add_option("--bind", a->bind,
                 "Address the Foxglove server listens on (default 127.0.0.1; non-loopback needs --viewer-token)");
   c->add_option("--viewer-token", a->token, runtime::kViewerTokenHelp)->envname("EDGESCENE_VIEWER_TOKEN");
-  c->add_flag("--absolute-bone-priors", a->absolute_bone_priors,
-              "Bone factors from the original's absolute adult priors instead of each track's own lengths (ablation)");
+  add_pose_ablation_flags(c, a->ablations);
   c->add_flag("--json", a->json_out, "Print one JSON object with the summary on stdout");
   c->callback([a] { run(*a); });
 });

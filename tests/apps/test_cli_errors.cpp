@@ -13,9 +13,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path tmp(const std::string& name) {
-  return edgescene::test::binary_dir() / ("test_cli_errors_" + std::to_string(getpid()) + "_" + name);
-}
+fs::path tmp(const std::string& name) { return ::edgescene::test::temp_path("test_cli_errors", name); }
 
 // Runs the CLI, expects failure, returns stderr's error line (the whole of stderr when there is none).
 std::string error_of(const std::string& args) {

@@ -41,9 +41,10 @@ TEST(CmdEvalPose2Sim, ReportsTheSideBySideWithPose2Sim) {
     // absolute priors; every bone within 1.5 cm of the peer's mean.
     const double ours = p["reprojection_median_px"]["ours"].get<double>();
     EXPECT_LE(ours, peer) << p["peer_person"];
-    for (const json& a : absolute)
-      if (a["peer_person"] == p["peer_person"])
-        EXPECT_LT(ours, a["reprojection_median_px"]["ours"].get<double>() - 1.0);
+    for (const json& a : absolute) {
+      if (a["peer_person"] != p["peer_person"]) continue;
+      EXPECT_LT(ours, a["reprojection_median_px"]["ours"].get<double>() - 1.0);
+    }
     const double tolerance = 0.015;
     for (auto& [name, b] : p["bones"].items())
       EXPECT_NEAR(b["ours_m"].get<double>(), b["peer_m"].get<double>(), tolerance) << name;

@@ -65,10 +65,8 @@ TEST(CmdMocap, AcceptanceOnTheRealRecordings) {
       EXPECT_LT(t["max_pelvis_step_m"].get<double>(), 0.25) << "track " << t["id"] << " jumps: an id swap?";
     }
   EXPECT_EQ(long_tracks, 2) << s["tracks"].dump();
-  // The target is a 10 px median; measured 18.6 px, not met (docs/cameras.md: the import equals Pose2Sim's
-  // own calibration to 0.01 px and the distortion's scale does not move it; the 2D keypoints are MoveNet
-  // Lightning's). This bound catches a broken camera convention, which puts it in the hundreds.
-  EXPECT_LE(s["reproj_px"]["median"].get<double>(), 30.0) << s["reproj_px"].dump();
+  // The target: a 10 px median (measured 9.49 px with the default Thunder; the run is deterministic).
+  EXPECT_LE(s["reproj_px"]["median"].get<double>(), 10.0) << s["reproj_px"].dump();
   EXPECT_GT(s["reproj_px"]["p90"].get<double>(), s["reproj_px"]["median"].get<double>());
   EXPECT_LE(s["bone_cv"].get<double>(), 0.05);
   EXPECT_GT(s["ms_per_frame"].get<double>(), 0);

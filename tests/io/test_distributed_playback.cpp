@@ -71,9 +71,7 @@ class CliProcess {
   pid_t pid_ = -1;
 };
 
-fs::path tmp(const std::string& name) {
-  return test::binary_dir() / ("test_io_" + std::to_string(getpid()) + "_" + name);
-}
+fs::path tmp(const std::string& name) { return ::edgescene::test::temp_path("test_io", name); }
 
 /// `mocap` on the first `frames` frame sets of the same videos and calibration; its poses3d.jsonl.
 fs::path run_mocap(const fs::path& rig, const fs::path& videos, const std::string& frames,

@@ -29,10 +29,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using test::read_mcap;
 
-fs::path tmp(const std::string& name) {
-  return test::binary_dir() / ("test_io_" + std::to_string(getpid()) + "_" + name);
-}
-std::string endpoint() { return "tcp://127.0.0.1:" + std::to_string(23800 + getpid() % 300 * 2); }
+fs::path tmp(const std::string& name) { return ::edgescene::test::temp_path("test_io", name); }
 
 Rig two_camera_rig() {
   Rig rig;
@@ -142,7 +139,7 @@ TEST(McapRecorder, EveryChannelDecodesWithItsOwnSchemaToTheValuesWritten) {
   EXPECT_EQ(sk["orange_joints"], 1) << "the occluded wrist, in the viewer's orange";
   const json& markers = ch["/skeletons"]["last"]["markers"];
   ASSERT_EQ(markers.size(), 4u);
-  EXPECT_EQ(markers[2]["points"][kLWrist]["x"].get<double>(), 0.1 * kLWrist);
+  EXPECT_EQ(markers[2]["points"][kLWrist]["x"].get<double>(), 0.1 * static_cast<int>(kLWrist));
 
   EXPECT_EQ(j["last_map"]["width"], 3);
   EXPECT_EQ(j["last_map"]["fields"], json({"x", "y", "z", "rgb", "label", "confidence"}));

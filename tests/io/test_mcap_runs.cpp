@@ -30,9 +30,7 @@ using test::read_mcap;
 using test::spawn;
 using test::wait_for;
 
-fs::path tmp(const std::string& name) {
-  return test::binary_dir() / ("test_io_runs_" + std::to_string(getpid()) + "_" + name);
-}
+fs::path tmp(const std::string& name) { return ::edgescene::test::temp_path("test_io_runs", name); }
 // Below Linux's ephemeral port range, apart from test_net's.
 int port() { return 24400 + getpid() % 300 * 2; }
 

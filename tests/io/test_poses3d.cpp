@@ -16,9 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path tmp(const std::string& name) {
-  return test::binary_dir() / ("test_io_" + std::to_string(getpid()) + "_" + name);
-}
+fs::path tmp(const std::string& name) { return ::edgescene::test::temp_path("test_io", name); }
 
 Person3D person(int id, const Eigen::Vector3d& at) {
   Person3D p;

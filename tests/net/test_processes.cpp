@@ -28,9 +28,7 @@ using test::spawn;
 using test::wait_for;
 using test::wait_for_file;
 
-fs::path tmp(const std::string& name) {
-  return ::edgescene::test::binary_dir() / ("test_net_" + std::to_string(getpid()) + "_" + name);
-}
+fs::path tmp(const std::string& name) { return ::edgescene::test::temp_path("test_net", name); }
 // Below Linux's ephemeral port range (32768–60999), like test_transport.cpp's ports.
 std::string endpoint() { return "tcp://127.0.0.1:" + std::to_string(23200 + getpid() % 300 * 2); }
 

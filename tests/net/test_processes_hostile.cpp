@@ -28,9 +28,7 @@ using test::read_json;
 using test::spawn;
 using test::wait_for;
 
-fs::path tmp(const std::string& name) {
-  return ::edgescene::test::binary_dir() / ("test_hostile_" + std::to_string(getpid()) + "_" + name);
-}
+fs::path tmp(const std::string& name) { return ::edgescene::test::temp_path("test_hostile", name); }
 std::string endpoint() { return "tcp://127.0.0.1:" + std::to_string(26200 + getpid() % 300 * 2); }
 
 Received forged(const std::string& id, Stamp stamp) {

@@ -16,9 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path tmp(const std::string& name) {
-  return test::binary_dir() / ("test_recorder_" + std::to_string(getpid()) + "_" + name);
-}
+fs::path tmp(const std::string& name) { return ::edgescene::test::temp_path("test_recorder", name); }
 
 std::vector<Record> sample(int n) {
   std::vector<Record> out;

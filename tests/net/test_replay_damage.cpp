@@ -18,9 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-fs::path tmp(const std::string& name) {
-  return test::binary_dir() / ("test_replay_damage_" + std::to_string(getpid()) + "_" + name);
-}
+fs::path tmp(const std::string& name) { return ::edgescene::test::temp_path("test_replay_damage", name); }
 
 std::vector<std::uint8_t> slurp(const fs::path& f) {
   std::ifstream in(f, std::ios::binary);

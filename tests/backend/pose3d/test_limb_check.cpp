@@ -37,8 +37,10 @@ TEST(LimbCheck, AChildAgainstItsOwnLengthsIsNotAViolation) {
   EXPECT_GT(inflation(p, absolute, kLAnkle), 1e-3);  // σ grows by more than 3 cm
   // Every bone's child joint uninflated (the shoulders also carry the shoulder-width check, which
   // has no dead zone).
-  for (int j = 0; j < kNumJoints; ++j)
-    if (j != kLShoulder && j != kRShoulder) EXPECT_NEAR(inflation(p, against_own, j), 0, 1e-12) << joint_name(j);
+  for (int j = 0; j < kNumJoints; ++j) {
+    if (j == kLShoulder || j == kRShoulder) continue;
+    EXPECT_NEAR(inflation(p, against_own, j), 0, 1e-12) << joint_name(j);
+  }
   EXPECT_LT(inflation(p, against_own, kLShoulder), inflation(p, absolute, kLShoulder) + 1e-12);
 }
 
