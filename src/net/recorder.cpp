@@ -112,6 +112,25 @@ std::optional<Record> RecordReader::read_framed(long at) {
   return r;
 }
 
+long RecordReader::records_between(long from, long to) {
+  // Follows the damaged records' own headers while each one's length lands on the next sync word (or
+  // on `to`): two payload-damaged records in a row are two. Where the framing breaks (a damaged sync
+  // word or length), the rest of the stretch counts as one record.
+  const auto sync_at = [this](long at, std::uint8_t* h, std::size_t n) {
+    std::fseek(file_, at, SEEK_SET);
+    return std::fread(h, 1, n, file_) == n && get<std::uint32_t>(h) == kSync;
+  };
+  std::uint8_t h[kHeader];
+  long count = 0, at = from;
+  while (at < to && sync_at(at, h, kHeader)) {
+    const long end = at + static_cast<long>(kHeader + get<std::uint32_t>(h + 4));
+    if (end > to || end <= at || (end < to && !sync_at(end, h, 4))) break;
+    ++count;
+    at = end;
+  }
+  return count + (at < to ? 1 : 0);
+}
+
 std::optional<Record> RecordReader::next() {
   if (version_ == 1) return next_v1();
   const long start = std::ftell(file_);
@@ -127,7 +146,9 @@ std::optional<Record> RecordReader::next() {
     for (std::size_t i = 0; i + 4 <= n; ++i) {
       if (get<std::uint32_t>(buf.data() + i) != kSync) continue;
       if (auto r = read_framed(at + static_cast<long>(i))) {
-        ++damaged_;
+        const long after = std::ftell(file_);  // the next record starts here
+        damaged_ += records_between(start, at + static_cast<long>(i));
+        std::fseek(file_, after, SEEK_SET);
         skipped_bytes_ += at + static_cast<long>(i) - start;
         return r;
       }

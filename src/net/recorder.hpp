@@ -47,7 +47,8 @@ class RecordReader {
   /// The next intact record, nullopt at the end (or at a torn last record: torn() is then true).
   std::optional<Record> next();
   bool torn() const { return torn_; }
-  /// Damaged stretches skipped before an intact record (each costs at least one record), and their bytes.
+  /// Damaged records skipped before an intact one (consecutive ones told apart by their own framing; a
+  /// stretch whose framing is lost counts as one), and their bytes.
   long damaged() const { return damaged_; }
   long skipped_bytes() const { return skipped_bytes_; }
   int version() const { return version_; }
@@ -55,6 +56,7 @@ class RecordReader {
  private:
   std::optional<Record> next_v1();
   std::optional<Record> read_framed(long at);  ///< the v2 record starting at byte `at`, when intact
+  long records_between(long from, long to);    ///< damaged records in [from, to), by their headers
   std::FILE* file_ = nullptr;
   int version_ = 2;
   long size_ = 0;

@@ -67,14 +67,15 @@ TEST(Recorder, FlippedBytesCostTheirRecordOnly) {
   const std::vector<recording_test::RecordSpan> spans = recording_test::record_spans(bytes);
   ASSERT_EQ(spans.size(), records.size());
   // One damage of each kind, each in its own record: payload, body length, sync word, CRC, timestamp,
-  // and a burst of 30 bytes across a payload.
+  // a burst of 30 bytes across a payload, and two payloads in a row (two records, not one).
   struct Damage {
     int record;
     std::size_t offset;  // from the record's first byte
     int bytes;
   };
-  const std::vector<Damage> damage{{3, 12 + 16 + 20, 1}, {7, 5, 1},   {11, 1, 1},
-                                   {15, 9, 1},           {19, 14, 1}, {30, 12 + 20, 30}};
+  const std::vector<Damage> damage{
+      {3, 12 + 16 + 20, 1}, {7, 5, 1}, {11, 1, 1}, {15, 9, 1}, {19, 14, 1}, {30, 12 + 20, 30}, {34, 12 + 16 + 20, 1},
+      {35, 12 + 16 + 20, 1}};
   for (const Damage& d : damage)
     for (int k = 0; k < d.bytes; ++k) bytes[spans[d.record].offset + d.offset + k] ^= 0x5A;
   dump(f, bytes);
