@@ -3,7 +3,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
 #include <stdexcept>
 
@@ -63,11 +62,6 @@ ImageU8 rgb_from_bgr(const std::uint8_t* bgr, int width, int height, std::size_t
   cv::Mat view(height, width, CV_8UC3, img.data.data());
   cv::cvtColor(src, view, cv::COLOR_BGR2RGB);
   return img;
-}
-
-Stamp system_now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
 }
 
 }  // namespace edgescene::io

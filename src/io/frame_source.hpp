@@ -113,7 +113,4 @@ std::unique_ptr<FrameSource> open_frame_source(const std::vector<std::string>& i
 /// Interleaved 8-bit BGR (OpenCV's order) → RGB image.
 ImageU8 rgb_from_bgr(const std::uint8_t* bgr, int width, int height, std::size_t row_step);
 
-/// The system clock now, epoch ns.
-Stamp system_now_ns();
-
 }  // namespace edgescene::io

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "core/system_clock.hpp"
 #include "io/frame_source_kinds.hpp"
 #include "io/reconnect_backoff.hpp"
 
@@ -41,7 +42,7 @@ class StreamReader {
   bool read(cv::Mat& bgr, Stamp* stamp, SourceStats& stats, std::mutex& m, std::string* error) {
     while (!stopped()) {
       if (cap_.isOpened() && cap_.read(bgr) && !bgr.empty()) {
-        *stamp = system_now_ns();  // at capture: the stream has no clock we can trust
+        *stamp = system_clock_ns();  // at capture: the stream has no clock we can trust
         const double now = steady_s();
         if (dropped_at_ >= 0) {
           {

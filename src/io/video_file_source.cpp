@@ -2,6 +2,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "core/system_clock.hpp"
 #include "io/frame_source_kinds.hpp"
 #include "io/video_reader.hpp"
 
@@ -44,9 +45,9 @@ class VideoFileSource final : public FrameSource {
  private:
   // start time + video time / speed; waits until then, and counts frames handed out late.
   Stamp paced_stamp(Stamp video_time) {
-    if (played_ == 0 && playback_.start_at_ns == 0) playback_.start_at_ns = system_now_ns();
+    if (played_ == 0 && playback_.start_at_ns == 0) playback_.start_at_ns = system_clock_ns();
     const Stamp stamp = playback_.start_at_ns + static_cast<Stamp>(static_cast<double>(video_time) / playback_.speed);
-    const Stamp now = system_now_ns();
+    const Stamp now = system_clock_ns();
     if (now < stamp) std::this_thread::sleep_for(std::chrono::nanoseconds(stamp - now));
     const double lag = to_seconds(now - stamp);
     stats_.max_lag_s = std::max(stats_.max_lag_s, lag);

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <vector>
 
+#include "core/system_clock.hpp"
 #include "net/wire_text.hpp"
 
 namespace edgescene::net {
@@ -15,13 +16,6 @@ std::int64_t steady_ns() {
       .count();
 }
 
-namespace {
-std::int64_t system_ns() {  // the clock sensors stamp with (NTP-synchronised wall clock)
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-}  // namespace
-
 BackendService::BackendService(BackendNode& node, Context* context, const BackendServiceOptions& options)
     : node_(node), options_(options), queue_(options.cloud_queue), gate_(options.stamps) {
   if (context) {
@@ -29,9 +23,7 @@ BackendService::BackendService(BackendNode& node, Context* context, const Backen
     for (const char* t : {"poses/", "cloud/"}) sub_->subscribe(t);
     pub_ = std::make_unique<Publisher>(*context, next_port(options.listen), true, options.sockets);
     sender_ = std::make_unique<MessageSender>(*pub_);
-    start_clock_ns_ =
-        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-            .count();
+    start_clock_ns_ = system_clock_ns();
   }
   receiver_ = std::make_unique<MessageReceiver>(sub_.get());
   receiver_->defer_sequences(true);  // only messages that pass admit() move the sequence state
@@ -94,7 +86,7 @@ bool BackendService::admit(const Incoming& in) {
       return false;
     }
   }
-  switch (gate_.check(in.topic, view ? view->stamp : cloud->stamp, system_ns(), view != nullptr)) {
+  switch (gate_.check(in.topic, view ? view->stamp : cloud->stamp, system_clock_ns(), view != nullptr)) {
     case StampVerdict::kAccepted:
       return true;
     case StampVerdict::kTooFarBehind:

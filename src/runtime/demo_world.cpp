@@ -1,20 +1,16 @@
 #include "runtime/demo_world.hpp"
 
 #include <charconv>
-#include <chrono>
 #include <cmath>
 #include <stdexcept>
+
+#include "core/system_clock.hpp"
 
 namespace edgescene::runtime {
 
 namespace {
 
 constexpr std::int64_t kDayNs = 86'400'000'000'000;
-
-std::int64_t system_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 sim::HallRigOptions rig_options(const DemoWorldOptions& o) {
   if (o.cameras < 1) throw std::invalid_argument("demo world: need at least one camera");
@@ -57,13 +53,13 @@ DemoWorld make_demo_world(const DemoWorldOptions& o) {
   if (!o.clouds) n.cloud_period_s = 1e6;  // not due again within a run (and never sent: run_sim_sensors)
   w.network = std::make_unique<sim::VirtualSensorNetwork>(sim::make_default_network(n, rig_options(o)));
   w.rig = w.network->rig();
-  w.epoch = system_ns() / kDayNs * kDayNs;
+  w.epoch = system_clock_ns() / kDayNs * kDayNs;
   w.cycle_frames = std::max(1, static_cast<int>(std::floor(n.people.duration_s * o.rate)));
   return w;
 }
 
 int current_frame(const DemoWorld& w) {
-  return static_cast<int>(std::floor(to_seconds(system_ns() - w.epoch) * w.options.rate));
+  return static_cast<int>(std::floor(to_seconds(system_clock_ns() - w.epoch) * w.options.rate));
 }
 
 std::int64_t frame_due_ns(const DemoWorld& w, int k) { return w.epoch + from_seconds(k / w.options.rate); }

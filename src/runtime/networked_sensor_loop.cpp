@@ -1,13 +1,6 @@
 #include "runtime/networked_sensor_loop.hpp"
 
-#include <chrono>
-
 namespace edgescene::runtime {
-
-Stamp system_clock_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 NetworkedSensor::NetworkedSensor(net::Context& context, sensor::SensorNode node, const NetworkedSensorOptions& options)
     : node_(std::move(node)),

@@ -11,13 +11,11 @@
 #include <string>
 #include <vector>
 
+#include "core/system_clock.hpp"
 #include "net/sensor_link.hpp"
 #include "sensor/sensor_node.hpp"
 
 namespace edgescene::runtime {
-
-/// This process's system clock (ns since the epoch): the stamps of networked frames and of feedback arrival.
-Stamp system_clock_ns();
 
 struct NetworkedSensorOptions {
   net::SensorLinkOptions link;  ///< backend endpoint, sockets, codec (defaults: net/sensor_link.hpp)

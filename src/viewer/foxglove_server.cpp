@@ -30,11 +30,6 @@ struct Channel {
   bool latched = false;
 };
 
-struct LastMessage {  // a latched channel's last delivered message
-  std::uint64_t log_time = 0;
-  std::vector<std::uint8_t> cdr;
-};
-
 // messageData with the subscription id left 0 (bytes 1..4, set per subscription).
 std::string message_frame(std::uint64_t log_time, const std::vector<std::uint8_t>& cdr) {
   std::string frame(1 + 4 + 8 + cdr.size(), '\0');
@@ -76,7 +71,7 @@ struct FoxgloveServer::Impl {
   std::map<Hdl, ClientState, std::owner_less<Hdl>> states;  // I/O thread only
   // Kept on the I/O thread after delivery, so what a new subscription gets first is never newer than
   // what follows it.
-  std::map<std::uint32_t, LastMessage> last_latched;  // channel id → message; I/O thread only
+  std::map<std::uint32_t, std::string> last_latched;  // channel id → its last messageData frame; I/O thread only
 
   void send_text(Hdl h, const nlohmann::json& j) {
     websocketpp::lib::error_code ec;
@@ -148,15 +143,14 @@ struct FoxgloveServer::Impl {
       for (const auto& s : j.at("subscriptions")) {
         const auto id = s.at("id").get<std::uint32_t>();
         const auto channel = s.at("channelId").get<std::uint32_t>();
-        if (channel == 0 || channel > advertised_max(st)) {
+        if (channel == 0 || channel > st.advertised_upto) {
           ++bad_requests;
           status(h, 2, "subscribe: no channel " + std::to_string(channel));
           continue;
         }
         st.subscriptions[id] = channel;
         const auto last = last_latched.find(channel);
-        if (last != last_latched.end() && send_message(h, id, message_frame(last->second.log_time, last->second.cdr)))
-          ++sent_latched;
+        if (last != last_latched.end() && send_message(h, id, last->second)) ++sent_latched;
       }
     } else if (op == "unsubscribe") {
       for (const auto& id : j.at("subscriptionIds")) st.subscriptions.erase(id.get<std::uint32_t>());
@@ -165,7 +159,6 @@ struct FoxgloveServer::Impl {
       status(h, 1, "unsupported op '" + op + "' (capabilities are [])");
     }
   }
-  static std::uint32_t advertised_max(const ClientState& st) { return st.advertised_upto; }
 
   void on_message(Hdl h, WsServer::message_ptr msg) {
     if (msg->get_opcode() != websocketpp::frame::opcode::text) {
@@ -205,11 +198,13 @@ struct FoxgloveServer::Impl {
     return true;
   }
 
-  void deliver(std::uint32_t channel, std::uint64_t log_time, const std::vector<std::uint8_t>& cdr) {  // I/O thread
-    const std::string frame = message_frame(log_time, cdr);
+  // I/O thread; returns the frame (a latched channel keeps it for later subscriptions).
+  std::string deliver(std::uint32_t channel, std::uint64_t log_time, const std::vector<std::uint8_t>& cdr) {
+    std::string frame = message_frame(log_time, cdr);
     for (auto& [h, st] : states)
       for (const auto& [sub, ch] : st.subscriptions)
         if (ch == channel) send_message(h, sub, frame);
+    return frame;
   }
 
   void shutdown() {  // I/O thread
@@ -297,10 +292,10 @@ void FoxgloveServer::publish(const std::string& topic, const std::string& schema
     ++d.dropped_backlog;
     return;
   }
-  asio::post(d.server.get_io_service(), [&d, channel, log_time_ns, latched, data = std::move(cdr)]() mutable {
+  asio::post(d.server.get_io_service(), [&d, channel, log_time_ns, latched, data = std::move(cdr)] {
     --d.pending;
-    d.deliver(channel, log_time_ns, data);
-    if (latched) d.last_latched[channel] = LastMessage{log_time_ns, std::move(data)};
+    std::string frame = d.deliver(channel, log_time_ns, data);
+    if (latched) d.last_latched[channel] = std::move(frame);
   });
 }
 

@@ -17,6 +17,7 @@
 #include <sstream>
 #include <thread>
 
+#include "core/system_clock.hpp"
 #include "io/frame_source.hpp"
 #include "io/poses3d_compare.hpp"
 #include "sensor/model_files.hpp"
@@ -128,7 +129,7 @@ TEST(DistributedPlayback, FourRecordedSensorsAndABackendTrackBothParticipants) {
                      be_out, be_err);
   // Every sensor connects and loads its networks before the common start (no frame lost to the
   // publisher's slow join); one that is late plays catch-up and its late frames are counted.
-  const Stamp start = system_now_ns() + 20'000'000'000;
+  const Stamp start = system_clock_ns() + 20'000'000'000;
   std::vector<std::unique_ptr<CliProcess>> sensors;
   std::vector<fs::path> outs;
   for (int k = 1; k <= 4; ++k) {

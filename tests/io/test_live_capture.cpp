@@ -5,6 +5,7 @@
 
 #include <memory>
 
+#include "core/system_clock.hpp"
 #include "io/frame_source.hpp"
 #include "io/reconnect_backoff.hpp"
 #include "loopback_stream_server.hpp"
@@ -77,7 +78,7 @@ TEST(LiveInput, StreamIsReadThenReconnectedAfterItsServerIsKilledAndRestarted) {
   std::unique_ptr<FrameSource> src = open_frame_source({server->url()}, o);
   ASSERT_TRUE(src->live());
   Stamp last = 0;
-  const Stamp before = system_now_ns();
+  const Stamp before = system_clock_ns();
   for (int i = 0; i < 15; ++i) {
     auto f = src->next();
     ASSERT_TRUE(f) << "frame " << i << ": " << src->error();
