@@ -32,6 +32,15 @@ const out = { server_info: null, advertised: {}, topics: {}, errors: [] };
 const demo = spawn(binary, ["demo", ...demoArgs], { stdio: ["ignore", "pipe", "pipe"] });
 let stdout = "", stderr = "", client = null;
 const guard = setTimeout(() => { out.errors.push("no exit within 90 s"); demo.kill("SIGKILL"); }, 90000);
+// The probe and late modes end the demo themselves (SIGINT: it stops and prints its JSON) once they have
+// seen what they check, after a grace for stray messages: their demo's --duration is only an upper bound,
+// so a slow machine cannot end the run before the checks had their messages.
+let finishing = false;
+function finish() {
+  if (finishing) return;
+  finishing = true;
+  setTimeout(() => demo.kill("SIGINT"), 500);
+}
 
 function summarise(topic, msg) {
   if (Array.isArray(msg.markers)) {
@@ -68,7 +77,9 @@ function probe(url) {
         client.unsubscribe(oldId);
         newId = client.subscribe(p.channel);
       }
-    } else if (subscriptionId === newId) p.new_received++;
+    } else if (subscriptionId === newId) {
+      if (++p.new_received === 10) finish();
+    }
     else out.errors.push(`message for unknown subscription ${subscriptionId}`);
   });
 }
@@ -100,7 +111,11 @@ function late(url) {
       fresh = client.subscribe(channels.get("/skeletons").id);
       return;
     }
-    if (subscriptionId === fresh) return void l.skeletons_new++;
+    if (subscriptionId === fresh) {
+      l.skeletons_new++;
+      if (l.subscribed.every((t) => t in l.first)) finish();
+      return;
+    }
     const s = subs.get(subscriptionId);
     if (!s) return out.errors.push(`message for unknown subscription ${subscriptionId}`);
     l.before_new_skeletons[s.topic] ??= l.skeletons_new === 0;

@@ -174,7 +174,7 @@ TEST(FoxgloveLive, DemoDeliversDecodableSkeletonsAndMapToTheReferenceClient) {
 // status (and is counted), an unsubscribe ends the old subscription's messages.
 TEST(FoxgloveLive, RefusesABareUpgradeAnswersABadSubscribeAndUnsubscribes) {
   ES_REQUIRE_FOXGLOVE_JS();
-  const json j = run_client("probe", "--cameras 4 --persons 2 --duration 5 --foxglove-port 0 --viewer-port -1 --port " +
+  const json j = run_client("probe", "--cameras 4 --persons 2 --duration 60 --foxglove-port 0 --viewer-port -1 --port " +
                                          std::to_string(port() + 1) + " --json");
   ASSERT_FALSE(j.contains("failed")) << j.dump();
   EXPECT_TRUE(j["errors"].empty()) << j["errors"].dump();
@@ -194,7 +194,7 @@ TEST(FoxgloveLive, RefusesABareUpgradeAnswersABadSubscribeAndUnsubscribes) {
 // skeletons at up to 30 Hz.
 TEST(FoxgloveLive, ALateSubscriberGetsTheRigAndTheMapAtOnce) {
   ES_REQUIRE_FOXGLOVE_JS();
-  const json j = run_client("late", "--cameras 8 --persons 4 --duration 8 --foxglove-port 0 --viewer-port -1 --port " +
+  const json j = run_client("late", "--cameras 8 --persons 4 --duration 60 --foxglove-port 0 --viewer-port -1 --port " +
                                         std::to_string(port() + 3) + " --json");
   ASSERT_FALSE(j.contains("failed")) << j.dump();
   EXPECT_TRUE(j["errors"].empty()) << j["errors"].dump();
