@@ -174,8 +174,9 @@ TEST(FoxgloveLive, DemoDeliversDecodableSkeletonsAndMapToTheReferenceClient) {
 // status (and is counted), an unsubscribe ends the old subscription's messages.
 TEST(FoxgloveLive, RefusesABareUpgradeAnswersABadSubscribeAndUnsubscribes) {
   ES_REQUIRE_FOXGLOVE_JS();
-  const json j = run_client("probe", "--cameras 4 --persons 2 --duration 60 --foxglove-port 0 --viewer-port -1 --port " +
-                                         std::to_string(port() + 1) + " --json");
+  const json j =
+      run_client("probe", "--cameras 4 --persons 2 --duration 60 --foxglove-port 0 --viewer-port -1 --port " +
+                              std::to_string(port() + 1) + " --json");
   ASSERT_FALSE(j.contains("failed")) << j.dump();
   EXPECT_TRUE(j["errors"].empty()) << j["errors"].dump();
   EXPECT_EQ(j["bare"], 400) << "an upgrade without foxglove.websocket.v1";
