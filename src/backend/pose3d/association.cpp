@@ -77,10 +77,18 @@ DetectionSoa to_soa(const PreparedPerson& p, const AssociationOptions& o) {
 // per (detection, other camera) instead of once per compared pair (docs/pose.md).
 using LineSet = JointCols;
 
-LineSet lines_in(const EpipolarGeometry& g, int from_cam, int to_cam, const DetectionSoa& p) {
-  const Eigen::Matrix3d& E = g.E(from_cam, to_cam);
+// The joints two at a time, as SIMD pairs (SSE2 width): element by element the same IEEE operations
+// as a scalar loop, so the results are bit-identical. An odd last joint is covered by a pair that
+// overlaps its neighbour (recomputing that one identically).
+using JointPair = Eigen::Array<double, 1, 2>;
+template <class F>
+void for_joint_pairs(F&& f) {
+  for (int j = 0; j < kNumJoints; j += 2) f(std::min(j, kNumJoints - 2));
+}
+
+// The reference form, for detections with a joint at the epipole or a non-finite coordinate.
+LineSet lines_in_scalar(const Eigen::Matrix3d& E, const DetectionSoa& p) {
   LineSet l;
-  // Plain loops over the joint rows: GCC vectorises them; Eigen's expression form did not.
   for (int j = 0; j < kNumJoints; ++j) {
     const double x = p.xh(0, j), y = p.xh(1, j), w = p.xh(2, j);
     const double a = E(0, 0) * x + E(0, 1) * y + E(0, 2) * w;
@@ -92,6 +100,31 @@ LineSet lines_in(const EpipolarGeometry& g, int from_cam, int to_cam, const Dete
     l(1, j) = b * s;
     l(2, j) = c * s;
   }
+  return l;
+}
+
+// Vectorised (Eigen's sqrt has no errno path, which kept GCC from vectorising the scalar loop). An
+// unusable joint has a zero column, so its norm is 0 and mask / (norm + 1 − mask) = 0 as above;
+// a usable one divides by the norm itself. Falls back to the reference form where a usable joint's
+// norm is ≤ 1e-12 or NaN, the only case in which the two could differ.
+LineSet lines_in(const EpipolarGeometry& g, int from_cam, int to_cam, const DetectionSoa& p) {
+  const Eigen::Matrix3d& E = g.E(from_cam, to_cam);
+  LineSet l;
+  bool regular = true;
+  for_joint_pairs([&](int j) {
+    const JointPair x = p.xh.block<1, 2>(0, j).array(), y = p.xh.block<1, 2>(1, j).array(),
+                    w = p.xh.block<1, 2>(2, j).array(), m = p.mask.segment<2>(j);
+    const JointPair a = E(0, 0) * x + E(0, 1) * y + E(0, 2) * w;
+    const JointPair b = E(1, 0) * x + E(1, 1) * y + E(1, 2) * w;
+    const JointPair c = E(2, 0) * x + E(2, 1) * y + E(2, 2) * w;
+    const JointPair den = (a * a + b * b).sqrt() + (1 - m);
+    regular &= den[0] > 1e-12 && den[1] > 1e-12;
+    const JointPair s = m / den;
+    l.block<1, 2>(0, j) = (a * s).matrix();
+    l.block<1, 2>(1, j) = (b * s).matrix();
+    l.block<1, 2>(2, j) = (c * s).matrix();
+  });
+  if (!regular) l = lines_in_scalar(E, p);
   return l;
 }
 
