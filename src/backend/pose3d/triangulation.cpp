@@ -1,5 +1,7 @@
 #include "backend/pose3d/triangulation.hpp"
 
+#include "backend/pose3d/normal_equations.hpp"
+
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
@@ -68,42 +70,18 @@ double reprojection_error(const std::vector<JointObservation>& obs, const std::v
 // ρ(s) = c² log(1 + s / c²), linearised as iteratively reweighted least squares: a view's weight
 // 1 / (1 + s / c²) falls with its squared Mahalanobis residual s under its own covariance, so a view
 // whose joint collapsed onto an occluder or another person pulls the point far less, also when the
-// leave-one-out pruning kept it (its threshold is the original's 21 px). `err`, when given, receives
-// the conf-weighted mean reprojection error at X (the pruning's criterion), from the same pass.
-struct NormalEquations {
-  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();  // Σ w Jᵀ Σ⁻¹ J
-  Eigen::Vector3d g = Eigen::Vector3d::Zero();  // Σ w Jᵀ Σ⁻¹ r
-};
-NormalEquations normal_equations(const std::vector<JointObservation>& obs, const std::vector<char>& use,
-                                 const Eigen::Vector3d& X, double inv_c2, double* err) {
-  NormalEquations ne;
-  double sum = 0, wsum = 0;
-  for (std::size_t i = 0; i < obs.size(); ++i) {
-    if (!use[i]) continue;
-    const Camera& cam = *obs[i].camera;
-    const Eigen::Vector3d Xc = cam.to_camera(X);
-    wsum += obs[i].conf;
-    if (Xc.z() <= 1e-6) {
-      sum += obs[i].conf;  // error 1 behind the camera, as the pruning counts it
-      continue;
-    }
-    const double iz = 1.0 / Xc.z();
-    const Eigen::Vector2d n = Xc.head<2>() * iz;
-    const Eigen::Vector2d r = n - obs[i].xn;
-    if (err) sum += obs[i].conf * r.norm();
-    // ∂π/∂X = (1/z) [R₀ − n_x R₂; R₁ − n_y R₂] (rows of R_camera_world).
-    const Eigen::Matrix3d& R = cam.R_camera_world();
-    Eigen::Matrix<double, 2, 3> J;
-    J.row(0) = iz * (R.row(0) - n.x() * R.row(2));
-    J.row(1) = iz * (R.row(1) - n.y() * R.row(2));
-    Eigen::Matrix<double, 3, 2> JtW = J.transpose() * obs[i].info;
-    if (inv_c2 > 0) JtW *= 1.0 / (1.0 + r.dot(obs[i].info * r) * inv_c2);
-    ne.H.noalias() += JtW * J;
-    ne.g.noalias() += JtW * r;
+// leave-one-out pruning kept it (its threshold is the original's 21 px). The same pass gives the
+// conf-weighted mean reprojection error at X (the pruning's criterion). The views go as arrays when
+// they fit (normal_equations.hpp), else one at a time; both give the same bits.
+struct JointSystem {
+  const std::vector<JointObservation>& obs;
+  ViewArrays arrays;
+  bool batched;
+  explicit JointSystem(const std::vector<JointObservation>& o) : obs(o), batched(arrays.assign(o)) {}
+  NormalEquations at(const std::vector<char>& use, const Eigen::Vector3d& X, double inv_c2) const {
+    return batched ? normal_equations(arrays, use, X, inv_c2) : normal_equations_reference(obs, use, X, inv_c2);
   }
-  if (err) *err = wsum > 0 ? sum / wsum : 1e9;
-  return ne;
-}
+};
 
 // Gauss–Newton steps from X, starting from the system `ne` at X: o.refine_iterations of least squares,
 // or o.robust_iterations reweighted ones with a robust scale. Returns the covariance H⁻¹ of the system
@@ -111,12 +89,12 @@ NormalEquations normal_equations(const std::vector<JointObservation>& obs, const
 // a pass over the views). Reweighted, H⁻¹ is conservative (by ≈ 1 / w on clean views): it is larger
 // where views were discounted, which tells the skeleton model which joints to trust less. The
 // M-estimator's sandwich H⁻¹ (Σ w² Jᵀ Σ⁻¹ J) H⁻¹ was tried and made every Table 1 row 0.4–1.2 mm worse.
-Eigen::Matrix3d refine(const std::vector<JointObservation>& obs, const std::vector<char>& use, Eigen::Vector3d* X,
+Eigen::Matrix3d refine(const JointSystem& system, const std::vector<char>& use, Eigen::Vector3d* X,
                        NormalEquations ne, const TriangulationOptions& o) {
   const double inv_c2 = o.robust_scale > 0 ? 1.0 / (o.robust_scale * o.robust_scale) : 0.0;
   const int steps = inv_c2 > 0 ? o.robust_iterations : o.refine_iterations;
   for (int it = 0; it < steps; ++it) {
-    if (it > 0) ne = normal_equations(obs, use, *X, inv_c2, nullptr);
+    if (it > 0) ne = system.at(use, *X, inv_c2);
     const Eigen::Vector3d dx = -(ne.H.inverse() * ne.g);
     // A step longer than 0.5 m means a degenerate geometry: keep the DLT point.
     if (!dx.allFinite() || dx.norm() > 0.5) break;
@@ -135,8 +113,9 @@ JointEstimate triangulate_joint(const std::vector<JointObservation>& obs, const 
   Eigen::Vector3d X;
   if (!dlt(obs, use, &X)) return out;
   const double inv_c2 = o.robust_scale > 0 ? 1.0 / (o.robust_scale * o.robust_scale) : 0.0;
-  double err = 0;
-  NormalEquations ne = normal_equations(obs, use, X, inv_c2, &err);  // the first step's system, and the error
+  const JointSystem system(obs);
+  NormalEquations ne = system.at(use, X, inv_c2);  // the first step's system, and the error
+  double err = ne.error();
   double max_err = o.max_reprojection;
   if (o.max_reprojection_px > 0) {
     double f = 0;
@@ -180,10 +159,10 @@ JointEstimate triangulate_joint(const std::vector<JointObservation>& obs, const 
     --n;
     X = best_X;
     err = best_err;
-    ne = normal_equations(obs, use, X, inv_c2, nullptr);
+    ne = system.at(use, X, inv_c2);
   }
   // err stays the DLT point's error (the original's criterion): it decided the pruning above.
-  Eigen::Matrix3d cov = refine(obs, use, &X, ne, o);
+  Eigen::Matrix3d cov = refine(system, use, &X, ne, o);
   if (!cov.allFinite() || cov.diagonal().minCoeff() <= 0) cov = Eigen::Matrix3d::Identity() * 0.01;
   double conf = 0;
   for (std::size_t i = 0; i < obs.size(); ++i)

@@ -1,0 +1,135 @@
+#include "backend/pose3d/normal_equations.hpp"
+
+#include <cmath>
+
+namespace edgescene::pose3d {
+
+namespace {
+
+// Every view's terms, as arrays over the views. Each element is computed with the IEEE operations of
+// the one-view form in normal_equations_reference (Eigen's order: rows 0 and 1 of R·X summed left to
+// right, row 2 as R₂₀X₀ + (R₂₁X₁ + R₂₂X₂); every other product has two terms), so GCC may vectorise the
+// loop without changing a bit. Views behind the camera get garbage terms; the caller skips them.
+struct ViewTerms {
+  ViewArrays::Column z, r2, H[3][3], g[3];  // r2: |r|² (|r| once the sqrt ran)
+};
+
+template <bool kRobust>
+void view_terms(const ViewArrays& v, const Eigen::Vector3d& X, double inv_c2, ViewTerms& out) {
+  const double X0 = X[0], X1 = X[1], X2 = X[2];
+  for (int i = 0; i < v.n; ++i) {
+    const double xc = ((v.R[0][0][i] * X0 + v.R[0][1][i] * X1) + v.R[0][2][i] * X2) + v.t[0][i];
+    const double yc = ((v.R[1][0][i] * X0 + v.R[1][1][i] * X1) + v.R[1][2][i] * X2) + v.t[1][i];
+    const double zc = (v.R[2][0][i] * X0 + (v.R[2][1][i] * X1 + v.R[2][2][i] * X2)) + v.t[2][i];
+    const double iz = 1.0 / zc;
+    const double nx = xc * iz, ny = yc * iz;
+    const double rx = nx - v.xn[0][i], ry = ny - v.xn[1][i];
+    const double i00 = v.info[0][0][i], i01 = v.info[0][1][i], i10 = v.info[1][0][i], i11 = v.info[1][1][i];
+    double J[2][3], JtW[3][2];
+    for (int c = 0; c < 3; ++c) {
+      J[0][c] = iz * (v.R[0][c][i] - nx * v.R[2][c][i]);
+      J[1][c] = iz * (v.R[1][c][i] - ny * v.R[2][c][i]);
+    }
+    for (int k = 0; k < 3; ++k) {
+      JtW[k][0] = J[0][k] * i00 + J[1][k] * i10;
+      JtW[k][1] = J[0][k] * i01 + J[1][k] * i11;
+    }
+    if constexpr (kRobust) {
+      const double w = 1.0 / (1.0 + (rx * (i00 * rx + i01 * ry) + ry * (i10 * rx + i11 * ry)) * inv_c2);
+      for (auto& row : JtW) row[0] *= w, row[1] *= w;
+    }
+    for (int k = 0; k < 3; ++k) {
+      for (int c = 0; c < 3; ++c) out.H[k][c][i] = JtW[k][0] * J[0][c] + JtW[k][1] * J[1][c];
+      out.g[k][i] = JtW[k][0] * rx + JtW[k][1] * ry;
+    }
+    out.z[i] = zc;
+    out.r2[i] = rx * rx + ry * ry;
+  }
+}
+
+}  // namespace
+
+bool ViewArrays::assign(const std::vector<JointObservation>& obs) {
+  n = static_cast<int>(obs.size());
+  if (n > kMaxViews) return false;
+  for (int i = 0; i < n; ++i) {
+    const JointObservation& o = obs[i];
+    const Eigen::Matrix3d& Rc = o.camera->R_camera_world();
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) R[r][c][i] = Rc(r, c);
+      t[r][i] = o.camera->t_camera_world()[r];
+    }
+    for (int r = 0; r < 2; ++r) {
+      xn[r][i] = o.xn[r];
+      for (int c = 0; c < 2; ++c) info[r][c][i] = o.info(r, c);
+    }
+    conf[i] = o.conf;
+  }
+  return true;
+}
+
+NormalEquations normal_equations(const ViewArrays& v, const std::vector<char>& use, const Eigen::Vector3d& X,
+                                 double inv_c2) {
+  ViewTerms terms;
+  if (inv_c2 > 0)
+    view_terms<true>(v, X, inv_c2, terms);
+  else
+    view_terms<false>(v, X, inv_c2, terms);
+  // |r| by Eigen's vectorised sqrt (std::sqrt's errno path would keep the loop above scalar).
+  Eigen::Map<Eigen::ArrayXd> r2(terms.r2.data(), v.n);
+  r2 = r2.sqrt();
+  // Added in view order, as the reference does, in locals (registers) rather than through memory.
+  double H[3][3] = {}, g[3] = {}, sum = 0, wsum = 0;
+  for (int i = 0; i < v.n; ++i) {
+    if (!use[i]) continue;
+    wsum += v.conf[i];
+    if (terms.z[i] <= 1e-6) {
+      sum += v.conf[i];
+      continue;
+    }
+    sum += v.conf[i] * terms.r2[i];
+    for (int k = 0; k < 3; ++k) {
+      for (int c = 0; c < 3; ++c) H[k][c] += terms.H[k][c][i];
+      g[k] += terms.g[k][i];
+    }
+  }
+  NormalEquations ne;
+  for (int k = 0; k < 3; ++k) {
+    for (int c = 0; c < 3; ++c) ne.H(k, c) = H[k][c];
+    ne.g[k] = g[k];
+  }
+  ne.sum = sum;
+  ne.wsum = wsum;
+  return ne;
+}
+
+NormalEquations normal_equations_reference(const std::vector<JointObservation>& obs, const std::vector<char>& use,
+                                           const Eigen::Vector3d& X, double inv_c2) {
+  NormalEquations ne;
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    if (!use[i]) continue;
+    const Camera& cam = *obs[i].camera;
+    const Eigen::Vector3d Xc = cam.to_camera(X);
+    ne.wsum += obs[i].conf;
+    if (Xc.z() <= 1e-6) {
+      ne.sum += obs[i].conf;  // error 1 behind the camera, as the pruning counts it
+      continue;
+    }
+    const double iz = 1.0 / Xc.z();
+    const Eigen::Vector2d n = Xc.head<2>() * iz;
+    const Eigen::Vector2d r = n - obs[i].xn;
+    ne.sum += obs[i].conf * r.norm();
+    // ∂π/∂X = (1/z) [R₀ − n_x R₂; R₁ − n_y R₂] (rows of R_camera_world).
+    const Eigen::Matrix3d& R = cam.R_camera_world();
+    Eigen::Matrix<double, 2, 3> J;
+    J.row(0) = iz * (R.row(0) - n.x() * R.row(2));
+    J.row(1) = iz * (R.row(1) - n.y() * R.row(2));
+    Eigen::Matrix<double, 3, 2> JtW = J.transpose() * obs[i].info;
+    if (inv_c2 > 0) JtW *= 1.0 / (1.0 + r.dot(obs[i].info * r) * inv_c2);
+    ne.H.noalias() += JtW * J;
+    ne.g.noalias() += JtW * r;
+  }
+  return ne;
+}
+
+}  // namespace edgescene::pose3d

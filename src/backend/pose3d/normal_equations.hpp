@@ -1,0 +1,40 @@
+#pragma once
+// The Gauss–Newton system of one joint's triangulation (triangulation.cpp) over all its views: the
+// per-view terms computed for every view in one vectorisable pass over a structure-of-arrays copy of
+// the observations, then added in view order. Bit-identical to adding the views one at a time
+// (normal_equations_reference), at a fraction of the instructions.
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "backend/pose3d/triangulation.hpp"
+
+namespace edgescene::pose3d {
+
+/// Σ over the used views of w Jᵀ Σ⁻¹ J and w Jᵀ Σ⁻¹ r at a point, and the conf-weighted error sums.
+struct NormalEquations {
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d g = Eigen::Vector3d::Zero();
+  double sum = 0, wsum = 0;  ///< Σ conf · |r| (a view behind the camera counts 1) and Σ conf
+  double error() const { return wsum > 0 ? sum / wsum : 1e9; }
+};
+
+/// One joint's observations as arrays over the views: camera rotation and translation, normalised
+/// point, information matrix, confidence.
+struct ViewArrays {
+  static constexpr int kMaxViews = 64;  ///< more views than any rig we know (Panoptic HD: 31)
+  using Column = std::array<double, kMaxViews>;
+  /// false (and unusable) when there are more than kMaxViews observations.
+  bool assign(const std::vector<JointObservation>& obs);
+  int n = 0;
+  Column R[3][3], t[3], xn[2], info[2][2], conf;
+};
+
+/// The system at X over the views with use[i] != 0; inv_c2 > 0: Cauchy-reweighted (1 / c²).
+NormalEquations normal_equations(const ViewArrays& views, const std::vector<char>& use, const Eigen::Vector3d& X,
+                                 double inv_c2);
+/// The same, one view at a time (the reference form; any number of views).
+NormalEquations normal_equations_reference(const std::vector<JointObservation>& obs, const std::vector<char>& use,
+                                           const Eigen::Vector3d& X, double inv_c2);
+
+}  // namespace edgescene::pose3d
