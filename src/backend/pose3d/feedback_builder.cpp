@@ -2,6 +2,8 @@
 
 #include <limits>
 
+#include "backend/pose3d/joint_projection.hpp"
+
 namespace edgescene::pose3d {
 
 Feedback build_feedback(const std::vector<Person3D>& predicted, const Camera& camera, Stamp sensor_stamp, double delay,
@@ -10,30 +12,36 @@ Feedback build_feedback(const std::vector<Person3D>& predicted, const Camera& ca
   fb.camera_id = camera.id;
   fb.sensor_stamp = sensor_stamp;
   fb.predicted_delay = delay;
+  fb.persons.reserve(predicted.size());
   const Eigen::Vector3d center = camera.center();
+  const bool query = static_cast<bool>(occlusion);
+  ProjectedJoints proj;
   for (const Person3D& p : predicted) {
-    FeedbackPerson fp;
+    // All joints at once (joint_projection.hpp); the per-joint tests below pick the usable ones.
+    project_joints(camera, p.joints, &proj);
+    FeedbackPerson& fp = fb.persons.emplace_back();
     fp.track_id = p.id;
     Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    int valid = 0;
     for (int j = 0; j < kNumJoints; ++j) {
       const Joint3D& J = p.joints[j];
-      if (!J.valid()) continue;
-      const Eigen::Vector3d Xc = camera.to_camera(J.pos);
-      if (Xc.z() < o.min_depth) continue;
-      Eigen::Matrix<double, 2, 3> Jp;
-      const Eigen::Vector2d px = camera.project_camera(Xc, &Jp);
+      if (!J.valid() || proj.z[j] < o.min_depth) continue;
+      const Eigen::Vector2d px(proj.u[j], proj.v[j]);
       if (!camera.in_image(px, o.image_margin)) continue;
       FeedbackJoint& f = fp.joints[j];
       f.px = px;
-      f.cov = Jp * J.cov * Jp.transpose();
+      f.cov << proj.c00[j], proj.c01[j], proj.c10[j], proj.c11[j];
       f.score = J.conf;
-      f.occluded = occlusion && occlusion(center, J.pos);
+      f.occluded = query && occlusion(center, J.pos);
       lo = lo.cwiseMin(px);
       hi = hi.cwiseMax(px);
+      valid += f.valid();
     }
-    if (fp.num_valid() == 0) continue;
+    if (valid == 0) {
+      fb.persons.pop_back();
+      continue;
+    }
     fp.box = Eigen::Vector4d(lo.x(), lo.y(), hi.x(), hi.y());
-    fb.persons.push_back(fp);
   }
   return fb;
 }

@@ -1,0 +1,97 @@
+#include "backend/pose3d/joint_projection.hpp"
+
+namespace edgescene::pose3d {
+
+namespace {
+
+using Row = ProjectedJoints::Row;
+
+// The joints' positions and covariances as arrays over the joints.
+struct JointArrays {
+  Row x, y, z, C[3][3];
+};
+
+// The camera's constants, copied to locals so that the loop reads no memory it writes.
+struct CameraConstants {
+  double R[3][3], t[3], K[2][3], k1, k2, k3, p1, p2;
+  explicit CameraConstants(const Camera& c) {
+    for (int r = 0; r < 3; ++r) {
+      for (int k = 0; k < 3; ++k) R[r][k] = c.R_camera_world()(r, k);
+      t[r] = c.t_camera_world()[r];
+    }
+    for (int r = 0; r < 2; ++r)
+      for (int k = 0; k < 3; ++k) K[r][k] = c.K()(r, k);
+    k1 = c.distortion.k1, k2 = c.distortion.k2, k3 = c.distortion.k3, p1 = c.distortion.p1, p2 = c.distortion.p2;
+  }
+};
+
+// Distortion::jacobian and Distortion::distort (camera.cpp), the same expressions; the identity and
+// the point itself when the lens has no distortion, as those return then.
+template <bool kDistorted>
+inline void distortion_at(const CameraConstants& c, double x, double y, double Jd[2][2], double* xd, double* yd) {
+  if constexpr (!kDistorted) {
+    Jd[0][0] = 1, Jd[0][1] = 0, Jd[1][0] = 0, Jd[1][1] = 1;
+    *xd = x, *yd = y;
+  } else {
+    const double k1 = c.k1, k2 = c.k2, k3 = c.k3, p1 = c.p1, p2 = c.p2;
+    const double r2 = x * x + y * y;
+    const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const double dradial_dr2 = k1 + r2 * (2 * k2 + 3 * r2 * k3);
+    Jd[0][0] = radial + x * dradial_dr2 * 2 * x + 2 * p1 * y + p2 * 6 * x;
+    Jd[0][1] = x * dradial_dr2 * 2 * y + 2 * p1 * x + p2 * 2 * y;
+    Jd[1][0] = y * dradial_dr2 * 2 * x + p1 * 2 * x + 2 * p2 * y;
+    Jd[1][1] = radial + y * dradial_dr2 * 2 * y + p1 * 6 * y + 2 * p2 * x;
+    *xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+    *yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+  }
+}
+
+// Eigen's order: products with three terms sum left to right (column packets), except row 2 of
+// R·X (a scalar reduction: R₂₀X₀ + (R₂₁X₁ + R₂₂X₂)); two-term sums cannot differ.
+template <bool kDistorted>
+void project_all(const CameraConstants& c, const JointArrays& in, ProjectedJoints* out) {
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double X = in.x[j], Y = in.y[j], Z = in.z[j];
+    const double xc = ((c.R[0][0] * X + c.R[0][1] * Y) + c.R[0][2] * Z) + c.t[0];
+    const double yc = ((c.R[1][0] * X + c.R[1][1] * Y) + c.R[1][2] * Z) + c.t[1];
+    const double zc = (c.R[2][0] * X + (c.R[2][1] * Y + c.R[2][2] * Z)) + c.t[2];
+    const double iz = 1.0 / zc;
+    const double nx = xc * iz, ny = yc * iz;
+    const double D[2][3] = {{iz, 0, -nx * iz}, {0, iz, -ny * iz}};  // ∂xn/∂Xc
+    double Jd[2][2], xd, yd;
+    distortion_at<kDistorted>(c, nx, ny, Jd, &xd, &yd);
+    double T1[2][2], T2[2][3], Jp[2][3], M[2][3];
+    for (int r = 0; r < 2; ++r) {
+      for (int k = 0; k < 2; ++k) T1[r][k] = c.K[r][0] * Jd[0][k] + c.K[r][1] * Jd[1][k];
+      for (int k = 0; k < 3; ++k) T2[r][k] = T1[r][0] * D[0][k] + T1[r][1] * D[1][k];
+      for (int k = 0; k < 3; ++k) Jp[r][k] = (T2[r][0] * c.R[0][k] + T2[r][1] * c.R[1][k]) + T2[r][2] * c.R[2][k];
+      for (int k = 0; k < 3; ++k) M[r][k] = (Jp[r][0] * in.C[0][k][j] + Jp[r][1] * in.C[1][k][j]) + Jp[r][2] * in.C[2][k][j];
+    }
+    out->z[j] = zc;
+    out->u[j] = (c.K[0][0] * xd + c.K[0][1] * yd) + c.K[0][2] * 1.0;
+    out->v[j] = (c.K[1][0] * xd + c.K[1][1] * yd) + c.K[1][2] * 1.0;
+    out->c00[j] = (M[0][0] * Jp[0][0] + M[0][1] * Jp[0][1]) + M[0][2] * Jp[0][2];
+    out->c01[j] = (M[0][0] * Jp[1][0] + M[0][1] * Jp[1][1]) + M[0][2] * Jp[1][2];
+    out->c10[j] = (M[1][0] * Jp[0][0] + M[1][1] * Jp[0][1]) + M[1][2] * Jp[0][2];
+    out->c11[j] = (M[1][0] * Jp[1][0] + M[1][1] * Jp[1][1]) + M[1][2] * Jp[1][2];
+  }
+}
+
+}  // namespace
+
+void project_joints(const Camera& camera, const std::array<Joint3D, kNumJoints>& joints, ProjectedJoints* out) {
+  JointArrays in;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const Joint3D& J = joints[j];
+    in.x[j] = J.pos.x(), in.y[j] = J.pos.y(), in.z[j] = J.pos.z();
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) in.C[r][k][j] = J.cov(r, k);
+  }
+  const CameraConstants c(camera);
+  if (camera.distortion.is_zero())
+    project_all<false>(c, in, out);
+  else
+    project_all<true>(c, in, out);
+}
+
+}  // namespace edgescene::pose3d

@@ -1,0 +1,24 @@
+#pragma once
+// One person's joints projected into one camera all at once: pixel, camera depth and the pixel
+// covariance J Σ Jᵀ through the projection Jacobian (distortion included), as arrays over the joints.
+// The loop over the joints vectorises; every element is computed with the IEEE operations that
+// Camera::to_camera, Camera::project_camera (with its Jacobian) and Eigen's J Σ Jᵀ use, in Eigen's
+// order, so the results are bit-identical to projecting joint by joint (tests/backend/pose3d).
+#include <array>
+
+#include "core/camera.hpp"
+#include "core/person.hpp"
+
+namespace edgescene::pose3d {
+
+struct ProjectedJoints {
+  using Row = std::array<double, kNumJoints>;
+  Row z;                ///< camera depth; the other fields are meaningless where it is ≤ 0
+  Row u, v;             ///< pixel
+  Row c00, c01, c10, c11;  ///< pixel covariance (px²), as J Σ Jᵀ computes it
+};
+
+/// Projects every joint of `joints` (valid or not: the caller picks) into `camera`.
+void project_joints(const Camera& camera, const std::array<Joint3D, kNumJoints>& joints, ProjectedJoints* out);
+
+}  // namespace edgescene::pose3d
