@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "backend/pose3d/keypoint_undistortion.hpp"
+
 namespace edgescene::pose3d {
 
 namespace {
@@ -32,12 +34,22 @@ PreparedView prepare_view(const PoseView& view, const Camera& camera, int camera
     const Person2D& person = view.persons[i];
     PreparedPerson p;
     p.source_index = static_cast<int>(i);
+    // The usable keypoints normalised all at once (keypoint_undistortion.hpp: Camera::normalize's bits).
+    KeypointBatch batch;
     for (int j = 0; j < kNumJoints; ++j) {
       const Keypoint2D& k = person.keypoints[j];
-      if (!finite(k) || k.occluded || k.conf < options.min_joint_conf) continue;
+      batch.use[j] = finite(k) && !k.occluded && !(k.conf < options.min_joint_conf);
+      batch.u[j] = batch.use[j] ? k.px.x() : 0.0;
+      batch.v[j] = batch.use[j] ? k.px.y() : 0.0;
+    }
+    normalize_keypoints(camera, &batch);
+    for (int j = 0; j < kNumJoints; ++j) {
+      const Keypoint2D& k = person.keypoints[j];
+      if (!batch.use[j]) continue;
       PreparedJoint& pj = p.joints[j];
       Eigen::Matrix2d J;
-      pj.xn = camera.normalize(k.px, &J);
+      pj.xn = Eigen::Vector2d(batch.x[j], batch.y[j]);
+      J << batch.j00[j], batch.j01[j], batch.j10[j], batch.j11[j];
       // A floor of (0.5 px)² keeps a zero or degenerate sensor covariance invertible.
       pj.cov = J * (k.cov + 0.25 * Eigen::Matrix2d::Identity()) * J.transpose();
       pj.conf = k.conf;

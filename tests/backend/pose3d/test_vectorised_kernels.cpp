@@ -1,11 +1,12 @@
-// The vectorised kernels of the pose backend agree bit for bit with the one-at-a-time forms they
-// replace: the batched Gauss–Newton terms (normal_equations.hpp) and the joint projection of the
-// feedback (joint_projection.hpp).
+// The batched kernels of the pose backend agree bit for bit with the one-at-a-time forms they
+// replace: the Gauss–Newton terms (normal_equations.hpp), the joint projection of the feedback
+// (joint_projection.hpp) and the keypoint normalisation (keypoint_undistortion.hpp).
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "backend/pose3d/joint_projection.hpp"
+#include "backend/pose3d/keypoint_undistortion.hpp"
 #include "backend/pose3d/normal_equations.hpp"
 #include "fixtures.hpp"
 
@@ -87,6 +88,35 @@ TEST(VectorisedKernels, JointProjectionMatchesProjectCameraBitForBit) {
         EXPECT_EQ(proj.c01[j], cov(0, 1));
         EXPECT_EQ(proj.c10[j], cov(1, 0));
         EXPECT_EQ(proj.c11[j], cov(1, 1));
+      }
+    }
+  }
+}
+
+TEST(VectorisedKernels, KeypointNormalisationMatchesCameraNormalizeBitForBit) {
+  Rig rig = distorted_ring(7);
+  rig.cameras[1].distortion = Distortion{-0.45, 0.3, 0.002, -0.001, -0.1};  // strong: more iterations
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    for (const Camera& cam : rig.cameras) {
+      KeypointBatch batch;
+      for (int j = 0; j < kNumJoints; ++j) {
+        batch.use[j] = (j + trial) % 5 != 0;
+        batch.u[j] = cam.image_size.x() * (1.2 * u(rng) - 0.1);  // a little outside the image too
+        batch.v[j] = cam.image_size.y() * (1.2 * u(rng) - 0.1);
+      }
+      normalize_keypoints(cam, &batch);
+      for (int j = 0; j < kNumJoints; ++j) {
+        if (!batch.use[j]) continue;
+        Eigen::Matrix2d J;
+        const Eigen::Vector2d xn = cam.normalize(Eigen::Vector2d(batch.u[j], batch.v[j]), &J);
+        EXPECT_EQ(batch.x[j], xn.x());
+        EXPECT_EQ(batch.y[j], xn.y());
+        EXPECT_EQ(batch.j00[j], J(0, 0));
+        EXPECT_EQ(batch.j01[j], J(0, 1));
+        EXPECT_EQ(batch.j10[j], J(1, 0));
+        EXPECT_EQ(batch.j11[j], J(1, 1));
       }
     }
   }

@@ -1,0 +1,91 @@
+#include "backend/pose3d/keypoint_undistortion.hpp"
+
+namespace edgescene::pose3d {
+
+namespace {
+
+using Row = KeypointBatch::Row;
+
+struct Lens {
+  double k1, k2, k3, p1, p2;
+};
+
+// Distortion::distort and Distortion::jacobian (camera.cpp) at one point, the same expressions; both
+// need r² and the radial factor, computed once here.
+struct LensAt {
+  double xd, yd, J[4];  // distorted point; Jacobian (0,0), (0,1), (1,0), (1,1)
+};
+inline LensAt lens_at(const Lens& l, double x, double y) {
+  const double k1 = l.k1, k2 = l.k2, k3 = l.k3, p1 = l.p1, p2 = l.p2;
+  const double r2 = x * x + y * y;
+  const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+  const double dradial_dr2 = k1 + r2 * (2 * k2 + 3 * r2 * k3);
+  LensAt o;
+  o.xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+  o.yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+  o.J[0] = radial + x * dradial_dr2 * 2 * x + 2 * p1 * y + p2 * 6 * x;
+  o.J[1] = x * dradial_dr2 * 2 * y + 2 * p1 * x + p2 * 2 * y;
+  o.J[2] = y * dradial_dr2 * 2 * x + p1 * 2 * x + 2 * p2 * y;
+  o.J[3] = radial + y * dradial_dr2 * 2 * y + p1 * 6 * y + 2 * p2 * x;
+  return o;
+}
+
+// Distortion::undistort at (xd, yd): the same start, steps and exits; J receives the Jacobian of the
+// last step. Each iterate's distorted point and Jacobian come from one lens_at.
+void undistort(const Lens& l, double xd, double yd, double* x_out, double* y_out, double J[4]) {
+  const double r2 = xd * xd + yd * yd;
+  const double den = 1 + r2 * (l.k1 + r2 * (l.k2 + r2 * l.k3));
+  double x = xd / den, y = yd / den;
+  LensAt at = lens_at(l, x, y);
+  for (int it = 0; it < 20; ++it) {
+    const double rx = at.xd - xd, ry = at.yd - yd;
+    if (rx * rx + ry * ry < 1e-20) break;
+    // Eigen's 2×2 inverse: 1 / (J₀₀J₁₁ − J₁₀J₀₁) times the adjugate.
+    const double invdet = 1.0 / (at.J[0] * at.J[3] - at.J[2] * at.J[1]);
+    const double i00 = at.J[3] * invdet, i10 = -at.J[2] * invdet, i01 = -at.J[1] * invdet, i11 = at.J[0] * invdet;
+    const double sx = i00 * rx + i01 * ry, sy = i10 * rx + i11 * ry;
+    x -= sx;
+    y -= sy;
+    if (sx * sx + sy * sy < 1e-16) break;
+    at = lens_at(l, x, y);
+  }
+  *x_out = x, *y_out = y;
+  for (int k = 0; k < 4; ++k) J[k] = at.J[k];
+}
+
+}  // namespace
+
+void normalize_keypoints(const Camera& camera, KeypointBatch* b) {
+  const Eigen::Matrix3d Ki = camera.K().inverse();  // Camera keeps it private; the same inverse of the same K
+  const Eigen::Matrix3d& K = camera.K();
+  Row xd, yd;
+  // h = K⁻¹ (u, v, 1): rows 0 and 1 summed left to right, row 2 as Eigen reduces it.
+  for (int i = 0; i < kNumJoints; ++i) {
+    const double u = b->u[i], v = b->v[i];
+    const double hx = (Ki(0, 0) * u + Ki(0, 1) * v) + Ki(0, 2) * 1.0;
+    const double hy = (Ki(1, 0) * u + Ki(1, 1) * v) + Ki(1, 2) * 1.0;
+    const double hz = Ki(2, 0) * u + (Ki(2, 1) * v + Ki(2, 2) * 1.0);
+    xd[i] = hx / hz;
+    yd[i] = hy / hz;
+  }
+  const Distortion& d = camera.distortion;
+  const Lens lens{d.k1, d.k2, d.k3, d.p1, d.p2};
+  const bool distorted = !d.is_zero();
+  Row x, y, J[4];
+  for (int i = 0; i < kNumJoints; ++i) {
+    double Ji[4] = {1, 0, 0, 1};  // undistort without distortion: the point itself and the identity
+    x[i] = xd[i], y[i] = yd[i];
+    if (distorted && b->use[i]) undistort(lens, xd[i], yd[i], &x[i], &y[i], Ji);
+    for (int k = 0; k < 4; ++k) J[k][i] = Ji[k];
+  }
+  // The normalisation's Jacobian: (K₂ₓ₂ J_d)⁻¹.
+  for (int i = 0; i < kNumJoints; ++i) {
+    const double a00 = K(0, 0) * J[0][i] + K(0, 1) * J[2][i], a01 = K(0, 0) * J[1][i] + K(0, 1) * J[3][i];
+    const double a10 = K(1, 0) * J[0][i] + K(1, 1) * J[2][i], a11 = K(1, 0) * J[1][i] + K(1, 1) * J[3][i];
+    const double invdet = 1.0 / (a00 * a11 - a10 * a01);
+    b->x[i] = x[i], b->y[i] = y[i];
+    b->j00[i] = a11 * invdet, b->j10[i] = -a10 * invdet, b->j01[i] = -a01 * invdet, b->j11[i] = a00 * invdet;
+  }
+}
+
+}  // namespace edgescene::pose3d
