@@ -77,15 +77,6 @@ DetectionSoa to_soa(const PreparedPerson& p, const AssociationOptions& o) {
 // per (detection, other camera) instead of once per compared pair (docs/pose.md).
 using LineSet = JointCols;
 
-// The joints two at a time, as SIMD pairs (SSE2 width): element by element the same IEEE operations
-// as a scalar loop, so the results are bit-identical. An odd last joint is covered by a pair that
-// overlaps its neighbour (recomputing that one identically).
-using JointPair = Eigen::Array<double, 1, 2>;
-template <class F>
-void for_joint_pairs(F&& f) {
-  for (int j = 0; j < kNumJoints; j += 2) f(std::min(j, kNumJoints - 2));
-}
-
 // The reference form, for detections with a joint at the epipole or a non-finite coordinate.
 LineSet lines_in_scalar(const Eigen::Matrix3d& E, const DetectionSoa& p) {
   LineSet l;
@@ -103,29 +94,36 @@ LineSet lines_in_scalar(const Eigen::Matrix3d& E, const DetectionSoa& p) {
   return l;
 }
 
-// Vectorised (Eigen's sqrt has no errno path, which kept GCC from vectorising the scalar loop). An
-// unusable joint has a zero column, so its norm is 0 and mask / (norm + 1 − mask) = 0 as above;
-// a usable one divides by the norm itself. Falls back to the reference form where a usable joint's
-// norm is ≤ 1e-12 or NaN, the only case in which the two could differ.
-LineSet lines_in(const EpipolarGeometry& g, int from_cam, int to_cam, const DetectionSoa& p) {
+// The same, vectorised: std::sqrt's errno path and the branch kept GCC from vectorising the loop
+// above, so the square roots go through Eigen (no errno) between two branch-free loops that GCC
+// vectorises; element by element the same IEEE operations. An unusable joint has a zero column, so
+// its norm is 0 and mask / (norm + 1 − mask) = 0 as above; a usable one divides by the norm itself.
+// Where a usable joint's norm is ≤ 1e-12 (or not finite) the two could differ: the reference form then.
+void lines_in(const EpipolarGeometry& g, int from_cam, int to_cam, const DetectionSoa& p, LineSet* out) {
   const Eigen::Matrix3d& E = g.E(from_cam, to_cam);
-  LineSet l;
-  bool regular = true;
-  for_joint_pairs([&](int j) {
-    const JointPair x = p.xh.block<1, 2>(0, j).array(), y = p.xh.block<1, 2>(1, j).array(),
-                    w = p.xh.block<1, 2>(2, j).array(), m = p.mask.segment<2>(j);
-    const JointPair a = E(0, 0) * x + E(0, 1) * y + E(0, 2) * w;
-    const JointPair b = E(1, 0) * x + E(1, 1) * y + E(1, 2) * w;
-    const JointPair c = E(2, 0) * x + E(2, 1) * y + E(2, 2) * w;
-    const JointPair den = (a * a + b * b).sqrt() + (1 - m);
-    regular &= den[0] > 1e-12 && den[1] > 1e-12;
-    const JointPair s = m / den;
-    l.block<1, 2>(0, j) = (a * s).matrix();
-    l.block<1, 2>(1, j) = (b * s).matrix();
-    l.block<1, 2>(2, j) = (c * s).matrix();
-  });
-  if (!regular) l = lines_in_scalar(E, p);
-  return l;
+  const double e00 = E(0, 0), e01 = E(0, 1), e02 = E(0, 2), e10 = E(1, 0), e11 = E(1, 1), e12 = E(1, 2),
+               e20 = E(2, 0), e21 = E(2, 1), e22 = E(2, 2);
+  LineSet& l = *out;
+  JointRow n2;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double x = p.xh(0, j), y = p.xh(1, j), w = p.xh(2, j);
+    const double a = e00 * x + e01 * y + e02 * w, b = e10 * x + e11 * y + e12 * w;
+    l(0, j) = a;
+    l(1, j) = b;
+    l(2, j) = e20 * x + e21 * y + e22 * w;
+    n2[j] = a * a + b * b;
+  }
+  const JointRow den = n2.sqrt() + (1 - p.mask);
+  if (!(den.minCoeff() > 1e-12) || !std::isfinite((den * 0).sum())) {
+    l = lines_in_scalar(E, p);
+    return;
+  }
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double s = p.mask[j] / den[j];
+    l(0, j) *= s;
+    l(1, j) *= s;
+    l(2, j) *= s;
+  }
 }
 
 // |l_j · x_j| for every joint.
@@ -218,9 +216,10 @@ double association_cost(const Hypothesis& hyp, const std::vector<PreparedView>& 
     const PreparedPerson& po = views[v].persons[p];
     const DetectionSoa so = to_soa(po, o);
     const int co = views[v].camera;
-    acc.add(
-        pair_cost(geometry, co, po, so, lines_in(geometry, co, cd, so), cd, pd, sd, lines_in(geometry, cd, co, sd), o),
-        po.score, o);
+    LineSet o_in_d, d_in_o;
+    lines_in(geometry, co, cd, so, &o_in_d);
+    lines_in(geometry, cd, co, sd, &d_in_o);
+    acc.add(pair_cost(geometry, co, po, so, o_in_d, cd, pd, sd, d_in_o, o), po.score, o);
   }
   return acc.finish(veto);
 }
@@ -256,7 +255,7 @@ std::vector<Hypothesis> associate(const std::vector<PreparedView>& views, const 
         auto obs_line = [&](std::size_t k) -> const LineSet& {
           while (obs_lines.size() <= k) {
             const auto [ov, op] = obs[obs_lines.size()];
-            obs_lines.push_back(lines_in(geometry, views[ov].camera, cv, soa[ov][op]));
+            lines_in(geometry, views[ov].camera, cv, soa[ov][op], &obs_lines.emplace_back());
           }
           return obs_lines[k];
         };
@@ -282,7 +281,7 @@ std::vector<Hypothesis> associate(const std::vector<PreparedView>& views, const 
             int& li = det_line_index[static_cast<std::size_t>(d) * ncam + co];
             if (li < 0) {
               li = static_cast<int>(det_lines.size());
-              det_lines.push_back(lines_in(geometry, cv, co, soa[v][d]));
+              lines_in(geometry, cv, co, soa[v][d], &det_lines.emplace_back());
             }
             const PreparedPerson& po = views[ov].persons[op];
             acc.add(pair_cost(geometry, co, po, soa[ov][op], obs_line(k), cv, pd, soa[v][d], det_lines[li], o),
