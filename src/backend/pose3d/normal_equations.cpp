@@ -65,7 +65,67 @@ bool ViewArrays::assign(const std::vector<JointObservation>& obs) {
     }
     conf[i] = o.conf;
   }
+  // The DLT's rows x·R₂ − R_k, b = −(x·t_z − t_k), weighted conf² / (|a|² + b²) (Eigen's order: |a|²
+  // summed left to right, each outer-product term (s·a_r)·a_c).
+  for (int i = 0; i < n; ++i) {
+    const double w2 = conf[i] * conf[i];
+    for (int k = 0; k < 2; ++k) {
+      const double x = xn[k][i];
+      const double a[3] = {x * R[2][0][i] - R[k][0][i], x * R[2][1][i] - R[k][1][i], x * R[2][2][i] - R[k][2][i]};
+      const double b = -(x * t[2][i] - t[k][i]);
+      const double s = w2 / (((a[0] * a[0] + a[1] * a[1]) + a[2] * a[2]) + b * b);
+      for (int r = 0; r < 3; ++r) {
+        const double sa = s * a[r];
+        for (int c = 0; c < 3; ++c) dlt_AtA[k][r][c][i] = sa * a[c];
+        dlt_Atb[k][r][i] = sa * b;
+      }
+    }
+  }
   return true;
+}
+
+int dlt_normal_equations(const ViewArrays& v, const std::vector<char>& use, Eigen::Matrix3d* AtA_out,
+                         Eigen::Vector3d* Atb_out) {
+  double AtA[3][3] = {}, Atb[3] = {};  // in registers, added in view order as the reference does
+  int n = 0;
+  for (int i = 0; i < v.n; ++i) {
+    if (!use[i]) continue;
+    for (int k = 0; k < 2; ++k)
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) AtA[r][c] += v.dlt_AtA[k][r][c][i];
+        Atb[r] += v.dlt_Atb[k][r][i];
+      }
+    ++n;
+  }
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) (*AtA_out)(r, c) = AtA[r][c];
+    (*Atb_out)[r] = Atb[r];
+  }
+  return n;
+}
+
+int dlt_normal_equations_reference(const std::vector<JointObservation>& obs, const std::vector<char>& use,
+                                   Eigen::Matrix3d* AtA, Eigen::Vector3d* Atb) {
+  AtA->setZero();
+  Atb->setZero();
+  int n = 0;
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    if (!use[i]) continue;
+    const Camera& cam = *obs[i].camera;
+    const Eigen::Matrix3d& R = cam.R_camera_world();
+    const Eigen::Vector3d& t = cam.t_camera_world();
+    const double w2 = obs[i].conf * obs[i].conf;
+    for (int k = 0; k < 2; ++k) {
+      const double x = obs[i].xn[k];
+      const Eigen::RowVector3d a = x * R.row(2) - R.row(k);
+      const double b = -(x * t.z() - t[k]);
+      const double s = w2 / (a.squaredNorm() + b * b);
+      AtA->noalias() += s * a.transpose() * a;
+      Atb->noalias() += s * a.transpose() * b;
+    }
+    ++n;
+  }
+  return n;
 }
 
 NormalEquations normal_equations(const ViewArrays& v, const std::vector<char>& use, const Eigen::Vector3d& X,

@@ -1,8 +1,8 @@
 #pragma once
-// The Gauss–Newton system of one joint's triangulation (triangulation.cpp) over all its views: the
-// per-view terms computed for every view in one vectorisable pass over a structure-of-arrays copy of
-// the observations, then added in view order. Bit-identical to adding the views one at a time
-// (normal_equations_reference), at a fraction of the instructions.
+// The linear systems of one joint's triangulation (triangulation.cpp) over all its views, the DLT's and
+// the Gauss–Newton step's: the per-view terms computed for every view in one vectorisable pass over a
+// structure-of-arrays copy of the observations, then added in view order. Bit-identical to adding the
+// views one at a time (the *_reference forms), at a fraction of the instructions.
 #include <Eigen/Core>
 #include <array>
 #include <vector>
@@ -28,7 +28,15 @@ struct ViewArrays {
   bool assign(const std::vector<JointObservation>& obs);
   int n = 0;
   Column R[3][3], t[3], xn[2], info[2][2], conf;
+  Column dlt_AtA[2][3][3], dlt_Atb[2][3];  ///< each view's DLT terms, rows x and y (they do not depend on X)
 };
+
+/// The confidence-weighted DLT's normal equations over the views with use[i] != 0; returns their number.
+int dlt_normal_equations(const ViewArrays& views, const std::vector<char>& use, Eigen::Matrix3d* AtA,
+                         Eigen::Vector3d* Atb);
+/// The same, one view at a time (the reference form; any number of views).
+int dlt_normal_equations_reference(const std::vector<JointObservation>& obs, const std::vector<char>& use,
+                                   Eigen::Matrix3d* AtA, Eigen::Vector3d* Atb);
 
 /// The system at X over the views with use[i] != 0; inv_c2 > 0: Cauchy-reweighted (1 / c²).
 NormalEquations normal_equations(const ViewArrays& views, const std::vector<char>& use, const Eigen::Vector3d& X,

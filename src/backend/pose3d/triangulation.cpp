@@ -22,30 +22,35 @@ double body_scale(const std::array<Joint3D, kNumJoints>& J) {
   return std::clamp(r[r.size() / 2], 0.5, 1.5);
 }
 
+// The Gauss–Newton system of Σ ρ((π(X) − x)ᵀ Σ⁻¹ (π(X) − x)) at X: without a robust scale (inv_c2 = 0)
+// ρ(s) = s, least squares (the original). With one, c = 1 / √inv_c2, the Cauchy loss
+// ρ(s) = c² log(1 + s / c²), linearised as iteratively reweighted least squares: a view's weight
+// 1 / (1 + s / c²) falls with its squared Mahalanobis residual s under its own covariance, so a view
+// whose joint collapsed onto an occluder or another person pulls the point far less, also when the
+// leave-one-out pruning kept it (its threshold is the original's 21 px). The same pass gives the
+// conf-weighted mean reprojection error at X (the pruning's criterion). The views go as arrays when
+// they fit (normal_equations.hpp), else one at a time; both give the same bits.
+struct JointSystem {
+  const std::vector<JointObservation>& obs;
+  ViewArrays arrays;
+  bool batched;
+  explicit JointSystem(const std::vector<JointObservation>& o) : obs(o), batched(arrays.assign(o)) {}
+  NormalEquations at(const std::vector<char>& use, const Eigen::Vector3d& X, double inv_c2) const {
+    return batched ? normal_equations(arrays, use, X, inv_c2) : normal_equations_reference(obs, use, X, inv_c2);
+  }
+  int dlt_system(const std::vector<char>& use, Eigen::Matrix3d* AtA, Eigen::Vector3d* Atb) const {
+    return batched ? dlt_normal_equations(arrays, use, AtA, Atb) : dlt_normal_equations_reference(obs, use, AtA, Atb);
+  }
+};
+
 // Confidence-weighted DLT: each view adds two unit-normalised rows x·P3 − P1, y·P3 − P2 (times conf).
 // With the last coordinate fixed to 1 (inhomogeneous form, exact for finite points) the normal
 // equations are 3×3: a fraction of the cost of the SVD / 4×4 eigen solve, and the Gauss–Newton
 // refinement that follows removes the algebraic bias of either.
-bool dlt(const std::vector<JointObservation>& obs, const std::vector<char>& use, Eigen::Vector3d* X) {
-  Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d Atb = Eigen::Vector3d::Zero();
-  int n = 0;
-  for (std::size_t i = 0; i < obs.size(); ++i) {
-    if (!use[i]) continue;
-    const Camera& cam = *obs[i].camera;
-    const Eigen::Matrix3d& R = cam.R_camera_world();
-    const Eigen::Vector3d& t = cam.t_camera_world();
-    const double w2 = obs[i].conf * obs[i].conf;
-    for (int k = 0; k < 2; ++k) {
-      const double x = obs[i].xn[k];
-      const Eigen::RowVector3d a = x * R.row(2) - R.row(k);
-      const double b = -(x * t.z() - t[k]);
-      const double s = w2 / (a.squaredNorm() + b * b);
-      AtA.noalias() += s * a.transpose() * a;
-      Atb.noalias() += s * a.transpose() * b;
-    }
-    ++n;
-  }
+bool dlt(const JointSystem& system, const std::vector<char>& use, Eigen::Vector3d* X) {
+  Eigen::Matrix3d AtA;
+  Eigen::Vector3d Atb;
+  const int n = system.dlt_system(use, &AtA, &Atb);
   if (n < 2) return false;
   if (std::abs(AtA.determinant()) < 1e-300) return false;
   *X = AtA.inverse() * Atb;  // closed-form 3×3 inverse: cheaper than a factorisation here
@@ -64,24 +69,6 @@ double reprojection_error(const std::vector<JointObservation>& obs, const std::v
   }
   return wsum > 0 ? sum / wsum : 1e9;
 }
-
-// The Gauss–Newton system of Σ ρ((π(X) − x)ᵀ Σ⁻¹ (π(X) − x)) at X: without a robust scale (inv_c2 = 0)
-// ρ(s) = s, least squares (the original). With one, c = 1 / √inv_c2, the Cauchy loss
-// ρ(s) = c² log(1 + s / c²), linearised as iteratively reweighted least squares: a view's weight
-// 1 / (1 + s / c²) falls with its squared Mahalanobis residual s under its own covariance, so a view
-// whose joint collapsed onto an occluder or another person pulls the point far less, also when the
-// leave-one-out pruning kept it (its threshold is the original's 21 px). The same pass gives the
-// conf-weighted mean reprojection error at X (the pruning's criterion). The views go as arrays when
-// they fit (normal_equations.hpp), else one at a time; both give the same bits.
-struct JointSystem {
-  const std::vector<JointObservation>& obs;
-  ViewArrays arrays;
-  bool batched;
-  explicit JointSystem(const std::vector<JointObservation>& o) : obs(o), batched(arrays.assign(o)) {}
-  NormalEquations at(const std::vector<char>& use, const Eigen::Vector3d& X, double inv_c2) const {
-    return batched ? normal_equations(arrays, use, X, inv_c2) : normal_equations_reference(obs, use, X, inv_c2);
-  }
-};
 
 // Gauss–Newton steps from X, starting from the system `ne` at X: o.refine_iterations of least squares,
 // or o.robust_iterations reweighted ones with a robust scale. Returns the covariance H⁻¹ of the system
@@ -110,10 +97,10 @@ JointEstimate triangulate_joint(const std::vector<JointObservation>& obs, const 
   JointEstimate out;
   if (obs.size() < 2) return out;
   std::vector<char> use(obs.size(), 1);
-  Eigen::Vector3d X;
-  if (!dlt(obs, use, &X)) return out;
-  const double inv_c2 = o.robust_scale > 0 ? 1.0 / (o.robust_scale * o.robust_scale) : 0.0;
   const JointSystem system(obs);
+  Eigen::Vector3d X;
+  if (!dlt(system, use, &X)) return out;
+  const double inv_c2 = o.robust_scale > 0 ? 1.0 / (o.robust_scale * o.robust_scale) : 0.0;
   NormalEquations ne = system.at(use, X, inv_c2);  // the first step's system, and the error
   double err = ne.error();
   double max_err = o.max_reprojection;
@@ -144,7 +131,7 @@ JointEstimate triangulate_joint(const std::vector<JointObservation>& obs, const 
       const int i = residuals[k].second;
       use[i] = 0;
       Eigen::Vector3d Xi;
-      if (dlt(obs, use, &Xi)) {
+      if (dlt(system, use, &Xi)) {
         const double e = reprojection_error(obs, use, Xi);
         if (e < best_err) {
           best_err = e;

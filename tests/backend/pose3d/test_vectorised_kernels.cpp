@@ -20,7 +20,7 @@ Rig distorted_ring(int n) {
   return rig;
 }
 
-TEST(VectorisedKernels, NormalEquationsMatchTheOneViewFormBitForBit) {
+TEST(VectorisedKernels, NormalEquationsAndDltMatchTheOneViewFormBitForBit) {
   const Rig rig = distorted_ring(23);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -47,6 +47,11 @@ TEST(VectorisedKernels, NormalEquationsMatchTheOneViewFormBitForBit) {
       EXPECT_EQ(a.sum, b.sum);
       EXPECT_EQ(a.wsum, b.wsum);
     }
+    Eigen::Matrix3d AtA_a, AtA_b;
+    Eigen::Vector3d Atb_a, Atb_b;
+    EXPECT_EQ(dlt_normal_equations(arrays, use, &AtA_a, &Atb_a), dlt_normal_equations_reference(obs, use, &AtA_b, &Atb_b));
+    for (int k = 0; k < 9; ++k) EXPECT_EQ(AtA_a(k), AtA_b(k)) << trial;
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(Atb_a[k], Atb_b[k]) << trial;
   }
 }
 
