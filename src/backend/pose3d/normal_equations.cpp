@@ -84,7 +84,7 @@ bool ViewArrays::assign(const std::vector<JointObservation>& obs) {
   return true;
 }
 
-int dlt_normal_equations(const ViewArrays& v, const std::vector<char>& use, Eigen::Matrix3d* AtA_out,
+int dlt_normal_equations(const ViewArrays& v, const char* use, Eigen::Matrix3d* AtA_out,
                          Eigen::Vector3d* Atb_out) {
   double AtA[3][3] = {}, Atb[3] = {};  // in registers, added in view order as the reference does
   int n = 0;
@@ -104,7 +104,7 @@ int dlt_normal_equations(const ViewArrays& v, const std::vector<char>& use, Eige
   return n;
 }
 
-int dlt_normal_equations_reference(const std::vector<JointObservation>& obs, const std::vector<char>& use,
+int dlt_normal_equations_reference(const std::vector<JointObservation>& obs, const char* use,
                                    Eigen::Matrix3d* AtA, Eigen::Vector3d* Atb) {
   AtA->setZero();
   Atb->setZero();
@@ -128,7 +128,7 @@ int dlt_normal_equations_reference(const std::vector<JointObservation>& obs, con
   return n;
 }
 
-NormalEquations normal_equations(const ViewArrays& v, const std::vector<char>& use, const Eigen::Vector3d& X,
+NormalEquations normal_equations(const ViewArrays& v, const char* use, const Eigen::Vector3d& X,
                                  double inv_c2) {
   ViewTerms terms;
   if (inv_c2 > 0)
@@ -163,7 +163,7 @@ NormalEquations normal_equations(const ViewArrays& v, const std::vector<char>& u
   return ne;
 }
 
-NormalEquations normal_equations_reference(const std::vector<JointObservation>& obs, const std::vector<char>& use,
+NormalEquations normal_equations_reference(const std::vector<JointObservation>& obs, const char* use,
                                            const Eigen::Vector3d& X, double inv_c2) {
   NormalEquations ne;
   for (std::size_t i = 0; i < obs.size(); ++i) {

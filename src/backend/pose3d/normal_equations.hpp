@@ -31,18 +31,19 @@ struct ViewArrays {
   Column dlt_AtA[2][3][3], dlt_Atb[2][3];  ///< each view's DLT terms, rows x and y (they do not depend on X)
 };
 
-/// The confidence-weighted DLT's normal equations over the views with use[i] != 0; returns their number.
-int dlt_normal_equations(const ViewArrays& views, const std::vector<char>& use, Eigen::Matrix3d* AtA,
+/// The confidence-weighted DLT's normal equations over the views with use[i] != 0 (use: one entry per
+/// view); returns their number.
+int dlt_normal_equations(const ViewArrays& views, const char* use, Eigen::Matrix3d* AtA,
                          Eigen::Vector3d* Atb);
 /// The same, one view at a time (the reference form; any number of views).
-int dlt_normal_equations_reference(const std::vector<JointObservation>& obs, const std::vector<char>& use,
+int dlt_normal_equations_reference(const std::vector<JointObservation>& obs, const char* use,
                                    Eigen::Matrix3d* AtA, Eigen::Vector3d* Atb);
 
 /// The system at X over the views with use[i] != 0; inv_c2 > 0: Cauchy-reweighted (1 / c²).
-NormalEquations normal_equations(const ViewArrays& views, const std::vector<char>& use, const Eigen::Vector3d& X,
+NormalEquations normal_equations(const ViewArrays& views, const char* use, const Eigen::Vector3d& X,
                                  double inv_c2);
 /// The same, one view at a time (the reference form; any number of views).
-NormalEquations normal_equations_reference(const std::vector<JointObservation>& obs, const std::vector<char>& use,
+NormalEquations normal_equations_reference(const std::vector<JointObservation>& obs, const char* use,
                                            const Eigen::Vector3d& X, double inv_c2);
 
 }  // namespace edgescene::pose3d

@@ -32,7 +32,7 @@ PreparedView prepare_view(const PoseView& view, const Camera& camera, int camera
   out.persons.reserve(view.persons.size());
   for (std::size_t i = 0; i < view.persons.size(); ++i) {
     const Person2D& person = view.persons[i];
-    PreparedPerson p;
+    PreparedPerson& p = out.persons.emplace_back();  // in place (reserved): no copy of a kept one
     p.source_index = static_cast<int>(i);
     // The usable keypoints normalised all at once (keypoint_undistortion.hpp: Camera::normalize's bits).
     KeypointBatch batch;
@@ -68,9 +68,11 @@ PreparedView prepare_view(const PoseView& view, const Camera& camera, int camera
         ++p.num_valid;
         sum += j.conf;
       }
-    if (p.num_valid < options.min_valid_joints) continue;
+    if (p.num_valid < options.min_valid_joints) {
+      out.persons.pop_back();
+      continue;
+    }
     p.score = sum / p.num_valid;
-    out.persons.push_back(p);
   }
   return out;
 }

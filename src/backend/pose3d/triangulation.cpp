@@ -4,6 +4,7 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 
@@ -35,10 +36,10 @@ struct JointSystem {
   ViewArrays arrays;
   bool batched;
   explicit JointSystem(const std::vector<JointObservation>& o) : obs(o), batched(arrays.assign(o)) {}
-  NormalEquations at(const std::vector<char>& use, const Eigen::Vector3d& X, double inv_c2) const {
+  NormalEquations at(const char* use, const Eigen::Vector3d& X, double inv_c2) const {
     return batched ? normal_equations(arrays, use, X, inv_c2) : normal_equations_reference(obs, use, X, inv_c2);
   }
-  int dlt_system(const std::vector<char>& use, Eigen::Matrix3d* AtA, Eigen::Vector3d* Atb) const {
+  int dlt_system(const char* use, Eigen::Matrix3d* AtA, Eigen::Vector3d* Atb) const {
     return batched ? dlt_normal_equations(arrays, use, AtA, Atb) : dlt_normal_equations_reference(obs, use, AtA, Atb);
   }
 };
@@ -47,7 +48,7 @@ struct JointSystem {
 // With the last coordinate fixed to 1 (inhomogeneous form, exact for finite points) the normal
 // equations are 3×3: a fraction of the cost of the SVD / 4×4 eigen solve, and the Gauss–Newton
 // refinement that follows removes the algebraic bias of either.
-bool dlt(const JointSystem& system, const std::vector<char>& use, Eigen::Vector3d* X) {
+bool dlt(const JointSystem& system, const char* use, Eigen::Vector3d* X) {
   Eigen::Matrix3d AtA;
   Eigen::Vector3d Atb;
   const int n = system.dlt_system(use, &AtA, &Atb);
@@ -57,7 +58,7 @@ bool dlt(const JointSystem& system, const std::vector<char>& use, Eigen::Vector3
   return X->allFinite();
 }
 
-double reprojection_error(const std::vector<JointObservation>& obs, const std::vector<char>& use,
+double reprojection_error(const std::vector<JointObservation>& obs, const char* use,
                           const Eigen::Vector3d& X) {
   double sum = 0, wsum = 0;
   for (std::size_t i = 0; i < obs.size(); ++i) {
@@ -76,7 +77,7 @@ double reprojection_error(const std::vector<JointObservation>& obs, const std::v
 // a pass over the views). Reweighted, H⁻¹ is conservative (by ≈ 1 / w on clean views): it is larger
 // where views were discounted, which tells the skeleton model which joints to trust less. The
 // M-estimator's sandwich H⁻¹ (Σ w² Jᵀ Σ⁻¹ J) H⁻¹ was tried and made every Table 1 row 0.4–1.2 mm worse.
-Eigen::Matrix3d refine(const JointSystem& system, const std::vector<char>& use, Eigen::Vector3d* X,
+Eigen::Matrix3d refine(const JointSystem& system, const char* use, Eigen::Vector3d* X,
                        NormalEquations ne, const TriangulationOptions& o) {
   const double inv_c2 = o.robust_scale > 0 ? 1.0 / (o.robust_scale * o.robust_scale) : 0.0;
   const int steps = inv_c2 > 0 ? o.robust_iterations : o.refine_iterations;
@@ -96,7 +97,11 @@ Eigen::Matrix3d refine(const JointSystem& system, const std::vector<char>& use, 
 JointEstimate triangulate_joint(const std::vector<JointObservation>& obs, const TriangulationOptions& o) {
   JointEstimate out;
   if (obs.size() < 2) return out;
-  std::vector<char> use(obs.size(), 1);
+  std::array<char, ViewArrays::kMaxViews> use_buffer;  // on the stack unless the rig is larger
+  std::vector<char> use_large;
+  char* use = use_buffer.data();
+  if (obs.size() > use_buffer.size()) use_large.resize(obs.size()), use = use_large.data();
+  std::fill(use, use + obs.size(), 1);
   const JointSystem system(obs);
   Eigen::Vector3d X;
   if (!dlt(system, use, &X)) return out;

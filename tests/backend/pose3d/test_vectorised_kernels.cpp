@@ -40,8 +40,8 @@ TEST(VectorisedKernels, NormalEquationsAndDltMatchTheOneViewFormBitForBit) {
     ViewArrays arrays;
     ASSERT_TRUE(arrays.assign(obs));
     for (double inv_c2 : {0.0, 1.0 / (2.385 * 2.385)}) {
-      const NormalEquations a = normal_equations(arrays, use, X, inv_c2);
-      const NormalEquations b = normal_equations_reference(obs, use, X, inv_c2);
+      const NormalEquations a = normal_equations(arrays, use.data(), X, inv_c2);
+      const NormalEquations b = normal_equations_reference(obs, use.data(), X, inv_c2);
       for (int k = 0; k < 9; ++k) EXPECT_EQ(a.H(k), b.H(k)) << trial;
       for (int k = 0; k < 3; ++k) EXPECT_EQ(a.g[k], b.g[k]) << trial;
       EXPECT_EQ(a.sum, b.sum);
@@ -49,7 +49,8 @@ TEST(VectorisedKernels, NormalEquationsAndDltMatchTheOneViewFormBitForBit) {
     }
     Eigen::Matrix3d AtA_a, AtA_b;
     Eigen::Vector3d Atb_a, Atb_b;
-    EXPECT_EQ(dlt_normal_equations(arrays, use, &AtA_a, &Atb_a), dlt_normal_equations_reference(obs, use, &AtA_b, &Atb_b));
+    EXPECT_EQ(dlt_normal_equations(arrays, use.data(), &AtA_a, &Atb_a),
+              dlt_normal_equations_reference(obs, use.data(), &AtA_b, &Atb_b));
     for (int k = 0; k < 9; ++k) EXPECT_EQ(AtA_a(k), AtA_b(k)) << trial;
     for (int k = 0; k < 3; ++k) EXPECT_EQ(Atb_a[k], Atb_b[k]) << trial;
   }
