@@ -1,5 +1,7 @@
 #include "backend/pose3d/keypoint_undistortion.hpp"
 
+#include <Eigen/LU>
+
 namespace edgescene::pose3d {
 
 namespace {

@@ -1,12 +1,12 @@
 #include "backend/pose3d/triangulation.hpp"
 
-#include "backend/pose3d/normal_equations.hpp"
-
 #include <Eigen/LU>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <functional>
+
+#include "backend/pose3d/normal_equations.hpp"
 
 namespace edgescene::pose3d {
 
@@ -29,8 +29,9 @@ double body_scale(const std::array<Joint3D, kNumJoints>& J) {
 // 1 / (1 + s / c²) falls with its squared Mahalanobis residual s under its own covariance, so a view
 // whose joint collapsed onto an occluder or another person pulls the point far less, also when the
 // leave-one-out pruning kept it (its threshold is the original's 21 px). The same pass gives the
-// conf-weighted mean reprojection error at X (the pruning's criterion). The views go as arrays when
-// they fit (normal_equations.hpp), else one at a time; both give the same bits.
+// conf-weighted mean reprojection error at X (the pruning's criterion). JointSystem gives it and the
+// DLT's normal equations below: over the views as arrays when they fit (normal_equations.hpp), else
+// one view at a time; both give the same bits.
 struct JointSystem {
   const std::vector<JointObservation>& obs;
   ViewArrays arrays;
