@@ -81,12 +81,17 @@ void normalize_keypoints(const Camera& camera, KeypointBatch* b) {
     for (int k = 0; k < 4; ++k) J[k][i] = Ji[k];
   }
   // The normalisation's Jacobian: (K₂ₓ₂ J_d)⁻¹.
+  const double k00 = K(0, 0), k01 = K(0, 1), k10 = K(1, 0), k11 = K(1, 1);
+  KeypointBatch& o = *b;
+  o.x = x, o.y = y;
   for (int i = 0; i < kNumJoints; ++i) {
-    const double a00 = K(0, 0) * J[0][i] + K(0, 1) * J[2][i], a01 = K(0, 0) * J[1][i] + K(0, 1) * J[3][i];
-    const double a10 = K(1, 0) * J[0][i] + K(1, 1) * J[2][i], a11 = K(1, 0) * J[1][i] + K(1, 1) * J[3][i];
+    const double a00 = k00 * J[0][i] + k01 * J[2][i], a01 = k00 * J[1][i] + k01 * J[3][i];
+    const double a10 = k10 * J[0][i] + k11 * J[2][i], a11 = k10 * J[1][i] + k11 * J[3][i];
     const double invdet = 1.0 / (a00 * a11 - a10 * a01);
-    b->x[i] = x[i], b->y[i] = y[i];
-    b->j00[i] = a11 * invdet, b->j10[i] = -a10 * invdet, b->j01[i] = -a01 * invdet, b->j11[i] = a00 * invdet;
+    o.j00[i] = a11 * invdet;
+    o.j10[i] = -a10 * invdet;
+    o.j01[i] = -a01 * invdet;
+    o.j11[i] = a00 * invdet;
   }
 }
 
