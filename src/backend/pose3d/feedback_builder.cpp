@@ -30,12 +30,12 @@ Feedback build_feedback(const std::vector<Person3D>& predicted, const Camera& ca
       if (!camera.in_image(px, o.image_margin)) continue;
       FeedbackJoint& f = fp.joints[j];
       f.px = px;
-      f.cov << proj.c00[j], proj.c01[j], proj.c10[j], proj.c11[j];
+      f.cov(0, 0) = proj.c00[j], f.cov(0, 1) = proj.c01[j], f.cov(1, 0) = proj.c10[j], f.cov(1, 1) = proj.c11[j];
       f.score = J.conf;
       f.occluded = query && occlusion(center, J.pos);
       lo = lo.cwiseMin(px);
       hi = hi.cwiseMax(px);
-      valid += f.valid();
+      ++valid;  // f.valid(): J.conf > 0
     }
     if (valid == 0) {
       fb.persons.pop_back();

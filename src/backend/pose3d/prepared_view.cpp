@@ -49,7 +49,7 @@ PreparedView prepare_view(const PoseView& view, const Camera& camera, int camera
       PreparedJoint& pj = p.joints[j];
       Eigen::Matrix2d J;
       pj.xn = Eigen::Vector2d(batch.x[j], batch.y[j]);
-      J << batch.j00[j], batch.j01[j], batch.j10[j], batch.j11[j];
+      J(0, 0) = batch.j00[j], J(0, 1) = batch.j01[j], J(1, 0) = batch.j10[j], J(1, 1) = batch.j11[j];
       // A floor of (0.5 px)² keeps a zero or degenerate sensor covariance invertible.
       pj.cov = J * (k.cov + 0.25 * Eigen::Matrix2d::Identity()) * J.transpose();
       pj.conf = k.conf;
