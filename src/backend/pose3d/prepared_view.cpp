@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "backend/pose3d/keypoint_undistortion.hpp"
+
 namespace edgescene::pose3d {
 
 namespace {
@@ -30,14 +32,24 @@ PreparedView prepare_view(const PoseView& view, const Camera& camera, int camera
   out.persons.reserve(view.persons.size());
   for (std::size_t i = 0; i < view.persons.size(); ++i) {
     const Person2D& person = view.persons[i];
-    PreparedPerson p;
+    PreparedPerson& p = out.persons.emplace_back();  // in place (reserved): no copy of a kept one
     p.source_index = static_cast<int>(i);
+    // The usable keypoints normalised all at once (keypoint_undistortion.hpp: Camera::normalize's bits).
+    KeypointBatch batch;
     for (int j = 0; j < kNumJoints; ++j) {
       const Keypoint2D& k = person.keypoints[j];
-      if (!finite(k) || k.occluded || k.conf < options.min_joint_conf) continue;
+      batch.use[j] = finite(k) && !k.occluded && !(k.conf < options.min_joint_conf);
+      batch.u[j] = batch.use[j] ? k.px.x() : 0.0;
+      batch.v[j] = batch.use[j] ? k.px.y() : 0.0;
+    }
+    normalize_keypoints(camera, &batch);
+    for (int j = 0; j < kNumJoints; ++j) {
+      const Keypoint2D& k = person.keypoints[j];
+      if (!batch.use[j]) continue;
       PreparedJoint& pj = p.joints[j];
       Eigen::Matrix2d J;
-      pj.xn = camera.normalize(k.px, &J);
+      pj.xn = Eigen::Vector2d(batch.x[j], batch.y[j]);
+      J(0, 0) = batch.j00[j], J(0, 1) = batch.j01[j], J(1, 0) = batch.j10[j], J(1, 1) = batch.j11[j];
       // A floor of (0.5 px)² keeps a zero or degenerate sensor covariance invertible.
       pj.cov = J * (k.cov + 0.25 * Eigen::Matrix2d::Identity()) * J.transpose();
       pj.conf = k.conf;
@@ -56,9 +68,11 @@ PreparedView prepare_view(const PoseView& view, const Camera& camera, int camera
         ++p.num_valid;
         sum += j.conf;
       }
-    if (p.num_valid < options.min_valid_joints) continue;
+    if (p.num_valid < options.min_valid_joints) {
+      out.persons.pop_back();
+      continue;
+    }
     p.score = sum / p.num_valid;
-    out.persons.push_back(p);
   }
   return out;
 }

@@ -2,8 +2,11 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
+
+#include "backend/pose3d/normal_equations.hpp"
 
 namespace edgescene::pose3d {
 
@@ -20,37 +23,43 @@ double body_scale(const std::array<Joint3D, kNumJoints>& J) {
   return std::clamp(r[r.size() / 2], 0.5, 1.5);
 }
 
+// The Gauss–Newton system of Σ ρ((π(X) − x)ᵀ Σ⁻¹ (π(X) − x)) at X: without a robust scale (inv_c2 = 0)
+// ρ(s) = s, least squares (the original). With one, c = 1 / √inv_c2, the Cauchy loss
+// ρ(s) = c² log(1 + s / c²), linearised as iteratively reweighted least squares: a view's weight
+// 1 / (1 + s / c²) falls with its squared Mahalanobis residual s under its own covariance, so a view
+// whose joint collapsed onto an occluder or another person pulls the point far less, also when the
+// leave-one-out pruning kept it (its threshold is the original's 21 px). The same pass gives the
+// conf-weighted mean reprojection error at X (the pruning's criterion). JointSystem gives it and the
+// DLT's normal equations below: over the views as arrays when they fit (normal_equations.hpp), else
+// one view at a time; both give the same bits.
+struct JointSystem {
+  const std::vector<JointObservation>& obs;
+  ViewArrays arrays;
+  bool batched;
+  explicit JointSystem(const std::vector<JointObservation>& o) : obs(o), batched(arrays.assign(o)) {}
+  NormalEquations at(const char* use, const Eigen::Vector3d& X, double inv_c2) const {
+    return batched ? normal_equations(arrays, use, X, inv_c2) : normal_equations_reference(obs, use, X, inv_c2);
+  }
+  int dlt_system(const char* use, Eigen::Matrix3d* AtA, Eigen::Vector3d* Atb) const {
+    return batched ? dlt_normal_equations(arrays, use, AtA, Atb) : dlt_normal_equations_reference(obs, use, AtA, Atb);
+  }
+};
+
 // Confidence-weighted DLT: each view adds two unit-normalised rows x·P3 − P1, y·P3 − P2 (times conf).
 // With the last coordinate fixed to 1 (inhomogeneous form, exact for finite points) the normal
 // equations are 3×3: a fraction of the cost of the SVD / 4×4 eigen solve, and the Gauss–Newton
 // refinement that follows removes the algebraic bias of either.
-bool dlt(const std::vector<JointObservation>& obs, const std::vector<char>& use, Eigen::Vector3d* X) {
-  Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d Atb = Eigen::Vector3d::Zero();
-  int n = 0;
-  for (std::size_t i = 0; i < obs.size(); ++i) {
-    if (!use[i]) continue;
-    const Camera& cam = *obs[i].camera;
-    const Eigen::Matrix3d& R = cam.R_camera_world();
-    const Eigen::Vector3d& t = cam.t_camera_world();
-    const double w2 = obs[i].conf * obs[i].conf;
-    for (int k = 0; k < 2; ++k) {
-      const double x = obs[i].xn[k];
-      const Eigen::RowVector3d a = x * R.row(2) - R.row(k);
-      const double b = -(x * t.z() - t[k]);
-      const double s = w2 / (a.squaredNorm() + b * b);
-      AtA.noalias() += s * a.transpose() * a;
-      Atb.noalias() += s * a.transpose() * b;
-    }
-    ++n;
-  }
+bool dlt(const JointSystem& system, const char* use, Eigen::Vector3d* X) {
+  Eigen::Matrix3d AtA;
+  Eigen::Vector3d Atb;
+  const int n = system.dlt_system(use, &AtA, &Atb);
   if (n < 2) return false;
   if (std::abs(AtA.determinant()) < 1e-300) return false;
   *X = AtA.inverse() * Atb;  // closed-form 3×3 inverse: cheaper than a factorisation here
   return X->allFinite();
 }
 
-double reprojection_error(const std::vector<JointObservation>& obs, const std::vector<char>& use,
+double reprojection_error(const std::vector<JointObservation>& obs, const char* use,
                           const Eigen::Vector3d& X) {
   double sum = 0, wsum = 0;
   for (std::size_t i = 0; i < obs.size(); ++i) {
@@ -63,60 +72,18 @@ double reprojection_error(const std::vector<JointObservation>& obs, const std::v
   return wsum > 0 ? sum / wsum : 1e9;
 }
 
-// The Gauss–Newton system of Σ ρ((π(X) − x)ᵀ Σ⁻¹ (π(X) − x)) at X: without a robust scale (inv_c2 = 0)
-// ρ(s) = s, least squares (the original). With one, c = 1 / √inv_c2, the Cauchy loss
-// ρ(s) = c² log(1 + s / c²), linearised as iteratively reweighted least squares: a view's weight
-// 1 / (1 + s / c²) falls with its squared Mahalanobis residual s under its own covariance, so a view
-// whose joint collapsed onto an occluder or another person pulls the point far less, also when the
-// leave-one-out pruning kept it (its threshold is the original's 21 px). `err`, when given, receives
-// the conf-weighted mean reprojection error at X (the pruning's criterion), from the same pass.
-struct NormalEquations {
-  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();  // Σ w Jᵀ Σ⁻¹ J
-  Eigen::Vector3d g = Eigen::Vector3d::Zero();  // Σ w Jᵀ Σ⁻¹ r
-};
-NormalEquations normal_equations(const std::vector<JointObservation>& obs, const std::vector<char>& use,
-                                 const Eigen::Vector3d& X, double inv_c2, double* err) {
-  NormalEquations ne;
-  double sum = 0, wsum = 0;
-  for (std::size_t i = 0; i < obs.size(); ++i) {
-    if (!use[i]) continue;
-    const Camera& cam = *obs[i].camera;
-    const Eigen::Vector3d Xc = cam.to_camera(X);
-    wsum += obs[i].conf;
-    if (Xc.z() <= 1e-6) {
-      sum += obs[i].conf;  // error 1 behind the camera, as the pruning counts it
-      continue;
-    }
-    const double iz = 1.0 / Xc.z();
-    const Eigen::Vector2d n = Xc.head<2>() * iz;
-    const Eigen::Vector2d r = n - obs[i].xn;
-    if (err) sum += obs[i].conf * r.norm();
-    // ∂π/∂X = (1/z) [R₀ − n_x R₂; R₁ − n_y R₂] (rows of R_camera_world).
-    const Eigen::Matrix3d& R = cam.R_camera_world();
-    Eigen::Matrix<double, 2, 3> J;
-    J.row(0) = iz * (R.row(0) - n.x() * R.row(2));
-    J.row(1) = iz * (R.row(1) - n.y() * R.row(2));
-    Eigen::Matrix<double, 3, 2> JtW = J.transpose() * obs[i].info;
-    if (inv_c2 > 0) JtW *= 1.0 / (1.0 + r.dot(obs[i].info * r) * inv_c2);
-    ne.H.noalias() += JtW * J;
-    ne.g.noalias() += JtW * r;
-  }
-  if (err) *err = wsum > 0 ? sum / wsum : 1e9;
-  return ne;
-}
-
 // Gauss–Newton steps from X, starting from the system `ne` at X: o.refine_iterations of least squares,
 // or o.robust_iterations reweighted ones with a robust scale. Returns the covariance H⁻¹ of the system
 // at the last linearisation point (one step from the solution, which changes it negligibly and saves
 // a pass over the views). Reweighted, H⁻¹ is conservative (by ≈ 1 / w on clean views): it is larger
 // where views were discounted, which tells the skeleton model which joints to trust less. The
 // M-estimator's sandwich H⁻¹ (Σ w² Jᵀ Σ⁻¹ J) H⁻¹ was tried and made every Table 1 row 0.4–1.2 mm worse.
-Eigen::Matrix3d refine(const std::vector<JointObservation>& obs, const std::vector<char>& use, Eigen::Vector3d* X,
+Eigen::Matrix3d refine(const JointSystem& system, const char* use, Eigen::Vector3d* X,
                        NormalEquations ne, const TriangulationOptions& o) {
   const double inv_c2 = o.robust_scale > 0 ? 1.0 / (o.robust_scale * o.robust_scale) : 0.0;
   const int steps = inv_c2 > 0 ? o.robust_iterations : o.refine_iterations;
   for (int it = 0; it < steps; ++it) {
-    if (it > 0) ne = normal_equations(obs, use, *X, inv_c2, nullptr);
+    if (it > 0) ne = system.at(use, *X, inv_c2);
     const Eigen::Vector3d dx = -(ne.H.inverse() * ne.g);
     // A step longer than 0.5 m means a degenerate geometry: keep the DLT point.
     if (!dx.allFinite() || dx.norm() > 0.5) break;
@@ -131,12 +98,17 @@ Eigen::Matrix3d refine(const std::vector<JointObservation>& obs, const std::vect
 JointEstimate triangulate_joint(const std::vector<JointObservation>& obs, const TriangulationOptions& o) {
   JointEstimate out;
   if (obs.size() < 2) return out;
-  std::vector<char> use(obs.size(), 1);
+  std::array<char, ViewArrays::kMaxViews> use_buffer;  // on the stack unless the rig is larger
+  std::vector<char> use_large;
+  char* use = use_buffer.data();
+  if (obs.size() > use_buffer.size()) use_large.resize(obs.size()), use = use_large.data();
+  std::fill(use, use + obs.size(), 1);
+  const JointSystem system(obs);
   Eigen::Vector3d X;
-  if (!dlt(obs, use, &X)) return out;
+  if (!dlt(system, use, &X)) return out;
   const double inv_c2 = o.robust_scale > 0 ? 1.0 / (o.robust_scale * o.robust_scale) : 0.0;
-  double err = 0;
-  NormalEquations ne = normal_equations(obs, use, X, inv_c2, &err);  // the first step's system, and the error
+  NormalEquations ne = system.at(use, X, inv_c2);  // the first step's system, and the error
+  double err = ne.error();
   double max_err = o.max_reprojection;
   if (o.max_reprojection_px > 0) {
     double f = 0;
@@ -165,7 +137,7 @@ JointEstimate triangulate_joint(const std::vector<JointObservation>& obs, const 
       const int i = residuals[k].second;
       use[i] = 0;
       Eigen::Vector3d Xi;
-      if (dlt(obs, use, &Xi)) {
+      if (dlt(system, use, &Xi)) {
         const double e = reprojection_error(obs, use, Xi);
         if (e < best_err) {
           best_err = e;
@@ -180,10 +152,10 @@ JointEstimate triangulate_joint(const std::vector<JointObservation>& obs, const 
     --n;
     X = best_X;
     err = best_err;
-    ne = normal_equations(obs, use, X, inv_c2, nullptr);
+    ne = system.at(use, X, inv_c2);
   }
   // err stays the DLT point's error (the original's criterion): it decided the pruning above.
-  Eigen::Matrix3d cov = refine(obs, use, &X, ne, o);
+  Eigen::Matrix3d cov = refine(system, use, &X, ne, o);
   if (!cov.allFinite() || cov.diagonal().minCoeff() <= 0) cov = Eigen::Matrix3d::Identity() * 0.01;
   double conf = 0;
   for (std::size_t i = 0; i < obs.size(); ++i)
