@@ -101,8 +101,8 @@ LineSet lines_in_scalar(const Eigen::Matrix3d& E, const DetectionSoa& p) {
 // Where a usable joint's norm is ≤ 1e-12 (or not finite) the two could differ: the reference form then.
 void lines_in(const EpipolarGeometry& g, int from_cam, int to_cam, const DetectionSoa& p, LineSet* out) {
   const Eigen::Matrix3d& E = g.E(from_cam, to_cam);
-  const double e00 = E(0, 0), e01 = E(0, 1), e02 = E(0, 2), e10 = E(1, 0), e11 = E(1, 1), e12 = E(1, 2),
-               e20 = E(2, 0), e21 = E(2, 1), e22 = E(2, 2);
+  const double e00 = E(0, 0), e01 = E(0, 1), e02 = E(0, 2), e10 = E(1, 0), e11 = E(1, 1), e12 = E(1, 2), e20 = E(2, 0),
+               e21 = E(2, 1), e22 = E(2, 2);
   LineSet& l = *out;
   JointRow n2;
   for (int j = 0; j < kNumJoints; ++j) {

@@ -65,7 +65,8 @@ void project_all(const CameraConstants& c, const JointArrays& in, ProjectedJoint
       for (int k = 0; k < 2; ++k) T1[r][k] = c.K[r][0] * Jd[0][k] + c.K[r][1] * Jd[1][k];
       for (int k = 0; k < 3; ++k) T2[r][k] = T1[r][0] * D[0][k] + T1[r][1] * D[1][k];
       for (int k = 0; k < 3; ++k) Jp[r][k] = (T2[r][0] * c.R[0][k] + T2[r][1] * c.R[1][k]) + T2[r][2] * c.R[2][k];
-      for (int k = 0; k < 3; ++k) M[r][k] = (Jp[r][0] * in.C[0][k][j] + Jp[r][1] * in.C[1][k][j]) + Jp[r][2] * in.C[2][k][j];
+      for (int k = 0; k < 3; ++k)
+        M[r][k] = (Jp[r][0] * in.C[0][k][j] + Jp[r][1] * in.C[1][k][j]) + Jp[r][2] * in.C[2][k][j];
     }
     out->z[j] = zc;
     out->u[j] = (c.K[0][0] * xd + c.K[0][1] * yd) + c.K[0][2] * 1.0;

@@ -13,8 +13,8 @@ namespace edgescene::pose3d {
 
 struct ProjectedJoints {
   using Row = std::array<double, kNumJoints>;
-  Row z;                ///< camera depth; the other fields are meaningless where it is ≤ 0
-  Row u, v;             ///< pixel
+  Row z;                   ///< camera depth; the other fields are meaningless where it is ≤ 0
+  Row u, v;                ///< pixel
   Row c00, c01, c10, c11;  ///< pixel covariance (px²), as J Σ Jᵀ computes it
 };
 

@@ -13,10 +13,10 @@ namespace edgescene::pose3d {
 
 struct KeypointBatch {
   using Row = std::array<double, kNumJoints>;
-  Row u, v;            ///< in: pixel
+  Row u, v;                            ///< in: pixel
   std::array<bool, kNumJoints> use{};  ///< in: which entries to normalise (the others' outputs are meaningless)
-  Row x, y;            ///< out: undistorted normalised coordinates
-  Row j00, j01, j10, j11;  ///< out: d normalised / d pixel, as Camera::normalize(px, &J) gives it
+  Row x, y;                            ///< out: undistorted normalised coordinates
+  Row j00, j01, j10, j11;              ///< out: d normalised / d pixel, as Camera::normalize(px, &J) gives it
 };
 
 void normalize_keypoints(const Camera& camera, KeypointBatch* batch);

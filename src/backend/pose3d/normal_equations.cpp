@@ -84,8 +84,7 @@ bool ViewArrays::assign(const std::vector<JointObservation>& obs) {
   return true;
 }
 
-int dlt_normal_equations(const ViewArrays& v, const char* use, Eigen::Matrix3d* AtA_out,
-                         Eigen::Vector3d* Atb_out) {
+int dlt_normal_equations(const ViewArrays& v, const char* use, Eigen::Matrix3d* AtA_out, Eigen::Vector3d* Atb_out) {
   double AtA[3][3] = {}, Atb[3] = {};  // in registers, added in view order as the reference does
   int n = 0;
   for (int i = 0; i < v.n; ++i) {
@@ -104,8 +103,8 @@ int dlt_normal_equations(const ViewArrays& v, const char* use, Eigen::Matrix3d* 
   return n;
 }
 
-int dlt_normal_equations_reference(const std::vector<JointObservation>& obs, const char* use,
-                                   Eigen::Matrix3d* AtA, Eigen::Vector3d* Atb) {
+int dlt_normal_equations_reference(const std::vector<JointObservation>& obs, const char* use, Eigen::Matrix3d* AtA,
+                                   Eigen::Vector3d* Atb) {
   AtA->setZero();
   Atb->setZero();
   int n = 0;
@@ -128,8 +127,7 @@ int dlt_normal_equations_reference(const std::vector<JointObservation>& obs, con
   return n;
 }
 
-NormalEquations normal_equations(const ViewArrays& v, const char* use, const Eigen::Vector3d& X,
-                                 double inv_c2) {
+NormalEquations normal_equations(const ViewArrays& v, const char* use, const Eigen::Vector3d& X, double inv_c2) {
   ViewTerms terms;
   if (inv_c2 > 0)
     view_terms<true>(v, X, inv_c2, terms);

@@ -33,15 +33,13 @@ struct ViewArrays {
 
 /// The confidence-weighted DLT's normal equations over the views with use[i] != 0 (use: one entry per
 /// view); returns their number.
-int dlt_normal_equations(const ViewArrays& views, const char* use, Eigen::Matrix3d* AtA,
-                         Eigen::Vector3d* Atb);
+int dlt_normal_equations(const ViewArrays& views, const char* use, Eigen::Matrix3d* AtA, Eigen::Vector3d* Atb);
 /// The same, one view at a time (the reference form; any number of views).
-int dlt_normal_equations_reference(const std::vector<JointObservation>& obs, const char* use,
-                                   Eigen::Matrix3d* AtA, Eigen::Vector3d* Atb);
+int dlt_normal_equations_reference(const std::vector<JointObservation>& obs, const char* use, Eigen::Matrix3d* AtA,
+                                   Eigen::Vector3d* Atb);
 
 /// The system at X over the views with use[i] != 0; inv_c2 > 0: Cauchy-reweighted (1 / c²).
-NormalEquations normal_equations(const ViewArrays& views, const char* use, const Eigen::Vector3d& X,
-                                 double inv_c2);
+NormalEquations normal_equations(const ViewArrays& views, const char* use, const Eigen::Vector3d& X, double inv_c2);
 /// The same, one view at a time (the reference form; any number of views).
 NormalEquations normal_equations_reference(const std::vector<JointObservation>& obs, const char* use,
                                            const Eigen::Vector3d& X, double inv_c2);

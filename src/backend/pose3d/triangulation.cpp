@@ -59,8 +59,7 @@ bool dlt(const JointSystem& system, const char* use, Eigen::Vector3d* X) {
   return X->allFinite();
 }
 
-double reprojection_error(const std::vector<JointObservation>& obs, const char* use,
-                          const Eigen::Vector3d& X) {
+double reprojection_error(const std::vector<JointObservation>& obs, const char* use, const Eigen::Vector3d& X) {
   double sum = 0, wsum = 0;
   for (std::size_t i = 0; i < obs.size(); ++i) {
     if (!use[i]) continue;
@@ -78,8 +77,8 @@ double reprojection_error(const std::vector<JointObservation>& obs, const char* 
 // a pass over the views). Reweighted, H⁻¹ is conservative (by ≈ 1 / w on clean views): it is larger
 // where views were discounted, which tells the skeleton model which joints to trust less. The
 // M-estimator's sandwich H⁻¹ (Σ w² Jᵀ Σ⁻¹ J) H⁻¹ was tried and made every Table 1 row 0.4–1.2 mm worse.
-Eigen::Matrix3d refine(const JointSystem& system, const char* use, Eigen::Vector3d* X,
-                       NormalEquations ne, const TriangulationOptions& o) {
+Eigen::Matrix3d refine(const JointSystem& system, const char* use, Eigen::Vector3d* X, NormalEquations ne,
+                       const TriangulationOptions& o) {
   const double inv_c2 = o.robust_scale > 0 ? 1.0 / (o.robust_scale * o.robust_scale) : 0.0;
   const int steps = inv_c2 > 0 ? o.robust_iterations : o.refine_iterations;
   for (int it = 0; it < steps; ++it) {
@@ -192,7 +191,10 @@ void inflate_limb_violations(Person3D& person, const TriangulationOptions& o, co
     if (!J[bone.a].valid() || !J[bone.b].valid()) continue;
     const double d = (J[bone.a].pos - J[bone.b].pos).norm();
     double dev = d - scale[b] * bone.length;
-    if (own) dev = std::copysign(std::max(0.0, std::abs(dev) - o.limb_dead_zone * scale[b] * bone.sigma), dev);
+    if (own) {
+      const double sigma = (*own)[b].frame_sigma > 0 ? (*own)[b].frame_sigma : scale[b] * bone.sigma;
+      dev = std::copysign(std::max(0.0, std::abs(dev) - o.limb_dead_zone * sigma), dev);
+    }
     const double s = o.limb_penalty * dev / (scale[b] * bone.sigma);
     J[bone.b].cov.diagonal().array() += s * s;
   }

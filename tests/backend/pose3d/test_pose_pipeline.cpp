@@ -139,17 +139,18 @@ TEST(PosePipeline, DeferredOcclusionFlagsEqualTheSynchronousOnesOneFrameLater) {
   EXPECT_GT(flagged, 8);
 }
 
-// The fused left forearm in frame `wrong_frame`, where every view puts the left wrist 15 cm too far
-// along it (a consistent detector error: the triangulation cannot reject it), after clean frames.
-double forearm_with_a_wrong_wrist(const PosePipelineOptions& options, int wrong_frame) {
+// The fused left forearm in frame `last`, after clean frames and then frames `first`..`last` in which
+// every view puts the left wrist 15 cm too far along it (a consistent detector error: the
+// triangulation cannot reject it). `first` = 0: the track is born with the wrong wrist.
+double forearm_with_wrong_wrists(const PosePipelineOptions& options, int first, int last) {
   const Rig rig = test::ring_rig(6);
   PosePipeline pipeline(rig, options);
   std::mt19937 rng(5);
   double forearm = -1;
-  for (int f = 0; f <= wrong_frame; ++f) {
+  for (int f = 0; f <= last; ++f) {
     Person3D truth = test::standing_person(0.2, -0.1);
     auto& J = truth.joints;
-    if (f == wrong_frame) J[kLWrist].pos += 0.15 * (J[kLWrist].pos - J[kLElbow].pos).normalized();
+    if (f >= first) J[kLWrist].pos += 0.15 * (J[kLWrist].pos - J[kLElbow].pos).normalized();
     for (const auto& cam : rig.cameras) {
       const auto r = pipeline.push(test::project_view(cam, {truth}, from_seconds(f / 30.0), 1.0, &rng));
       if (!r || r->fused.persons.size() != 1) continue;
@@ -160,19 +161,31 @@ double forearm_with_a_wrong_wrist(const PosePipelineOptions& options, int wrong_
   return forearm;
 }
 
+constexpr double kForearm = 0.245;  // the fixture's (m)
+
 // A young track's limb check takes the priors scaled to the person, as a new person's does: its own
-// lengths are then a few frames' measurements, and with their dead zone a wrong wrist would pass.
+// lengths are then its first frames' measurements, here the wrong wrist's, against which it passes.
 TEST(PosePipeline, AYoungTracksWrongWristIsCheckedAgainstTheScaledPriors) {
-  const double truth = 0.245;  // the fixture's forearm (m)
   PosePipelineOptions options, own_from_the_start;
   own_from_the_start.limb_check_own_after = 0;
-  ASSERT_GT(options.limb_check_own_after, 4);
-  const double checked = forearm_with_a_wrong_wrist(options, 4);
-  const double unchecked = forearm_with_a_wrong_wrist(own_from_the_start, 4);
+  ASSERT_GT(options.limb_check_own_after, 3);
+  const double checked = forearm_with_wrong_wrists(options, 0, 3);
+  const double unchecked = forearm_with_wrong_wrists(own_from_the_start, 0, 3);
   ASSERT_GT(checked, 0);
   ASSERT_GT(unchecked, 0);
-  EXPECT_LT(std::abs(checked - truth), 0.02) << "pulled back to the forearm's length";
-  EXPECT_GT(std::abs(unchecked - truth), 0.10) << "the wrong wrist passes against the first frames' lengths";
+  // Pulled about half-way back (the bone factor's target is still the track's young length); against
+  // the first frames' lengths it passes.
+  EXPECT_LT(std::abs(checked - kForearm), std::abs(unchecked - kForearm) - 0.05) << checked << " vs " << unchecked;
+  EXPECT_GT(std::abs(unchecked - kForearm), 0.12);
+}
+
+// An older track's own lengths catch the same wrist: its dead zone is three of the bone's own
+// frame-to-frame spreads (≈ 1 cm here), not three of the population prior's σ (6 cm for a forearm).
+TEST(PosePipeline, AnOldTracksOwnLengthsCatchAWrongWrist) {
+  const PosePipelineOptions options;
+  const double forearm = forearm_with_wrong_wrists(options, 20, 20);
+  ASSERT_GT(forearm, 0);
+  EXPECT_LT(std::abs(forearm - kForearm), 0.02);
 }
 
 }  // namespace

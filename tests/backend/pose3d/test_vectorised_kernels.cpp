@@ -31,7 +31,8 @@ TEST(VectorisedKernels, NormalEquationsAndDltMatchTheOneViewFormBitForBit) {
       Eigen::Matrix2d A;
       A << u(rng), u(rng), u(rng), u(rng);
       const Eigen::Matrix2d cov = A * A.transpose() * 1e-5 + Eigen::Matrix2d::Identity() * 1e-6;
-      obs.push_back(make_observation(&rig.cameras[i], Eigen::Vector2d(0.3 * u(rng), 0.3 * u(rng)), cov, 0.5 + 0.5 * u(rng)));
+      obs.push_back(
+          make_observation(&rig.cameras[i], Eigen::Vector2d(0.3 * u(rng), 0.3 * u(rng)), cov, 0.5 + 0.5 * u(rng)));
     }
     std::vector<char> use(obs.size(), 1);
     if (trial % 4 == 1) use[trial % n] = 0;
@@ -58,9 +59,9 @@ TEST(VectorisedKernels, NormalEquationsAndDltMatchTheOneViewFormBitForBit) {
 
 TEST(VectorisedKernels, ViewArraysRefuseMoreViewsThanTheyHold) {
   const Rig rig = test::ring_rig(1);
-  std::vector<JointObservation> obs(ViewArrays::kMaxViews + 1,
-                                    make_observation(&rig.cameras[0], Eigen::Vector2d::Zero(),
-                                                     Eigen::Matrix2d::Identity(), 1));
+  std::vector<JointObservation> obs(
+      ViewArrays::kMaxViews + 1,
+      make_observation(&rig.cameras[0], Eigen::Vector2d::Zero(), Eigen::Matrix2d::Identity(), 1));
   ViewArrays arrays;
   EXPECT_FALSE(arrays.assign(obs));
   obs.pop_back();
