@@ -15,9 +15,6 @@ void add_pose_ablation_flags(CLI::App* c, PoseAblations& a) {
               "TrackerOptions::motion_filter)");
   c->add_flag("--no-ground-contact", a.no_ground_contact,
               "Disable the skeleton model's ankle height factor (ablation)");
-  c->add_flag("--no-young-track-check", a.no_young_track_check,
-              "A track's limb check uses its own bone lengths from its first frame, not the priors scaled to the "
-              "person for its first 10 (ablation; PosePipelineOptions::limb_check_own_after)");
 }
 
 void apply_pose_ablations(const PoseAblations& a, pose3d::PosePipelineOptions& o) {
@@ -26,7 +23,6 @@ void apply_pose_ablations(const PoseAblations& a, pose3d::PosePipelineOptions& o
   if (a.no_temporal) o.skeleton.temporal = false;
   if (a.no_motion_filter) o.tracker.motion_filter = false;
   if (a.no_ground_contact) o.skeleton.ground_contact = false;
-  if (a.no_young_track_check) o.limb_check_own_after = 0;
 }
 
 }  // namespace edgescene::apps

@@ -15,11 +15,9 @@ struct PoseAblations {
   bool no_temporal = false;           ///< no temporal factor in the skeleton model
   bool no_motion_filter = false;      ///< the original's joint velocities (TrackerOptions::motion_filter off)
   bool no_ground_contact = false;     ///< no ankle height factor in the skeleton model
-  bool no_young_track_check = false;  ///< a track's limb check uses its own lengths from its first frame
 };
 
-/// --absolute-bone-priors, --no-skeleton, --no-temporal, --no-motion-filter, --no-ground-contact,
-/// --no-young-track-check.
+/// --absolute-bone-priors, --no-skeleton, --no-temporal, --no-motion-filter, --no-ground-contact.
 void add_pose_ablation_flags(CLI::App* command, PoseAblations& ablations);
 /// Turns off in `options` what the flags say; leaves the rest as it is.
 void apply_pose_ablations(const PoseAblations& ablations, pose3d::PosePipelineOptions& options);

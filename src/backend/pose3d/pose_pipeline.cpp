@@ -145,16 +145,14 @@ std::vector<int> PosePipeline::Impl::assign_tracks(std::vector<Person3D>* person
   return assignment;
 }
 
-// The limb check against each track's own bone lengths (a new person or a young track: the priors
-// scaled to its size), when triangulate() left it out.
+// The limb check against each track's own bone lengths (a new person: the priors scaled to its size),
+// when triangulate() left it out.
 void PosePipeline::Impl::check_limbs(std::vector<Person3D>* persons, const std::vector<int>& assignment) const {
   if (options.tracker.body.absolute_bone_priors || !options.limb_check_own_lengths) return;
   TriangulationOptions triangulation = options.triangulation;
   triangulation.limb_check_scaled = true;
   for (std::size_t i = 0; i < persons->size(); ++i) {
-    const Track* track = assignment[i] >= 0 ? &tracker.tracks()[assignment[i]] : nullptr;
-    const bool learned = track && track->observations >= options.limb_check_own_after;
-    const BoneLengths* own = learned ? &track->bones : nullptr;
+    const BoneLengths* own = assignment[i] >= 0 ? &tracker.tracks()[assignment[i]].bones : nullptr;
     inflate_limb_violations((*persons)[i], triangulation, own);
   }
 }

@@ -32,12 +32,6 @@ struct PosePipelineOptions {
   /// person's bones with its track's own lengths, after assignment (a new person: the priors scaled to
   /// its size). false: with the priors scaled to the person, inside the triangulation.
   bool limb_check_own_lengths = true;
-  /// ... but only once the track was observed this many times; a younger one is checked as a new
-  /// person. Its lengths are then the measurements of its first frames, which may carry the very error
-  /// the check is to catch (a wrong arm at a person's birth), and the dead zone would let it pass (ours:
-  /// 10 frames, a third of a second at 30 Hz; measured on the Pose2Sim demo, Shelf and Table 1:
-  /// docs/pose.md "Body model").
-  int limb_check_own_after = 10;
 };
 
 }  // namespace edgescene::pose3d

@@ -163,25 +163,10 @@ double forearm_with_wrong_wrists(const PosePipelineOptions& options, int first, 
 
 constexpr double kForearm = 0.245;  // the fixture's (m)
 
-// A young track's limb check takes the priors scaled to the person, as a new person's does: its own
-// lengths are then its first frames' measurements, here the wrong wrist's, against which it passes.
-TEST(PosePipeline, AYoungTracksWrongWristIsCheckedAgainstTheScaledPriors) {
-  PosePipelineOptions options, own_from_the_start;
-  own_from_the_start.limb_check_own_after = 0;
-  ASSERT_GT(options.limb_check_own_after, 3);
-  const double checked = forearm_with_wrong_wrists(options, 0, 3);
-  const double unchecked = forearm_with_wrong_wrists(own_from_the_start, 0, 3);
-  ASSERT_GT(checked, 0);
-  ASSERT_GT(unchecked, 0);
-  // Pulled about half-way back (the bone factor's target is still the track's young length); against
-  // the first frames' lengths it passes.
-  EXPECT_LT(std::abs(checked - kForearm), std::abs(unchecked - kForearm) - 0.05) << checked << " vs " << unchecked;
-  EXPECT_GT(std::abs(unchecked - kForearm), 0.12);
-}
-
-// An older track's own lengths catch the same wrist: its dead zone is three of the bone's own
-// frame-to-frame spreads (≈ 1 cm here), not three of the population prior's σ (6 cm for a forearm).
-TEST(PosePipeline, AnOldTracksOwnLengthsCatchAWrongWrist) {
+// A track's own lengths catch a wrong wrist after 20 clean frames: the dead zone is three of the
+// bone's own frame-to-frame spreads (≈ 1 cm here), not three of the population prior's σ (6 cm for a
+// forearm), within which this 15 cm error would pass.
+TEST(PosePipeline, ATracksOwnLengthsCatchAWrongWrist) {
   const PosePipelineOptions options;
   const double forearm = forearm_with_wrong_wrists(options, 20, 20);
   ASSERT_GT(forearm, 0);
