@@ -81,8 +81,7 @@ BoneLengths BodyModel::lengths(const BodyModelOptions& o) const {
     // plus the model's σ.
     const double se2 = count_[b] ? spread_[b] * spread_[b] / std::min(count_[b], o.memory_samples) : 0;
     var[b] = count_[b] ? se2 + o.model_sigma * o.model_sigma : std::pow(scale_ * priors[b].sigma, 2);
-    const double spread = std::max(spread_[b], o.min_spread);
-    L[b] = {length_[b], std::sqrt(var[b]), count_[b] ? std::sqrt(spread * spread + se2) : 0.0};
+    L[b] = {length_[b], std::sqrt(var[b])};
   }
   if (o.symmetry_sigma <= 0) return L;
   const auto is_mirror = [&](int a, int b) {

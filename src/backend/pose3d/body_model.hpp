@@ -35,9 +35,6 @@ struct BodyModelOptions {
 struct BoneLength {
   double length = 0;  ///< m
   double sigma = 1;   ///< m: σ of the bone factor
-  /// m: how far one frame's measurement of the bone plausibly lies from `length` — the samples'
-  /// spread (at least min_spread) and the length's standard error; 0 before the first sample.
-  double frame_sigma = 0;
 };
 using BoneLengths = std::array<BoneLength, kNumBones>;
 

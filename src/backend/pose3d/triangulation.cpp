@@ -191,10 +191,7 @@ void inflate_limb_violations(Person3D& person, const TriangulationOptions& o, co
     if (!J[bone.a].valid() || !J[bone.b].valid()) continue;
     const double d = (J[bone.a].pos - J[bone.b].pos).norm();
     double dev = d - scale[b] * bone.length;
-    if (own) {
-      const double sigma = (*own)[b].frame_sigma > 0 ? (*own)[b].frame_sigma : scale[b] * bone.sigma;
-      dev = std::copysign(std::max(0.0, std::abs(dev) - o.limb_dead_zone * sigma), dev);
-    }
+    if (own) dev = std::copysign(std::max(0.0, std::abs(dev) - o.limb_dead_zone * scale[b] * bone.sigma), dev);
     const double s = o.limb_penalty * dev / (scale[b] * bone.sigma);
     J[bone.b].cov.diagonal().array() += s * s;
   }

@@ -45,10 +45,9 @@ struct TriangulationOptions {
   /// triangulate_person applies the limb check; false: the caller does (inflate_limb_violations), e.g.
   /// once the person is assigned to a track whose own bone lengths it can be checked against.
   bool limb_check = true;
-  /// Against a track's own lengths, deviations up to this many σ are not violations, σ being the
-  /// bone's own frame-to-frame spread (BoneLength::frame_sigma; before its first sample the scaled
-  /// prior's σ): the check then catches a wrong joint, not a real body's jitter (ours; measured on the
-  /// Pose2Sim demo, Shelf and Table 1, docs/pose.md "Body model").
+  /// Against a track's own lengths, deviations up to this many (scaled prior) σ are not violations:
+  /// the check then catches a wrong joint, not a real body's frame-to-frame jitter (ours; measured on
+  /// the Pose2Sim demo, docs/pose.md "Body model").
   double limb_dead_zone = 3.0;
 };
 

@@ -68,29 +68,5 @@ TEST(LimbCheck, OwnLengthsIgnoreJitterWithinTheDeadZoneButCatchAWrongJoint) {
   EXPECT_GT(inflation(jitter, checked, kLWrist), 1e-6);
 }
 
-// Once a bone has samples, the dead zone is its own spread: a 10 cm error, within 3 σ of the scaled
-// population prior (4.3 cm for a child's forearm), is a violation for a forearm that varies by 1.5 cm
-// from frame to frame.
-TEST(LimbCheck, ALearnedBonesDeadZoneIsItsOwnSpread) {
-  const Person3D p = child();
-  BoneLengths own = lengths_of(p);
-  const TriangulationOptions o;
-  Person3D wrong = p;
-  const Eigen::Vector3d forearm = (p.joints[kLWrist].pos - p.joints[kLElbow].pos).normalized();
-  wrong.joints[kLWrist].pos += 0.10 * forearm;
-  Person3D unlearned = wrong, learned = wrong;
-  inflate_limb_violations(unlearned, o, &own);
-  EXPECT_NEAR(inflation(wrong, unlearned, kLWrist), 0, 1e-12) << "within 3 σ of the scaled prior";
-  for (auto& b : own) b.frame_sigma = 0.015;
-  inflate_limb_violations(learned, o, &own);
-  EXPECT_GT(inflation(wrong, learned, kLWrist), 1e-3);
-  // 3 cm of jitter stays within 3 × 1.5 cm.
-  Person3D jitter = p;
-  jitter.joints[kLWrist].pos += 0.03 * forearm;
-  Person3D checked = jitter;
-  inflate_limb_violations(checked, o, &own);
-  EXPECT_NEAR(inflation(jitter, checked, kLWrist), 0, 1e-12);
-}
-
 }  // namespace
 }  // namespace edgescene::pose3d

@@ -139,39 +139,5 @@ TEST(PosePipeline, DeferredOcclusionFlagsEqualTheSynchronousOnesOneFrameLater) {
   EXPECT_GT(flagged, 8);
 }
 
-// The fused left forearm in frame `last`, after clean frames and then frames `first`..`last` in which
-// every view puts the left wrist 15 cm too far along it (a consistent detector error: the
-// triangulation cannot reject it). `first` = 0: the track is born with the wrong wrist.
-double forearm_with_wrong_wrists(const PosePipelineOptions& options, int first, int last) {
-  const Rig rig = test::ring_rig(6);
-  PosePipeline pipeline(rig, options);
-  std::mt19937 rng(5);
-  double forearm = -1;
-  for (int f = 0; f <= last; ++f) {
-    Person3D truth = test::standing_person(0.2, -0.1);
-    auto& J = truth.joints;
-    if (f >= first) J[kLWrist].pos += 0.15 * (J[kLWrist].pos - J[kLElbow].pos).normalized();
-    for (const auto& cam : rig.cameras) {
-      const auto r = pipeline.push(test::project_view(cam, {truth}, from_seconds(f / 30.0), 1.0, &rng));
-      if (!r || r->fused.persons.size() != 1) continue;
-      const auto& P = r->fused.persons[0].joints;
-      forearm = (P[kLWrist].pos - P[kLElbow].pos).norm();
-    }
-  }
-  return forearm;
-}
-
-constexpr double kForearm = 0.245;  // the fixture's (m)
-
-// A track's own lengths catch a wrong wrist after 20 clean frames: the dead zone is three of the
-// bone's own frame-to-frame spreads (≈ 1 cm here), not three of the population prior's σ (6 cm for a
-// forearm), within which this 15 cm error would pass.
-TEST(PosePipeline, ATracksOwnLengthsCatchAWrongWrist) {
-  const PosePipelineOptions options;
-  const double forearm = forearm_with_wrong_wrists(options, 20, 20);
-  ASSERT_GT(forearm, 0);
-  EXPECT_LT(std::abs(forearm - kForearm), 0.02);
-}
-
 }  // namespace
 }  // namespace edgescene::pose3d
