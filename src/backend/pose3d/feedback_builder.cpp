@@ -8,6 +8,15 @@ namespace edgescene::pose3d {
 
 Feedback build_feedback(const std::vector<Person3D>& predicted, const Camera& camera, Stamp sensor_stamp, double delay,
                         const OcclusionQuery& occlusion, const FeedbackOptions& o) {
+  std::vector<JointArrays> arrays;
+  arrays.reserve(predicted.size());
+  for (const Person3D& p : predicted) arrays.emplace_back(p.joints);
+  return build_feedback(predicted, arrays, camera, sensor_stamp, delay, occlusion, o);
+}
+
+Feedback build_feedback(const std::vector<Person3D>& predicted, const std::vector<JointArrays>& arrays,
+                        const Camera& camera, Stamp sensor_stamp, double delay, const OcclusionQuery& occlusion,
+                        const FeedbackOptions& o) {
   Feedback fb;
   fb.camera_id = camera.id;
   fb.sensor_stamp = sensor_stamp;
@@ -15,10 +24,12 @@ Feedback build_feedback(const std::vector<Person3D>& predicted, const Camera& ca
   fb.persons.reserve(predicted.size());
   const Eigen::Vector3d center = camera.center();
   const bool query = static_cast<bool>(occlusion);
+  const ProjectionConstants constants(camera);
   ProjectedJoints proj;
-  for (const Person3D& p : predicted) {
+  for (std::size_t i = 0; i < predicted.size(); ++i) {
+    const Person3D& p = predicted[i];
     // All joints at once (joint_projection.hpp); the per-joint tests below pick the usable ones.
-    project_joints(camera, p.joints, &proj);
+    project_joints(constants, arrays[i], &proj);
     FeedbackPerson& fp = fb.persons.emplace_back();
     fp.track_id = p.id;
     Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;

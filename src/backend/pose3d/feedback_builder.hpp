@@ -10,6 +10,10 @@
 #include "core/person.hpp"
 
 namespace edgescene::pose3d {
+struct JointArrays;
+}
+
+namespace edgescene::pose3d {
 
 struct FeedbackOptions {
   double min_depth = 0.1;   ///< m: joints closer to / behind the camera are dropped (original)
@@ -21,5 +25,10 @@ using OcclusionQuery = std::function<bool(const Eigen::Vector3d& camera_center, 
 /// Feedback for one camera. `occlusion` may be empty (no map yet): nothing is flagged then.
 Feedback build_feedback(const std::vector<Person3D>& predicted, const Camera& camera, Stamp sensor_stamp,
                         double predicted_delay, const OcclusionQuery& occlusion, const FeedbackOptions& options = {});
+/// The same with `arrays[i]` = JointArrays(predicted[i].joints) (joint_projection.hpp), built once for
+/// all cameras by the caller.
+Feedback build_feedback(const std::vector<Person3D>& predicted, const std::vector<JointArrays>& arrays,
+                        const Camera& camera, Stamp sensor_stamp, double predicted_delay,
+                        const OcclusionQuery& occlusion, const FeedbackOptions& options = {});
 
 }  // namespace edgescene::pose3d

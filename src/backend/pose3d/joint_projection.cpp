@@ -4,26 +4,7 @@ namespace edgescene::pose3d {
 
 namespace {
 
-using Row = ProjectedJoints::Row;
-
-// The joints' positions and covariances as arrays over the joints.
-struct JointArrays {
-  Row x, y, z, C[3][3];
-};
-
-// The camera's constants, copied to locals so that the loop reads no memory it writes.
-struct CameraConstants {
-  double R[3][3], t[3], K[2][3], k1, k2, k3, p1, p2;
-  explicit CameraConstants(const Camera& c) {
-    for (int r = 0; r < 3; ++r) {
-      for (int k = 0; k < 3; ++k) R[r][k] = c.R_camera_world()(r, k);
-      t[r] = c.t_camera_world()[r];
-    }
-    for (int r = 0; r < 2; ++r)
-      for (int k = 0; k < 3; ++k) K[r][k] = c.K()(r, k);
-    k1 = c.distortion.k1, k2 = c.distortion.k2, k3 = c.distortion.k3, p1 = c.distortion.p1, p2 = c.distortion.p2;
-  }
-};
+using CameraConstants = ProjectionConstants;
 
 // Distortion::jacobian and Distortion::distort (camera.cpp), the same expressions; the identity and
 // the point itself when the lens has no distortion, as those return then.
@@ -49,7 +30,7 @@ inline void distortion_at(const CameraConstants& c, double x, double y, double J
 // Eigen's order: products with three terms sum left to right (column packets), except row 2 of
 // R·X (a scalar reduction: R₂₀X₀ + (R₂₁X₁ + R₂₂X₂)); two-term sums cannot differ.
 template <bool kDistorted>
-void project_all(const CameraConstants& c, const JointArrays& in, ProjectedJoints* out) {
+void project_all(const CameraConstants& c, const JointArrays& __restrict in, ProjectedJoints* __restrict out) {
   for (int j = 0; j < kNumJoints; ++j) {
     const double X = in.x[j], Y = in.y[j], Z = in.z[j];
     const double xc = ((c.R[0][0] * X + c.R[0][1] * Y) + c.R[0][2] * Z) + c.t[0];
@@ -80,19 +61,36 @@ void project_all(const CameraConstants& c, const JointArrays& in, ProjectedJoint
 
 }  // namespace
 
-void project_joints(const Camera& camera, const std::array<Joint3D, kNumJoints>& joints, ProjectedJoints* out) {
-  JointArrays in;
+JointArrays::JointArrays(const std::array<Joint3D, kNumJoints>& joints) {
   for (int j = 0; j < kNumJoints; ++j) {
     const Joint3D& J = joints[j];
-    in.x[j] = J.pos.x(), in.y[j] = J.pos.y(), in.z[j] = J.pos.z();
+    x[j] = J.pos.x(), y[j] = J.pos.y(), z[j] = J.pos.z();
     for (int r = 0; r < 3; ++r)
-      for (int k = 0; k < 3; ++k) in.C[r][k][j] = J.cov(r, k);
+      for (int k = 0; k < 3; ++k) C[r][k][j] = J.cov(r, k);
   }
-  const CameraConstants c(camera);
-  if (camera.distortion.is_zero())
-    project_all<false>(c, in, out);
+}
+
+ProjectionConstants::ProjectionConstants(const Camera& c) {
+  for (int r = 0; r < 3; ++r) {
+    for (int k = 0; k < 3; ++k) R[r][k] = c.R_camera_world()(r, k);
+    t[r] = c.t_camera_world()[r];
+  }
+  for (int r = 0; r < 2; ++r)
+    for (int k = 0; k < 3; ++k) K[r][k] = c.K()(r, k);
+  k1 = c.distortion.k1, k2 = c.distortion.k2, k3 = c.distortion.k3, p1 = c.distortion.p1, p2 = c.distortion.p2;
+  distorted = !c.distortion.is_zero();
+}
+
+void project_joints(const ProjectionConstants& camera, const JointArrays& joints, ProjectedJoints* out) {
+  const CameraConstants c = camera;  // a local copy: the loop then reads no memory it writes
+  if (c.distorted)
+    project_all<true>(c, joints, out);
   else
-    project_all<true>(c, in, out);
+    project_all<false>(c, joints, out);
+}
+
+void project_joints(const Camera& camera, const std::array<Joint3D, kNumJoints>& joints, ProjectedJoints* out) {
+  project_joints(ProjectionConstants(camera), JointArrays(joints), out);
 }
 
 }  // namespace edgescene::pose3d

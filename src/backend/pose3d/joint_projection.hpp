@@ -18,6 +18,25 @@ struct ProjectedJoints {
   Row c00, c01, c10, c11;  ///< pixel covariance (px²), as J Σ Jᵀ computes it
 };
 
+/// One person's joint positions and covariances as arrays over the joints: built once per person and
+/// projected into every camera (the copy was a seventh of the projection's cost when made per camera).
+struct JointArrays {
+  using Row = std::array<double, kNumJoints>;
+  Row x, y, z, C[3][3];
+  explicit JointArrays(const std::array<Joint3D, kNumJoints>& joints);
+};
+
+/// The camera's constants (rotation, translation, intrinsics' top rows, distortion), read once per
+/// camera instead of once per projected person.
+struct ProjectionConstants {
+  double R[3][3], t[3], K[2][3], k1, k2, k3, p1, p2;
+  bool distorted;
+  explicit ProjectionConstants(const Camera& camera);
+};
+
+/// Projects every joint (valid or not: the caller picks) into the camera of `camera`.
+void project_joints(const ProjectionConstants& camera, const JointArrays& joints, ProjectedJoints* out);
+
 /// Projects every joint of `joints` (valid or not: the caller picks) into `camera`.
 void project_joints(const Camera& camera, const std::array<Joint3D, kNumJoints>& joints, ProjectedJoints* out);
 

@@ -4,6 +4,7 @@
 
 #include "backend/pose3d/deferred_occlusion.hpp"
 #include "backend/pose3d/epipolar_geometry.hpp"
+#include "backend/pose3d/joint_projection.hpp"
 #include "backend/pose3d/pose_pipeline_options.hpp"
 #include "backend/pose3d/view_support.hpp"
 
@@ -192,6 +193,10 @@ void PosePipeline::Impl::build_all_feedback(const std::vector<Stamp>& stamps, Po
     last_predicted = result->predicted.persons;
     last_own.assign(rig.size(), {});
   }
+  // The shared prediction's joints as arrays once for every camera that uses it.
+  std::vector<JointArrays> shared_arrays;
+  shared_arrays.reserve(result->predicted.persons.size());
+  for (const Person3D& p : result->predicted.persons) shared_arrays.emplace_back(p.joints);
   for (std::size_t c = 0; c < rig.size(); ++c) {
     const double d = delays.delay(static_cast<int>(c));
     // Per-camera prediction only when this camera's delay differs from the shared one.
@@ -199,11 +204,16 @@ void PosePipeline::Impl::build_all_feedback(const std::vector<Stamp>& stamps, Po
     std::vector<Person3D> own_pred;  // a reference to the shared prediction otherwise: no copy per camera
     if (own) own_pred = predict_persons(result->fused.persons, tracker, result->stamp, d, options.predictor);
     const std::vector<Person3D>& pred = own ? own_pred : result->predicted.persons;
+    std::vector<JointArrays> own_arrays;
+    if (own)
+      for (const Person3D& p : own_pred) own_arrays.emplace_back(p.joints);
+    const std::vector<JointArrays>& arrays = own ? own_arrays : shared_arrays;
+    const Camera& camera = rig.cameras[c];
     if (!defer) {
-      result->feedback.push_back(build_feedback(pred, rig.cameras[c], stamps[c], d, occlusion, options.feedback));
+      result->feedback.push_back(build_feedback(pred, arrays, camera, stamps[c], d, occlusion, options.feedback));
       continue;
     }
-    result->feedback.push_back(build_feedback(pred, rig.cameras[c], stamps[c], d, {}, options.feedback));
+    result->feedback.push_back(build_feedback(pred, arrays, camera, stamps[c], d, {}, options.feedback));
     deferred.apply(static_cast<int>(c), result->feedback.back());
     if (own) last_own[c] = pred;
   }
