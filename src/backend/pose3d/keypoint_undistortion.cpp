@@ -58,7 +58,11 @@ void undistort(const Lens& l, double xd, double yd, double* x_out, double* y_out
 }  // namespace
 
 void normalize_keypoints(const Camera& camera, KeypointBatch* b) {
-  const Eigen::Matrix3d Ki = camera.K().inverse();  // Camera keeps it private; the same inverse of the same K
+  normalize_keypoints(camera, camera.K().inverse(), b);  // Camera keeps it private; the same inverse of the same K
+}
+
+void normalize_keypoints(const Camera& camera, const Eigen::Matrix3d& K_inverse, KeypointBatch* b) {
+  const Eigen::Matrix3d Ki = K_inverse;  // a local copy: the loops then read no memory they write
   const Eigen::Matrix3d& K = camera.K();
   Row xd, yd;
   // h = K⁻¹ (u, v, 1): rows 0 and 1 summed left to right, row 2 as Eigen reduces it.

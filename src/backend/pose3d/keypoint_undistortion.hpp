@@ -20,5 +20,7 @@ struct KeypointBatch {
 };
 
 void normalize_keypoints(const Camera& camera, KeypointBatch* batch);
+/// The same with K_inverse = camera.K().inverse(), computed once per view by the caller.
+void normalize_keypoints(const Camera& camera, const Eigen::Matrix3d& K_inverse, KeypointBatch* batch);
 
 }  // namespace edgescene::pose3d

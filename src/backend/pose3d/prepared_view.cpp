@@ -1,5 +1,6 @@
 #include "backend/pose3d/prepared_view.hpp"
 
+#include <Eigen/LU>
 #include <cmath>
 
 #include "backend/pose3d/keypoint_undistortion.hpp"
@@ -30,6 +31,7 @@ PreparedView prepare_view(const PoseView& view, const Camera& camera, int camera
   PreparedView out;
   out.camera = camera_index;
   out.persons.reserve(view.persons.size());
+  const Eigen::Matrix3d K_inverse = camera.K().inverse();  // once per view, not per detection
   for (std::size_t i = 0; i < view.persons.size(); ++i) {
     const Person2D& person = view.persons[i];
     PreparedPerson& p = out.persons.emplace_back();  // in place (reserved): no copy of a kept one
@@ -42,7 +44,7 @@ PreparedView prepare_view(const PoseView& view, const Camera& camera, int camera
       batch.u[j] = batch.use[j] ? k.px.x() : 0.0;
       batch.v[j] = batch.use[j] ? k.px.y() : 0.0;
     }
-    normalize_keypoints(camera, &batch);
+    normalize_keypoints(camera, K_inverse, &batch);
     for (int j = 0; j < kNumJoints; ++j) {
       const Keypoint2D& k = person.keypoints[j];
       if (!batch.use[j]) continue;
