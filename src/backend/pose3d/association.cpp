@@ -182,6 +182,52 @@ void compared_observations(const Hypothesis& hyp, const std::vector<PreparedView
   }
 }
 
+// A hypothesis's compared observations kept up to date as its observations are added, instead of
+// copied and partially sorted again for every view and hypothesis: while no two of its observations'
+// scores are equal, the best-scored ones and their order are unique, so this is compared_observations'
+// list; after a tie (or a score that is not finite) it falls back to compared_observations.
+class ComparedObservations {
+ public:
+  explicit ComparedObservations(int max_obs) : max_(max_obs), fallback_(max_obs <= 0) {}
+  /// After `ob` was appended to the hypothesis's observations.
+  void add(std::pair<int, int> ob, const std::vector<PreparedView>& views) {
+    if (fallback_) return;
+    const auto score = [&](const std::pair<int, int>& x) { return views[x.first].persons[x.second].score; };
+    const double s = score(ob);
+    fallback_ = !std::isfinite(s);
+    for (const auto& t : top_) fallback_ = fallback_ || score(t) == s;
+    if (fallback_) return;
+    if (static_cast<int>(top_.size()) < max_) {
+      top_.push_back(ob);  // all observations, in their order, while there are at most max_
+      return;
+    }
+    if (!full_) {  // the first time there are more: sorted by descending score from now on
+      top_.push_back(ob);
+      std::sort(top_.begin(), top_.end(), [&](auto& x, auto& y) { return score(x) > score(y); });
+      top_.pop_back();
+      full_ = true;
+      return;
+    }
+    if (!(s > score(top_.back()))) return;
+    auto at = top_.begin();
+    while (score(*at) > s) ++at;
+    top_.insert(at, ob);
+    top_.pop_back();
+  }
+  const std::vector<std::pair<int, int>>& get(const Hypothesis& hyp, const std::vector<PreparedView>& views,
+                                              std::vector<std::pair<int, int>>& buffer) const {
+    if (!fallback_) return top_;
+    compared_observations(hyp, views, max_, buffer);
+    return buffer;
+  }
+
+ private:
+  int max_;
+  bool fallback_;
+  bool full_ = false;  ///< more than max_ observations were added: top_ is sorted
+  std::vector<std::pair<int, int>> top_;
+};
+
 // Combines per-observation costs into the hypothesis cost and the veto (docs/reference/original-system.md §4.1).
 struct CostAccumulator {
   double n, total = 0, votes = 0;
@@ -227,11 +273,12 @@ double association_cost(const Hypothesis& hyp, const std::vector<PreparedView>& 
 std::vector<Hypothesis> associate(const std::vector<PreparedView>& views, const EpipolarGeometry& geometry,
                                   const AssociationOptions& o) {
   std::vector<Hypothesis> hyps;
+  std::vector<ComparedObservations> compared;  // one per hypothesis
   std::vector<std::vector<DetectionSoa>> soa(views.size());
   for (std::size_t v = 0; v < views.size(); ++v)
     for (const auto& p : views[v].persons) soa[v].push_back(to_soa(p, o));
   // Buffers reused across cameras and hypotheses (no allocation in the inner loops).
-  std::vector<std::pair<int, int>> obs;
+  std::vector<std::pair<int, int>> obs_buffer;
   std::vector<LineSet> obs_lines, det_lines;
   std::vector<int> det_line_index;
   for (int v = 0; v < static_cast<int>(views.size()); ++v) {
@@ -248,7 +295,7 @@ std::vector<Hypothesis> associate(const std::vector<PreparedView>& views, const 
       det_line_index.assign(static_cast<std::size_t>(D) * ncam, -1);
       det_lines.clear();
       for (int h = 0; h < H; ++h) {
-        compared_observations(hyps[h], views, o.max_cost_observations, obs);
+        const std::vector<std::pair<int, int>>& obs = compared[h].get(hyps[h], views, obs_buffer);
         // The first observation's lines serve the early test of every detection; the others are
         // needed only once some detection passes it.
         obs_lines.clear();
@@ -309,8 +356,10 @@ std::vector<Hypothesis> associate(const std::vector<PreparedView>& views, const 
     for (int d = 0; d < D; ++d) {
       if (det_to_hyp[d] >= 0) {
         hyps[det_to_hyp[d]].observations.emplace_back(v, d);
+        compared[det_to_hyp[d]].add({v, d}, views);
       } else {
         hyps.push_back(Hypothesis{{{v, d}}});
+        compared.emplace_back(o.max_cost_observations).add({v, d}, views);
       }
     }
   }
