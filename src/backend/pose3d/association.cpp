@@ -188,7 +188,9 @@ void compared_observations(const Hypothesis& hyp, const std::vector<PreparedView
 // list; after a tie (or a score that is not finite) it falls back to compared_observations.
 class ComparedObservations {
  public:
-  explicit ComparedObservations(int max_obs) : max_(max_obs), fallback_(max_obs <= 0) {}
+  explicit ComparedObservations(int max_obs) : max_(max_obs), fallback_(max_obs <= 0) {
+    if (!fallback_) top_.reserve(static_cast<std::size_t>(max_obs) + 1);
+  }
   /// After `ob` was appended to the hypothesis's observations.
   void add(std::pair<int, int> ob, const std::vector<PreparedView>& views) {
     if (fallback_) return;
@@ -275,21 +277,26 @@ std::vector<Hypothesis> associate(const std::vector<PreparedView>& views, const 
   std::vector<Hypothesis> hyps;
   std::vector<ComparedObservations> compared;  // one per hypothesis
   std::vector<std::vector<DetectionSoa>> soa(views.size());
-  for (std::size_t v = 0; v < views.size(); ++v)
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    soa[v].reserve(views[v].persons.size());
     for (const auto& p : views[v].persons) soa[v].push_back(to_soa(p, o));
+  }
   // Buffers reused across cameras and hypotheses (no allocation in the inner loops).
   std::vector<std::pair<int, int>> obs_buffer;
   std::vector<LineSet> obs_lines, det_lines;
   std::vector<int> det_line_index;
+  std::vector<int> det_to_hyp;
+  Eigen::MatrixXd C;
+  Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> feasible;
   for (int v = 0; v < static_cast<int>(views.size()); ++v) {
     const int D = static_cast<int>(views[v].persons.size());
     if (D == 0) continue;
     const int H = static_cast<int>(hyps.size());
-    std::vector<int> det_to_hyp(D, -1);
+    det_to_hyp.assign(D, -1);
     if (H > 0) {
       const int cv = views[v].camera;
-      Eigen::MatrixXd C(H, D);
-      Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> feasible(H, D);
+      C.resize(H, D);  // every entry is written below; no reallocation while H · D stays the same
+      feasible.resize(H, D);
       // Lines of this view's detections in other cameras, computed on first use.
       const int ncam = geometry.size();
       det_line_index.assign(static_cast<std::size_t>(D) * ncam, -1);
@@ -359,6 +366,7 @@ std::vector<Hypothesis> associate(const std::vector<PreparedView>& views, const 
         compared[det_to_hyp[d]].add({v, d}, views);
       } else {
         hyps.push_back(Hypothesis{{{v, d}}});
+        hyps.back().observations.reserve(views.size() - v);  // at most one observation per view
         compared.emplace_back(o.max_cost_observations).add({v, d}, views);
       }
     }
