@@ -19,6 +19,14 @@ Matrix6d propagate_motion(const Matrix6d& P, double dt, double q) {
   return out;
 }
 
+Eigen::Matrix3d propagate_position_covariance(const Matrix6d& P, double dt, double q) {
+  const double s = q * q;
+  const Eigen::Matrix3d Ppp = P.topLeftCorner<3, 3>(), Ppv = P.topRightCorner<3, 3>(),
+                        Pvv = P.bottomRightCorner<3, 3>();
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  return Ppp + dt * (Ppv + Ppv.transpose()) + (dt * dt) * Pvv + I * (s * dt * dt * dt / 3);
+}
+
 Matrix6d initial_motion(const Eigen::Matrix3d& position_cov, double velocity_sigma) {
   Matrix6d P = Matrix6d::Zero();
   P.topLeftCorner<3, 3>() = position_cov;

@@ -22,6 +22,8 @@ using Matrix6d = Eigen::Matrix<double, 6, 6>;
 /// white-noise-acceleration Q of spectral density q² (q in m/s^1.5: over one second the velocity
 /// drifts by σ = q m/s).
 Matrix6d propagate_motion(const Matrix6d& P, double dt, double q);
+/// Its position block alone, the same bits (the skeleton prior needs no more).
+Eigen::Matrix3d propagate_position_covariance(const Matrix6d& P, double dt, double q);
 
 /// A new joint: its position covariance, velocity unknown up to an isotropic σ (m/s), uncorrelated.
 Matrix6d initial_motion(const Eigen::Matrix3d& position_cov, double velocity_sigma);

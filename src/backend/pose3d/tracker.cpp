@@ -119,7 +119,7 @@ SkeletonPrior Tracker::prior(int index, Stamp stamp) const {
     const double dt = std::max(0.0, to_seconds(stamp - tr.stamp));
     for (int j = 0; j < kNumJoints; ++j)
       if (p.predicted.joints[j].valid())
-        p.predicted.joints[j].cov = propagate_motion(tr.motion[j], dt, o_.acceleration_noise[j]).topLeftCorner<3, 3>();
+        p.predicted.joints[j].cov = propagate_position_covariance(tr.motion[j], dt, o_.acceleration_noise[j]);
     p.motion_covariance = true;
   }
   return p;
