@@ -15,12 +15,13 @@ namespace {
 // The person's size relative to the bone priors: the median ratio of its bones to them (1 when fewer
 // than three bones are seen), clamped to a child's and a tall adult's range.
 double body_scale(const std::array<Joint3D, kNumJoints>& J) {
-  std::vector<double> r;
+  std::array<double, kNumBones> r;  // on the stack: no allocation per person
+  std::size_t n = 0;
   for (const Bone& b : bone_priors())
-    if (J[b.a].valid() && J[b.b].valid() && b.length > 0) r.push_back((J[b.a].pos - J[b.b].pos).norm() / b.length);
-  if (r.size() < 3) return 1.0;
-  std::nth_element(r.begin(), r.begin() + static_cast<long>(r.size() / 2), r.end());
-  return std::clamp(r[r.size() / 2], 0.5, 1.5);
+    if (J[b.a].valid() && J[b.b].valid() && b.length > 0) r[n++] = (J[b.a].pos - J[b.b].pos).norm() / b.length;
+  if (n < 3) return 1.0;
+  std::nth_element(r.begin(), r.begin() + static_cast<long>(n / 2), r.begin() + static_cast<long>(n));
+  return std::clamp(r[n / 2], 0.5, 1.5);
 }
 
 // The Gauss–Newton system of Σ ρ((π(X) − x)ᵀ Σ⁻¹ (π(X) − x)) at X: without a robust scale (inv_c2 = 0)
@@ -176,15 +177,16 @@ void inflate_limb_violations(Person3D& person, const TriangulationOptions& o, co
   // limb_check_scaled). σ is the prior's, scaled alike, so the check's strength does not change.
   std::array<double, kNumBones> scale{};
   const double person_scale = o.limb_check_scaled ? body_scale(J) : 1.0;
-  std::vector<double> ratios;
+  std::array<double, kNumBones> ratios;  // on the stack: no allocation per person
+  std::size_t n = 0;
   for (int b = 0; b < kNumBones; ++b) {
     scale[b] = own ? (*own)[b].length / priors[b].length : person_scale;
-    if (own && priors[b].length >= 0.13) ratios.push_back(scale[b]);
+    if (own && priors[b].length >= 0.13) ratios[n++] = scale[b];
   }
   double shoulder_scale = person_scale;
-  if (own && !ratios.empty()) {
-    std::nth_element(ratios.begin(), ratios.begin() + static_cast<long>(ratios.size() / 2), ratios.end());
-    shoulder_scale = ratios[ratios.size() / 2];
+  if (own && n > 0) {
+    std::nth_element(ratios.begin(), ratios.begin() + static_cast<long>(n / 2), ratios.begin() + static_cast<long>(n));
+    shoulder_scale = ratios[n / 2];
   }
   for (int b = 0; b < kNumBones; ++b) {
     const Bone& bone = priors[b];
