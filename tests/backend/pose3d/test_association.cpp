@@ -49,6 +49,33 @@ TEST(Association, SeparatesPersonsStandingCloseTogether) {
   expect_correct(associate(prepared, g), prepared, truth, 4);
 }
 
+// More views than the compared observations (3): the best-scored ones change as views are added,
+// and with tied scores association falls back to sorting them again; both group every person.
+TEST(Association, ComparedObservationsFollowScoresAndTies) {
+  const Rig rig = test::ring_rig(8);
+  std::mt19937 rng(5);
+  const std::vector<Person3D> persons = {test::standing_person(0, 0), test::standing_person(0.9, 0.2, 1.0),
+                                         test::standing_person(-0.8, 0.6, 2.0)};
+  std::vector<PoseView> views;
+  std::vector<std::vector<int>> truth;
+  for (const auto& cam : rig.cameras) {
+    views.push_back(test::project_view(cam, persons, 0, 2.0, &rng));
+    truth.push_back({0, 1, 2});
+  }
+  auto rising = prepare_all(rig, views), tied = rising;
+  for (std::size_t v = 0; v < rising.size(); ++v)
+    for (std::size_t p = 0; p < rising[v].persons.size(); ++p) {
+      rising[v].persons[p].score = 0.1 + 0.1 * static_cast<double>(v) + 0.01 * static_cast<double>(p);
+      tied[v].persons[p].score = 0.5;
+    }
+  const EpipolarGeometry g(rig);
+  const auto a = associate(rising, g), b = associate(tied, g);
+  expect_correct(a, rising, truth, 3);
+  expect_correct(b, tied, truth, 3);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t h = 0; h < a.size(); ++h) EXPECT_EQ(a[h].observations, b[h].observations);
+}
+
 TEST(Association, PersonsOnOneEpipolarLineAreSeparatedByDepth) {
   // Two cameras; the second person stands behind the first along camera 0's ray, so in camera 1 both
   // lie near the same epipolar lines. Depth from camera 0 breaks the tie.

@@ -16,6 +16,18 @@ Matrix6d random_spd(std::mt19937& rng) {
   return A * A.transpose() * 0.01 + Matrix6d::Identity() * 1e-3;
 }
 
+// The position block alone (the skeleton prior's) is the full propagation's, bit for bit.
+TEST(JointMotion, PositionCovarianceIsTheFullPropagationsBlockBitForBit) {
+  std::mt19937 rng(7);
+  for (int k = 0; k < 50; ++k) {
+    const Matrix6d P = random_spd(rng);
+    const double dt = 0.001 + 0.02 * k, q = 0.1 + 0.4 * k;
+    const Eigen::Matrix3d full = propagate_motion(P, dt, q).topLeftCorner<3, 3>();
+    const Eigen::Matrix3d block = propagate_position_covariance(P, dt, q);
+    for (int i = 0; i < 9; ++i) EXPECT_EQ(block(i), full(i)) << "k " << k << " entry " << i;
+  }
+}
+
 // Propagation is a semigroup: two steps of a and b equal one step of a + b (the closed-form Q is exact).
 TEST(JointMotion, PropagationOverTwoStepsEqualsOneStep) {
   std::mt19937 rng(3);
