@@ -250,6 +250,26 @@ struct CostAccumulator {
   }
 };
 
+using Feasibility = Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>;
+
+// Each detection's hypothesis (det_to_hyp, -1: none) from the H × D costs: the Hungarian assignment
+// where hypotheses compete for a detection or a detection for hypotheses, else every feasible pair.
+void assign_detections(const Eigen::MatrixXd& C, const Feasibility& feasible, std::vector<int>* det_to_hyp) {
+  const auto H = C.rows(), D = C.cols();
+  bool contested = false;
+  for (int h = 0; h < H && !contested; ++h) contested = feasible.row(h).count() > 1;
+  for (int d = 0; d < D && !contested; ++d) contested = feasible.col(d).count() > 1;
+  if (contested) {
+    const std::vector<int> a = solve_assignment(C);
+    for (int h = 0; h < H; ++h)
+      if (a[h] >= 0 && feasible(h, a[h])) (*det_to_hyp)[a[h]] = h;
+    return;
+  }
+  for (int h = 0; h < H; ++h)
+    for (int d = 0; d < D; ++d)
+      if (feasible(h, d)) (*det_to_hyp)[d] = h;
+}
+
 }  // namespace
 
 double association_cost(const Hypothesis& hyp, const std::vector<PreparedView>& views, int dv, int det,
@@ -287,7 +307,7 @@ std::vector<Hypothesis> associate(const std::vector<PreparedView>& views, const 
   std::vector<int> det_line_index;
   std::vector<int> det_to_hyp;
   Eigen::MatrixXd C;
-  Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> feasible;
+  Feasibility feasible;
   for (int v = 0; v < static_cast<int>(views.size()); ++v) {
     const int D = static_cast<int>(views[v].persons.size());
     if (D == 0) continue;
@@ -347,18 +367,7 @@ std::vector<Hypothesis> associate(const std::vector<PreparedView>& views, const 
           C(h, d) = feasible(h, d) ? c : kInfeasible;
         }
       }
-      bool contested = false;
-      for (int h = 0; h < H && !contested; ++h) contested = feasible.row(h).count() > 1;
-      for (int d = 0; d < D && !contested; ++d) contested = feasible.col(d).count() > 1;
-      if (contested) {
-        const std::vector<int> a = solve_assignment(C);
-        for (int h = 0; h < H; ++h)
-          if (a[h] >= 0 && feasible(h, a[h])) det_to_hyp[a[h]] = h;
-      } else {
-        for (int h = 0; h < H; ++h)
-          for (int d = 0; d < D; ++d)
-            if (feasible(h, d)) det_to_hyp[d] = h;
-      }
+      assign_detections(C, feasible, &det_to_hyp);
     }
     for (int d = 0; d < D; ++d) {
       if (det_to_hyp[d] >= 0) {

@@ -10,10 +10,8 @@
 #include "core/person.hpp"
 
 namespace edgescene::pose3d {
-struct JointArrays;
-}
 
-namespace edgescene::pose3d {
+struct JointArrays;  // joint_projection.hpp
 
 struct FeedbackOptions {
   double min_depth = 0.1;   ///< m: joints closer to / behind the camera are dropped (original)

@@ -4,33 +4,24 @@ namespace edgescene::pose3d {
 
 namespace {
 
-using CameraConstants = ProjectionConstants;
-
-// Distortion::jacobian and Distortion::distort (camera.cpp), the same expressions; the identity and
-// the point itself when the lens has no distortion, as those return then.
+// Distortion::jacobian and Distortion::distort at (x, y) (lens_polynomial.hpp); the identity and the
+// point itself when the lens has no distortion, as those return then.
 template <bool kDistorted>
-inline void distortion_at(const CameraConstants& c, double x, double y, double Jd[2][2], double* xd, double* yd) {
+inline void distortion_at(const ProjectionConstants& c, double x, double y, double Jd[2][2], double* xd, double* yd) {
   if constexpr (!kDistorted) {
     Jd[0][0] = 1, Jd[0][1] = 0, Jd[1][0] = 0, Jd[1][1] = 1;
     *xd = x, *yd = y;
   } else {
-    const double k1 = c.k1, k2 = c.k2, k3 = c.k3, p1 = c.p1, p2 = c.p2;
-    const double r2 = x * x + y * y;
-    const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
-    const double dradial_dr2 = k1 + r2 * (2 * k2 + 3 * r2 * k3);
-    Jd[0][0] = radial + x * dradial_dr2 * 2 * x + 2 * p1 * y + p2 * 6 * x;
-    Jd[0][1] = x * dradial_dr2 * 2 * y + 2 * p1 * x + p2 * 2 * y;
-    Jd[1][0] = y * dradial_dr2 * 2 * x + p1 * 2 * x + 2 * p2 * y;
-    Jd[1][1] = radial + y * dradial_dr2 * 2 * y + p1 * 6 * y + 2 * p2 * x;
-    *xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
-    *yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+    const LensAt at = lens_at(c.lens, x, y);
+    Jd[0][0] = at.J[0], Jd[0][1] = at.J[1], Jd[1][0] = at.J[2], Jd[1][1] = at.J[3];
+    *xd = at.xd, *yd = at.yd;
   }
 }
 
 // Eigen's order: products with three terms sum left to right (column packets), except row 2 of
 // R·X (a scalar reduction: R₂₀X₀ + (R₂₁X₁ + R₂₂X₂)); two-term sums cannot differ.
 template <bool kDistorted>
-void project_all(const CameraConstants& c, const JointArrays& __restrict in, ProjectedJoints* __restrict out) {
+void project_all(const ProjectionConstants& c, const JointArrays& __restrict in, ProjectedJoints* __restrict out) {
   for (int j = 0; j < kNumJoints; ++j) {
     const double X = in.x[j], Y = in.y[j], Z = in.z[j];
     const double xc = ((c.R[0][0] * X + c.R[0][1] * Y) + c.R[0][2] * Z) + c.t[0];
@@ -70,27 +61,22 @@ JointArrays::JointArrays(const std::array<Joint3D, kNumJoints>& joints) {
   }
 }
 
-ProjectionConstants::ProjectionConstants(const Camera& c) {
+ProjectionConstants::ProjectionConstants(const Camera& c) : lens(c.distortion) {
   for (int r = 0; r < 3; ++r) {
     for (int k = 0; k < 3; ++k) R[r][k] = c.R_camera_world()(r, k);
     t[r] = c.t_camera_world()[r];
   }
   for (int r = 0; r < 2; ++r)
     for (int k = 0; k < 3; ++k) K[r][k] = c.K()(r, k);
-  k1 = c.distortion.k1, k2 = c.distortion.k2, k3 = c.distortion.k3, p1 = c.distortion.p1, p2 = c.distortion.p2;
   distorted = !c.distortion.is_zero();
 }
 
 void project_joints(const ProjectionConstants& camera, const JointArrays& joints, ProjectedJoints* out) {
-  const CameraConstants c = camera;  // a local copy: the loop then reads no memory it writes
+  const ProjectionConstants c = camera;  // a local copy: the loop then reads no memory it writes
   if (c.distorted)
     project_all<true>(c, joints, out);
   else
     project_all<false>(c, joints, out);
-}
-
-void project_joints(const Camera& camera, const std::array<Joint3D, kNumJoints>& joints, ProjectedJoints* out) {
-  project_joints(ProjectionConstants(camera), JointArrays(joints), out);
 }
 
 }  // namespace edgescene::pose3d

@@ -6,6 +6,7 @@
 // order, so the results are bit-identical to projecting joint by joint (tests/backend/pose3d).
 #include <array>
 
+#include "backend/pose3d/lens_polynomial.hpp"
 #include "core/camera.hpp"
 #include "core/person.hpp"
 
@@ -29,15 +30,13 @@ struct JointArrays {
 /// The camera's constants (rotation, translation, intrinsics' top rows, distortion), read once per
 /// camera instead of once per projected person.
 struct ProjectionConstants {
-  double R[3][3], t[3], K[2][3], k1, k2, k3, p1, p2;
+  double R[3][3], t[3], K[2][3];
+  Lens lens;
   bool distorted;
   explicit ProjectionConstants(const Camera& camera);
 };
 
 /// Projects every joint (valid or not: the caller picks) into the camera of `camera`.
 void project_joints(const ProjectionConstants& camera, const JointArrays& joints, ProjectedJoints* out);
-
-/// Projects every joint of `joints` (valid or not: the caller picks) into `camera`.
-void project_joints(const Camera& camera, const std::array<Joint3D, kNumJoints>& joints, ProjectedJoints* out);
 
 }  // namespace edgescene::pose3d

@@ -1,36 +1,12 @@
 #include "backend/pose3d/keypoint_undistortion.hpp"
 
-#include <Eigen/LU>
+#include "backend/pose3d/lens_polynomial.hpp"
 
 namespace edgescene::pose3d {
 
 namespace {
 
 using Row = KeypointBatch::Row;
-
-struct Lens {
-  double k1, k2, k3, p1, p2;
-};
-
-// Distortion::distort and Distortion::jacobian (camera.cpp) at one point, the same expressions; both
-// need r² and the radial factor, computed once here.
-struct LensAt {
-  double xd, yd, J[4];  // distorted point; Jacobian (0,0), (0,1), (1,0), (1,1)
-};
-inline LensAt lens_at(const Lens& l, double x, double y) {
-  const double k1 = l.k1, k2 = l.k2, k3 = l.k3, p1 = l.p1, p2 = l.p2;
-  const double r2 = x * x + y * y;
-  const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
-  const double dradial_dr2 = k1 + r2 * (2 * k2 + 3 * r2 * k3);
-  LensAt o;
-  o.xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
-  o.yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
-  o.J[0] = radial + x * dradial_dr2 * 2 * x + 2 * p1 * y + p2 * 6 * x;
-  o.J[1] = x * dradial_dr2 * 2 * y + 2 * p1 * x + p2 * 2 * y;
-  o.J[2] = y * dradial_dr2 * 2 * x + p1 * 2 * x + 2 * p2 * y;
-  o.J[3] = radial + y * dradial_dr2 * 2 * y + p1 * 6 * y + 2 * p2 * x;
-  return o;
-}
 
 // Distortion::undistort at (xd, yd): the same start, steps and exits; J receives the Jacobian of the
 // last step. Each iterate's distorted point and Jacobian come from one lens_at.
@@ -57,10 +33,6 @@ void undistort(const Lens& l, double xd, double yd, double* x_out, double* y_out
 
 }  // namespace
 
-void normalize_keypoints(const Camera& camera, KeypointBatch* b) {
-  normalize_keypoints(camera, camera.K().inverse(), b);  // Camera keeps it private; the same inverse of the same K
-}
-
 void normalize_keypoints(const Camera& camera, const Eigen::Matrix3d& K_inverse, KeypointBatch* b) {
   const Eigen::Matrix3d Ki = K_inverse;  // a local copy: the loops then read no memory they write
   const Eigen::Matrix3d& K = camera.K();
@@ -75,7 +47,7 @@ void normalize_keypoints(const Camera& camera, const Eigen::Matrix3d& K_inverse,
     yd[i] = hy / hz;
   }
   const Distortion& d = camera.distortion;
-  const Lens lens{d.k1, d.k2, d.k3, d.p1, d.p2};
+  const Lens lens(d);
   const bool distorted = !d.is_zero();
   Row x, y, J[4];
   for (int i = 0; i < kNumJoints; ++i) {

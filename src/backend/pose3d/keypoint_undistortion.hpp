@@ -19,8 +19,7 @@ struct KeypointBatch {
   Row j00, j01, j10, j11;              ///< out: d normalised / d pixel, as Camera::normalize(px, &J) gives it
 };
 
-void normalize_keypoints(const Camera& camera, KeypointBatch* batch);
-/// The same with K_inverse = camera.K().inverse(), computed once per view by the caller.
+/// K_inverse = camera.K().inverse(), computed once per view by the caller.
 void normalize_keypoints(const Camera& camera, const Eigen::Matrix3d& K_inverse, KeypointBatch* batch);
 
 }  // namespace edgescene::pose3d

@@ -3,6 +3,7 @@
 // (joint_projection.hpp) and the keypoint normalisation (keypoint_undistortion.hpp).
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
 #include <random>
 
 #include "backend/pose3d/joint_projection.hpp"
@@ -81,7 +82,7 @@ TEST(VectorisedKernels, JointProjectionMatchesProjectCameraBitForBit) {
     }
     for (const Camera& cam : rig.cameras) {
       ProjectedJoints proj;
-      project_joints(cam, p.joints, &proj);
+      project_joints(ProjectionConstants(cam), JointArrays(p.joints), &proj);
       for (int j = 0; j < kNumJoints; ++j) {
         const Eigen::Vector3d Xc = cam.to_camera(p.joints[j].pos);
         ASSERT_GT(Xc.z(), 0);
@@ -113,7 +114,7 @@ TEST(VectorisedKernels, KeypointNormalisationMatchesCameraNormalizeBitForBit) {
         batch.u[j] = cam.image_size.x() * (1.2 * u(rng) - 0.1);  // a little outside the image too
         batch.v[j] = cam.image_size.y() * (1.2 * u(rng) - 0.1);
       }
-      normalize_keypoints(cam, &batch);
+      normalize_keypoints(cam, cam.K().inverse(), &batch);
       for (int j = 0; j < kNumJoints; ++j) {
         if (!batch.use[j]) continue;
         Eigen::Matrix2d J;
