@@ -6,6 +6,7 @@
 #include <optional>
 #include <tuple>
 
+#include "backend/pose3d/simd_clones.hpp"
 #include "core/hungarian.hpp"
 
 namespace edgescene::pose3d {
@@ -99,7 +100,7 @@ LineSet lines_in_scalar(const Eigen::Matrix3d& E, const DetectionSoa& p) {
 // vectorises; element by element the same IEEE operations. An unusable joint has a zero column, so
 // its norm is 0 and mask / (norm + 1 − mask) = 0 as above; a usable one divides by the norm itself.
 // Where a usable joint's norm is ≤ 1e-12 (or not finite) the two could differ: the reference form then.
-void lines_in(const EpipolarGeometry& g, int from_cam, int to_cam, const DetectionSoa& p, LineSet* out) {
+ES_AVX2_CLONES void lines_in(const EpipolarGeometry& g, int from_cam, int to_cam, const DetectionSoa& p, LineSet* out) {
   const Eigen::Matrix3d& E = g.E(from_cam, to_cam);
   const double e00 = E(0, 0), e01 = E(0, 1), e02 = E(0, 2), e10 = E(1, 0), e11 = E(1, 1), e12 = E(1, 2), e20 = E(2, 0),
                e21 = E(2, 1), e22 = E(2, 2);
@@ -127,7 +128,7 @@ void lines_in(const EpipolarGeometry& g, int from_cam, int to_cam, const Detecti
 }
 
 // |l_j · x_j| for every joint.
-JointRow line_distances(const LineSet& l, const JointCols& x) {
+ES_INLINE_INTO_CLONES JointRow line_distances(const LineSet& l, const JointCols& x) {
   JointRow d;
   for (int j = 0; j < kNumJoints; ++j) d[j] = std::abs(l(0, j) * x(0, j) + l(1, j) * x(1, j) + l(2, j) * x(2, j));
   return d;
@@ -135,9 +136,9 @@ JointRow line_distances(const LineSet& l, const JointCols& x) {
 
 // Mean symmetric epipolar distance between detection a (camera ca) and b (camera cb) over their
 // shared joints, given a's lines in view b and b's lines in view a; −1 if they share none.
-double pair_cost(const EpipolarGeometry& g, int ca, const PreparedPerson& pa, const DetectionSoa& sa,
-                 const LineSet& a_in_b, int cb, const PreparedPerson& pb, const DetectionSoa& sb, const LineSet& b_in_a,
-                 const AssociationOptions& o) {
+ES_AVX2_CLONES double pair_cost(const EpipolarGeometry& g, int ca, const PreparedPerson& pa, const DetectionSoa& sa,
+                                const LineSet& a_in_b, int cb, const PreparedPerson& pb, const DetectionSoa& sb,
+                                const LineSet& b_in_a, const AssociationOptions& o) {
   const JointRow m = sa.mask * sb.mask;
   const double n = m.sum();
   if (n <= 0) return -1;
@@ -163,7 +164,7 @@ double pair_cost(const EpipolarGeometry& g, int ca, const PreparedPerson& pa, co
 }
 
 // One-sided mean distance of b's joints to a's epipolar lines (no depth factor): a cheap first test.
-double one_sided_cost(const DetectionSoa& sa, const LineSet& a_in_b, const DetectionSoa& sb) {
+ES_INLINE_INTO_CLONES double one_sided_cost(const DetectionSoa& sa, const LineSet& a_in_b, const DetectionSoa& sb) {
   const JointRow m = sa.mask * sb.mask;
   const double n = m.sum();
   return n > 0 ? (line_distances(a_in_b, sb.xh) * m).sum() / n : -1;
@@ -292,8 +293,8 @@ double association_cost(const Hypothesis& hyp, const std::vector<PreparedView>& 
   return acc.finish(veto);
 }
 
-std::vector<Hypothesis> associate(const std::vector<PreparedView>& views, const EpipolarGeometry& geometry,
-                                  const AssociationOptions& o) {
+ES_AVX2_CLONES std::vector<Hypothesis> associate(const std::vector<PreparedView>& views,
+                                                 const EpipolarGeometry& geometry, const AssociationOptions& o) {
   std::vector<Hypothesis> hyps;
   std::vector<ComparedObservations> compared;  // one per hypothesis
   std::vector<std::vector<DetectionSoa>> soa(views.size());

@@ -1,5 +1,7 @@
 #include "backend/pose3d/joint_projection.hpp"
 
+#include "backend/pose3d/simd_clones.hpp"
+
 namespace edgescene::pose3d {
 
 namespace {
@@ -19,9 +21,11 @@ inline void distortion_at(const ProjectionConstants& c, double x, double y, doub
 }
 
 // Eigen's order: products with three terms sum left to right (column packets), except row 2 of
-// R·X (a scalar reduction: R₂₀X₀ + (R₂₁X₁ + R₂₂X₂)); two-term sums cannot differ.
+// R·X (a scalar reduction: R₂₀X₀ + (R₂₁X₁ + R₂₂X₂)); two-term sums cannot differ. Cloned itself
+// (simd_clones.hpp): forced inline into a cloned caller, GCC 12 left the loop scalar.
 template <bool kDistorted>
-void project_all(const ProjectionConstants& c, const JointArrays& __restrict in, ProjectedJoints* __restrict out) {
+ES_AVX2_CLONES void project_all(const ProjectionConstants& c, const JointArrays& __restrict in,
+                                ProjectedJoints* __restrict out) {
   for (int j = 0; j < kNumJoints; ++j) {
     const double X = in.x[j], Y = in.y[j], Z = in.z[j];
     const double xc = ((c.R[0][0] * X + c.R[0][1] * Y) + c.R[0][2] * Z) + c.t[0];

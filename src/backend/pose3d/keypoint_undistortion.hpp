@@ -1,9 +1,10 @@
 #pragma once
 // Camera::normalize with its Jacobian for all keypoints of one detection: the inverse intrinsics and
 // the final Jacobian inverse as loops over the keypoints (they vectorise), the undistortion's
-// Gauss–Newton steps per keypoint with Distortion::undistort's start and exits, the distorted point and
-// lens Jacobian of each iterate from one evaluation (they share r² and the radial factor). Every value
-// is computed with the IEEE operations of the one-keypoint form: bit-identical (tests/backend/pose3d).
+// Gauss–Newton steps with Distortion::undistort's start and exits for four keypoints at a time in
+// lockstep, the distorted point and lens Jacobian of each iterate from one evaluation (they share r²
+// and the radial factor). Every value is computed with the IEEE operations of the one-keypoint form:
+// bit-identical (tests/backend/pose3d).
 #include <array>
 
 #include "core/camera.hpp"

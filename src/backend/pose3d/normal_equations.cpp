@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "backend/pose3d/simd_clones.hpp"
+
 namespace edgescene::pose3d {
 
 namespace {
@@ -15,7 +17,7 @@ struct ViewTerms {
 };
 
 template <bool kRobust>
-void view_terms(const ViewArrays& v, const Eigen::Vector3d& X, double inv_c2, ViewTerms& out) {
+ES_INLINE_INTO_CLONES void view_terms(const ViewArrays& v, const Eigen::Vector3d& X, double inv_c2, ViewTerms& out) {
   const double X0 = X[0], X1 = X[1], X2 = X[2];
   for (int i = 0; i < v.n; ++i) {
     const double xc = ((v.R[0][0][i] * X0 + v.R[0][1][i] * X1) + v.R[0][2][i] * X2) + v.t[0][i];
@@ -49,22 +51,7 @@ void view_terms(const ViewArrays& v, const Eigen::Vector3d& X, double inv_c2, Vi
 
 }  // namespace
 
-bool ViewArrays::assign(const std::vector<JointObservation>& obs) {
-  n = static_cast<int>(obs.size());
-  if (n > kMaxViews) return false;
-  for (int i = 0; i < n; ++i) {
-    const JointObservation& o = obs[i];
-    const Eigen::Matrix3d& Rc = o.camera->R_camera_world();
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) R[r][c][i] = Rc(r, c);
-      t[r][i] = o.camera->t_camera_world()[r];
-    }
-    for (int r = 0; r < 2; ++r) {
-      xn[r][i] = o.xn[r];
-      for (int c = 0; c < 2; ++c) info[r][c][i] = o.info(r, c);
-    }
-    conf[i] = o.conf;
-  }
+ES_AVX2_CLONES void ViewArrays::finish() {
   // The DLT's rows x·R₂ − R_k, b = −(x·t_z − t_k), weighted conf² / (|a|² + b²) (Eigen's order: |a|²
   // summed left to right, each outer-product term (s·a_r)·a_c).
   for (int i = 0; i < n; ++i) {
@@ -81,6 +68,13 @@ bool ViewArrays::assign(const std::vector<JointObservation>& obs) {
       }
     }
   }
+}
+
+bool ViewArrays::assign(const std::vector<JointObservation>& obs) {
+  clear();
+  if (obs.size() > kMaxViews) return false;
+  for (const JointObservation& o : obs) add(*o.camera, o.xn, o.info, o.conf);
+  finish();
   return true;
 }
 
@@ -127,7 +121,8 @@ int dlt_normal_equations_reference(const std::vector<JointObservation>& obs, con
   return n;
 }
 
-NormalEquations normal_equations(const ViewArrays& v, const char* use, const Eigen::Vector3d& X, double inv_c2) {
+ES_AVX2_CLONES NormalEquations normal_equations(const ViewArrays& v, const char* use, const Eigen::Vector3d& X,
+                                                double inv_c2) {
   ViewTerms terms;
   if (inv_c2 > 0)
     view_terms<true>(v, X, inv_c2, terms);

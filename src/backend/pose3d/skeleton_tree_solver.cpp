@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "backend/pose3d/simd_clones.hpp"
+
 namespace edgescene::pose3d {
 
 namespace {
@@ -34,7 +36,7 @@ const Tree& tree() {
   return t;
 }
 
-double cost(const TreeProblem& P, const std::array<Eigen::Vector3d, kNumJoints>& X) {
+ES_INLINE_INTO_CLONES double cost(const TreeProblem& P, const std::array<Eigen::Vector3d, kNumJoints>& X) {
   const Tree& T = tree();
   const double c2 = P.cauchy_scale * P.cauchy_scale;
   double f = 0;
@@ -55,7 +57,7 @@ double cost(const TreeProblem& P, const std::array<Eigen::Vector3d, kNumJoints>&
 int tree_parent(int joint) { return tree().parent[joint]; }
 int tree_bone(int joint) { return tree().bone[joint]; }
 
-bool solve_tree(const TreeProblem& P, std::array<Eigen::Vector3d, kNumJoints>& X) {
+ES_AVX2_CLONES bool solve_tree(const TreeProblem& P, std::array<Eigen::Vector3d, kNumJoints>& X) {
   const Tree& T = tree();
   const double c2 = P.cauchy_scale * P.cauchy_scale;
   std::array<Eigen::Matrix3d, kNumJoints> D, O;  // diagonal blocks; O[j] = block (j, parent)

@@ -33,17 +33,27 @@ double body_scale(const std::array<Joint3D, kNumJoints>& J) {
 // conf-weighted mean reprojection error at X (the pruning's criterion). JointSystem gives it and the
 // DLT's normal equations below: over the views as arrays when they fit (normal_equations.hpp), else
 // one view at a time; both give the same bits.
-struct JointSystem {
-  const std::vector<JointObservation>& obs;
-  ViewArrays arrays;
-  bool batched;
-  explicit JointSystem(const std::vector<JointObservation>& o) : obs(o), batched(arrays.assign(o)) {}
+class JointSystem {
+ public:
+  explicit JointSystem(const ViewArrays& arrays) : arrays_(&arrays) {}  // at most kMaxViews views
+  explicit JointSystem(const std::vector<JointObservation>& obs) : obs_(&obs) {}
+  int size() const { return arrays_ ? arrays_->n : static_cast<int>(obs_->size()); }
+  const Camera& camera(int i) const { return arrays_ ? *arrays_->camera[i] : *(*obs_)[i].camera; }
+  Eigen::Vector2d xn(int i) const {
+    return arrays_ ? Eigen::Vector2d(arrays_->xn[0][i], arrays_->xn[1][i]) : (*obs_)[i].xn;
+  }
+  double conf(int i) const { return arrays_ ? arrays_->conf[i] : (*obs_)[i].conf; }
   NormalEquations at(const char* use, const Eigen::Vector3d& X, double inv_c2) const {
-    return batched ? normal_equations(arrays, use, X, inv_c2) : normal_equations_reference(obs, use, X, inv_c2);
+    return arrays_ ? normal_equations(*arrays_, use, X, inv_c2) : normal_equations_reference(*obs_, use, X, inv_c2);
   }
   int dlt_system(const char* use, Eigen::Matrix3d* AtA, Eigen::Vector3d* Atb) const {
-    return batched ? dlt_normal_equations(arrays, use, AtA, Atb) : dlt_normal_equations_reference(obs, use, AtA, Atb);
+    return arrays_ ? dlt_normal_equations(*arrays_, use, AtA, Atb)
+                   : dlt_normal_equations_reference(*obs_, use, AtA, Atb);
   }
+
+ private:
+  const ViewArrays* arrays_ = nullptr;
+  const std::vector<JointObservation>* obs_ = nullptr;
 };
 
 // Confidence-weighted DLT: each view adds two unit-normalised rows x·P3 − P1, y·P3 − P2 (times conf).
@@ -60,14 +70,14 @@ bool dlt(const JointSystem& system, const char* use, Eigen::Vector3d* X) {
   return X->allFinite();
 }
 
-double reprojection_error(const std::vector<JointObservation>& obs, const char* use, const Eigen::Vector3d& X) {
+double reprojection_error(const JointSystem& system, const char* use, const Eigen::Vector3d& X) {
   double sum = 0, wsum = 0;
-  for (std::size_t i = 0; i < obs.size(); ++i) {
+  for (int i = 0; i < system.size(); ++i) {
     if (!use[i]) continue;
-    const Eigen::Vector3d Xc = obs[i].camera->to_camera(X);
-    const double e = Xc.z() > 1e-6 ? (Xc.head<2>() / Xc.z() - obs[i].xn).norm() : 1.0;
-    sum += obs[i].conf * e;
-    wsum += obs[i].conf;
+    const Eigen::Vector3d Xc = system.camera(i).to_camera(X);
+    const double e = Xc.z() > 1e-6 ? (Xc.head<2>() / Xc.z() - system.xn(i)).norm() : 1.0;
+    sum += system.conf(i) * e;
+    wsum += system.conf(i);
   }
   return wsum > 0 ? sum / wsum : 1e9;
 }
@@ -93,17 +103,16 @@ Eigen::Matrix3d refine(const JointSystem& system, const char* use, Eigen::Vector
   return ne.H.inverse();
 }
 
-}  // namespace
-
-JointEstimate triangulate_joint(const std::vector<JointObservation>& obs, const TriangulationOptions& o) {
+// triangulate_joint over the views of `system`.
+JointEstimate triangulate(const JointSystem& system, const TriangulationOptions& o) {
   JointEstimate out;
-  if (obs.size() < 2) return out;
+  const int views = system.size();
+  if (views < 2) return out;
   std::array<char, ViewArrays::kMaxViews> use_buffer;  // on the stack unless the rig is larger
   std::vector<char> use_large;
   char* use = use_buffer.data();
-  if (obs.size() > use_buffer.size()) use_large.resize(obs.size()), use = use_large.data();
-  std::fill(use, use + obs.size(), 1);
-  const JointSystem system(obs);
+  if (views > static_cast<int>(use_buffer.size())) use_large.resize(views), use = use_large.data();
+  std::fill(use, use + views, 1);
   Eigen::Vector3d X;
   if (!dlt(system, use, &X)) return out;
   const double inv_c2 = o.robust_scale > 0 ? 1.0 / (o.robust_scale * o.robust_scale) : 0.0;
@@ -112,21 +121,21 @@ JointEstimate triangulate_joint(const std::vector<JointObservation>& obs, const 
   double max_err = o.max_reprojection;
   if (o.max_reprojection_px > 0) {
     double f = 0;
-    for (const JointObservation& ob : obs) f += 0.5 * (ob.camera->K()(0, 0) + ob.camera->K()(1, 1));
-    max_err = std::min(max_err, o.max_reprojection_px * static_cast<double>(obs.size()) / f);
+    for (int i = 0; i < views; ++i) f += 0.5 * (system.camera(i).K()(0, 0) + system.camera(i).K()(1, 1));
+    max_err = std::min(max_err, o.max_reprojection_px * static_cast<double>(views) / f);
   }
-  int n = static_cast<int>(obs.size());
+  int n = views;
   // Leave-one-out pruning while the error is too large and ≥ 3 views remain. Only the views with the
   // largest residuals are tried (an outlier view is almost always among them): O(views) per step
   // instead of the original's O(views²), which made 31-camera rigs super-linear.
   std::vector<std::pair<double, int>> residuals;
   while (err > max_err && n >= 3) {
     residuals.clear();
-    for (std::size_t i = 0; i < obs.size(); ++i) {
+    for (int i = 0; i < views; ++i) {
       if (!use[i]) continue;
-      const Eigen::Vector3d Xc = obs[i].camera->to_camera(X);
-      const double e = Xc.z() > 1e-6 ? (Xc.head<2>() / Xc.z() - obs[i].xn).norm() : 1e9;
-      residuals.emplace_back(e, static_cast<int>(i));
+      const Eigen::Vector3d Xc = system.camera(i).to_camera(X);
+      const double e = Xc.z() > 1e-6 ? (Xc.head<2>() / Xc.z() - system.xn(i)).norm() : 1e9;
+      residuals.emplace_back(e, i);
     }
     const std::size_t tries = std::min<std::size_t>(residuals.size(), o.loo_candidates);
     std::partial_sort(residuals.begin(), residuals.begin() + tries, residuals.end(), std::greater<>());
@@ -138,7 +147,7 @@ JointEstimate triangulate_joint(const std::vector<JointObservation>& obs, const 
       use[i] = 0;
       Eigen::Vector3d Xi;
       if (dlt(system, use, &Xi)) {
-        const double e = reprojection_error(obs, use, Xi);
+        const double e = reprojection_error(system, use, Xi);
         if (e < best_err) {
           best_err = e;
           best = i;
@@ -158,8 +167,8 @@ JointEstimate triangulate_joint(const std::vector<JointObservation>& obs, const 
   Eigen::Matrix3d cov = refine(system, use, &X, ne, o);
   if (!cov.allFinite() || cov.diagonal().minCoeff() <= 0) cov = Eigen::Matrix3d::Identity() * 0.01;
   double conf = 0;
-  for (std::size_t i = 0; i < obs.size(); ++i)
-    if (use[i]) conf += obs[i].conf;
+  for (int i = 0; i < views; ++i)
+    if (use[i]) conf += system.conf(i);
   conf /= n;
   if (err > o.max_reprojection) conf *= o.max_reprojection / err;
   out.pos = X;
@@ -168,6 +177,13 @@ JointEstimate triangulate_joint(const std::vector<JointObservation>& obs, const 
   out.reprojection = err;
   out.views = n;
   return out;
+}
+
+}  // namespace
+
+JointEstimate triangulate_joint(const std::vector<JointObservation>& obs, const TriangulationOptions& o) {
+  ViewArrays arrays;
+  return arrays.assign(obs) ? triangulate(JointSystem(arrays), o) : triangulate(JointSystem(obs), o);
 }
 
 void inflate_limb_violations(Person3D& person, const TriangulationOptions& o, const BoneLengths* own) {
@@ -211,18 +227,27 @@ Person3D triangulate_person(const Hypothesis& hyp, const std::vector<PreparedVie
                             const TriangulationOptions& o) {
   Person3D person;
   if (hyp.observations.size() < 2) return person;
+  // Each joint's views straight into the arrays (no JointObservation vector) while they fit.
+  const bool batched = hyp.observations.size() <= static_cast<std::size_t>(ViewArrays::kMaxViews);
+  ViewArrays arrays;
   std::vector<JointObservation> obs;
-  obs.reserve(hyp.observations.size());
   double score_sum = 0;
   for (int j = 0; j < kNumJoints; ++j) {
+    arrays.clear();
     obs.clear();
     for (const auto& [v, p] : hyp.observations) {
       const PreparedJoint& pj = views[v].persons[p].joints[j];
       if (pj.conf <= 0) continue;
-      obs.push_back(make_observation(&rig.cameras[views[v].camera], pj.xn, pj.cov, pj.conf));
+      const Camera& camera = rig.cameras[views[v].camera];
+      if (batched)
+        arrays.add(camera, pj.xn, pj.cov.inverse(), pj.conf);  // the inverse make_observation computes
+      else
+        obs.push_back(make_observation(&camera, pj.xn, pj.cov, pj.conf));
     }
-    if (obs.size() < 2) continue;
-    const JointEstimate e = triangulate_joint(obs, o);
+    if (batched) arrays.finish();
+    const JointSystem system = batched ? JointSystem(arrays) : JointSystem(obs);
+    if (system.size() < 2) continue;
+    const JointEstimate e = triangulate(system, o);
     if (e.conf <= 0) continue;
     person.joints[j].pos = e.pos;
     person.joints[j].cov = e.cov;

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "backend/pose3d/normal_equations.hpp"
 #include "backend/pose3d/triangulation.hpp"
 #include "fixtures.hpp"
 
@@ -132,6 +133,51 @@ TEST(Triangulation, PersonSanityChecksAndMerge) {
   for (int c = 0; c < 4; ++c)
     fviews.push_back(prepare_view(test::project_view(rig.cameras[c], {flying}, 0), rig.cameras[c], c));
   EXPECT_TRUE(triangulate_all({Hypothesis{{{0, 0}, {1, 0}, {2, 0}}}}, fviews, rig).empty());
+}
+
+// triangulate_person fills each joint's view arrays straight from the prepared detections (and a
+// JointObservation vector past ViewArrays::kMaxViews): the same bits as triangulate_joint on the
+// observations, with joints missing in some views and an outlier view.
+TEST(Triangulation, PersonJointsMatchTriangulateJointBitForBit) {
+  for (const int cameras : {8, ViewArrays::kMaxViews + 6}) {
+    const Rig rig = test::ring_rig(cameras);
+    std::mt19937 rng(5);
+    const Person3D truth = test::standing_person(0.2, 0.1, 0.4);
+    std::vector<PreparedView> views;
+    Hypothesis hyp;
+    // One view's joints shifted: an outlier the mean error over all views still shows (pruned).
+    const Eigen::Vector2d outlier_shift = Eigen::Vector2d(60, -40) * (cameras > 8 ? 50 : 1);
+    for (int c = 0; c < cameras; ++c) {
+      PoseView v = test::project_view(rig.cameras[c], {truth}, 0, 2.0, &rng);
+      ASSERT_EQ(v.persons.size(), 1u);
+      for (int j = 0; j < kNumJoints; ++j) {
+        if ((j + c) % 7 == 0) v.persons[0].keypoints[j].conf = 0;  // missing here
+        if (c == 3) v.persons[0].keypoints[j].px += outlier_shift;
+      }
+      views.push_back(prepare_view(v, rig.cameras[c], c));
+      hyp.observations.emplace_back(c, 0);
+    }
+    TriangulationOptions o;
+    o.limb_check = false;  // its covariance inflation is not triangulate_joint's
+    const Person3D p = triangulate_person(hyp, views, rig, o);
+    int compared = 0;
+    for (int j = 0; j < kNumJoints; ++j) {
+      std::vector<JointObservation> obs;
+      for (const auto& [v, d] : hyp.observations) {
+        const PreparedJoint& pj = views[v].persons[d].joints[j];
+        if (pj.conf > 0) obs.push_back(make_observation(&rig.cameras[views[v].camera], pj.xn, pj.cov, pj.conf));
+      }
+      const JointEstimate e = triangulate_joint(obs, o);
+      ASSERT_GT(e.conf, 0) << j;
+      EXPECT_EQ(p.joints[j].conf, e.conf) << j;
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(p.joints[j].pos[k], e.pos[k]) << j;
+      for (int k = 0; k < 9; ++k) EXPECT_EQ(p.joints[j].cov(k), e.cov(k)) << j;
+      EXPECT_EQ(p.joints[j].views, e.views) << j;
+      EXPECT_EQ(p.joints[j].reprojection, e.reprojection) << j;
+      compared += e.views < static_cast<int>(obs.size());  // the outlier view pruned
+    }
+    EXPECT_GT(compared, 0) << cameras;
+  }
 }
 
 }  // namespace
