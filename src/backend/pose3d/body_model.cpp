@@ -12,10 +12,20 @@ bool well_triangulated(const Joint3D& j, const BodyModelOptions& o) {
   return j.valid() && !j.carried && j.views >= o.min_views && j.reprojection <= o.max_reprojection;
 }
 
-// A bone's sample this frame, or < 0 when either joint is not well triangulated.
+// A bone's length this frame, or < 0 when either joint is not well triangulated.
 double sample(const Person3D& p, const Bone& b, const BodyModelOptions& o) {
   if (!well_triangulated(p.joints[b.a], o) || !well_triangulated(p.joints[b.b], o)) return -1;
   return (p.joints[b.a].pos - p.joints[b.b].pos).norm();
+}
+
+// The sample's weight: 1 / the variance of its length, the two joints' covariances along the bone
+// (floored at min_spread²), or 1 without precision weighting; 0 (no sample) when it is not finite.
+double sample_weight(const Person3D& p, const Bone& b, const BodyModelOptions& o) {
+  if (!o.precision_weighted) return 1.0;
+  const Eigen::Vector3d d = p.joints[b.a].pos - p.joints[b.b].pos;
+  const Eigen::Vector3d u = d.normalized();
+  const double var = u.dot((p.joints[b.a].cov + p.joints[b.b].cov) * u);
+  return std::isfinite(var) ? 1.0 / std::max(var, o.min_spread * o.min_spread) : 0.0;
 }
 
 // Limb and trunk bones: the face bones (≤ 10 cm, σ up to 5 cm) say little about a body's size.
@@ -50,6 +60,7 @@ void BodyModel::initialise(const Person3D& measured, const BodyModelOptions& o) 
     length_[b] = scale_ * priors[b].length;
     spread_[b] = scale_ * priors[b].sigma;
     count_[b] = 0;
+    weight_[b] = 0;
   }
 }
 
@@ -57,15 +68,26 @@ void BodyModel::update(const Person3D& measured, const BodyModelOptions& o) {
   const auto priors = bone_priors();
   for (int b = 0; b < kNumBones; ++b) {
     const double d = sample(measured, priors[b], o);
-    if (d <= 0) continue;
+    double w = d > 0 ? sample_weight(measured, priors[b], o) : 0.0;
+    if (w <= 0) continue;
     const int n = std::min(++count_[b], o.memory_samples);
     if (n == 1) {
       length_[b] = d;
+      weight_[b] = w;
       continue;
     }
+    // At most max_weight_ratio × the mean weight so far: one sample moves the length by at most
+    // that many times a plain sample's share, however precise its joints look.
+    const double forget = 1.0 - 1.0 / o.memory_samples;
+    const double older =
+        o.memory_samples * (1.0 - std::pow(forget, count_[b] - 1));  // Σ forget^k over the earlier samples
+    w = std::min(w, o.max_weight_ratio * weight_[b] / older);
+    // Σ of the weights, each older one forgotten by 1/memory_samples: with equal weights the gain is
+    // ≈ 1/n, then ≈ 1/memory_samples.
+    weight_[b] = weight_[b] * forget + w;
     const double s = std::max(spread_[b], o.min_spread);
     const double r = std::clamp(d - length_[b], -o.clip_sigmas * s, o.clip_sigmas * s);
-    length_[b] += r / n;
+    length_[b] += r * w / weight_[b];
     // Mean absolute innovation × √(π/2): σ under Gaussian noise; its clipped form is robust.
     spread_[b] += (std::abs(r) * 1.2533 - spread_[b]) / std::min(n, 30);
   }

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "backend/pose3d/pose_pipeline.hpp"
 #include "backend/pose3d/pose_pipeline_options.hpp"
 #include "fixtures.hpp"
@@ -73,6 +76,19 @@ TEST(BodyModel, OneOutlierViewDoesNotMakeTheLengthsJump) {
   body.update(bad);
   const BoneLengths after = body.lengths();
   for (int b = 0; b < kNumBones; ++b) EXPECT_NEAR(after[b].length, before[b].length, 0.002) << b;
+  // The same wrong wrist with joints that look 10× more precise than the others: weighted, yet bounded.
+  BodyModel weighted = body;
+  Person3D sharp = bad;
+  for (auto& j : sharp.joints) j.cov *= 0.01;
+  weighted.update(sharp);
+  for (int b = 0; b < kNumBones; ++b) EXPECT_NEAR(weighted.lengths()[b].length, after[b].length, 0.006) << b;
+  // A joint with a broken (NaN) covariance gives its bones no sample: the lengths stay finite and put.
+  BodyModel broken = body;
+  Person3D nan_cov = measured(truth, 0.01, rng);
+  nan_cov.joints[kLWrist].cov(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  broken.update(nan_cov);
+  EXPECT_EQ(broken.samples(12), body.samples(12));  // the left forearm
+  for (int b = 0; b < kNumBones; ++b) EXPECT_TRUE(std::isfinite(broken.lengths()[b].length)) << b;
   // A joint whose triangulation left a large reprojection error is no sample at all.
   Person3D gated = bad;
   gated.joints[kLWrist].reprojection = 0.05;
@@ -84,6 +100,40 @@ TEST(BodyModel, OneOutlierViewDoesNotMakeTheLengthsJump) {
   body.update(gated);
   EXPECT_EQ(body.samples(forearm), samples);
   EXPECT_DOUBLE_EQ(body.lengths(own)[forearm].length, ref);
+}
+
+// Half the frames fix the joints to 1 cm, half only to 6 cm, each with its covariance. Noise across a
+// bone only adds length, so the plain mean of the samples comes out long; weighted by each sample's
+// precision the estimate stays on the true length.
+double mean_limb_bias(bool precision_weighted) {
+  std::mt19937 rng(6);
+  const Person3D truth = scaled_person(1.75);
+  const auto L = true_lengths(truth);
+  const BodyModelOptions o{.precision_weighted = precision_weighted};
+  const auto frame = [&](int k) {
+    const double sigma = k % 2 ? 0.06 : 0.01;
+    Person3D p = measured(truth, sigma, rng);
+    for (auto& j : p.joints) j.cov = Eigen::Matrix3d::Identity() * sigma * sigma;
+    return p;
+  };
+  BodyModel body;
+  body.initialise(frame(0), o);
+  for (int k = 0; k < 300; ++k) body.update(frame(k), o);
+  const BoneLengths est = body.lengths(o);
+  double bias = 0;
+  int n = 0;
+  for (int b = 0; b < kNumBones; ++b) {
+    if (bone_priors()[b].length < 0.25) continue;  // thighs, shanks, upper arms, forearms, trunk
+    bias += est[b].length - L[b];
+    ++n;
+  }
+  return bias / n;
+}
+
+TEST(BodyModel, ImpreciseFramesDoNotMakeTheBonesLong) {
+  const double weighted = mean_limb_bias(true), plain = mean_limb_bias(false);
+  EXPECT_LT(std::abs(weighted), 0.002);
+  EXPECT_GT(plain, 0.004);  // the bias the weighting removes
 }
 
 TEST(BodyModel, AbsolutePriorsOptionReturnsTheOriginalsTable) {
