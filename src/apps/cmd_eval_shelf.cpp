@@ -18,6 +18,7 @@
 #include "eval/datasets/shelf_gt.hpp"
 #include "eval/metrics/id_switches.hpp"
 #include "eval/metrics/shelf_pcp.hpp"
+#include "eval/metrics/shelf_segments.hpp"
 
 namespace edgescene::apps {
 using namespace edgescene::runtime;
@@ -48,7 +49,24 @@ json pcp_json(const eval::ShelfPcpResult& r) {
           {"avg", std::isnan(r.average) ? json(nullptr) : json(r.average)}};
 }
 
-json details_json(const eval::ShelfPcpResult& r, int id_switches) {
+json metres(double v) { return std::isnan(v) ? json(nullptr) : json(v); }
+
+json segments_json(const std::vector<eval::ActorSegments>& all, int id) {
+  json out = json::object();
+  for (const auto& a : all) {
+    if (a.id != id) continue;
+    for (int k = 0; k < eval::kShelfSegments; ++k) {
+      const eval::SegmentLength& s = a.segments[k];
+      out[eval::shelf_segments()[k].name] = {
+          {"ours_m", metres(s.ours_m)}, {"gt_m", metres(s.gt_m)}, {"frames", s.frames}};
+    }
+  }
+  return out;
+}
+
+json details_json(const std::vector<eval::PcpFrame>& frames, int id_switches) {
+  const eval::ShelfPcpResult r = eval::evaluate_shelf_pcp(frames);
+  const auto segments = eval::shelf_segment_lengths(frames);
   json actors = json::array();
   for (const auto& a : r.actors) {
     json groups = json::object();
@@ -58,7 +76,8 @@ json details_json(const eval::ShelfPcpResult& r, int id_switches) {
                       {"matched", a.matched},
                       {"pcp", a.pcp()},
                       {"mpjpe_mm", std::isnan(a.mpjpe_mm()) ? json(nullptr) : json(a.mpjpe_mm())},
-                      {"parts", groups}});
+                      {"parts", groups},
+                      {"segments", segments_json(segments, a.id)}});
   }
   return {{"pcp", pcp_json(r)}, {"actors", actors}, {"id_switches", id_switches}};
 }
@@ -142,6 +161,32 @@ ScoredFrames run_frames(const EvalShelfArgs& args, const fs::path& dir, const Ri
   return scored;
 }
 
+// "ours / 4DA / GT" in cm, the medians of one segment of one actor.
+std::string segment_cell(const json& j, const json& actor, const char* segment) {
+  auto cm = [](const json& v) { return v.is_null() ? std::string("—") : fmt(100 * v.get<double>(), 1); };
+  const json& s = actor["segments"][segment];
+  std::string cell = cm(s["ours_m"]);
+  if (j.contains("baseline_4da"))
+    for (const auto& b : j["baseline_4da"]["actors"])
+      if (b["actor"] == actor["actor"]) cell += " / " + cm(b["segments"][segment]["ours_m"]);
+  return cell + " / " + cm(s["gt_m"]);
+}
+
+void print_segments(const json& j) {
+  if (j["actors"].empty()) return;  // no ground truth
+  std::vector<std::string> header = {"segment, median cm"};
+  for (const auto& a : j["actors"]) header.push_back("actor " + std::to_string(a["actor"].get<int>()));
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& seg : eval::shelf_segments()) {
+    std::vector<std::string> r = {seg.name};
+    for (const auto& a : j["actors"]) r.push_back(segment_cell(j, a, seg.name));
+    rows.push_back(r);
+  }
+  std::printf("\nSegment lengths, ours%s / ground truth (median over the matched frames)\n",
+              j.contains("baseline_4da") ? " / 4DA" : "");
+  print_table(header, rows);
+}
+
 void print_text(const json& j, std::size_t gt_frames, eval::HeadRule rule) {
   auto row = [&](const std::string& name, const json& d) {
     std::vector<std::string> r = {name};
@@ -162,6 +207,7 @@ void print_text(const json& j, std::size_t gt_frames, eval::HeadRule rule) {
   std::printf("Shelf PCP (%%), %zu frames with GT, head rule %s, average part test α = 0.5\n", gt_frames,
               eval::head_rule_name(rule));
   print_table({"method", "actor 1", "actor 2", "actor 3", "avg", "MPJPE mm (per actor)", "ID switches"}, rows);
+  print_segments(j);
   std::printf("backend: %.3f ms per frame set (mean), %.3f ms median, %ld tracks\n", j["ms_per_frame"].get<double>(),
               j["median_ms"].get<double>(), j["tracks"].get<long>());
 }
@@ -176,7 +222,7 @@ void run(const EvalShelfArgs& args) {
   pose3d::PosePipeline pipeline(rig, pipeline_options(args));
   OfflineRunner runner(pipeline);
   const ScoredFrames scored = run_frames(args, dir, rig, rule, runner);
-  json j = details_json(eval::evaluate_shelf_pcp(scored.ours), count_switches(scored.ours));
+  json j = details_json(scored.ours, count_switches(scored.ours));
   j["frames"] = scored.frames;
   j["gt_frames"] = scored.ours.size();
   j["ms_per_frame"] = runner.mean_ms();
@@ -184,8 +230,7 @@ void run(const EvalShelfArgs& args) {
   j["head_rule"] = eval::head_rule_name(rule);
   j["input"] = "OpenPose BODY_25 bottom-up candidates (4DA package), grouped by greedy PAF parsing";
   j["tracks"] = pipeline.tracks_born();
-  if (!scored.theirs.empty())
-    j["baseline_4da"] = details_json(eval::evaluate_shelf_pcp(scored.theirs), count_switches(scored.theirs));
+  if (!scored.theirs.empty()) j["baseline_4da"] = details_json(scored.theirs, count_switches(scored.theirs));
   if (args.json_out)
     print_json(j);
   else

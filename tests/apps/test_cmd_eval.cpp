@@ -28,6 +28,15 @@ TEST(CmdEvalShelf, MatchesOrBeatsFourDAAndWritesEveryFrame) {
   EXPECT_GE(j["pcp"]["actor1"].get<double>(), base["pcp"]["actor1"].get<double>());
   EXPECT_GE(j["pcp"]["actor3"].get<double>(), base["pcp"]["actor3"].get<double>());
   EXPECT_EQ(j["id_switches"], 0);
+  // Segment lengths against the ground truth, for ours and 4DA: plausible adult bodies.
+  for (const json* d : {&j, &base})
+    for (const auto& a : (*d)["actors"]) {
+      if (a["actor"] == 2) continue;  // no ground truth
+      const json& sw = a["segments"]["shoulder_width"];
+      EXPECT_GT(sw["frames"].get<int>(), 50) << a["actor"];
+      EXPECT_NEAR(sw["ours_m"].get<double>(), sw["gt_m"].get<double>(), 0.05) << a["actor"];
+      EXPECT_NEAR(a["segments"]["l_thigh"]["gt_m"].get<double>(), 0.42, 0.08) << a["actor"];
+    }
   // The pose file: one line per input frame, 14 joints per person.
   std::ifstream in(out);
   std::string line;
