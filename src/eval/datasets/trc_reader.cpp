@@ -25,16 +25,28 @@ std::vector<std::string> split_tabs(const std::string& line) {
   return out;
 }
 
+// A field's number; NaN for an empty field or "nan" (a marker the frame lacks). ±inf is no value a
+// file could mean: an error, like text.
 double to_number(const std::string& s, const std::string& name, int line) {
   if (s.empty()) return std::numeric_limits<double>::quiet_NaN();
+  double v = 0;
   try {
     std::size_t used = 0;
-    const double v = std::stod(s, &used);
+    v = std::stod(s, &used);
     if (used != s.size()) throw std::invalid_argument(s);
-    return v;
   } catch (const std::exception&) {
     throw std::runtime_error(name + ":" + std::to_string(line) + ": not a number: '" + s + "'");
   }
+  if (std::isinf(v)) throw std::runtime_error(name + ":" + std::to_string(line) + ": not a finite number: '" + s + "'");
+  return v;
+}
+
+// Frame# is a whole number ≥ 0 that fits an int (a NaN or 1e300 cast to int is undefined).
+int frame_number(const std::string& s, const std::string& name, int line) {
+  const double v = to_number(s, name, line);
+  if (!(v >= 0 && v <= std::numeric_limits<int>::max() && v == std::floor(v)))
+    throw std::runtime_error(name + ":" + std::to_string(line) + ": Frame# must be a whole number >= 0: '" + s + "'");
+  return static_cast<int>(v);
 }
 
 }  // namespace
@@ -71,8 +83,9 @@ TrcData parse_trc(const std::string& text, const std::string& name) {
     const auto f = split_tabs(line);
     if (f.size() < 2) throw std::runtime_error(name + ":" + std::to_string(ln) + ": too few fields");
     TrcFrame fr;
-    fr.frame = static_cast<int>(to_number(f[0], name, ln));
+    fr.frame = frame_number(f[0], name, ln);
     fr.time = to_number(f[1], name, ln);
+    if (std::isnan(fr.time)) throw std::runtime_error(name + ":" + std::to_string(ln) + ": no time");
     fr.markers.assign(m, Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
     for (std::size_t k = 0; k < m; ++k)
       for (int a = 0; a < 3; ++a) {

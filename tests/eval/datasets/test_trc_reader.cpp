@@ -50,6 +50,25 @@ TEST(TrcReader, BadInputGivesAClearError) {
   EXPECT_THROW(read_trc("/nonexistent/file.trc"), std::runtime_error);
 }
 
+// Found by fuzz/file_formats_fuzz.cpp: a Frame# of "nan" was cast to int (undefined behaviour).
+TEST(TrcReader, FrameNumberTimeAndInfinitiesAreChecked) {
+  const std::string head = "PathFileType\t4\nDataRate\n60\nFrame#\tTime\tA\n\t\tX1\tY1\tZ1\n";
+  auto error = [&](const std::string& row) {
+    try {
+      parse_trc(head + row, "c.trc");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  for (const char* frame : {"nan", "-1", "1.5", "1e300", "inf"})
+    EXPECT_NE(error(std::string(frame) + "\t0\t1\t2\t3\n").find("c.trc:6"), std::string::npos) << frame;
+  EXPECT_NE(error("1\tnan\t1\t2\t3\n").find("no time"), std::string::npos);
+  EXPECT_NE(error("1\t0\t1\tinf\t3\n").find("not a finite number"), std::string::npos);
+  EXPECT_EQ(error("7\t0.1\tnan\t2\t3\n"), "no error");  // a marker the frame lacks
+  EXPECT_EQ(parse_trc(head + "7\t0.1\t1\t2\t3\n", "c.trc").frames[0].frame, 7);
+}
+
 TEST(TrcReader, ReadsPose2SimDemoResult) {
   ES_REQUIRE_DATA(dir, "pose2sim-demo/pose-3d");
   const auto files = list_trc_files(dir);
