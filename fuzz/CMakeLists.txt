@@ -26,17 +26,21 @@ add_executable(write_codec_corpus write_codec_corpus.cpp)
 target_link_libraries(write_codec_corpus PRIVATE edgescene_codec_instrumented)
 target_link_options(write_codec_corpus PRIVATE -fsanitize=address,undefined)
 
-# The file readers: core (the rig formats and their checks) and the data-set readers, instrumented
-# likewise; their libraries (yaml-cpp, toml++, nlohmann-json, tinyxml2) are linked as they are.
+# The file readers: core (the rig formats and their checks), the data-set and point-cloud readers and
+# the map snapshot, instrumented likewise; their libraries (yaml-cpp, toml++, nlohmann-json, tinyxml2,
+# zlib) are linked as they are.
 find_package(tinyxml2 REQUIRED)
+find_package(ZLIB REQUIRED)
 file(GLOB core_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/core/*.cpp)
 add_library(edgescene_file_readers_instrumented OBJECT
             ${core_srcs} ${CMAKE_SOURCE_DIR}/src/eval/datasets/trc_reader.cpp
             ${CMAKE_SOURCE_DIR}/src/eval/datasets/openpose_json.cpp ${CMAKE_SOURCE_DIR}/src/eval/datasets/shelf_gt.cpp
-            ${CMAKE_SOURCE_DIR}/src/eval/datasets/token_reader.cpp ${CMAKE_SOURCE_DIR}/src/eval/metrics/shelf_joints.cpp)
+            ${CMAKE_SOURCE_DIR}/src/eval/datasets/token_reader.cpp ${CMAKE_SOURCE_DIR}/src/eval/metrics/shelf_joints.cpp
+            ${CMAKE_SOURCE_DIR}/src/eval/datasets/pointcloud_io.cpp ${CMAKE_SOURCE_DIR}/src/backend/map/snapshot.cpp
+            ${CMAKE_SOURCE_DIR}/src/backend/map/voxel_map.cpp ${CMAKE_SOURCE_DIR}/src/backend/map/class_fusion.cpp)
 target_include_directories(edgescene_file_readers_instrumented PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(edgescene_file_readers_instrumented PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json yaml-cpp
-                      tomlplusplus::tomlplusplus tinyxml2::tinyxml2)
+                      tomlplusplus::tomlplusplus tinyxml2::tinyxml2 ZLIB::ZLIB absl::flat_hash_map)
 target_compile_options(edgescene_file_readers_instrumented PUBLIC ${sanitizers} -fsanitize=fuzzer-no-link)
 
 add_executable(file_formats_fuzz file_formats_fuzz.cpp)

@@ -1,11 +1,11 @@
-// libFuzzer target for the file readers a user points the CLI at: the rig formats (`load_rig` with the
-// format named, as `rig import --format` and every `--calib` / `--rig` take them), OpenSim TRC, OpenPose
-// JSON and the Shelf skeleton text. The first byte picks the reader, the rest is the file. A reader
-// returns or throws std::exception with a message; a rig it returns (also with the format detected
-// from the content, as `load_rig` does without one) passes validate_rig and holds
-// only finite numbers; a TRC or OpenPose result keeps its own counts consistent. Anything else — a
-// crash, a sanitizer report, an abort, another exception type — is a finding. Built with
-// -fsanitize=fuzzer,address,undefined by scripts/fuzz.
+// libFuzzer target for the files a user points the CLI at: the rig formats (`load_rig` with the format
+// named, as `rig import --format` and every `--calib` / `--rig` take them, and detected from the
+// content), OpenSim TRC, OpenPose JSON, the Shelf skeleton text, PLY and PCD point clouds (prior maps),
+// PCD's LZF payload and map snapshots. The first byte picks the reader, the rest is the file. A reader
+// returns or throws std::exception with a message; what it returns must be consistent: a rig passes
+// validate_rig and holds only finite numbers, a TRC frame and a cloud's channels match their counts, a
+// snapshot re-encodes to the same map. Anything else — a crash, a sanitizer report, an abort, another
+// exception type — is a finding. Built with -fsanitize=fuzzer,address,undefined by scripts/fuzz.
 #include <unistd.h>
 
 #include <array>
@@ -13,14 +13,17 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "backend/map/snapshot.hpp"
 #include "core/rig_io.hpp"
 #include "eval/datasets/openpose_json.hpp"
+#include "eval/datasets/pointcloud_io.hpp"
 #include "eval/datasets/shelf_gt.hpp"
 #include "eval/datasets/trc_reader.hpp"
 
@@ -60,6 +63,11 @@ void check_rig(const Rig& rig) {
   }
 }
 
+void write_scratch(const std::string& bytes) {
+  std::ofstream out(scratch(), std::ios::binary | std::ios::trunc);
+  out << bytes;
+}
+
 // A refusal is fine when it says why.
 void check_refusal(const std::exception& e) {
   require(e.what() && e.what()[0] != '\0', "an error without a message");
@@ -69,10 +77,7 @@ void check_refusal(const std::exception& e) {
 
 // The format named, and detected from the content (as `load_rig` does without a format).
 void load_rig_as(RigFormat format, const std::string& text) {
-  {
-    std::ofstream out(scratch(), std::ios::binary | std::ios::trunc);
-    out << text;
-  }
+  write_scratch(text);
   try {
     check_rig(load_rig(scratch()));
   } catch (const std::exception& e) {
@@ -102,7 +107,34 @@ void parse_skeleton(const std::string& text) {
     for (const auto& b : f.bodies) require(b.joints.cols() == s.joint_count, "a body with another joint count");
 }
 
-constexpr std::array<RigFormat, 6> kRigFormats = {RigFormat::kYaml,     RigFormat::k4da,     RigFormat::kVoxelPose,
+// A cloud's optional channels have one entry per point, or none.
+void read_cloud(bool pcd, const std::string& bytes) {
+  write_scratch(bytes);
+  const eval::PointCloudData c = pcd ? eval::read_pcd(scratch()) : eval::read_ply(scratch());
+  const std::size_t n = c.points.size();
+  require(c.colors.empty() || c.colors.size() == n, "a cloud with another colour count than points");
+  require(c.labels.empty() || c.labels.size() == n, "a cloud with another label count than points");
+  require(c.probs.empty() || c.probs.size() == n, "a cloud with another probability count than points");
+  require(c.width >= 0 && c.height >= 1, "a cloud with a negative organisation");
+}
+
+// An accepted snapshot re-encodes to a snapshot that decodes to the same bytes again.
+void decode_map(const std::string& bytes) {
+  const auto* b = reinterpret_cast<const std::uint8_t*>(bytes.data());
+  const map::VoxelMap m = map::decode_snapshot({b, bytes.size()});
+  const std::vector<std::uint8_t> once = map::encode_snapshot(m);
+  require(map::encode_snapshot(map::decode_snapshot(once)) == once, "a snapshot that does not round-trip");
+}
+
+// PCD's binary_compressed payload: a 3-byte output size (≤ 16 MiB), then LZF data.
+void decompress_lzf(const std::string& bytes) {
+  if (bytes.size() < 3) return;
+  const auto* b = reinterpret_cast<const std::uint8_t*>(bytes.data());
+  const std::size_t out_size = b[0] | (b[1] << 8) | (static_cast<std::size_t>(b[2]) << 16);
+  require(eval::lzf_decompress(b + 3, bytes.size() - 3, out_size).size() == out_size, "lzf: wrong output size");
+}
+
+constexpr std::array<RigFormat, 6> kRigFormats = {RigFormat::kYaml,     RigFormat::k4da,      RigFormat::kVoxelPose,
                                                   RigFormat::kPose2Sim, RigFormat::kPanoptic, RigFormat::kQualisys};
 
 }  // namespace
@@ -110,7 +142,10 @@ constexpr std::array<RigFormat, 6> kRigFormats = {RigFormat::kYaml,     RigForma
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const std::string text(reinterpret_cast<const char*>(data) + 1, size - 1);
-  const int reader = (data[0] + 2) % 10;  // the seeds begin with the digit of their reader
+  // The seeds begin with their reader's character; any other first byte picks one by its value.
+  constexpr const char* kReaders = "0123456789pcmz";
+  const char* hit = data[0] ? std::strchr(kReaders, data[0]) : nullptr;
+  const int reader = hit ? static_cast<int>(hit - kReaders) : data[0] % static_cast<int>(std::strlen(kReaders));
   try {
     if (reader < 6)
       load_rig_as(kRigFormats[reader], text);
@@ -118,8 +153,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       parse_trc_text(text);
     else if (reader == 7 || reader == 8)
       parse_openpose_text(text, reader == 8);
-    else
+    else if (reader == 9)
       parse_skeleton(text);
+    else if (reader == 10 || reader == 11)
+      read_cloud(reader == 11, text);
+    else if (reader == 12)
+      decode_map(text);
+    else
+      decompress_lzf(text);
   } catch (const std::exception& e) {
     check_refusal(e);
   }

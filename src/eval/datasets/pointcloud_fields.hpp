@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -40,6 +41,17 @@ inline long long header_int(const std::filesystem::path& p, const std::string& k
   if (used == 0 || used != v.size()) fail(p, key + " '" + v + "' is not an integer");
   if (x < lo || x > hi) fail(p, key + " " + v + " is outside " + std::to_string(lo) + ".." + std::to_string(hi));
   return x;
+}
+
+// Casting a NaN or out-of-range double to an integer is undefined: values that become integers go
+// through these. An ascii packed colour is the integer whose bits hold 0x00RRGGBB.
+inline std::uint32_t packed_colour_bits(double v, const std::filesystem::path& p) {
+  if (!(v >= 0 && v <= 4294967295.0)) fail(p, "packed rgb value " + std::to_string(v) + " is not a 32-bit colour");
+  return static_cast<std::uint32_t>(v);
+}
+inline std::size_t list_length(double v, const std::filesystem::path& p, const std::string& element) {
+  if (!(v >= 0 && v <= 1e9)) fail(p, "list length " + std::to_string(v) + " in element " + element);
+  return static_cast<std::size_t>(v);
 }
 
 // Element counts are checked against the bytes the file actually has before anything is allocated:
@@ -122,7 +134,8 @@ inline void finish_fields(const std::vector<Field>& fields, const std::filesyste
     x |= f.role == kX;
     y |= f.role == kY;
     z |= f.role == kZ;
-    *color |= f.role == kR || f.role == kPackedRgb;
+    // Any colour channel makes the colours (a missing one reads 0): store() writes each one it meets.
+    *color |= f.role == kR || f.role == kG || f.role == kB || f.role == kPackedRgb;
     *label |= f.role == kLabel;
     *prob |= f.role == kProb;
   }
@@ -158,7 +171,9 @@ inline void store(PointCloudData& c, std::size_t i, const Field& f, double v, co
       break;
     }
     case kLabel:
-      c.labels[i] = std::isfinite(v) ? static_cast<int>(v) : -1;
+      // No class (−1) for NaN, as for a label beyond int: no taxonomy has such a class.
+      c.labels[i] =
+          v >= std::numeric_limits<int>::min() && v <= std::numeric_limits<int>::max() ? static_cast<int>(v) : -1;
       break;
     case kProb:
       c.probs[i] = static_cast<float>(v);

@@ -113,10 +113,11 @@ class PlyBodyReader {
     if (ascii_) {
       double v;
       if (!(text_ >> v)) fail(path_, "truncated data in element " + element);
-      return static_cast<std::size_t>(v);
+      return pointcloud_detail::list_length(v, path_, element);
     }
     if (pos_ + f.list_count.size > bytes_.size()) fail(path_, "truncated data in element " + element);
-    const auto n = static_cast<std::size_t>(decode(bytes_.data() + pos_, f.list_count, big_));
+    const std::size_t n =
+        pointcloud_detail::list_length(decode(bytes_.data() + pos_, f.list_count, big_), path_, element);
     pos_ += f.list_count.size;
     return n;
   }
@@ -127,7 +128,7 @@ class PlyBodyReader {
     if (ascii_) {
       if (!(text_ >> v)) fail(path_, "truncated data in element " + element);
       if (f.role == kPackedRgb) {
-        const auto u = static_cast<std::uint32_t>(v);
+        const std::uint32_t u = packed_colour_bits(v, path_);
         std::memcpy(raw, &u, 4);
       }
       return v;
@@ -290,7 +291,7 @@ void read_pcd_ascii(const std::vector<std::uint8_t>& bytes, const PcdHeader& h, 
             const float fv = static_cast<float>(v);
             std::memcpy(raw, &fv, 4);
           } else {
-            const auto u = static_cast<std::uint32_t>(v);
+            const std::uint32_t u = packed_colour_bits(v, path);
             std::memcpy(raw, &u, 4);
           }
         }

@@ -92,6 +92,52 @@ TEST(PointCloudIo, TruncatedAndMalformedFilesThrow) {
   for (auto n : {"es_trunc.ply", "es_trunc.pcd", "es_bad.ply"}) std::filesystem::remove(dir / n);
 }
 
+// Found by fuzz/file_formats_fuzz.cpp: values that become integers were cast unchecked (undefined for
+// NaN, negatives and values past the type): a packed colour, a PLY list length, a label.
+TEST(PointCloudIo, ValuesThatBecomeIntegersAreChecked) {
+  const auto dir = std::filesystem::temp_directory_path();
+  auto read_text = [&](const std::string& name, const std::string& text) {
+    {
+      std::ofstream f(dir / name, std::ios::binary);
+      f << text;
+    }
+    struct Remove {
+      std::filesystem::path p;
+      ~Remove() { std::filesystem::remove(p); }
+    } remove{dir / name};
+    return read_point_cloud(dir / name);
+  };
+  const std::string pcd_head =
+      "VERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\n"
+      "DATA ascii\n";
+  for (const char* rgb : {"-1", "nan", "4294967296", "1e300"})
+    EXPECT_THROW(read_text("es_rgb.pcd", pcd_head + "0 0 1 " + rgb + "\n"), std::runtime_error) << rgb;
+  EXPECT_EQ(read_text("es_rgb.pcd", pcd_head + "0 0 1 16711680\n").colors[0][0], 255);  // 0xFF0000: red
+  const std::string ply_head =
+      "ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int vertex_indices\nelement vertex 1\n"
+      "property float x\nproperty float y\nproperty float z\nproperty float label\nend_header\n";
+  for (const char* n : {"-3", "nan", "1e300"})
+    EXPECT_THROW(read_text("es_list.ply", ply_head + n + " 0 0 0\n0 0 1 2\n"), std::runtime_error) << n;
+  EXPECT_EQ(read_text("es_list.ply", ply_head + "3 0 0 0\n0 0 1 2\n").labels[0], 2);
+  EXPECT_EQ(read_text("es_list.ply", ply_head + "3 0 0 0\n0 0 1 1e12\n").labels[0], -1);  // no such class
+}
+
+// Found by the same fuzzer: green and blue without red wrote into colours never allocated.
+TEST(PointCloudIo, SomeColourChannelsWithoutRedGiveColours) {
+  const auto path = std::filesystem::temp_directory_path() / "es_green.ply";
+  {
+    std::ofstream f(path);
+    f << "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+         "property uchar green\nproperty uchar blue\nend_header\n0 0 1 10 20\n1 0 1 30 40\n";
+  }
+  const PointCloudData c = read_ply(path);
+  std::filesystem::remove(path);
+  ASSERT_EQ(c.colors.size(), 2u);
+  EXPECT_EQ(c.colors[1][0], 0);
+  EXPECT_EQ(c.colors[1][1], 30);
+  EXPECT_EQ(c.colors[1][2], 40);
+}
+
 TEST(PointCloudIo, LzfLiteralsAndOverlappingBackReferences) {
   // "abcabcabcab": literal "abc" then a back reference of length 8 at distance 3.
   const std::uint8_t in[] = {2, 'a', 'b', 'c', (8 - 2) << 5, 2};
