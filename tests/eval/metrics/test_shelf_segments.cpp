@@ -2,30 +2,13 @@
 
 #include <cmath>
 
+#include "eval/metrics/shelf_fixture.hpp"
 #include "eval/metrics/shelf_segments.hpp"
 
 namespace edgescene::eval {
 namespace {
 
-// A standing person, Shelf-14 order, metres; shoulders 0.40 m apart, hips 0.20 m.
-Shelf14 standing() {
-  Shelf14 s;
-  s.col(0) << -0.10, 0, 0.05;
-  s.col(1) << -0.10, 0, 0.50;
-  s.col(2) << -0.10, 0, 0.95;
-  s.col(3) << 0.10, 0, 0.95;
-  s.col(4) << 0.10, 0, 0.50;
-  s.col(5) << 0.10, 0, 0.05;
-  s.col(6) << -0.22, 0, 0.85;
-  s.col(7) << -0.22, 0, 1.12;
-  s.col(8) << -0.20, 0, 1.42;
-  s.col(9) << 0.20, 0, 1.42;
-  s.col(10) << 0.22, 0, 1.12;
-  s.col(11) << 0.22, 0, 0.85;
-  s.col(12) << 0, 0, 1.50;
-  s.col(13) << 0, 0.05, 1.75;
-  return s;
-}
+using edgescene::test::standing;
 
 int segment(const char* name) {
   for (int k = 0; k < kShelfSegments; ++k)
