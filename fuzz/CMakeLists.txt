@@ -37,7 +37,9 @@ add_library(edgescene_file_readers_instrumented OBJECT
             ${CMAKE_SOURCE_DIR}/src/eval/datasets/openpose_json.cpp ${CMAKE_SOURCE_DIR}/src/eval/datasets/shelf_gt.cpp
             ${CMAKE_SOURCE_DIR}/src/eval/datasets/token_reader.cpp ${CMAKE_SOURCE_DIR}/src/eval/metrics/shelf_joints.cpp
             ${CMAKE_SOURCE_DIR}/src/eval/datasets/pointcloud_io.cpp ${CMAKE_SOURCE_DIR}/src/backend/map/snapshot.cpp
-            ${CMAKE_SOURCE_DIR}/src/backend/map/voxel_map.cpp ${CMAKE_SOURCE_DIR}/src/backend/map/class_fusion.cpp)
+            ${CMAKE_SOURCE_DIR}/src/backend/map/voxel_map.cpp ${CMAKE_SOURCE_DIR}/src/backend/map/class_fusion.cpp
+            ${CMAKE_SOURCE_DIR}/src/eval/datasets/fourda_detections.cpp ${CMAKE_SOURCE_DIR}/src/eval/datasets/paf_grouping.cpp
+            ${CMAKE_SOURCE_DIR}/src/eval/datasets/panoptic_skeleton.cpp)
 target_include_directories(edgescene_file_readers_instrumented PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(edgescene_file_readers_instrumented PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json yaml-cpp
                       tomlplusplus::tomlplusplus tinyxml2::tinyxml2 ZLIB::ZLIB absl::flat_hash_map)

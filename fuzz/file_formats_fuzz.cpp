@@ -1,7 +1,8 @@
 // libFuzzer target for the files a user points the CLI at: the rig formats (`load_rig` with the format
 // named, as `rig import --format` and every `--calib` / `--rig` take them, and detected from the
 // content), OpenSim TRC, OpenPose JSON, the Shelf skeleton text, PLY and PCD point clouds (prior maps),
-// PCD's LZF payload and map snapshots. The first byte picks the reader, the rest is the file. A reader
+// PCD's LZF payload, map snapshots, 4DA's detection text (parsed and grouped into persons) and Panoptic
+// skeletons. The first byte picks the reader, the rest is the file. A reader
 // returns or throws std::exception with a message; what it returns must be consistent: a rig passes
 // validate_rig and holds only finite numbers, a TRC frame and a cloud's channels match their counts, a
 // snapshot re-encodes to the same map. Anything else — a crash, a sanitizer report, an abort, another
@@ -22,7 +23,10 @@
 
 #include "backend/map/snapshot.hpp"
 #include "core/rig_io.hpp"
+#include "eval/datasets/fourda_detections.hpp"
 #include "eval/datasets/openpose_json.hpp"
+#include "eval/datasets/paf_grouping.hpp"
+#include "eval/datasets/panoptic_skeleton.hpp"
 #include "eval/datasets/pointcloud_io.hpp"
 #include "eval/datasets/shelf_gt.hpp"
 #include "eval/datasets/trc_reader.hpp"
@@ -134,6 +138,30 @@ void decompress_lzf(const std::string& bytes) {
   require(eval::lzf_decompress(b + 3, bytes.size() - 3, out_size).size() == out_size, "lzf: wrong output size");
 }
 
+// 4DA's bottom-up candidates, then grouped into persons as `eval shelf` does: every grouped keypoint
+// that counts is finite.
+void parse_and_group_candidates(const std::string& text) {
+  std::istringstream in(text);
+  const eval::FourDADetections d = eval::parse_fourda_detections(in, "fuzz", {1032, 776});
+  for (const eval::Body25Candidates& view : d.frames) {
+    for (int p = 0; p < eval::kBody25Pafs; ++p) {
+      const auto [a, b] = eval::body25_paf_pairs()[p];
+      require(view.paf[p].rows() == static_cast<long>(view.joints[a].size()) &&
+                  view.paf[p].cols() == static_cast<long>(view.joints[b].size()),
+              "a PAF matrix whose size is not its joints' candidate counts");
+    }
+    for (const Person2D& person : eval::group_persons(view))
+      for (const Keypoint2D& k : person.keypoints)
+        require(std::isfinite(k.conf) && (k.conf <= 0 || k.px.allFinite()), "a grouped keypoint that is not finite");
+  }
+}
+
+void parse_panoptic(const std::string& text) {
+  for (const Person3D& p : eval::parse_panoptic_skeleton(text, "fuzz").persons.persons)
+    for (const Joint3D& j : p.joints)
+      require(!j.valid() || (j.pos.allFinite() && std::isfinite(j.conf)), "a valid Panoptic joint that is not finite");
+}
+
 constexpr std::array<RigFormat, 6> kRigFormats = {RigFormat::kYaml,     RigFormat::k4da,      RigFormat::kVoxelPose,
                                                   RigFormat::kPose2Sim, RigFormat::kPanoptic, RigFormat::kQualisys};
 
@@ -143,7 +171,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const std::string text(reinterpret_cast<const char*>(data) + 1, size - 1);
   // The seeds begin with their reader's character; any other first byte picks one by its value.
-  constexpr const char* kReaders = "0123456789pcmz";
+  constexpr const char* kReaders = "0123456789pcmzdk";
   const char* hit = data[0] ? std::strchr(kReaders, data[0]) : nullptr;
   const int reader = hit ? static_cast<int>(hit - kReaders) : data[0] % static_cast<int>(std::strlen(kReaders));
   try {
@@ -159,8 +187,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       read_cloud(reader == 11, text);
     else if (reader == 12)
       decode_map(text);
-    else
+    else if (reader == 13)
       decompress_lzf(text);
+    else if (reader == 14)
+      parse_and_group_candidates(text);
+    else
+      parse_panoptic(text);
   } catch (const std::exception& e) {
     check_refusal(e);
   }

@@ -29,7 +29,9 @@ VideoReader::VideoReader(const std::filesystem::path& path) : impl_(std::make_un
   impl_->width = static_cast<int>(impl_->cap.get(cv::CAP_PROP_FRAME_WIDTH));
   impl_->height = static_cast<int>(impl_->cap.get(cv::CAP_PROP_FRAME_HEIGHT));
   const double fps = impl_->cap.get(cv::CAP_PROP_FPS);
-  if (std::isfinite(fps) && fps > 0) impl_->fps = fps;
+  // A broken container can report any rate: one outside 0.001–10⁶ Hz is not used (index / fps must
+  // stay a time an int64 of nanoseconds can hold).
+  if (std::isfinite(fps) && fps >= 1e-3 && fps <= 1e6) impl_->fps = fps;
   const double n = impl_->cap.get(cv::CAP_PROP_FRAME_COUNT);
   impl_->count = std::isfinite(n) && n > 0 ? static_cast<long>(n) : 0;
   if (impl_->width <= 0 || impl_->height <= 0)
@@ -47,7 +49,8 @@ namespace {
 Stamp next_stamp(cv::VideoCapture& cap, long index, double fps, Stamp& last_stamp) {
   const double msec = cap.get(cv::CAP_PROP_POS_MSEC);
   Stamp stamp = from_seconds(static_cast<double>(index) / fps);
-  if (std::isfinite(msec) && msec >= 0 && (index == 0 || from_seconds(msec * 1e-3) > last_stamp))
+  // Beyond 10¹² ms (31 years) the time is garbage, and past ±9.2·10¹² ms its cast undefined.
+  if (std::isfinite(msec) && msec >= 0 && msec < 1e12 && (index == 0 || from_seconds(msec * 1e-3) > last_stamp))
     stamp = from_seconds(msec * 1e-3);
   return last_stamp = std::max(stamp, last_stamp + 1);
 }

@@ -34,12 +34,12 @@ FourDADetections parse_fourda_detections(std::istream& in, const std::string& na
   if (out.skel_type != 4)
     tok.fail("skeleton type " + std::to_string(out.skel_type) + " is not supported (only 4 = BODY25)");
   const int frames = tok.integer("frame count", 0, kMaxFrames);
-  out.frames.resize(frames);
   const double sx = image_size.x() - 1.0, sy = image_size.y() - 1.0;
 
+  // Frames are added as they are read: a header's count alone must not allocate (10 M frames ≈ 12 GB).
   for (int f = 0; f < frames; ++f) {
     tok.set_frame(f);
-    Body25Candidates& fr = out.frames[f];
+    Body25Candidates& fr = out.frames.emplace_back();
     for (int j = 0; j < kBody25Joints; ++j) {
       const int n = tok.integer("candidate count", 0, kMaxCandidates);
       auto& c = fr.joints[j];

@@ -1,5 +1,6 @@
 #include "eval/datasets/panoptic_skeleton.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -33,6 +34,9 @@ PanopticFrame parse_panoptic_skeleton(const std::string& text, const std::string
   if (!doc.is_object() || !doc.contains("bodies") || !doc["bodies"].is_array()) fail(name, "no 'bodies' list");
   PanopticFrame out;
   if (doc.contains("univTime") && doc["univTime"].is_number()) out.univ_time_ms = doc["univTime"].get<double>();
+  // As int64 nanoseconds: ±9.2·10¹² ms (a cast beyond that is undefined).
+  if (!(std::abs(out.univ_time_ms) < 9e12))
+    fail(name, "univTime " + std::to_string(out.univ_time_ms) + " is out of range");
   if (doc.contains("fpsType") && doc["fpsType"].is_string()) out.fps_type = doc["fpsType"].get<std::string>();
   out.persons.stamp = from_seconds(out.univ_time_ms / 1000.0);
   int index = 0;

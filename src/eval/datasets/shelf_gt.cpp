@@ -28,12 +28,11 @@ SkeletonSequence parse_skeleton_text(std::istream& in, const std::string& name) 
   SkeletonSequence seq;
   seq.joint_count = tok.integer("joint count", 1, 1000);
   const int frames = tok.integer("frame count", 0, 10'000'000);
-  seq.frames.resize(frames);
   const int J = seq.joint_count;
-  for (int f = 0; f < frames; ++f) {
+  for (int f = 0; f < frames; ++f) {  // frames added as they are read, not sized by the header's count
     tok.set_frame(f);
     const int n = tok.integer("person count", 0, 1000);
-    auto& bodies = seq.frames[f].bodies;
+    auto& bodies = seq.frames.emplace_back().bodies;
     bodies.resize(n);
     for (auto& b : bodies) {
       b.id = tok.integer("person id", 0, 1'000'000);

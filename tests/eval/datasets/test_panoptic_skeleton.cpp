@@ -60,6 +60,9 @@ TEST(PanopticSkeleton, RejectsMalformedBodies) {
   EXPECT_THROW(parse_panoptic_skeleton("{\"bodies\": [{\"id\": 0, \"joints19\": [1, 2]}]}", "m"), std::runtime_error);
   EXPECT_THROW(parse_panoptic_skeleton("{\"bodies\": 3}", "m"), std::runtime_error);
   EXPECT_THROW(parse_panoptic_skeleton("[", "m"), std::runtime_error);
+  // A time whose nanoseconds no int64 holds (its cast would be undefined).
+  EXPECT_THROW(parse_panoptic_skeleton("{\"univTime\": 1e300, \"bodies\": []}", "m"), std::runtime_error);
+  EXPECT_EQ(parse_panoptic_skeleton("{\"univTime\": 1500.5, \"bodies\": []}", "m").persons.stamp, 1'500'500'000);
 }
 
 TEST(PanopticSkeletonData, FixturesArePlausibleSeatedPeople) {
