@@ -59,7 +59,12 @@ const std::filesystem::path& scratch() {
 }
 
 void check_rig(const Rig& rig) {
-  validate_rig(rig, "fuzz");  // a rig a loader accepted must pass the loaders' own checks
+  try {
+    validate_rig(rig, "fuzz");  // a rig a loader accepted must pass the loaders' own checks
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "file_formats_fuzz: %s\n", e.what());
+    fail("accepted a rig that validate_rig refuses");
+  }
   for (const Camera& c : rig.cameras) {
     require(c.K().allFinite() && c.R_camera_world().allFinite() && c.t_camera_world().allFinite(),
             "accepted a rig with a non-finite camera");
