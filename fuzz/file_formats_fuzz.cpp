@@ -14,7 +14,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -167,37 +166,43 @@ void parse_panoptic(const std::string& text) {
       require(!j.valid() || (j.pos.allFinite() && std::isfinite(j.conf)), "a valid Panoptic joint that is not finite");
 }
 
-constexpr std::array<RigFormat, 6> kRigFormats = {RigFormat::kYaml,     RigFormat::k4da,      RigFormat::kVoxelPose,
-                                                  RigFormat::kPose2Sim, RigFormat::kPanoptic, RigFormat::kQualisys};
+// The readers by the first byte of an input (the seeds begin with their reader's character).
+struct Reader {
+  char key;
+  void (*read)(const std::string& file);
+};
+constexpr std::array<Reader, 16> kReaders = {{
+    {'0', [](const std::string& f) { load_rig_as(RigFormat::kYaml, f); }},
+    {'1', [](const std::string& f) { load_rig_as(RigFormat::k4da, f); }},
+    {'2', [](const std::string& f) { load_rig_as(RigFormat::kVoxelPose, f); }},
+    {'3', [](const std::string& f) { load_rig_as(RigFormat::kPose2Sim, f); }},
+    {'4', [](const std::string& f) { load_rig_as(RigFormat::kPanoptic, f); }},
+    {'5', [](const std::string& f) { load_rig_as(RigFormat::kQualisys, f); }},
+    {'6', parse_trc_text},
+    {'7', [](const std::string& f) { parse_openpose_text(f, false); }},
+    {'8', [](const std::string& f) { parse_openpose_text(f, true); }},
+    {'9', parse_skeleton},
+    {'p', [](const std::string& f) { read_cloud(false, f); }},
+    {'c', [](const std::string& f) { read_cloud(true, f); }},
+    {'m', decode_map},
+    {'z', decompress_lzf},
+    {'d', parse_and_group_candidates},
+    {'k', parse_panoptic},
+}};
+
+// The reader whose key the byte is; any other byte picks one by its value.
+const Reader& reader_for(uint8_t first) {
+  for (const Reader& r : kReaders)
+    if (static_cast<uint8_t>(r.key) == first) return r;
+  return kReaders[first % kReaders.size()];
+}
 
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
-  const std::string text(reinterpret_cast<const char*>(data) + 1, size - 1);
-  // The seeds begin with their reader's character; any other first byte picks one by its value.
-  constexpr const char* kReaders = "0123456789pcmzdk";
-  const char* hit = data[0] ? std::strchr(kReaders, data[0]) : nullptr;
-  const int reader = hit ? static_cast<int>(hit - kReaders) : data[0] % static_cast<int>(std::strlen(kReaders));
   try {
-    if (reader < 6)
-      load_rig_as(kRigFormats[reader], text);
-    else if (reader == 6)
-      parse_trc_text(text);
-    else if (reader == 7 || reader == 8)
-      parse_openpose_text(text, reader == 8);
-    else if (reader == 9)
-      parse_skeleton(text);
-    else if (reader == 10 || reader == 11)
-      read_cloud(reader == 11, text);
-    else if (reader == 12)
-      decode_map(text);
-    else if (reader == 13)
-      decompress_lzf(text);
-    else if (reader == 14)
-      parse_and_group_candidates(text);
-    else
-      parse_panoptic(text);
+    reader_for(data[0]).read(std::string(reinterpret_cast<const char*>(data) + 1, size - 1));
   } catch (const std::exception& e) {
     check_refusal(e);
   }

@@ -19,6 +19,14 @@ struct VideoReader::Impl {
   Stamp last_stamp = -1;
 };
 
+namespace {
+
+// A property as the container reports it, 0 when it is not finite or outside [0, max]: a broken file can
+// report anything, and casting such a double to an integer is undefined.
+double reported(double value, double max) { return value >= 0 && value <= max ? value : 0; }
+
+}  // namespace
+
 VideoReader::VideoReader(const std::filesystem::path& path) : impl_(std::make_unique<Impl>()) {
   impl_->path = path;
   std::error_code ec;
@@ -26,14 +34,12 @@ VideoReader::VideoReader(const std::filesystem::path& path) : impl_(std::make_un
     throw std::runtime_error(path.string() + ": cannot open video (missing or not a file)");
   if (!impl_->cap.open(path.string(), cv::CAP_FFMPEG) || !impl_->cap.isOpened())
     throw std::runtime_error(path.string() + ": cannot open video (no decoder reads it: corrupt or truncated?)");
-  impl_->width = static_cast<int>(impl_->cap.get(cv::CAP_PROP_FRAME_WIDTH));
-  impl_->height = static_cast<int>(impl_->cap.get(cv::CAP_PROP_FRAME_HEIGHT));
-  const double fps = impl_->cap.get(cv::CAP_PROP_FPS);
-  // A broken container can report any rate: one outside 0.001–10⁶ Hz is not used (index / fps must
-  // stay a time an int64 of nanoseconds can hold).
-  if (std::isfinite(fps) && fps >= 1e-3 && fps <= 1e6) impl_->fps = fps;
-  const double n = impl_->cap.get(cv::CAP_PROP_FRAME_COUNT);
-  impl_->count = std::isfinite(n) && n > 0 ? static_cast<long>(n) : 0;
+  impl_->width = static_cast<int>(reported(impl_->cap.get(cv::CAP_PROP_FRAME_WIDTH), 1e5));
+  impl_->height = static_cast<int>(reported(impl_->cap.get(cv::CAP_PROP_FRAME_HEIGHT), 1e5));
+  // index / fps must stay a time an int64 of nanoseconds holds: a rate below 0.001 Hz is not used.
+  const double fps = reported(impl_->cap.get(cv::CAP_PROP_FPS), 1e6);
+  if (fps >= 1e-3) impl_->fps = fps;
+  impl_->count = static_cast<long>(reported(impl_->cap.get(cv::CAP_PROP_FRAME_COUNT), 1e12));
   if (impl_->width <= 0 || impl_->height <= 0)
     throw std::runtime_error(path.string() + ": cannot open video (no frame size)");
 }

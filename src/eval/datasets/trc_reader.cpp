@@ -25,6 +25,10 @@ std::vector<std::string> split_tabs(const std::string& line) {
   return out;
 }
 
+[[noreturn]] void fail(const std::string& name, int line, const std::string& what) {
+  throw std::runtime_error(name + ":" + std::to_string(line) + ": " + what);
+}
+
 // A field's number; NaN for an empty field or "nan" (a marker the frame lacks). ±inf is no value a
 // file could mean: an error, like text.
 double to_number(const std::string& s, const std::string& name, int line) {
@@ -35,9 +39,9 @@ double to_number(const std::string& s, const std::string& name, int line) {
     v = std::stod(s, &used);
     if (used != s.size()) throw std::invalid_argument(s);
   } catch (const std::exception&) {
-    throw std::runtime_error(name + ":" + std::to_string(line) + ": not a number: '" + s + "'");
+    fail(name, line, "not a number: '" + s + "'");
   }
-  if (std::isinf(v)) throw std::runtime_error(name + ":" + std::to_string(line) + ": not a finite number: '" + s + "'");
+  if (std::isinf(v)) fail(name, line, "not a finite number: '" + s + "'");
   return v;
 }
 
@@ -45,7 +49,7 @@ double to_number(const std::string& s, const std::string& name, int line) {
 int frame_number(const std::string& s, const std::string& name, int line) {
   const double v = to_number(s, name, line);
   if (!(v >= 0 && v <= std::numeric_limits<int>::max() && v == std::floor(v)))
-    throw std::runtime_error(name + ":" + std::to_string(line) + ": Frame# must be a whole number >= 0: '" + s + "'");
+    fail(name, line, "Frame# must be a whole number >= 0: '" + s + "'");
   return static_cast<int>(v);
 }
 
@@ -81,11 +85,11 @@ TrcData parse_trc(const std::string& text, const std::string& name) {
   for (int ln = 6; std::getline(in, line); ++ln) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     const auto f = split_tabs(line);
-    if (f.size() < 2) throw std::runtime_error(name + ":" + std::to_string(ln) + ": too few fields");
+    if (f.size() < 2) fail(name, ln, "too few fields");
     TrcFrame fr;
     fr.frame = frame_number(f[0], name, ln);
     fr.time = to_number(f[1], name, ln);
-    if (std::isnan(fr.time)) throw std::runtime_error(name + ":" + std::to_string(ln) + ": no time");
+    if (std::isnan(fr.time)) fail(name, ln, "no time");
     fr.markers.assign(m, Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
     for (std::size_t k = 0; k < m; ++k)
       for (int a = 0; a < 3; ++a) {
