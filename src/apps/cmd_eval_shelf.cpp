@@ -64,6 +64,16 @@ json segments_json(const std::vector<eval::ActorSegments>& all, int id) {
   return out;
 }
 
+json lost_json(const eval::ActorPcp& a) {
+  json out = json::array();
+  for (const eval::LostPart& l : a.lost)
+    out.push_back({{"frame", l.frame},
+                   {"part", eval::shelf_part_name(l.part)},
+                   {"error_m", metres(l.error_m)},
+                   {"limit_m", metres(l.limit_m)}});
+  return out;
+}
+
 json details_json(const std::vector<eval::PcpFrame>& frames, int id_switches) {
   const eval::ShelfPcpResult r = eval::evaluate_shelf_pcp(frames);
   const auto segments = eval::shelf_segment_lengths(frames);
@@ -77,7 +87,8 @@ json details_json(const std::vector<eval::PcpFrame>& frames, int id_switches) {
                       {"pcp", a.pcp()},
                       {"mpjpe_mm", std::isnan(a.mpjpe_mm()) ? json(nullptr) : json(a.mpjpe_mm())},
                       {"parts", groups},
-                      {"segments", segments_json(segments, a.id)}});
+                      {"segments", segments_json(segments, a.id)},
+                      {"lost_parts", lost_json(a)}});
   }
   return {{"pcp", pcp_json(r)}, {"actors", actors}, {"id_switches", id_switches}};
 }
@@ -107,8 +118,8 @@ pose3d::PosePipelineOptions pipeline_options(const EvalShelfArgs& args) {
   return options;
 }
 
-std::vector<std::vector<eval::ShelfPose>> read_poses_if_present(const fs::path& path) {
-  return fs::exists(path) ? eval::to_shelf14_frames(eval::read_skeleton_text(path))
+std::vector<std::vector<eval::ShelfPose>> read_poses_if_present(const fs::path& path, eval::HeadRule rule) {
+  return fs::exists(path) ? eval::to_shelf14_frames(eval::read_skeleton_text(path), rule)
                           : std::vector<std::vector<eval::ShelfPose>>{};
 }
 
@@ -134,8 +145,8 @@ ScoredFrames run_frames(const EvalShelfArgs& args, const fs::path& dir, const Ri
                         OfflineRunner& runner) {
   std::fprintf(stderr, "eval shelf: %zu cameras, reading detections…\n", rig.size());
   const auto frames = eval::read_fourda_shelf(dir, rig);
-  const auto gt = read_poses_if_present(dir / "gt.txt");
-  const auto fourda = read_poses_if_present(dir / "skel_4da.txt");
+  const auto gt = read_poses_if_present(dir / "gt.txt", rule);  // GT has its own head joints; the rule is unused
+  const auto fourda = read_poses_if_present(dir / "skel_4da.txt", rule);  // both methods under the same rule
   std::ofstream out;
   if (!args.out.empty()) {
     out.open(args.out);
@@ -187,6 +198,50 @@ void print_segments(const json& j) {
   print_table(header, rows);
 }
 
+// Sorted frame numbers as ranges: "0–11, 14".
+std::string frame_ranges(const std::vector<int>& frames) {
+  std::string out;
+  for (std::size_t i = 0; i < frames.size();) {
+    std::size_t k = i;
+    while (k + 1 < frames.size() && frames[k + 1] == frames[k] + 1) ++k;
+    if (!out.empty()) out += ", ";
+    out += std::to_string(frames[i]) + (k > i ? "–" + std::to_string(frames[k]) : "");
+    i = k + 1;
+  }
+  return out.empty() ? "—" : out;
+}
+
+// The frames in which one method lost `part` of `actor` (its "actors" entry of the JSON).
+std::vector<int> lost_frames(const json& method, const json& actor, const std::string& part) {
+  std::vector<int> frames;
+  for (const auto& a : method["actors"])
+    if (a["actor"] == actor)
+      for (const auto& l : a["lost_parts"])
+        if (l["part"] == part) frames.push_back(l["frame"].get<int>());
+  return frames;
+}
+
+// Per actor and part, the frames each method lost: which frames cost the score.
+void print_lost_parts(const json& j) {
+  const bool base = j.contains("baseline_4da");
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& a : j["actors"])
+    for (int k = 0; k < eval::kShelfParts; ++k) {
+      const std::string part = eval::shelf_part_name(k);
+      const auto ours = lost_frames(j, a["actor"], part);
+      const auto theirs = base ? lost_frames(j["baseline_4da"], a["actor"], part) : std::vector<int>{};
+      if (ours.empty() && theirs.empty()) continue;
+      std::vector<std::string> r = {std::to_string(a["actor"].get<int>()), part, frame_ranges(ours)};
+      if (base) r.push_back(frame_ranges(theirs));
+      rows.push_back(r);
+    }
+  if (rows.empty()) return;
+  std::printf("\nLost parts: the frames in which each part failed\n");
+  std::vector<std::string> header = {"actor", "part", "edgescene"};
+  if (base) header.push_back("4DA");
+  print_table(header, rows);
+}
+
 void print_text(const json& j, std::size_t gt_frames, eval::HeadRule rule) {
   auto row = [&](const std::string& name, const json& d) {
     std::vector<std::string> r = {name};
@@ -207,6 +262,7 @@ void print_text(const json& j, std::size_t gt_frames, eval::HeadRule rule) {
   std::printf("Shelf PCP (%%), %zu frames with GT, head rule %s, average part test α = 0.5\n", gt_frames,
               eval::head_rule_name(rule));
   print_table({"method", "actor 1", "actor 2", "actor 3", "avg", "MPJPE mm (per actor)", "ID switches"}, rows);
+  print_lost_parts(j);
   print_segments(j);
   std::printf("backend: %.3f ms per frame set (mean), %.3f ms median, %ld tracks\n", j["ms_per_frame"].get<double>(),
               j["median_ms"].get<double>(), j["tracks"].get<long>());
@@ -243,7 +299,8 @@ const CommandRegistrar reg([](CLI::App& root) {
   CLI::App* c = ev.add_subcommand("shelf", "Run the pose backend on a Shelf folder and score PCP / MPJPE / IDs");
   c->add_option("--data", args->data, "Folder in the shared/data/shelf-dev layout")->required();
   c->add_option("--out", args->out, "Write the fused Shelf-14 poses, one JSON line per frame");
-  c->add_option("--head-rule", args->head_rule, "Head joints for Shelf-14: 4da (default) or voxelpose");
+  c->add_option("--head-rule", args->head_rule,
+                "Head joints for Shelf-14, for ours and 4DA alike: 4da (default) or voxelpose");
   add_pose_ablation_flags(c, args->ablations);
   c->add_option("--floor-z", args->floor_z, "World floor height (m): enables the skeleton model's ankle height factor");
   c->add_option("--skeleton-solver", args->solver, "tree (default) or ceres (the reference solver)");

@@ -1,6 +1,7 @@
 // End-to-end runs of `edgescene eval shelf` and `eval pose2sim` on the real shared data.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -37,6 +38,17 @@ TEST(CmdEvalShelf, MatchesOrBeatsFourDAAndWritesEveryFrame) {
       EXPECT_NEAR(sw["ours_m"].get<double>(), sw["gt_m"].get<double>(), 0.05) << a["actor"];
       EXPECT_NEAR(a["segments"]["l_thigh"]["gt_m"].get<double>(), 0.42, 0.08) << a["actor"];
     }
+  // Every lost part is listed, within the frames scored, beyond its limit.
+  for (const auto& a : j["actors"]) {
+    const double lost = 10.0 * a["frames"].get<int>() * (1 - a["pcp"].get<double>() / 100);
+    EXPECT_NEAR(static_cast<double>(a["lost_parts"].size()), lost, 1e-6) << a["actor"];
+    for (const auto& l : a["lost_parts"]) {
+      EXPECT_LT(l["frame"].get<int>(), 150);
+      if (!l["error_m"].is_null()) {
+        EXPECT_GT(l["error_m"].get<double>(), l["limit_m"].get<double>());
+      }
+    }
+  }
   // The pose file: one line per input frame, 14 joints per person.
   std::ifstream in(out);
   std::string line;
@@ -52,6 +64,20 @@ TEST(CmdEvalShelf, MatchesOrBeatsFourDAAndWritesEveryFrame) {
   }
   EXPECT_EQ(lines, 150);
   std::filesystem::remove(out);
+}
+
+// Under --head-rule voxelpose both methods get that rule: 4DA's output is no longer scored by its
+// own rule (whose check value is 96.54 for actor 3), and the two head scores agree in the JSON.
+TEST(CmdEvalShelf, HeadRuleAppliesToBothMethods) {
+  ES_REQUIRE_DATA(dir, "shelf-dev");
+  const auto r = edgescene::test::run_cli("eval shelf --data " + dir.string() + " --head-rule voxelpose --json");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["head_rule"], "voxelpose");
+  const json& base = j["baseline_4da"];
+  EXPECT_GT(std::abs(base["pcp"]["actor3"].get<double>() - 96.54), 0.05) << "4DA still scored by its own rule";
+  for (const json* d : {&j, &base})
+    for (const auto& a : (*d)["actors"]) EXPECT_NEAR(a["parts"]["head"].get<double>(), 100.0, 5.0) << a["actor"];
 }
 
 TEST(CmdEvalShelf, MissingOrBrokenFolderFailsClearly) {

@@ -72,7 +72,7 @@ ShelfPose gt_to_shelf14(const SkeletonBody& body) {
   return ShelfPose::complete(body.joints.leftCols<kShelfJoints>(), body.id);
 }
 
-std::vector<std::vector<ShelfPose>> to_shelf14_frames(const SkeletonSequence& seq) {
+std::vector<std::vector<ShelfPose>> to_shelf14_frames(const SkeletonSequence& seq, HeadRule head_rule) {
   if (seq.joint_count != 14 && seq.joint_count != 15 && seq.joint_count != kSkel19Joints)
     throw std::runtime_error("to_shelf14_frames: unsupported joint count " + std::to_string(seq.joint_count) +
                              " (expected 14/15 = Shelf GT or 19 = SKEL19)");
@@ -80,7 +80,7 @@ std::vector<std::vector<ShelfPose>> to_shelf14_frames(const SkeletonSequence& se
   for (std::size_t f = 0; f < seq.frames.size(); ++f)
     for (const auto& b : seq.frames[f].bodies) {
       if (seq.joint_count == kSkel19Joints) {
-        ShelfPose p = skel19_to_shelf14(b.joints, b.active_flags());
+        ShelfPose p = skel19_to_shelf14(b.joints, b.active_flags(), head_rule);
         p.id = b.id;
         out[f].push_back(p);
       } else {

@@ -50,8 +50,9 @@ Shelf15 skel19_to_shelf15(const SkeletonBody& body);
 /// A GT body (15 or 14 joints in Shelf order) → a complete ShelfPose with the GT id.
 ShelfPose gt_to_shelf14(const SkeletonBody& body);
 
-/// Every body of every frame: GT (J = 14/15) as is, SKEL19 (J = 19) via skel19_to_shelf14.
-/// Throws for other joint counts.
-std::vector<std::vector<ShelfPose>> to_shelf14_frames(const SkeletonSequence& seq);
+/// Every body of every frame: GT (J = 14/15) as is, SKEL19 (J = 19) via skel19_to_shelf14 with
+/// `head_rule`. Throws for other joint counts.
+std::vector<std::vector<ShelfPose>> to_shelf14_frames(const SkeletonSequence& seq,
+                                                      HeadRule head_rule = HeadRule::kFourDA);
 
 }  // namespace edgescene::eval

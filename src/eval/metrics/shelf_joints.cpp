@@ -113,7 +113,7 @@ ShelfPose to_shelf14(const Person3D& person, HeadRule rule) {
 
 const std::array<int, 15>& skel19_for_shelf15() { return kSkel19ForShelf15; }
 
-ShelfPose skel19_to_shelf14(const Eigen::Matrix3Xd& skel19, const std::vector<bool>& active) {
+ShelfPose skel19_to_shelf14(const Eigen::Matrix3Xd& skel19, const std::vector<bool>& active, HeadRule rule) {
   if (skel19.cols() != kSkel19Joints || (!active.empty() && active.size() != kSkel19Joints))
     throw std::invalid_argument("skel19_to_shelf14: expected 19 joints");
   auto get = [&](int j) -> OptVec {
@@ -128,7 +128,7 @@ ShelfPose skel19_to_shelf14(const Eigen::Matrix3Xd& skel19, const std::vector<bo
     out.valid[i] = true;
   }
   HeadSources s{get(5), get(6), get(1), get(2), get(3), get(0), get(4), get(9), get(10), {}, {}};
-  apply_head(s, HeadRule::kFourDA, out);
+  apply_head(s, rule, out);
   return out;
 }
 

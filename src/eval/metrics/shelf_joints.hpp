@@ -71,8 +71,11 @@ constexpr int kSkel19Joints = 19;
 const std::array<int, 15>& skel19_for_shelf15();
 
 /// SKEL19 (3 × 19, metres) → Shelf-14 as 4DA's evaluation does it: the joint map above, then both
-/// head joints by the 4DA rule (ear centre = mean of the active ears, fallback as in to_shelf14).
+/// head joints by `rule` (4DA's own evaluation: kFourDA; ear centre = mean of the active ears,
+/// fallbacks as in to_shelf14). kVoxelPose scores 4DA's output with the rule used for ours, so that
+/// a side-by-side under that rule compares like with like.
 /// `active` (size 19, or empty = all active) marks usable joints; inactive ones stay invalid.
-ShelfPose skel19_to_shelf14(const Eigen::Matrix3Xd& skel19, const std::vector<bool>& active = {});
+ShelfPose skel19_to_shelf14(const Eigen::Matrix3Xd& skel19, const std::vector<bool>& active = {},
+                            HeadRule rule = HeadRule::kFourDA);
 
 }  // namespace edgescene::eval

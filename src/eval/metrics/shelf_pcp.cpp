@@ -92,33 +92,49 @@ int nearest_prediction(const ShelfPose& gt, const std::vector<ShelfPose>& pred) 
   return best;
 }
 
-std::array<bool, kShelfParts> correct_parts(const ShelfPose& gt, const ShelfPose& pred, double alpha, PartTest test) {
-  std::array<bool, kShelfParts> ok{};
+std::array<LostPart, kShelfParts> score_parts(const ShelfPose& gt, const ShelfPose& pred, double alpha, PartTest test) {
+  std::array<LostPart, kShelfParts> scores;
   for (int k = 0; k < kShelfParts; ++k) {
+    scores[k].part = k;
     const auto [ia, ib] = kParts[k];
     const auto ga = end_point(gt, ia), gb = end_point(gt, ib);
     const auto pa = end_point(pred, ia), pb = end_point(pred, ib);
     if (!ga || !gb || !pa || !pb) continue;
-    const double limit = alpha * (*ga - *gb).norm();
+    scores[k].limit_m = alpha * (*ga - *gb).norm();
     const double ea = (*pa - *ga).norm(), eb = (*pb - *gb).norm();
-    ok[k] = test == PartTest::kAverage ? (ea + eb) / 2 <= limit : (ea <= limit && eb <= limit);
+    scores[k].error_m = test == PartTest::kAverage ? (ea + eb) / 2 : std::max(ea, eb);
   }
+  return scores;
+}
+
+std::array<bool, kShelfParts> correct_parts(const ShelfPose& gt, const ShelfPose& pred, double alpha, PartTest test) {
+  const auto scores = score_parts(gt, pred, alpha, test);
+  std::array<bool, kShelfParts> ok{};
+  for (int k = 0; k < kShelfParts; ++k) ok[k] = scores[k].error_m <= scores[k].limit_m;  // NaN: false
   return ok;
 }
 
 ShelfPcpResult evaluate_shelf_pcp(const std::vector<PcpFrame>& frames, const ShelfPcpOptions& options) {
   std::map<int, ActorPcp> actors;
-  for (const PcpFrame& fr : frames) {
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    const PcpFrame& fr = frames[f];
     for (const ShelfPose& gt : fr.gt) {
       ActorPcp& a = actors[gt.id];
       a.id = gt.id;
       ++a.frames;
       const int m = nearest_prediction(gt, fr.pred);
-      if (m < 0) continue;  // nothing to match: 10 wrong parts
+      if (m < 0) {  // nothing to match: 10 wrong parts
+        for (int k = 0; k < kShelfParts; ++k) a.lost.push_back({static_cast<int>(f), k});
+        continue;
+      }
       ++a.matched;
       const ShelfPose& p = fr.pred[m];
-      const auto ok = correct_parts(gt, p, options.alpha, options.test);
-      for (int k = 0; k < kShelfParts; ++k) a.part_correct[k] += ok[k];
+      for (LostPart s : score_parts(gt, p, options.alpha, options.test)) {
+        const bool ok = s.error_m <= s.limit_m;
+        a.part_correct[s.part] += ok;
+        s.frame = static_cast<int>(f);
+        if (!ok) a.lost.push_back(s);
+      }
       if (shelf_mean_distance(gt, p) <= options.mpjpe_max_error_m)
         for (int j = 0; j < kShelfJoints; ++j)
           if (gt.valid[j] && p.valid[j]) {

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include "eval/metrics/shelf_joints.hpp"
 
 namespace edgescene::eval {
@@ -104,6 +106,23 @@ TEST(ShelfJoints, Skel19RequiresNineteenJoints) {
   EXPECT_THROW(skel19_to_shelf14(Eigen::Matrix3Xd::Zero(3, 15)), std::invalid_argument);
   const ShelfPose s = skel19_to_shelf14(Eigen::Matrix3Xd::Zero(3, 19), std::vector<bool>(19, false));
   EXPECT_EQ(s.num_valid(), 0);
+}
+
+// 4DA's SKEL19 output scored under either rule gets the head joints ours gets from the same joints.
+TEST(ShelfJoints, Skel19HeadFollowsTheChosenRule) {
+  const Person3D p = upright();
+  const std::array<int, 17> from = {kMidHip, kNeck, kRHip,   kLHip,   kNose,   kRShoulder, kLShoulder, kRKnee, kLKnee,
+                                    kREar,   kLEar, kRElbow, kLElbow, kRAnkle, kLAnkle,    kRWrist,    kLWrist};
+  Eigen::Matrix3Xd skel19 = Eigen::Matrix3Xd::Zero(3, kSkel19Joints);  // toes (17, 18) unused by Shelf-14
+  for (std::size_t i = 0; i < from.size(); ++i) skel19.col(static_cast<Eigen::Index>(i)) = p.joints[from[i]].pos;
+  for (HeadRule rule : {HeadRule::kFourDA, HeadRule::kVoxelPose}) {
+    const ShelfPose ours = to_shelf14(p, rule), theirs = skel19_to_shelf14(skel19, {}, rule);
+    EXPECT_EQ(theirs.num_valid(), 14) << head_rule_name(rule);
+    EXPECT_TRUE(theirs.joints.isApprox(ours.joints)) << head_rule_name(rule);
+  }
+  EXPECT_FALSE(skel19_to_shelf14(skel19, {}, HeadRule::kVoxelPose)
+                   .joints.col(kShelfTopHead)
+                   .isApprox(skel19_to_shelf14(skel19).joints.col(kShelfTopHead)));  // the default is 4DA's
 }
 
 }  // namespace

@@ -46,6 +46,27 @@ TEST(ShelfPcp, AverageAndStrictTestsDiffer) {
   EXPECT_EQ(r.actors[0].part_correct[5], 1);  // upper arm 0.30 m: 0.14 ≤ 0.15
 }
 
+// Each wrong part is listed with its frame and margin; a frame without a prediction lists all ten.
+TEST(ShelfPcp, LostPartsNameFrameAndMargin) {
+  Shelf14 p = standing();
+  p.col(6).x() -= 0.30;  // R-wrist: lower arm error (0 + 0.30) / 2 against 0.5 × 0.27
+  const ShelfPose gt = ShelfPose::complete(standing(), 0);
+  const auto r = evaluate_shelf_pcp({PcpFrame{{gt}, {ShelfPose::complete(standing())}},
+                                     PcpFrame{{gt}, {ShelfPose::complete(p)}}, PcpFrame{{gt}, {}}});
+  const auto& lost = r.actors[0].lost;
+  ASSERT_EQ(lost.size(), 11u);
+  EXPECT_EQ(static_cast<int>(lost.size()), kShelfParts * r.actors[0].frames - r.actors[0].correct());
+  EXPECT_EQ(lost[0].frame, 1);
+  EXPECT_STREQ(shelf_part_name(lost[0].part), "r_lower_arm");
+  EXPECT_NEAR(lost[0].error_m, 0.15, 1e-9);
+  EXPECT_NEAR(lost[0].limit_m, 0.5 * (standing().col(6) - standing().col(7)).norm(), 1e-12);
+  for (std::size_t i = 1; i < lost.size(); ++i) {
+    EXPECT_EQ(lost[i].frame, 2);
+    EXPECT_EQ(lost[i].part, static_cast<int>(i) - 1);
+    EXPECT_TRUE(std::isnan(lost[i].error_m));
+  }
+}
+
 TEST(ShelfPcp, MissingPredictionCountsAsWrong) {
   const ShelfPose gt = ShelfPose::complete(standing(), 0);
   const auto r = evaluate_shelf_pcp({PcpFrame{{gt}, {ShelfPose::complete(standing(), 1)}}, PcpFrame{{gt}, {}}});
