@@ -3,6 +3,7 @@
 // measured without ground truth: the reprojection error of the fused skeletons in every view, and
 // whether the tracker finds as many persons as there are. When the folder holds Pose2Sim's own 3D
 // result (`pose-3d/*.trc`), a side-by-side comparison with it (eval/metrics/peer_comparison.hpp).
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -46,8 +47,6 @@ pose3d::PosePipelineOptions pipeline_options(const Args& a) {
   return o;
 }
 
-double or_null_cm(double m) { return m * 100; }
-
 json bones_json(const std::vector<double>& m) {
   json j = json::object();
   const auto bones = bone_priors();
@@ -74,8 +73,8 @@ json compare_peer(const fs::path& dir, const Rig& rig, const std::vector<std::ve
     std::string ours_b, peer_b;
     for (const auto& b : c.bones) {
       bones[b.name] = {{"ours_m", num(b.ours_m)}, {"peer_m", num(b.peer_m)}};
-      ours_b += (ours_b.empty() ? "" : " ") + fmt(or_null_cm(b.ours_m), 1);
-      peer_b += (peer_b.empty() ? "" : " ") + fmt(or_null_cm(b.peer_m), 1);
+      ours_b += (ours_b.empty() ? "" : " ") + fmt(100 * b.ours_m, 1);
+      peer_b += (peer_b.empty() ? "" : " ") + fmt(100 * b.peer_m, 1);
     }
     j.push_back({{"peer_person", c.name},
                  {"track", c.track_id},
@@ -103,89 +102,120 @@ json compare_peer(const fs::path& dir, const Rig& rig, const std::vector<std::ve
   return j;
 }
 
-void run(const Args& args) {
-  const fs::path dir(args.data);
-  const fs::path calib = dir / "calibration" / "Calib_qualisys.toml";
-  if (!fs::exists(calib)) throw std::runtime_error("eval pose2sim: no calibration at " + calib.string());
-  const Rig rig = import_pose2sim(calib);
-  const auto frames = eval::read_pose2sim(dir, rig);
-  pose3d::PosePipeline pipeline(rig, pipeline_options(args));
+// One line of --out: the frame's fused persons, joints by name.
+json frame_json(std::size_t frame, const std::vector<Person3D>& persons) {
+  json out = json::array();
+  for (const auto& p : persons) {
+    json joints = json::object();
+    for (int jn = 0; jn < kNumJoints; ++jn)
+      if (p.joints[jn].valid())
+        joints[joint_name(jn)] = {p.joints[jn].pos.x(), p.joints[jn].pos.y(), p.joints[jn].pos.z()};
+    out.push_back({{"id", p.id}, {"score", p.score}, {"joints", joints}});
+  }
+  return {{"frame", frame}, {"persons", out}};
+}
+
+json reprojection_json(const eval::ReprojectionStats& stats) {
+  json reproj = json::object();
+  for (int c = 0; c < eval::kNumJointClasses; ++c)
+    reproj[joint_class_name(static_cast<JointClass>(c))] = num(stats.mean_px(static_cast<JointClass>(c)));
+  reproj["avg"] = stats.avg_px();
+  return reproj;
+}
+
+// What the backend made of the frames: fused persons per frame and the reprojection statistics.
+struct Pose2SimRun {
   std::vector<std::vector<Person3D>> fused;
   eval::ReprojectionStats stats;
-  std::map<int, int> frames_per_id;
-  std::vector<int> persons_per_frame;
+  double mean_ms = 0, median_ms = 0;
+  long tracks_born = 0;
+};
+
+Pose2SimRun run_frames(const Args& args, const Rig& rig, const std::vector<std::vector<PoseView>>& frames) {
+  pose3d::PosePipeline pipeline(rig, pipeline_options(args));
   OfflineRunner runner(pipeline);
   std::ofstream out;
   if (!args.out.empty()) {
     out.open(args.out);
     if (!out) throw std::runtime_error("eval pose2sim: cannot write " + args.out);
   }
+  Pose2SimRun run;
   for (std::size_t k = 0; k < frames.size(); ++k) {
     const auto r = runner.process(frames[k]);
-    stats.add(eval::reprojection_error(rig, frames[k], r.fused.persons));
-    persons_per_frame.push_back(static_cast<int>(r.fused.persons.size()));
-    fused.push_back(r.fused.persons);
-    for (const auto& p : r.fused.persons) ++frames_per_id[p.id];
-    if (out) {
-      json persons = json::array();
-      for (const auto& p : r.fused.persons) {
-        json joints = json::object();
-        for (int jn = 0; jn < kNumJoints; ++jn)
-          if (p.joints[jn].valid())
-            joints[joint_name(jn)] = {p.joints[jn].pos.x(), p.joints[jn].pos.y(), p.joints[jn].pos.z()};
-        persons.push_back({{"id", p.id}, {"score", p.score}, {"joints", joints}});
-      }
-      out << json{{"frame", k}, {"persons", persons}}.dump() << '\n';
-    }
+    run.stats.add(eval::reprojection_error(rig, frames[k], r.fused.persons));
+    run.fused.push_back(r.fused.persons);
+    if (out) out << frame_json(k, r.fused.persons).dump() << '\n';
     progress("eval pose2sim", static_cast<long>(k + 1), static_cast<long>(frames.size()));
   }
-  const double mean_ms = runner.mean_ms();
-  json reproj = json::object();
-  for (int c = 0; c < eval::kNumJointClasses; ++c) {
-    const double v = stats.mean_px(static_cast<JointClass>(c));
-    reproj[joint_class_name(static_cast<JointClass>(c))] = std::isnan(v) ? json(nullptr) : json(v);
+  run.mean_ms = runner.mean_ms();
+  run.median_ms = runner.median_ms();
+  run.tracks_born = static_cast<long>(pipeline.tracks_born());
+  return run;
+}
+
+json summary_json(const Pose2SimRun& run) {
+  std::map<int, int> frames_per_id, histogram;
+  for (const auto& persons : run.fused) {
+    ++histogram[static_cast<int>(persons.size())];
+    for (const auto& p : persons) ++frames_per_id[p.id];
   }
-  reproj["avg"] = stats.avg_px();
-  json ids = json::object();
+  json ids = json::object(), hist = json::object(), bodies = json::object();
   for (auto [id, n] : frames_per_id) ids[std::to_string(id)] = n;
-  std::map<int, int> histogram;
-  for (int n : persons_per_frame) ++histogram[n];
-  json hist = json::object();
   for (auto [n, c] : histogram) hist[std::to_string(n)] = c;
-  json tracks_body = json::object();
-  for (const auto& [id, t] : eval::track_bone_lengths(fused))
-    tracks_body[std::to_string(id)] = {
+  for (const auto& [id, t] : eval::track_bone_lengths(run.fused))
+    bodies[std::to_string(id)] = {
         {"frames", t.frames}, {"height_m", num(t.stature_m)}, {"bone_lengths_m", bones_json(t.mean_m)}};
-  const json peer = compare_peer(dir, rig, frames, fused, !args.json_out);
-  json j = {{"frames", frames.size()},
-            {"reprojection_px", reproj},
-            {"tracks", frames_per_id.size()},
-            {"frames_per_track", ids},
-            {"tracks_born", pipeline.tracks_born()},
-            {"persons_per_frame", hist},
-            {"persons_2d", stats.persons_2d},
-            {"persons_2d_associated", stats.associated},
-            {"ms_per_frame", mean_ms},
-            {"median_ms", runner.median_ms()},
-            {"track_bodies", tracks_body}};
-  if (!peer.is_null()) j["pose2sim_comparison"] = peer;
-  if (args.json_out) {
-    print_json(j);
-    return;
-  }
-  std::printf("Pose2Sim demo: %zu frames, %zu cameras (real OpenPose BODY_25B, 2 participants, no GT)\n", frames.size(),
-              rig.size());
+  return {{"frames", run.fused.size()},
+          {"reprojection_px", reprojection_json(run.stats)},
+          {"tracks", frames_per_id.size()},
+          {"frames_per_track", ids},
+          {"tracks_born", run.tracks_born},
+          {"persons_per_frame", hist},
+          {"persons_2d", run.stats.persons_2d},
+          {"persons_2d_associated", run.stats.associated},
+          {"ms_per_frame", run.mean_ms},
+          {"median_ms", run.median_ms},
+          {"track_bodies", bodies}};
+}
+
+// A JSON object keyed by integers, in numeric order (JSON keys sort as text: "10" before "2").
+std::vector<std::pair<int, json>> by_number(const json& object) {
+  std::vector<std::pair<int, json>> items;
+  for (auto& [k, v] : object.items()) items.emplace_back(std::stoi(k), v);
+  std::sort(items.begin(), items.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  return items;
+}
+
+void print_summary(const json& j, std::size_t cameras) {
+  std::printf("Pose2Sim demo: %zu frames, %zu cameras (real OpenPose BODY_25B, 2 participants, no GT)\n",
+              j["frames"].get<std::size_t>(), cameras);
   std::vector<std::vector<std::string>> rows;
-  for (auto& [k, v] : reproj.items()) rows.push_back({k, v.is_null() ? "—" : fmt(v.get<double>(), 2)});
+  for (auto& [k, v] : j["reprojection_px"].items()) rows.push_back({k, v.is_null() ? "—" : fmt(v.get<double>(), 2)});
   print_table({"joint class", "reprojection error (px)"}, rows);
-  std::printf("tracks published: %zu (frames each:", frames_per_id.size());
-  for (auto [id, n] : frames_per_id) std::printf(" #%d=%d", id, n);
+  std::printf("tracks published: %zu (frames each:", j["tracks"].get<std::size_t>());
+  for (const auto& [id, n] : by_number(j["frames_per_track"])) std::printf(" #%d=%d", id, n.get<int>());
   std::printf("); persons per frame:");
-  for (auto [n, c] : histogram) std::printf(" %d×%d", c, n);
-  std::printf("; backend %.3f ms/frame (mean)\n", mean_ms);
-  for (const auto& [id, t] : tracks_body.items())
-    std::printf("track #%s: estimated height %s m\n", id.c_str(),
+  for (const auto& [n, c] : by_number(j["persons_per_frame"])) std::printf(" %d×%d", c.get<int>(), n);
+  std::printf("; backend %.3f ms/frame (mean)\n", j["ms_per_frame"].get<double>());
+  for (const auto& [id, t] : by_number(j["track_bodies"]))
+    std::printf("track #%d: estimated height %s m\n", id,
                 t["height_m"].is_null() ? "—" : fmt(t["height_m"].get<double>(), 2).c_str());
+}
+
+void run(const Args& args) {
+  const fs::path dir(args.data);
+  const fs::path calib = dir / "calibration" / "Calib_qualisys.toml";
+  if (!fs::exists(calib)) throw std::runtime_error("eval pose2sim: no calibration at " + calib.string());
+  const Rig rig = import_pose2sim(calib);
+  const auto frames = eval::read_pose2sim(dir, rig);
+  const Pose2SimRun r = run_frames(args, rig, frames);
+  json j = summary_json(r);
+  const json peer = compare_peer(dir, rig, frames, r.fused, !args.json_out);
+  if (!peer.is_null()) j["pose2sim_comparison"] = peer;
+  if (args.json_out)
+    print_json(j);
+  else
+    print_summary(j, rig.size());
 }
 
 const CommandRegistrar reg([](CLI::App& root) {

@@ -193,6 +193,29 @@ struct Planner {
   }
 };
 
+// Which side (+1 = +x, −1 = −x) to approach a chair from: away from its nearest neighbour in the same row.
+double approach_side(const HallScene& scene, const Seat& st) {
+  double side = 1, nearest = 1e9;
+  for (const Seat& other : scene.seats)
+    if (&other != &st && std::abs(other.position.y() - st.position.y()) < 0.2 &&
+        std::abs(other.position.x() - st.position.x()) < nearest) {
+      nearest = std::abs(other.position.x() - st.position.x());
+      side = other.position.x() > st.position.x() ? -1 : 1;
+    }
+  return side;
+}
+
+// The y-lane behind a sitter (opposite to the facing direction), else the nearest one.
+double lane_behind(const HallScene& scene, const Seat& st) {
+  double lane = scene.lanes_y.front(), best = 1e18;
+  for (double y : scene.lanes_y) {
+    const double behind = (y - st.position.y()) * st.facing.y();
+    const double c = std::abs(y - st.position.y()) + (behind < 0 ? 0 : 100);
+    if (c < best) best = c, lane = y;
+  }
+  return lane;
+}
+
 }  // namespace
 
 People::People(const HallScene& scene, const PeopleOptions& o) : options_(o) {
@@ -241,22 +264,8 @@ People::People(const HallScene& scene, const PeopleOptions& o) : options_(o) {
       }
       const Seat& st = scene.seats[seat];
       const double t_start = pl.t;
-      // Approach from the side of the chair away from its nearest neighbour in the same row.
-      double side = 1, nearest = 1e9;
-      for (const Seat& other : scene.seats)
-        if (&other != &st && std::abs(other.position.y() - st.position.y()) < 0.2 &&
-            std::abs(other.position.x() - st.position.x()) < nearest) {
-          nearest = std::abs(other.position.x() - st.position.x());
-          side = other.position.x() > st.position.x() ? -1 : 1;
-        }
-      const Eigen::Vector2d beside = st.position + Eigen::Vector2d(side * 0.45, 0);
-      // The y-lane behind the sitter (opposite to the facing direction), else the nearest one.
-      double lane = scene.lanes_y.front(), best = 1e18;
-      for (double y : scene.lanes_y) {
-        const double behind = (y - st.position.y()) * st.facing.y();
-        const double c = std::abs(y - st.position.y()) + (behind < 0 ? 0 : 100);
-        if (c < best) best = c, lane = y;
-      }
+      const Eigen::Vector2d beside = st.position + Eigen::Vector2d(approach_side(scene, st) * 0.45, 0);
+      const double lane = lane_behind(scene, st);
       const LanePoint entry{{beside.x(), pl.ly(lane)}, false, lane};
       pl.route(at, entry);
       pl.walk_to(beside);
