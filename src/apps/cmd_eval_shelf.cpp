@@ -66,7 +66,7 @@ json segments_json(const std::vector<eval::ActorSegments>& all, int id) {
 
 json lost_json(const eval::ActorPcp& a) {
   json out = json::array();
-  for (const eval::LostPart& l : a.lost)
+  for (const eval::PartScore& l : a.lost)
     out.push_back({{"frame", l.frame},
                    {"part", eval::shelf_part_name(l.part)},
                    {"error_m", metres(l.error_m)},

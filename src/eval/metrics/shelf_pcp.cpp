@@ -92,8 +92,9 @@ int nearest_prediction(const ShelfPose& gt, const std::vector<ShelfPose>& pred) 
   return best;
 }
 
-std::array<LostPart, kShelfParts> score_parts(const ShelfPose& gt, const ShelfPose& pred, double alpha, PartTest test) {
-  std::array<LostPart, kShelfParts> scores;
+std::array<PartScore, kShelfParts> score_parts(const ShelfPose& gt, const ShelfPose& pred, double alpha,
+                                               PartTest test) {
+  std::array<PartScore, kShelfParts> scores;
   for (int k = 0; k < kShelfParts; ++k) {
     scores[k].part = k;
     const auto [ia, ib] = kParts[k];
@@ -129,7 +130,7 @@ ShelfPcpResult evaluate_shelf_pcp(const std::vector<PcpFrame>& frames, const She
       }
       ++a.matched;
       const ShelfPose& p = fr.pred[m];
-      for (LostPart s : score_parts(gt, p, options.alpha, options.test)) {
+      for (PartScore s : score_parts(gt, p, options.alpha, options.test)) {
         const bool ok = s.error_m <= s.limit_m;
         a.part_correct[s.part] += ok;
         s.frame = static_cast<int>(f);

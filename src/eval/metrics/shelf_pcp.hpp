@@ -49,10 +49,10 @@ struct PcpFrame {
   std::vector<ShelfPose> pred;
 };
 
-/// A part that failed the test, with by how much: the tested error (the mean end-point error for
-/// the average test, the larger one for the strict test) against α × the GT part length. Both are
-/// NaN when there was no prediction to match or an end point was invalid.
-struct LostPart {
+/// One part of one matched frame under the test: the tested error (the mean end-point error for
+/// the average test, the larger one for the strict test) against α × the GT part length; correct
+/// when error ≤ limit. Both are NaN when there was no prediction to match or an end point was invalid.
+struct PartScore {
   int frame = -1;  ///< index into the frames given to evaluate_shelf_pcp
   int part = -1;   ///< 0..kShelfParts-1 (shelf_part_name)
   double error_m = std::numeric_limits<double>::quiet_NaN();
@@ -66,7 +66,7 @@ struct ActorPcp {
   std::array<int, kShelfParts> part_correct{};
   double mpjpe_sum_m = 0;  ///< Σ joint errors over the MPJPE joints
   int mpjpe_joints = 0;
-  std::vector<LostPart> lost;  ///< every wrong part, in frame order
+  std::vector<PartScore> lost;  ///< every wrong part, in frame order
 
   int correct() const;
   double pcp() const;               ///< percent; NaN without frames
@@ -89,8 +89,8 @@ int nearest_prediction(const ShelfPose& gt, const std::vector<ShelfPose>& pred);
 
 /// The tested error and limit of each part of `pred` against `gt` (NaN error: an invalid end point);
 /// a part is correct when error ≤ limit.
-std::array<LostPart, kShelfParts> score_parts(const ShelfPose& gt, const ShelfPose& pred, double alpha = 0.5,
-                                              PartTest test = PartTest::kAverage);
+std::array<PartScore, kShelfParts> score_parts(const ShelfPose& gt, const ShelfPose& pred, double alpha = 0.5,
+                                               PartTest test = PartTest::kAverage);
 
 /// Whether each part of `pred` is correct against `gt` (an invalid end point makes a part wrong).
 std::array<bool, kShelfParts> correct_parts(const ShelfPose& gt, const ShelfPose& pred, double alpha = 0.5,
