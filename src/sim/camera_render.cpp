@@ -78,11 +78,16 @@ Eigen::Vector4i sphere_bounds(const Camera& cam, const Eigen::Vector3d& c, doubl
     const Eigen::Vector2d px = cam.project_camera(Xc);
     x0 = std::min(x0, px.x()), y0 = std::min(y0, px.y()), x1 = std::max(x1, px.x()), y1 = std::max(y1, px.y());
   }
-  const int margin = 3;  // distortion makes the corner hull approximate
-  Eigen::Vector4i b(static_cast<int>(std::floor(x0)) - margin, static_cast<int>(std::floor(y0)) - margin,
-                    static_cast<int>(std::ceil(x1)) + margin, static_cast<int>(std::ceil(y1)) + margin);
-  b[0] = std::max(b[0], 0), b[1] = std::max(b[1], 0), b[2] = std::min(b[2], W - 1), b[3] = std::min(b[3], H - 1);
-  return b;
+  if (!std::isfinite(x0) || !std::isfinite(y0) || !std::isfinite(x1) || !std::isfinite(y1)) return all;
+  // Clamped in double before the cast: far off-axis corners (a body right in front of the lens)
+  // project beyond int's range through the distortion polynomial. The cast was undefined there, and
+  // the capsule was then dropped from the image.
+  const double margin = 3;  // distortion makes the corner hull approximate
+  // First pixels clamp to [0, size], last ones to [-1, size - 1]: a hull off the image stays empty.
+  auto first = [](double v, int size) { return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(size))); };
+  auto last = [](double v, int size) { return static_cast<int>(std::clamp(v, -1.0, size - 1.0)); };
+  return {first(std::floor(x0) - margin, W), first(std::floor(y0) - margin, H), last(std::ceil(x1) + margin, W),
+          last(std::ceil(y1) + margin, H)};
 }
 
 void overlay_bodies(const SceneRaycaster& scene, const Camera& cam, const RayTable& rays, DepthImage& depth,

@@ -48,6 +48,22 @@ TEST(CameraRender, KnownBoxAtKnownDepth) {
   EXPECT_NEAR(on_top, 100 * 100, 500);
 }
 
+// The projected hull of a sphere: inside the image, the whole image for one that fills the view
+// even when its corners project beyond int's range through the distortion polynomial (about 1e10 px
+// here; the cast was undefined), and empty for one beside the view.
+TEST(CameraRender, SphereBoundsStayInsideTheImage) {
+  const Camera cam = down_camera({5, 5, 10});
+  const Eigen::Vector4i small = sphere_bounds(cam, {5, 5, 7}, 0.1);  // 3 m below: about 13 px across
+  EXPECT_GE(small[0], 80);
+  EXPECT_LE(small[2], 120);
+  EXPECT_LE(small[0], small[2]);
+  const Eigen::Vector2d far_corner = *cam.project({10, 10, 10 - 0.06});
+  ASSERT_GT(far_corner.norm(), 3e9) << "the case needs corners beyond int's range";
+  EXPECT_EQ(sphere_bounds(cam, {5, 5, 10 - 5.06}, 5.0), Eigen::Vector4i(0, 0, 199, 149));
+  const Eigen::Vector4i beside = sphere_bounds(cam, {5 + 8, 5, 7}, 0.1);  // 69° off the axis
+  EXPECT_GT(beside[0], beside[2]);
+}
+
 TEST(CameraRender, BodiesOverlayNearerThanTheScene) {
   const SceneRaycaster scene0({10, 10, 4}, {});
   const Camera cam = down_camera({5, 5, 3});
