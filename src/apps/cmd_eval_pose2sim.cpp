@@ -51,12 +51,9 @@ json bones_json(const std::vector<double>& m) {
   json j = json::object();
   const auto bones = bone_priors();
   for (std::size_t b = 0; b < bones.size() && b < m.size(); ++b)
-    j[std::string(joint_name(bones[b].a)) + "-" + joint_name(bones[b].b)] =
-        std::isnan(m[b]) ? json(nullptr) : json(m[b]);
+    j[std::string(joint_name(bones[b].a)) + "-" + joint_name(bones[b].b)] = number_or_null(m[b]);
   return j;
 }
-
-json num(double v) { return std::isnan(v) ? json(nullptr) : json(v); }
 
 // The side-by-side with Pose2Sim's own result, when the folder has it: JSON, and a table on stdout.
 json compare_peer(const fs::path& dir, const Rig& rig, const std::vector<std::vector<PoseView>>& frames,
@@ -72,17 +69,18 @@ json compare_peer(const fs::path& dir, const Rig& rig, const std::vector<std::ve
     json bones = json::object();
     std::string ours_b, peer_b;
     for (const auto& b : c.bones) {
-      bones[b.name] = {{"ours_m", num(b.ours_m)}, {"peer_m", num(b.peer_m)}};
+      bones[b.name] = {{"ours_m", number_or_null(b.ours_m)}, {"peer_m", number_or_null(b.peer_m)}};
       ours_b += (ours_b.empty() ? "" : " ") + fmt(100 * b.ours_m, 1);
       peer_b += (peer_b.empty() ? "" : " ") + fmt(100 * b.peer_m, 1);
     }
     j.push_back({{"peer_person", c.name},
                  {"track", c.track_id},
                  {"frames", c.frames_compared},
-                 {"distance_median_m", num(c.distance_median_m)},
-                 {"distance_p90_m", num(c.distance_p90_m)},
+                 {"distance_median_m", number_or_null(c.distance_median_m)},
+                 {"distance_p90_m", number_or_null(c.distance_p90_m)},
                  {"reprojection_median_px",
-                  {{"ours", num(c.reprojection_median_ours_px)}, {"peer", num(c.reprojection_median_peer_px)}}},
+                  {{"ours", number_or_null(c.reprojection_median_ours_px)},
+                   {"peer", number_or_null(c.reprojection_median_peer_px)}}},
                  {"reprojection_samples", c.reprojection_samples},
                  {"bones", bones}});
     rows.push_back({c.name, c.track_id < 0 ? "—" : "#" + std::to_string(c.track_id), std::to_string(c.frames_compared),
@@ -118,7 +116,7 @@ json frame_json(std::size_t frame, const std::vector<Person3D>& persons) {
 json reprojection_json(const eval::ReprojectionStats& stats) {
   json reproj = json::object();
   for (int c = 0; c < eval::kNumJointClasses; ++c)
-    reproj[joint_class_name(static_cast<JointClass>(c))] = num(stats.mean_px(static_cast<JointClass>(c)));
+    reproj[joint_class_name(static_cast<JointClass>(c))] = number_or_null(stats.mean_px(static_cast<JointClass>(c)));
   reproj["avg"] = stats.avg_px();
   return reproj;
 }
@@ -164,7 +162,7 @@ json summary_json(const Pose2SimRun& run) {
   for (auto [n, c] : histogram) hist[std::to_string(n)] = c;
   for (const auto& [id, t] : eval::track_bone_lengths(run.fused))
     bodies[std::to_string(id)] = {
-        {"frames", t.frames}, {"height_m", num(t.stature_m)}, {"bone_lengths_m", bones_json(t.mean_m)}};
+        {"frames", t.frames}, {"height_m", number_or_null(t.stature_m)}, {"bone_lengths_m", bones_json(t.mean_m)}};
   return {{"frames", run.fused.size()},
           {"reprojection_px", reprojection_json(run.stats)},
           {"tracks", frames_per_id.size()},

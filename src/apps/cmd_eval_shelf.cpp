@@ -46,10 +46,8 @@ json pcp_json(const eval::ShelfPcpResult& r) {
   return {{"actor1", actor_json(r, 0)},
           {"actor2", actor_json(r, 1)},
           {"actor3", actor_json(r, 2)},
-          {"avg", std::isnan(r.average) ? json(nullptr) : json(r.average)}};
+          {"avg", number_or_null(r.average)}};
 }
-
-json metres(double v) { return std::isnan(v) ? json(nullptr) : json(v); }
 
 json segments_json(const std::vector<eval::ActorSegments>& all, int id) {
   json out = json::object();
@@ -58,7 +56,7 @@ json segments_json(const std::vector<eval::ActorSegments>& all, int id) {
     for (int k = 0; k < eval::kShelfSegments; ++k) {
       const eval::SegmentLength& s = a.segments[k];
       out[eval::shelf_segments()[k].name] = {
-          {"ours_m", metres(s.ours_m)}, {"gt_m", metres(s.gt_m)}, {"frames", s.frames}};
+          {"ours_m", number_or_null(s.ours_m)}, {"gt_m", number_or_null(s.gt_m)}, {"frames", s.frames}};
     }
   }
   return out;
@@ -69,8 +67,8 @@ json lost_json(const eval::ActorPcp& a) {
   for (const eval::PartScore& l : a.lost)
     out.push_back({{"frame", l.frame},
                    {"part", eval::shelf_part_name(l.part)},
-                   {"error_m", metres(l.error_m)},
-                   {"limit_m", metres(l.limit_m)}});
+                   {"error_m", number_or_null(l.error_m)},
+                   {"limit_m", number_or_null(l.limit_m)}});
   return out;
 }
 
@@ -85,7 +83,7 @@ json details_json(const std::vector<eval::PcpFrame>& frames, int id_switches) {
                       {"frames", a.frames},
                       {"matched", a.matched},
                       {"pcp", a.pcp()},
-                      {"mpjpe_mm", std::isnan(a.mpjpe_mm()) ? json(nullptr) : json(a.mpjpe_mm())},
+                      {"mpjpe_mm", number_or_null(a.mpjpe_mm())},
                       {"parts", groups},
                       {"segments", segments_json(segments, a.id)},
                       {"lost_parts", lost_json(a)}});

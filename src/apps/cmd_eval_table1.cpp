@@ -34,8 +34,6 @@ struct Args {
   double separation = 0.6;
 };
 
-json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
 sim::VirtualNetworkOptions network_options(const Args& a) {
   sim::VirtualNetworkOptions options;
   options.seed = a.seed;

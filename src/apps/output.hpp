@@ -16,6 +16,9 @@ void print_table(const std::vector<std::string>& header, const std::vector<std::
 /// Number formatting for tables ("—" for NaN).
 std::string fmt(double value, int decimals = 2);
 
+/// A figure for JSON output: null when it is not finite (no value, e.g. no frames to average).
+nlohmann::json number_or_null(double value);
+
 /// Writes `j` to stdout as one JSON object (followed by a newline).
 void print_json(const nlohmann::json& j);
 
